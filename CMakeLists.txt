@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.20)
+project(omni_rbf VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(OMNI_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(OMNI_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
+option(OMNI_WITH_DDS "Build the Fast DDS middleware, components and graph tools" ON)
+
+# Debian's /usr/bin/python3 carries numpy and matplotlib; the python3 on PATH may not.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python with numpy/matplotlib")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# --- Layer 1: algorithms (pure C++17 + Eigen; no DDS, no YAML, no threads) ---
+add_library(omni_algo STATIC
+  sim/src/robot_model.cpp
+  sim/src/plant.cpp
+  components/trajectory/src/trajectory.cpp
+  components/observer/src/observer.cpp
+  components/controller/src/controller.cpp
+)
+target_include_directories(omni_algo PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/sim/include
+  ${CMAKE_CURRENT_SOURCE_DIR}/components/trajectory/include
+  ${CMAKE_CURRENT_SOURCE_DIR}/components/observer/include
+  ${CMAKE_CURRENT_SOURCE_DIR}/components/controller/include)
+target_link_libraries(omni_algo PUBLIC Eigen3::Eigen)
+
+# --- Parameters (ROS 2 params YAML) and the scenario loader: YAML, no DDS ---
+add_library(omni_params STATIC
+  components/core/src/params.cpp
+  bringup/src/scenario.cpp
+  bringup/src/log_format.cpp
+  bringup/src/direct_runner.cpp
+  bringup/src/report.cpp
+)
+target_include_directories(omni_params PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/components/core/include
+  ${CMAKE_CURRENT_SOURCE_DIR}/bringup/include)
+target_link_libraries(omni_params PUBLIC omni_algo yaml-cpp)
+
+# --- Layer 2: middleware over Fast DDS ---
+if(OMNI_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/components/core/CMakeLists.txt)
+  add_subdirectory(components/core)
+endif()
+
+# --- Layer 3/4: components, container, launcher, the omni CLI ---
+add_subdirectory(bringup)
+
+if(OMNI_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()
