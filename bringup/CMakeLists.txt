@@ -1,0 +1,12 @@
+# The omni command line. Sub-commands register themselves (cmd_*.cpp); the DDS ones are
+# added when the middleware is built.
+set(OMNI_CLI_SOURCES
+  src/omni_main.cpp
+  src/cli.cpp
+  src/cmd_simulate.cpp
+  src/cmd_report.cpp
+)
+add_library(omni_cli_commands OBJECT ${OMNI_CLI_SOURCES})
+target_link_libraries(omni_cli_commands PUBLIC omni_params)
+add_executable(omni $<TARGET_OBJECTS:omni_cli_commands>)
+target_link_libraries(omni PRIVATE omni_params)

@@ -1,0 +1,64 @@
+// The 34-column run log of ../shared/reference-data (the authors' layout), written by the
+// direct runner and by the graph's controller component, read by `omni report`.
+//
+//  1 t | 2-4 q measured | 5-7 q_dot estimate | 8-10 q_d | 11-13 q_d_dot | 14-16 q_d_ddot
+//  17-19 q - q_d | 20-22 velocity error | 23-25 s | 26-28 torque | 29-31 rpm | 32-34 d_hat
+//
+// Rows are tab-separated, every value followed by a tab (as in the reference logs), numbers
+// printed with 17 significant digits so that two logs compare byte for byte.
+#pragma once
+
+#include <array>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "omni/controller/controller.hpp"
+
+namespace omni::bringup {
+
+constexpr int kLogColumns = 34;
+using LogRow = std::array<double, kLogColumns>;
+
+namespace col {
+constexpr int t = 0, q = 1, q_dot = 4, q_d = 7, q_d_dot = 10, q_d_ddot = 13, error = 16,
+              error_dot = 19, s = 22, torque = 25, rpm = 28, d_hat = 31;
+}
+
+LogRow make_row(double t, const observer::Estimate& est, const trajectory::ReferencePoint& ref,
+                const control::ControllerOutput& out);
+
+// Appends one formatted row (with '\n') to `out`.
+void append_row(std::string& out, const LogRow& row);
+
+// Writes a log so that it is never seen half-written: rows go to "<path>.tmp", and
+// commit() flushes, fsyncs and renames it onto <path>. Without commit() the temporary
+// file is removed.
+class LogWriter {
+ public:
+  explicit LogWriter(std::string path);
+  ~LogWriter();
+  LogWriter(const LogWriter&) = delete;
+  LogWriter& operator=(const LogWriter&) = delete;
+  void add(const LogRow& row);
+  void commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  void flush_buffer();
+  std::string path_, tmp_;
+  std::FILE* file_ = nullptr;
+  std::string buffer_;
+};
+
+class LogError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Reads a log (ours or the reference logs: tabs or spaces, trailing tab, CRLF or LF).
+// Throws LogError naming the file and line of the first bad row.
+std::vector<LogRow> read_log(const std::string& path);
+
+}  // namespace omni::bringup

@@ -1,0 +1,80 @@
+// A scenario: every parameter of one run, read from ROS 2 params files and validated.
+// Each component reads its own part (the same functions serve the direct runner and
+// the DDS components, so both see exactly the same numbers).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "omni/controller/controller.hpp"
+#include "omni/core/params.hpp"
+#include "omni/observer/observer.hpp"
+#include "omni/sim/plant.hpp"
+#include "omni/trajectory/trajectory.hpp"
+
+namespace omni::bringup {
+
+// Shared by every node ("/**"): the clock of the run.
+struct RunParams {
+  double control_rate = 10.0;  // Hz (paper simulation 10 Hz; robot 5 Hz)
+  double duration = 60.0;      // s
+  long steps() const;          // control periods in the run
+  double period() const { return 1.0 / control_rate; }
+  // Time of control step k. Every component computes time this way so that the direct
+  // runner and the graph agree to the last bit.
+  double time_of(long k) const { return static_cast<double>(k) / control_rate; }
+};
+
+enum class PlantKind { Torque, WheelSpeed };
+enum class InitialState { OnReference, Given };
+
+struct PlantConfig {
+  PlantKind kind = PlantKind::Torque;
+  double rate = 400.0;  // Hz (paper: 400 Hz)
+  int substeps = 40;    // RK4 steps per control period = rate / control_rate
+  sim::TorquePlantParams torque;
+  sim::WheelSpeedPlantParams wheel_speed;
+  InitialState initial = InitialState::OnReference;
+  model::Vec3 initial_q = model::Vec3::Zero();
+  model::Vec3 initial_q_dot = model::Vec3::Zero();
+  model::Vec3 initial_offset = model::Vec3::Zero();  // added to the reference start
+};
+
+enum class ObserverKind { Ideal, SlidingMode };
+struct ObserverConfig {
+  ObserverKind kind = ObserverKind::Ideal;
+  observer::SlidingModeParams sliding_mode;
+};
+
+struct Scenario {
+  RunParams run;
+  trajectory::TrajectoryParams trajectory;
+  PlantConfig plant;
+  ObserverConfig observer;
+  control::ControllerParams controller;
+};
+
+// Node names of the sections in a params file.
+inline constexpr const char* kTrajectoryNode = "trajectory";
+inline constexpr const char* kPlantNode = "plant";
+inline constexpr const char* kObserverNode = "observer";
+inline constexpr const char* kControllerNode = "controller";
+
+RunParams load_run(const params::ParameterSet& p);
+model::RobotParams load_robot(const params::ParameterSet& p);
+trajectory::TrajectoryParams load_trajectory(const params::ParameterSet& p);
+PlantConfig load_plant(const params::ParameterSet& p, const RunParams& run);
+ObserverConfig load_observer(const params::ParameterSet& p);
+control::ControllerParams load_controller(const params::ParameterSet& p);
+
+// The whole scenario from params files plus overrides "node.key=value" (e.g.
+// "controller.type=conventional"); every node's unknown keys are rejected.
+Scenario load_scenario(const std::vector<std::string>& files,
+                       const std::vector<std::string>& overrides = {},
+                       const std::string& ns = "");
+
+// Initial plant state for a scenario (on the reference, or given).
+sim::PlantState initial_state(const Scenario& s);
+sim::PlantState initial_state(const PlantConfig& plant, const trajectory::TrajectoryParams& traj);
+
+}  // namespace omni::bringup

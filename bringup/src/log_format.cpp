@@ -1,0 +1,118 @@
+#include "omni/bringup/log_format.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <unistd.h>
+
+namespace omni::bringup {
+
+LogRow make_row(double t, const observer::Estimate& est, const trajectory::ReferencePoint& ref,
+                const control::ControllerOutput& out) {
+  LogRow r{};
+  r[col::t] = t;
+  for (int i = 0; i < 3; ++i) {
+    r[col::q + i] = est.q(i);
+    r[col::q_dot + i] = est.q_dot(i);
+    r[col::q_d + i] = ref.q(i);
+    r[col::q_d_dot + i] = ref.q_dot(i);
+    r[col::q_d_ddot + i] = ref.q_ddot(i);
+    r[col::error + i] = out.error(i);
+    r[col::error_dot + i] = out.error_dot(i);
+    r[col::s + i] = out.combined_error(i);
+    r[col::torque + i] = out.torque(i);
+    r[col::rpm + i] = out.wheel_speed_rpm(i);
+    r[col::d_hat + i] = out.d_hat(i);
+  }
+  return r;
+}
+
+void append_row(std::string& out, const LogRow& row) {
+  char buf[40];
+  for (double v : row) {
+    const int n = std::snprintf(buf, sizeof buf, "%.17g\t", v);
+    out.append(buf, static_cast<size_t>(n));
+  }
+  out.push_back('\n');
+}
+
+LogWriter::LogWriter(std::string path) : path_(std::move(path)), tmp_(path_ + ".tmp") {
+  file_ = std::fopen(tmp_.c_str(), "wb");
+  if (!file_) throw LogError(path_ + ": cannot create the log: " + std::strerror(errno));
+}
+
+LogWriter::~LogWriter() {
+  if (file_) {
+    std::fclose(file_);
+    std::remove(tmp_.c_str());
+  }
+}
+
+void LogWriter::flush_buffer() {
+  if (buffer_.empty()) return;
+  if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size())
+    throw LogError(path_ + ": write failed: " + std::strerror(errno));
+  buffer_.clear();
+}
+
+void LogWriter::add(const LogRow& row) {
+  append_row(buffer_, row);
+  if (buffer_.size() > (1u << 16)) flush_buffer();
+}
+
+void LogWriter::commit() {
+  if (!file_) return;
+  flush_buffer();
+  if (std::fflush(file_) != 0 || ::fsync(fileno(file_)) != 0)
+    throw LogError(path_ + ": cannot flush the log: " + std::strerror(errno));
+  std::fclose(file_);
+  file_ = nullptr;
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
+    throw LogError(path_ + ": cannot move the finished log into place: " + std::strerror(errno));
+}
+
+std::vector<LogRow> read_log(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LogError(path + ": cannot open the log");
+  std::vector<LogRow> rows;
+  std::string line;
+  long line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos) continue;  // blank line
+    if (line[first] == '#') continue;          // comment
+    LogRow row{};
+    int n = 0;
+    const char* p = line.c_str();
+    while (*p) {
+      while (*p == ' ' || *p == '\t') ++p;
+      if (!*p) break;
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(p, &end);
+      if (end == p || (*end && *end != ' ' && *end != '\t'))
+        throw LogError(path + ":" + std::to_string(line_no) + ": column " + std::to_string(n + 1) +
+                       " is not a number");
+      if (n >= kLogColumns)
+        throw LogError(path + ":" + std::to_string(line_no) + ": more than " +
+                       std::to_string(kLogColumns) + " columns");
+      if (!std::isfinite(v))
+        throw LogError(path + ":" + std::to_string(line_no) + ": column " + std::to_string(n + 1) +
+                       " is not finite");
+      row[n++] = v;
+      p = end;
+    }
+    if (n != kLogColumns)
+      throw LogError(path + ":" + std::to_string(line_no) + ": expected " + std::to_string(kLogColumns) +
+                     " columns, found " + std::to_string(n));
+    rows.push_back(row);
+  }
+  if (rows.empty()) throw LogError(path + ": the log holds no rows");
+  return rows;
+}
+
+}  // namespace omni::bringup

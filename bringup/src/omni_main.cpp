@@ -1,0 +1,48 @@
+// omni: the project's single command line.
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "omni/bringup/cli.hpp"
+#include "omni/bringup/log_format.hpp"
+#include "omni/core/params.hpp"
+
+namespace {
+void print_help() {
+  std::printf("usage: omni COMMAND [ARGS...]\n\ncommands:\n");
+  for (const auto& c : omni::cli::commands()) std::printf("  %-18s %s\n", c.name.c_str(), c.summary.c_str());
+  std::printf("\n'omni COMMAND --help' describes one command.\n");
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
+      std::string(argv[1]) == "help") {
+    print_help();
+    return argc < 2 ? omni::cli::kExitUsage : omni::cli::kExitOk;
+  }
+  const std::string name = argv[1];
+  std::vector<std::string> args(argv + 2, argv + argc);
+  for (const auto& c : omni::cli::commands()) {
+    if (c.name != name) continue;
+    try {
+      return c.run(args);
+    } catch (const omni::cli::UsageError& e) {
+      std::fprintf(stderr, "%s\n", e.message.c_str());
+      return omni::cli::kExitUsage;
+    } catch (const omni::params::ConfigError& e) {
+      std::fprintf(stderr, "omni %s: configuration error: %s\n", name.c_str(), e.what());
+      return omni::cli::kExitUsage;
+    } catch (const omni::bringup::LogError& e) {
+      std::fprintf(stderr, "omni %s: %s\n", name.c_str(), e.what());
+      return omni::cli::kExitUsage;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "omni %s: error: %s\n", name.c_str(), e.what());
+      return omni::cli::kExitFailure;
+    }
+  }
+  std::fprintf(stderr, "omni: unknown command '%s'\n\n", name.c_str());
+  print_help();
+  return omni::cli::kExitUsage;
+}

@@ -1,0 +1,198 @@
+#include "omni/bringup/scenario.hpp"
+
+#include <cmath>
+
+namespace omni::bringup {
+
+using params::ConfigError;
+using params::ParameterSet;
+using params::Range;
+
+namespace {
+model::Vec3 vec3(const std::vector<double>& v) { return model::Vec3(v[0], v[1], v[2]); }
+std::vector<double> list(const model::Vec3& v) { return {v(0), v(1), v(2)}; }
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
+long RunParams::steps() const { return std::lround(duration * control_rate); }
+
+RunParams load_run(const ParameterSet& p) {
+  RunParams r;
+  r.control_rate = p.get_double("control_rate", Range::open_closed(0.0, 100000.0), 10.0);
+  r.duration = p.get_double("duration", Range::open_closed(0.0, 1e7), 60.0);
+  if (r.steps() < 1)
+    throw ConfigError(p.origin("duration"), "duration", "the run must last at least one control period");
+  return r;
+}
+
+model::RobotParams load_robot(const ParameterSet& p) {
+  model::RobotParams r;
+  r.mass = p.get_double("robot.mass", Range::open_closed(0.0, 1e4), r.mass);
+  r.wheel_distance = p.get_double("robot.wheel_distance", Range::open_closed(0.0, 100.0), r.wheel_distance);
+  const double beta_deg = p.get_double("robot.beta_deg", {0.0, 90.0, true, true}, 60.0);
+  r.beta = beta_deg * kPi / 180.0;
+  r.wheel_radius = p.get_double("robot.wheel_radius", Range::open_closed(0.0, 10.0), r.wheel_radius);
+  r.body_radius = p.get_double("robot.body_radius", Range::open_closed(0.0, 100.0), r.body_radius);
+  return r;
+}
+
+trajectory::TrajectoryParams load_trajectory(const ParameterSet& p) {
+  trajectory::TrajectoryParams t;
+  const std::string type = p.get_string("type", {"circle", "lemniscate", "rounded_polygon"}, "circle");
+  trajectory::parse_kind(type, t.kind);
+  auto& c = t.circle;
+  c.radius = p.get_double("circle.radius", Range::open_closed(0.0, 1000.0), c.radius);
+  c.angular_rate = p.get_double("circle.angular_rate", Range::any(), c.angular_rate);
+  const auto cc = p.get_doubles("circle.center", 2, Range::any(), std::vector<double>{0.0, 0.0});
+  c.center_x = cc[0];
+  c.center_y = cc[1];
+  c.heading_offset = p.get_double("circle.heading_offset", Range::any(), c.heading_offset);
+  auto& l = t.lemniscate;
+  l.amplitude = p.get_double("lemniscate.amplitude", Range::open_closed(0.0, 1000.0), l.amplitude);
+  l.angular_rate = p.get_double("lemniscate.angular_rate", Range::any(), l.angular_rate);
+  const auto lc = p.get_doubles("lemniscate.center", 2, Range::any(), std::vector<double>{0.0, 0.0});
+  l.center_x = lc[0];
+  l.center_y = lc[1];
+  l.heading_initial = p.get_double("lemniscate.heading_initial", Range::any(), l.heading_initial);
+  l.heading_rate = p.get_double("lemniscate.heading_rate", Range::any(), l.heading_rate);
+  auto& g = t.polygon;
+  g.sides = p.get_int("rounded_polygon.sides", Range::closed(3, 64), g.sides);
+  g.side_length = p.get_double("rounded_polygon.side_length", Range::open_closed(0.0, 1000.0), g.side_length);
+  g.corner_radius = p.get_double("rounded_polygon.corner_radius", Range::open_closed(0.0, 1000.0), g.corner_radius);
+  g.speed = p.get_double("rounded_polygon.speed", Range::open_closed(0.0, 100.0), g.speed);
+  const auto gc = p.get_doubles("rounded_polygon.center", 2, Range::any(), std::vector<double>{0.0, 0.0});
+  g.center_x = gc[0];
+  g.center_y = gc[1];
+  g.heading_initial = p.get_double("rounded_polygon.heading_initial", Range::any(), g.heading_initial);
+  g.heading_rate = p.get_double("rounded_polygon.heading_rate", Range::any(), g.heading_rate);
+  return t;
+}
+
+PlantConfig load_plant(const ParameterSet& p, const RunParams& run) {
+  PlantConfig c;
+  const std::string model = p.get_string("model", {"torque", "wheel_speed"}, "torque");
+  c.kind = model == "torque" ? PlantKind::Torque : PlantKind::WheelSpeed;
+  c.rate = p.get_double("rate", Range::open_closed(0.0, 1e6), 400.0);
+  const double ratio = c.rate / run.control_rate;
+  c.substeps = static_cast<int>(std::lround(ratio));
+  if (c.substeps < 1 || std::fabs(ratio - c.substeps) > 1e-9 * ratio)
+    throw ConfigError(p.origin("rate").empty() ? p.describe_origin() : p.origin("rate"), p.node_name() + ".rate",
+                      "must be a whole multiple of control_rate (" + std::to_string(run.control_rate) +
+                          " Hz), got " + std::to_string(c.rate) + " Hz");
+  const model::RobotParams robot = load_robot(p);
+  c.torque.robot = robot;
+  c.wheel_speed.robot = robot;
+  const Range friction = Range::closed(0.0, 1e4);
+  c.torque.friction.viscous = vec3(p.get_doubles("friction.viscous", 3, friction, list(c.torque.friction.viscous)));
+  c.torque.friction.coulomb = vec3(p.get_doubles("friction.coulomb", 3, friction, list(c.torque.friction.coulomb)));
+  c.torque.friction.coulomb_smoothing =
+      p.get_double("friction.coulomb_smoothing", Range::open_closed(0.0, 10.0), c.torque.friction.coulomb_smoothing);
+  auto& w = c.wheel_speed;
+  w.gear_ratio = p.get_double("wheel_speed.gear_ratio", Range::open_closed(0.0, 1000.0), w.gear_ratio);
+  w.motor_time_constant = p.get_double("wheel_speed.motor_time_constant", Range::open_closed(0.0, 10.0), w.motor_time_constant);
+  w.max_motor_rpm = p.get_double("wheel_speed.max_motor_rpm", Range::open_closed(0.0, 1e5), w.max_motor_rpm);
+  w.load_friction = vec3(p.get_doubles("wheel_speed.load_friction", 3, friction, list(w.load_friction)));
+  const std::string init = p.get_string("initial_state", {"on_reference", "given"}, "on_reference");
+  c.initial = init == "on_reference" ? InitialState::OnReference : InitialState::Given;
+  c.initial_q = vec3(p.get_doubles("initial.q", 3, Range::any(), list(c.initial_q)));
+  c.initial_q_dot = vec3(p.get_doubles("initial.q_dot", 3, Range::any(), list(c.initial_q_dot)));
+  c.initial_offset = vec3(p.get_doubles("initial.offset", 3, Range::any(), list(c.initial_offset)));
+  return c;
+}
+
+ObserverConfig load_observer(const ParameterSet& p) {
+  ObserverConfig c;
+  const std::string type = p.get_string("type", {"ideal", "sliding_mode"}, "ideal");
+  c.kind = type == "ideal" ? ObserverKind::Ideal : ObserverKind::SlidingMode;
+  auto& s = c.sliding_mode;
+  s.mu = p.get_double("sliding_mode.mu", Range::open_closed(0.0, 1e6), s.mu);
+  s.xi = p.get_double("sliding_mode.xi", Range::open_closed(0.0, 1e6), s.xi);
+  s.filter_gain = p.get_double("sliding_mode.filter_gain", Range::open_closed(0.0, 1e6), s.filter_gain);
+  s.substeps = p.get_int("sliding_mode.substeps", Range::closed(1, 100000), s.substeps);
+  return c;
+}
+
+control::ControllerParams load_controller(const ParameterSet& p) {
+  control::ControllerParams c;
+  const std::string type = p.get_string("type", {"intelligent", "conventional"}, "intelligent");
+  control::parse_kind(type, c.kind);
+  c.robot = load_robot(p);
+  c.inertia_scale = p.get_double("inertia_scale", Range::open_closed(0.0, 100.0), c.inertia_scale);
+  c.lambda = vec3(p.get_doubles("lambda", 3, Range::open_closed(0.0, 1e4), list(c.lambda)));
+  c.gamma = vec3(p.get_doubles("rbf.gamma", 3, Range::open_closed(0.0, 1e4), list(c.gamma)));
+  c.eta = vec3(p.get_doubles("rbf.eta", 3, Range::open_closed(0.0, 1e6), list(c.eta)));
+  c.weight_bound = vec3(p.get_doubles("rbf.weight_bound", 3, Range::open_closed(0.0, 1e6), list(c.weight_bound)));
+  c.projection = p.get_bool("rbf.projection", c.projection);
+  if (p.has("rbf.centres") || p.has("rbf.widths") || p.has("rbf.neurons")) {
+    const int n = p.get_int("rbf.neurons", Range::closed(1, control::kMaxNeurons), 7);
+    const auto centres = p.get_doubles("rbf.centres", n, Range::closed(-100.0, 100.0));
+    const auto widths = p.get_doubles("rbf.widths", n, Range::open_closed(0.0, 100.0));
+    c.shape.neurons = n;
+    for (int j = 0; j < n; ++j) {
+      c.shape.centre_over_gamma[j] = centres[j];
+      c.shape.width_over_gamma[j] = widths[j];
+    }
+  }
+  auto& t = c.torque_to_speed;
+  const std::string mode = p.get_string("torque_to_speed.mode", {"gain", "filter"}, "gain");
+  t.mode = mode == "gain" ? control::TorqueToSpeedParams::Mode::Gain : control::TorqueToSpeedParams::Mode::Filter;
+  t.gain = p.get_double("torque_to_speed.gain", Range::open_closed(0.0, 1e7), t.gain);
+  t.filter_input_gain = p.get_double("torque_to_speed.filter_input_gain", Range::open_closed(0.0, 1e7), t.filter_input_gain);
+  t.filter_pole = p.get_double("torque_to_speed.filter_pole", Range::open_closed(0.0, 1e5), t.filter_pole);
+  t.clamp_rpm = p.get_double("torque_to_speed.clamp_rpm", Range::open_closed(0.0, 1e6), t.clamp_rpm);
+  return c;
+}
+
+Scenario load_scenario(const std::vector<std::string>& files, const std::vector<std::string>& overrides,
+                       const std::string& ns) {
+  auto node = [&](const char* name) {
+    ParameterSet p = ParameterSet::load(files, name, ns);
+    const std::string prefix = std::string(name) + ".";
+    for (const auto& o : overrides) {
+      if (o.rfind(prefix, 0) == 0) p.set_override(o.substr(prefix.size()));
+    }
+    return p;
+  };
+  for (const auto& o : overrides) {
+    const auto dot = o.find('.');
+    const std::string head = dot == std::string::npos ? o : o.substr(0, dot);
+    if (head != kTrajectoryNode && head != kPlantNode && head != kObserverNode && head != kControllerNode)
+      throw ConfigError("command line", o,
+                        "an override is node.key=value with node one of trajectory|plant|observer|controller");
+  }
+  Scenario s;
+  ParameterSet traj = node(kTrajectoryNode), plant = node(kPlantNode), obs = node(kObserverNode),
+               ctrl = node(kControllerNode);
+  s.run = load_run(plant);
+  s.trajectory = load_trajectory(traj);
+  s.plant = load_plant(plant, s.run);
+  s.observer = load_observer(obs);
+  s.controller = load_controller(ctrl);
+  // Every node reads the shared run clock; make sure all agree (they do when it is in /**).
+  for (const ParameterSet* p : {&traj, &obs, &ctrl}) {
+    const RunParams r = load_run(*p);
+    if (r.control_rate != s.run.control_rate || r.duration != s.run.duration)
+      throw ConfigError(p->origin("control_rate"), p->node_name() + ".control_rate",
+                        "every node must run with the same control_rate and duration (put them under /**)");
+  }
+  for (const ParameterSet* p : {&traj, &plant, &obs, &ctrl}) p->check_all_used();
+  return s;
+}
+
+sim::PlantState initial_state(const PlantConfig& plant, const trajectory::TrajectoryParams& traj) {
+  sim::PlantState st;
+  if (plant.initial == InitialState::OnReference) {
+    const auto ref = trajectory::evaluate(traj, 0.0);  // the paper starts on the reference
+    st.q = ref.q + plant.initial_offset;
+    st.q_dot = ref.q_dot;
+  } else {
+    st.q = plant.initial_q;
+    st.q_dot = plant.initial_q_dot;
+  }
+  st.wheel_speed = model::body_to_wheel(plant.torque.robot, st.q(2)) * st.q_dot;
+  return st;
+}
+
+sim::PlantState initial_state(const Scenario& s) { return initial_state(s.plant, s.trajectory); }
+
+}  // namespace omni::bringup

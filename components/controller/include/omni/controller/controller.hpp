@@ -1,0 +1,123 @@
+// The paper's controllers (Sec. 3):
+//   combined error       s = e_dot + Lambda e                                   (Eq. 20)
+//   RBF estimate         d_hat_i = w_i^T psi_i(s_i)                             (Eq. 22)
+//   control law          tau = M_hat T_r^-1 (-f - d_hat + q_d_ddot
+//                                            - 2 Lambda e_dot - Lambda^2 e)    (Eq. 18)
+//   weight update        w_i_dot = eta_i s_i psi_i with projection onto
+//                        ||w_i|| <= mu_i                                        (Eq. 24)
+// Computed torque ("conventional") is the same law with d_hat = 0.
+//
+// Eq. 24 is discretised as one explicit Euler step over the control period followed by a
+// radial clamp onto the ball ||w|| <= mu: unlike the tangential projection alone, the clamp
+// keeps the bound exactly (the authors' code let an Euler step jump out of the ball and
+// never come back, see reference-data/README.md). Inside the ball the update is untouched.
+//
+// The torque-to-wheel-speed stage used on the real robot turns tau into motor rpm set
+// points: either the memoryless gain the experiment really applied (rpm = K tau), or the
+// first-order filter its code meant, with the +-3600 rpm clamp of the robot.
+//
+// No heap allocation: fixed-capacity arrays, the state in a plain struct.
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <string>
+
+#include "omni/observer/observer.hpp"
+#include "omni/sim/robot_model.hpp"
+#include "omni/trajectory/trajectory.hpp"
+
+namespace omni::control {
+
+using model::Mat3;
+using model::Vec3;
+
+constexpr int kMaxNeurons = 16;
+
+enum class ControllerKind { Conventional, Intelligent };
+const char* kind_name(ControllerKind k);
+bool parse_kind(const std::string& name, ControllerKind& out);
+
+// One Gaussian RBF network with a single input s_i (Fig. 3):
+//   psi_j(s) = exp(-0.5 ((s - c_j) / sigma_j)^2).
+struct RbfNetwork {
+  int neurons = 0;
+  std::array<double, kMaxNeurons> centre{};
+  std::array<double, kMaxNeurons> inverse_width{};  // 1 / sigma_j
+};
+
+// Sec. 4.1: c = gamma [-1/2 -1/4 -1/8 0 1/8 1/4 1/2], sigma = gamma [1/3 1/5 1/15 1/30 1/15 1/5 1/3].
+struct RbfShape {
+  int neurons = 7;
+  std::array<double, kMaxNeurons> centre_over_gamma{-0.5, -0.25, -0.125, 0.0, 0.125, 0.25, 0.5};
+  std::array<double, kMaxNeurons> width_over_gamma{1.0 / 3, 1.0 / 5, 1.0 / 15, 1.0 / 30,
+                                                   1.0 / 15, 1.0 / 5,  1.0 / 3};
+};
+
+RbfNetwork make_network(const RbfShape& shape, double gamma);
+
+// Activations psi(s) into out[0..neurons).
+void activations(const RbfNetwork& net, double s, std::array<double, kMaxNeurons>& out);
+
+struct TorqueToSpeedParams {
+  enum class Mode { Gain, Filter } mode = Mode::Gain;
+  double gain = 1760.1;          // rpm per unit torque: what the experiment applied
+  double filter_input_gain = 28.95;  // omega_dot = a tau - b omega (the authors' filter)
+  double filter_pole = 1.0;          // b, 1/s
+  double clamp_rpm = 3600.0;         // motor set point limit of the Robotino
+  // The filter's output is scaled so that its DC gain equals `gain`: the two modes then
+  // agree in steady state and differ only by the lag 1/b.
+};
+
+struct ControllerParams {
+  ControllerKind kind = ControllerKind::Intelligent;
+  model::RobotParams robot;           // the controller's model of the robot
+  double inertia_scale = 1.1;         // M_hat = inertia_scale * M (10 % error, Sec. 4.1)
+  Vec3 lambda{1.0, 1.0, 1.0};         // Lambda (Sec. 4.1)
+  Vec3 gamma{0.5, 0.5, 3.0};          // network input ranges (Sec. 4.1)
+  Vec3 eta{30.0, 30.0, 35.0};         // learning rates (Sec. 4.1)
+  Vec3 weight_bound{10.0, 10.0, 10.0};  // mu_i of Eq. 24 (not given by the paper; see README)
+  bool projection = true;             // false: plain w_dot = eta s psi (no bound)
+  RbfShape shape;
+  TorqueToSpeedParams torque_to_speed;
+};
+
+// Constants derived once from the parameters.
+struct Controller {
+  ControllerParams params;
+  Mat3 model_inertia;           // M_hat
+  Mat3 model_inertia_inverse;   // M_hat^-1
+  Mat3 torque_map;              // M_hat T_r(0)^-1: tau = torque_map R(-phi) v (Eq. 18)
+  std::array<RbfNetwork, 3> networks;
+  explicit Controller(const ControllerParams& p);
+};
+
+struct ControllerState {
+  std::array<std::array<double, kMaxNeurons>, 3> weights{};  // w_i, start at zero (Sec. 4.1)
+  Vec3 filter_output = Vec3::Zero();                         // torque-to-speed filter state
+};
+
+struct ControllerOutput {
+  Vec3 error = Vec3::Zero();        // q~ = q - q_d
+  Vec3 error_dot = Vec3::Zero();    // q~_dot
+  Vec3 combined_error = Vec3::Zero();  // s (Eq. 20)
+  Vec3 d_hat = Vec3::Zero();        // Eq. 22 (zero for computed torque)
+  Vec3 torque = Vec3::Zero();       // Eq. 18
+  Vec3 wheel_speed_rpm = Vec3::Zero();  // motor set points after the torque-to-speed stage
+  Vec3 weight_norm = Vec3::Zero();  // ||w_i|| after the update
+};
+
+// One control period: law with the current weights, then the weight update for the next.
+ControllerOutput step(const Controller& c, ControllerState& state,
+                      const trajectory::ReferencePoint& ref, const observer::Estimate& est,
+                      double dt);
+
+// Eq. 24 discretised: w <- w + dt eta s psi, then radial clamp to ||w|| <= mu.
+void update_weights(std::array<double, kMaxNeurons>& w, int neurons,
+                    const std::array<double, kMaxNeurons>& psi, double s, double eta, double mu,
+                    double dt, bool projection);
+
+// The torque-to-wheel-speed stage (per wheel).
+Vec3 torque_to_speed(const TorqueToSpeedParams& p, Vec3& filter_state, const Vec3& torque, double dt);
+
+}  // namespace omni::control

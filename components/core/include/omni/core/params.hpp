@@ -1,0 +1,108 @@
+// Parameters in the ROS 2 params-file layout:
+//
+//   /**:                       # every node
+//     ros__parameters: {control_rate: 10.0}
+//   controller:                # one node by name (or /<namespace>/<name>)
+//     ros__parameters:
+//       type: intelligent
+//       rbf: {eta: [30.0, 30.0, 35.0]}   # nested maps become dotted names: rbf.eta
+//
+// A ParameterSet holds the parameters of one node, merged from the files in order
+// (later files and then command-line overrides win), each value remembering the file it
+// came from so that every error names file, key and the allowed range.
+// YAML only, no middleware: the direct runner and the DDS components share it.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+namespace omni::params {
+
+// A configuration mistake. Its message names the file, the key and what is allowed;
+// command-line tools turn it into exit code 2.
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(std::string file, std::string key, const std::string& message);
+  const std::string& file() const { return file_; }
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string file_, key_;
+};
+
+// An interval for numeric parameters; the message prints it as e.g. "(0, inf)".
+struct Range {
+  double min = -1e308, max = 1e308;
+  bool min_open = false, max_open = false;
+  static Range positive() { return {0.0, 1e308, true, false}; }
+  static Range non_negative() { return {0.0, 1e308, false, false}; }
+  static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+  static Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }
+  static Range any() { return {}; }
+  bool contains(double v) const;
+  std::string describe() const;
+};
+
+class ParameterSet {
+ public:
+  ParameterSet() = default;
+  // Parameters of node `node_name` in namespace `ns` ("/omni"), from the files in order.
+  // Throws ConfigError on unreadable files or a layout that is not a params file.
+  static ParameterSet load(const std::vector<std::string>& files, const std::string& node_name,
+                           const std::string& ns = "");
+
+  // "key=value" (value parsed as YAML: 1.5, [1, 2, 3], true, text); later wins.
+  void set_override(const std::string& assignment, const std::string& origin = "command line");
+  void set(const std::string& key, const YAML::Node& value, const std::string& origin);
+
+  const std::string& node_name() const { return node_; }
+  bool has(const std::string& key) const;
+
+  // Typed getters. Without a default a missing key is an error.
+  double get_double(const std::string& key, Range range = Range::any(),
+                    std::optional<double> fallback = std::nullopt) const;
+  int get_int(const std::string& key, Range range = Range::any(),
+              std::optional<int> fallback = std::nullopt) const;
+  bool get_bool(const std::string& key, std::optional<bool> fallback = std::nullopt) const;
+  std::string get_string(const std::string& key, const std::vector<std::string>& allowed = {},
+                         std::optional<std::string> fallback = std::nullopt) const;
+  // A list of exactly `size` numbers (size < 0: any length >= 1), each within range.
+  std::vector<double> get_doubles(const std::string& key, int size, Range range = Range::any(),
+                                  std::optional<std::vector<double>> fallback = std::nullopt) const;
+
+  // After a component has read what it knows: keys set for this very node (not through /**)
+  // that nobody read are typos; throws ConfigError naming the first.
+  void check_all_used() const;
+
+  // The file a key came from ("" if not set), for messages.
+  std::string origin(const std::string& key) const;
+  std::string describe_origin() const;  // the files that were loaded, for messages
+
+  // All keys (for diagnostics and tools).
+  std::vector<std::string> keys() const;
+
+ private:
+  struct Entry {
+    YAML::Node value;
+    std::string origin;
+    bool wildcard = false;  // came from "/**"
+  };
+  const Entry* find(const std::string& key) const;
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+
+  std::string node_;
+  std::vector<std::string> files_;
+  std::map<std::string, Entry> entries_;
+  mutable std::set<std::string> used_;
+};
+
+// Split "a=b" -> ("a", "b"); throws std::invalid_argument.
+std::pair<std::string, std::string> split_assignment(const std::string& text);
+
+}  // namespace omni::params

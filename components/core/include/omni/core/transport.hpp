@@ -1,0 +1,201 @@
+// omni::core transport: the one small layer over Fast DDS (DESIGN.md, layer 2).
+//
+// Everything above this layer talks to DDS through these types only; no Fast
+// DDS header is reachable from here (the implementation lives behind pimpl in
+// components/core/src/). Message types are the fastddsgen-generated structs
+// listed in messages.hpp.
+//
+// Model (ROS 2-like, simplified):
+//   * one Context per process = one DomainParticipant + one executor;
+//   * every subscription callback and every posted task runs on the thread
+//     that calls spin()/spin_once(), one at a time, in arrival order (one
+//     FIFO queue per Context), so components need no locks and lockstep
+//     simulation runs are deterministic;
+//   * intra-process: a publish() on a topic with subscriptions in the same
+//     Context hands the message to them without CDR serialisation, and writes
+//     to DDS only when a reader in another participant is matched.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "omni/core/messages.hpp"
+
+namespace omni::core {
+
+// ---------------------------------------------------------------------------
+// QoS
+
+struct QosProfile {
+  enum class Reliability { Reliable, BestEffort };
+  enum class Durability { Volatile, TransientLocal };
+  Reliability reliability = Reliability::Reliable;
+  Durability durability = Durability::Volatile;
+  int depth = 1000;  // KEEP_LAST depth (DDS history and the executor queue per subscription)
+};
+
+// Control-path topics: RELIABLE, VOLATILE, KEEP_LAST 1000.
+// RELIABLE because the controller and the lockstep simulator must see every
+// sample (a missing wheel command stalls lockstep). The deep history is
+// cheap for these small, bounded messages and means a monitor (or an
+// executor) that falls behind for a burst of a few seconds at 400 Hz loses
+// nothing, instead of the writer overwriting unacknowledged samples. A
+// RELIABLE writer still matches rclpy's defaults (RELIABLE, depth 10) and
+// `ros2 topic echo` (BEST_EFFORT).
+QosProfile control_path_qos();
+
+// Sensor-style streams where only the newest samples matter: BEST_EFFORT,
+// VOLATILE, KEEP_LAST 10 (like rclcpp::SensorDataQoS).
+QosProfile sensor_qos();
+
+// ---------------------------------------------------------------------------
+// Names
+
+// ROS name -> DDS topic name, as rmw_fastrtps does it:
+//   ("/omni", "reference") -> "rt/omni/reference"
+//   ("/omni", "/clock")    -> "rt/clock"      (absolute topic ignores ns)
+//   ("", "x")              -> "rt/x"
+// Throws std::invalid_argument if the namespace or topic is not a valid ROS
+// name (empty topic, relative namespace, empty or digit-leading tokens,
+// characters outside [A-Za-z0-9_], trailing '/', '//', '~' or '{}'
+// substitutions, or longer than 247 characters).
+std::string dds_topic_name(const std::string& ns, const std::string& topic);
+
+// ---------------------------------------------------------------------------
+// Endpoints
+
+struct MessageInfo {
+  int64_t source_timestamp_ns = 0;     // writer's clock (system_clock, ns since epoch) at publish
+  int64_t reception_timestamp_ns = 0;  // this process's clock when the sample arrived
+  bool intra_process = false;          // handed over inside this Context, never serialised
+  uint64_t publisher_id = 0;           // stable hash of the writer's DDS GUID (same value on both paths)
+};
+
+struct ContextOptions {
+  int domain_id = -1;                    // -1: ROS_DOMAIN_ID from the environment, else 0
+  std::string participant_name = "omni";
+  std::string profile_file;              // Fast DDS XML profiles; "" -> env OMNI_FASTDDS_PROFILE, else Fast DDS defaults
+  std::string profile_name;              // participant profile in that file; "" -> its default profile
+  bool intra_process = true;             // co-located publishers hand messages to local subscriptions without serialisation
+  std::string user_data = "enclave=/;";  // participant USER_DATA; ROS 2 (rmw_fastrtps) announces its enclave this way
+};
+
+namespace detail {
+class ContextCore;
+template <class T> class PublisherImpl;
+template <class T> class SubscriptionImpl;
+}  // namespace detail
+
+template <class T>
+class Publisher {
+  static_assert(is_message_type_v<T>, "T is not in OMNI_CORE_MESSAGE_TYPES (omni/core/messages.hpp)");
+
+ public:
+  Publisher(const Publisher&) = delete;
+  Publisher& operator=(const Publisher&) = delete;
+  ~Publisher();
+
+  // Thread-safe. Delivers to local subscriptions (intra-process) and to
+  // remote DDS readers. After the Context is destroyed this is a no-op.
+  void publish(const T& msg);
+
+  // Remote DDS readers + local intra-process subscriptions.
+  size_t matched_subscriptions() const;
+  bool wait_for_subscriptions(size_t n, std::chrono::milliseconds timeout) const;
+
+  // RELIABLE writers: block until every matched remote reader acknowledged
+  // everything published so far (use before a process exits).
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const;
+
+  uint64_t published() const;
+  const std::string& topic() const;
+
+ private:
+  friend class Context;
+  explicit Publisher(std::shared_ptr<detail::PublisherImpl<T>> impl);
+  std::shared_ptr<detail::PublisherImpl<T>> impl_;
+};
+
+template <class T>
+class Subscription {
+  static_assert(is_message_type_v<T>, "T is not in OMNI_CORE_MESSAGE_TYPES (omni/core/messages.hpp)");
+
+ public:
+  using Callback = std::function<void(const T&, const MessageInfo&)>;
+
+  Subscription(const Subscription&) = delete;
+  Subscription& operator=(const Subscription&) = delete;
+  // Stops delivery: messages still queued for this subscription are dropped.
+  ~Subscription();
+
+  // Remote DDS writers + local intra-process publishers.
+  size_t matched_publishers() const;
+  bool wait_for_publishers(size_t n, std::chrono::milliseconds timeout) const;
+
+  uint64_t received() const;  // messages handed to the callback
+  uint64_t dropped() const;   // messages discarded because `depth` were already waiting for the executor
+  const std::string& topic() const;
+
+ private:
+  friend class Context;
+  explicit Subscription(std::shared_ptr<detail::SubscriptionImpl<T>> impl);
+  std::shared_ptr<detail::SubscriptionImpl<T>> impl_;
+};
+
+// ---------------------------------------------------------------------------
+// Context
+
+class Context {
+ public:
+  // Throws std::runtime_error if the profile file cannot be loaded or the
+  // participant cannot be created.
+  explicit Context(const ContextOptions& options = {});
+  // Shuts the executor down and deletes every DDS entity; publishers and
+  // subscriptions that outlive the Context become inert.
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  // `dds_topic` is the DDS name (see dds_topic_name()). All endpoints of one
+  // topic in a Context must use the same T (std::invalid_argument otherwise).
+  template <class T>
+  std::shared_ptr<Publisher<T>> create_publisher(const std::string& dds_topic,
+                                                 const QosProfile& qos = control_path_qos());
+
+  template <class T>
+  std::shared_ptr<Subscription<T>> create_subscription(
+      const std::string& dds_topic, std::function<void(const T&, const MessageInfo&)> callback,
+      const QosProfile& qos = control_path_qos());
+
+  // Executor. Only one thread may spin at a time (std::logic_error otherwise);
+  // exceptions thrown by callbacks propagate out of spin()/spin_once().
+  void spin();                                       // until shutdown()
+  bool spin_once(std::chrono::nanoseconds timeout);  // run at most one queued item; false on timeout or shutdown
+  void post(std::function<void()> task);             // thread-safe; dropped after shutdown()
+  void shutdown();                                   // thread-safe; spin() returns; final
+  bool ok() const;
+
+  int domain_id() const;
+  bool intra_process() const;
+  size_t queued() const;  // items waiting for the executor (diagnostics)
+
+ private:
+  std::shared_ptr<detail::ContextCore> core_;
+};
+
+// ---------------------------------------------------------------------------
+// Test hooks
+
+namespace debug {
+// Process-wide count of CDR serialize()/deserialize() calls made by Fast DDS
+// through the middleware's TopicDataTypes (all message types). Tests use it
+// to prove that intra-process delivery does not serialise.
+uint64_t serialize_calls();
+uint64_t deserialize_calls();
+}  // namespace debug
+
+}  // namespace omni::core

@@ -1,0 +1,92 @@
+// Explicit instantiation of the endpoint templates for every wire type.
+// The list lives in omni/core/messages.hpp (OMNI_CORE_MESSAGE_TYPES); adding
+// a type there is all it takes.
+#include "builtin_interfaces/msg/TimePubSubTypes.h"
+#include "omni_msgs/msg/ControllerStatusPubSubTypes.h"
+#include "omni_msgs/msg/GroundTruthPubSubTypes.h"
+#include "omni_msgs/msg/MeasuredPosePubSubTypes.h"
+#include "omni_msgs/msg/ReferencePubSubTypes.h"
+#include "omni_msgs/msg/StateEstimatePubSubTypes.h"
+#include "omni_msgs/msg/WheelCommandPubSubTypes.h"
+#include "rosgraph_msgs/msg/ClockPubSubTypes.h"
+#include "transport_impl.hpp"
+
+namespace omni::core {
+
+// --- public wrappers: forward to the pimpl -----------------------------------
+
+template <class T>
+Publisher<T>::Publisher(std::shared_ptr<detail::PublisherImpl<T>> impl) : impl_(std::move(impl)) {}
+template <class T>
+Publisher<T>::~Publisher() = default;
+template <class T>
+void Publisher<T>::publish(const T& msg) { impl_->publish(msg); }
+template <class T>
+size_t Publisher<T>::matched_subscriptions() const { return impl_->matched_subscriptions(); }
+template <class T>
+bool Publisher<T>::wait_for_subscriptions(size_t n, std::chrono::milliseconds timeout) const {
+  return impl_->wait_for_subscriptions(n, timeout);
+}
+template <class T>
+bool Publisher<T>::wait_for_acknowledgments(std::chrono::milliseconds timeout) const {
+  return impl_->wait_for_acknowledgments(timeout);
+}
+template <class T>
+uint64_t Publisher<T>::published() const { return impl_->published(); }
+template <class T>
+const std::string& Publisher<T>::topic() const { return impl_->topic(); }
+
+template <class T>
+Subscription<T>::Subscription(std::shared_ptr<detail::SubscriptionImpl<T>> impl) : impl_(std::move(impl)) {}
+template <class T>
+Subscription<T>::~Subscription() = default;
+template <class T>
+size_t Subscription<T>::matched_publishers() const { return impl_->matched_publishers(); }
+template <class T>
+bool Subscription<T>::wait_for_publishers(size_t n, std::chrono::milliseconds timeout) const {
+  return impl_->wait_for_publishers(n, timeout);
+}
+template <class T>
+uint64_t Subscription<T>::received() const { return impl_->received(); }
+template <class T>
+uint64_t Subscription<T>::dropped() const { return impl_->dropped(); }
+template <class T>
+const std::string& Subscription<T>::topic() const { return impl_->topic(); }
+
+template <class T>
+std::shared_ptr<Publisher<T>> Context::create_publisher(const std::string& dds_topic, const QosProfile& qos) {
+  auto impl = std::make_shared<detail::PublisherImpl<T>>(core_, dds_topic, qos);
+  return std::shared_ptr<Publisher<T>>(new Publisher<T>(std::move(impl)));
+}
+
+template <class T>
+std::shared_ptr<Subscription<T>> Context::create_subscription(const std::string& dds_topic,
+                                                              std::function<void(const T&, const MessageInfo&)> cb,
+                                                              const QosProfile& qos) {
+  auto impl = std::make_shared<detail::SubscriptionImpl<T>>(core_, dds_topic, std::move(cb), qos);
+  impl->start();
+  return std::shared_ptr<Subscription<T>>(new Subscription<T>(std::move(impl)));
+}
+
+// --- one block per type ---------------------------------------------------------
+
+#define OMNI_CORE_INSTANTIATE(pkg, Type)                                                          \
+  namespace detail {                                                                               \
+  template <>                                                                                      \
+  struct PubSubTypeOf<pkg::msg::Type> {                                                            \
+    using type = pkg::msg::Type##PubSubType;                                                       \
+  };                                                                                               \
+  template class PublisherImpl<pkg::msg::Type>;                                                    \
+  template class SubscriptionImpl<pkg::msg::Type>;                                                 \
+  }                                                                                                \
+  template class Publisher<pkg::msg::Type>;                                                        \
+  template class Subscription<pkg::msg::Type>;                                                     \
+  template std::shared_ptr<Publisher<pkg::msg::Type>> Context::create_publisher<pkg::msg::Type>(  \
+      const std::string&, const QosProfile&);                                                      \
+  template std::shared_ptr<Subscription<pkg::msg::Type>> Context::create_subscription<pkg::msg::Type>( \
+      const std::string&, std::function<void(const pkg::msg::Type&, const MessageInfo&)>, const QosProfile&);
+
+OMNI_CORE_MESSAGE_TYPES(OMNI_CORE_INSTANTIATE)
+#undef OMNI_CORE_INSTANTIATE
+
+}  // namespace omni::core

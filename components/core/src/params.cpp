@@ -1,0 +1,269 @@
+#include "omni/core/params.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace omni::params {
+
+namespace {
+std::string format_number(double v) {
+  if (v >= 1e308) return "inf";
+  if (v <= -1e308) return "-inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return buf;
+}
+
+std::string node_to_text(const YAML::Node& n) {
+  YAML::Emitter e;
+  e.SetSeqFormat(YAML::Flow);
+  e.SetMapFormat(YAML::Flow);
+  e << n;
+  return e.c_str();
+}
+
+void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::string, YAML::Node>& out,
+             const std::string& file) {
+  if (node.IsMap()) {
+    for (const auto& kv : node) {
+      const std::string key = kv.first.as<std::string>();
+      if (key.empty()) throw ConfigError(file, prefix, "empty parameter name");
+      flatten(kv.second, prefix.empty() ? key : prefix + "." + key, out, file);
+    }
+  } else {
+    out[prefix] = node;
+  }
+}
+}  // namespace
+
+ConfigError::ConfigError(std::string file, std::string key, const std::string& message)
+    : std::runtime_error((file.empty() ? std::string("<parameters>") : file) +
+                         (key.empty() ? std::string() : ": key '" + key + "'") + ": " + message),
+      file_(std::move(file)),
+      key_(std::move(key)) {}
+
+bool Range::contains(double v) const {
+  if (!std::isfinite(v)) return false;
+  if (min_open ? !(v > min) : !(v >= min)) return false;
+  if (max_open ? !(v < max) : !(v <= max)) return false;
+  return true;
+}
+
+std::string Range::describe() const {
+  return std::string(min_open ? "(" : "[") + format_number(min) + ", " + format_number(max) +
+         (max_open || max >= 1e308 ? ")" : "]");
+}
+
+ParameterSet ParameterSet::load(const std::vector<std::string>& files, const std::string& node_name,
+                                const std::string& ns) {
+  ParameterSet set;
+  set.node_ = node_name;
+  set.files_ = files;
+  std::string full = ns;
+  if (!full.empty() && full.back() != '/') full += "/";
+  if (!full.empty() && full.front() != '/') full = "/" + full;
+  full += node_name;
+  for (const auto& file : files) {
+    YAML::Node root;
+    try {
+      root = YAML::LoadFile(file);
+    } catch (const YAML::BadFile&) {
+      throw ConfigError(file, "", "cannot open the parameter file");
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(file, "", std::string("not valid YAML: ") + e.what());
+    }
+    if (root.IsNull()) continue;
+    if (!root.IsMap())
+      throw ConfigError(file, "", "a parameter file maps node names to {ros__parameters: {...}}");
+    // Wildcard first, so that a node's own section overrides it within a file.
+    for (int pass = 0; pass < 2; ++pass) {
+      for (const auto& kv : root) {
+        const std::string key = kv.first.as<std::string>();
+        const bool wildcard = key == "/**";
+        const bool mine = key == node_name || key == full || key == "/" + node_name ||
+                          (!ns.empty() && key == full.substr(1));
+        if ((pass == 0 && !wildcard) || (pass == 1 && !mine)) continue;
+        const YAML::Node section = kv.second;
+        if (!section.IsMap() || !section["ros__parameters"])
+          throw ConfigError(file, key, "a node section must hold a 'ros__parameters' map");
+        const YAML::Node params = section["ros__parameters"];
+        if (!params.IsMap() && !params.IsNull())
+          throw ConfigError(file, key + ".ros__parameters", "must be a map of parameters");
+        std::map<std::string, YAML::Node> flat;
+        if (params.IsMap()) flatten(params, "", flat, file);
+        for (auto& [k, v] : flat) set.entries_[k] = Entry{v, file, wildcard};
+      }
+    }
+  }
+  return set;
+}
+
+std::pair<std::string, std::string> split_assignment(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw std::invalid_argument("expected key=value, got '" + text + "'");
+  std::string key = text.substr(0, eq);
+  if (!key.empty() && key.back() == ':') key.pop_back();  // accept ROS 2's key:=value
+  return {key, text.substr(eq + 1)};
+}
+
+void ParameterSet::set_override(const std::string& assignment, const std::string& origin) {
+  std::pair<std::string, std::string> kv;
+  try {
+    kv = split_assignment(assignment);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(origin, "", e.what());
+  }
+  YAML::Node value;
+  try {
+    value = YAML::Load(kv.second);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(origin, kv.first, std::string("value is not valid YAML: ") + e.what());
+  }
+  set(kv.first, value, origin);
+}
+
+void ParameterSet::set(const std::string& key, const YAML::Node& value, const std::string& origin) {
+  entries_[key] = Entry{value, origin, false};
+}
+
+bool ParameterSet::has(const std::string& key) const { return entries_.count(key) != 0; }
+
+const ParameterSet::Entry* ParameterSet::find(const std::string& key) const {
+  auto it = entries_.find(key);
+  if (it == entries_.end()) return nullptr;
+  used_.insert(key);
+  return &it->second;
+}
+
+std::string ParameterSet::origin(const std::string& key) const {
+  auto it = entries_.find(key);
+  return it == entries_.end() ? std::string() : it->second.origin;
+}
+
+std::string ParameterSet::describe_origin() const {
+  std::string s;
+  for (const auto& f : files_) s += (s.empty() ? "" : ", ") + f;
+  return s.empty() ? "<no parameter file>" : s;
+}
+
+std::vector<std::string> ParameterSet::keys() const {
+  std::vector<std::string> k;
+  for (const auto& kv : entries_) k.push_back(kv.first);
+  return k;
+}
+
+void ParameterSet::fail(const std::string& key, const std::string& message) const {
+  const std::string file = origin(key);
+  auto it = entries_.find(key);
+  // A key from the "/**" section is named as written there; a node's own key with its node.
+  const std::string prefix = it != entries_.end() && it->second.wildcard ? "/**." : node_.empty() ? "" : node_ + ".";
+  throw ConfigError(file.empty() ? describe_origin() : file, prefix + key, message);
+}
+
+namespace {
+bool to_double(const YAML::Node& n, double& out) {
+  if (!n.IsScalar()) return false;
+  const std::string text = n.Scalar();
+  // yaml-cpp would accept "true" or ".inf"; parameters must be plain finite numbers.
+  try {
+    size_t used = 0;
+    out = std::stod(text, &used);
+    if (used != text.size()) return false;
+  } catch (...) {
+    return false;
+  }
+  return std::isfinite(out);
+}
+}  // namespace
+
+double ParameterSet::get_double(const std::string& key, Range range, std::optional<double> fallback) const {
+  const Entry* e = find(key);
+  if (!e) {
+    if (fallback) return *fallback;
+    fail(key, "missing (a number in " + range.describe() + " is required)");
+  }
+  double v = 0;
+  if (!to_double(e->value, v)) fail(key, "expected a number in " + range.describe() + ", got " + node_to_text(e->value));
+  if (!range.contains(v)) fail(key, "value " + format_number(v) + " is outside the allowed range " + range.describe());
+  return v;
+}
+
+int ParameterSet::get_int(const std::string& key, Range range, std::optional<int> fallback) const {
+  const Entry* e = find(key);
+  if (!e) {
+    if (fallback) return *fallback;
+    fail(key, "missing (an integer in " + range.describe() + " is required)");
+  }
+  double v = 0;
+  if (!to_double(e->value, v) || std::floor(v) != v || std::fabs(v) > 2e9)
+    fail(key, "expected an integer in " + range.describe() + ", got " + node_to_text(e->value));
+  if (!range.contains(v)) fail(key, "value " + format_number(v) + " is outside the allowed range " + range.describe());
+  return static_cast<int>(v);
+}
+
+bool ParameterSet::get_bool(const std::string& key, std::optional<bool> fallback) const {
+  const Entry* e = find(key);
+  if (!e) {
+    if (fallback) return *fallback;
+    fail(key, "missing (true or false is required)");
+  }
+  if (e->value.IsScalar()) {
+    const std::string s = e->value.Scalar();
+    if (s == "true" || s == "True") return true;
+    if (s == "false" || s == "False") return false;
+  }
+  fail(key, "expected true or false, got " + node_to_text(e->value));
+}
+
+std::string ParameterSet::get_string(const std::string& key, const std::vector<std::string>& allowed,
+                                     std::optional<std::string> fallback) const {
+  std::string choices;
+  for (const auto& a : allowed) choices += (choices.empty() ? "" : "|") + a;
+  const Entry* e = find(key);
+  if (!e) {
+    if (fallback) return *fallback;
+    fail(key, allowed.empty() ? "missing (a string is required)" : "missing (one of " + choices + ")");
+  }
+  if (!e->value.IsScalar()) fail(key, "expected a string, got " + node_to_text(e->value));
+  const std::string v = e->value.Scalar();
+  if (!allowed.empty()) {
+    bool ok = false;
+    for (const auto& a : allowed) ok = ok || a == v;
+    if (!ok) fail(key, "'" + v + "' is not allowed (one of " + choices + ")");
+  }
+  return v;
+}
+
+std::vector<double> ParameterSet::get_doubles(const std::string& key, int size, Range range,
+                                              std::optional<std::vector<double>> fallback) const {
+  const std::string shape = size < 0 ? "a list of numbers" : "a list of " + std::to_string(size) + " numbers";
+  const Entry* e = find(key);
+  if (!e) {
+    if (fallback) return *fallback;
+    fail(key, "missing (" + shape + " in " + range.describe() + " is required)");
+  }
+  if (!e->value.IsSequence()) fail(key, "expected " + shape + " in " + range.describe() + ", got " + node_to_text(e->value));
+  if ((size >= 0 && static_cast<int>(e->value.size()) != size) || e->value.size() == 0)
+    fail(key, "expected " + shape + ", got " + std::to_string(e->value.size()) + " elements");
+  std::vector<double> out;
+  for (size_t i = 0; i < e->value.size(); ++i) {
+    double v = 0;
+    if (!to_double(e->value[i], v))
+      fail(key, "element " + std::to_string(i) + " is not a number: " + node_to_text(e->value[i]));
+    if (!range.contains(v))
+      fail(key, "element " + std::to_string(i) + " = " + format_number(v) + " is outside the allowed range " + range.describe());
+    out.push_back(v);
+  }
+  return out;
+}
+
+void ParameterSet::check_all_used() const {
+  for (const auto& [key, entry] : entries_) {
+    if (entry.wildcard || used_.count(key)) continue;
+    fail(key, "unknown parameter for node '" + node_ + "' (a typo?)");
+  }
+}
+
+}  // namespace omni::params

@@ -1,0 +1,460 @@
+// Non-template parts of the middleware: names, QoS, the Context (participant
+// + executor). Template endpoint code is in transport_impl.hpp and is
+// instantiated per message type in message_types.cpp.
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+
+#include "transport_impl.hpp"
+
+namespace omni::core {
+
+// ---------------------------------------------------------------------------
+// QoS
+
+QosProfile control_path_qos() {
+  QosProfile q;
+  q.reliability = QosProfile::Reliability::Reliable;
+  q.durability = QosProfile::Durability::Volatile;
+  q.depth = 1000;
+  return q;
+}
+
+QosProfile sensor_qos() {
+  QosProfile q;
+  q.reliability = QosProfile::Reliability::BestEffort;
+  q.durability = QosProfile::Durability::Volatile;
+  q.depth = 10;
+  return q;
+}
+
+// ---------------------------------------------------------------------------
+// Names (the rules of rcl/rmw topic name validation, minus substitutions and
+// private '~' names, which need a node name we do not have here).
+
+namespace {
+
+constexpr size_t kMaxRosNameLength = 247;  // RMW_TOPIC_MAX_NAME_LENGTH: 255 minus rmw_fastrtps' prefix room
+
+// Validates `/`-separated tokens of `name` starting at `begin`; `what` is for the message.
+void validate_tokens(const std::string& name, size_t begin, const char* what) {
+  if (begin >= name.size()) throw std::invalid_argument(std::string(what) + " '" + name + "' is empty");
+  size_t token_start = begin;
+  for (size_t i = begin; i <= name.size(); ++i) {
+    if (i == name.size() || name[i] == '/') {
+      if (i == token_start) {
+        throw std::invalid_argument(std::string(what) + " '" + name +
+                                    "' has an empty token ('//' or a trailing '/')");
+      }
+      if (std::isdigit(static_cast<unsigned char>(name[token_start]))) {
+        throw std::invalid_argument(std::string(what) + " '" + name + "' has a token starting with a digit");
+      }
+      token_start = i + 1;
+      continue;
+    }
+    const unsigned char c = static_cast<unsigned char>(name[i]);
+    if (!(std::isalnum(c) || c == '_')) {
+      throw std::invalid_argument(std::string(what) + " '" + name + "' contains '" + name[i] +
+                                  "' (allowed: A-Z a-z 0-9 _ /)");
+    }
+  }
+}
+
+}  // namespace
+
+std::string dds_topic_name(const std::string& ns, const std::string& topic) {
+  if (topic.empty()) throw std::invalid_argument("topic name is empty");
+  std::string full;
+  if (topic.front() == '/') {
+    full = topic;  // absolute: the namespace does not apply (e.g. /clock)
+  } else {
+    if (!ns.empty() && ns != "/") {
+      if (ns.front() != '/') throw std::invalid_argument("namespace '" + ns + "' is not absolute");
+      validate_tokens(ns, 1, "namespace");
+      full = ns + "/" + topic;
+    } else {
+      full = "/" + topic;
+    }
+  }
+  validate_tokens(full, 1, "topic");
+  if (full.size() > kMaxRosNameLength) {
+    throw std::invalid_argument("topic '" + full + "' is longer than " + std::to_string(kMaxRosNameLength));
+  }
+  return "rt" + full;
+}
+
+// ---------------------------------------------------------------------------
+// debug hooks
+
+namespace debug {
+uint64_t serialize_calls() { return detail::g_serialize_calls.load(); }
+uint64_t deserialize_calls() { return detail::g_deserialize_calls.load(); }
+}  // namespace debug
+
+namespace detail {
+
+std::atomic<uint64_t> g_serialize_calls{0};
+std::atomic<uint64_t> g_deserialize_calls{0};
+
+int64_t now_ns() {
+  // system_clock, like the source timestamps Fast DDS puts on samples, so the
+  // two paths' MessageInfo timestamps are comparable.
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+uint64_t guid_hash(const rtps::GUID_t& guid) {
+  // FNV-1a over the 16 GUID bytes: stable, and identical for a writer whether
+  // its sample came intra-process or over DDS.
+  uint64_t h = 1469598103934665603ULL;
+  auto mix = [&h](const unsigned char* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+      h ^= p[i];
+      h *= 1099511628211ULL;
+    }
+  };
+  mix(guid.guidPrefix.value, rtps::GuidPrefix_t::size);
+  mix(guid.entityId.value, rtps::EntityId_t::size);
+  return h;
+}
+
+// --- QoS mapping -------------------------------------------------------------
+
+namespace {
+void validate_qos(const QosProfile& qos) {
+  if (qos.depth < 1) throw std::invalid_argument("omni::core: QoS depth must be >= 1");
+}
+Duration_t ms(int32_t milliseconds) {
+  return Duration_t(milliseconds / 1000, static_cast<uint32_t>(milliseconds % 1000) * 1000000u);
+}
+}  // namespace
+
+dds::DataWriterQos make_writer_qos(dds::Publisher* publisher, const QosProfile& qos) {
+  validate_qos(qos);
+  // Start from the publisher's defaults so XML data_writer profiles (e.g.
+  // data sharing off in fastdds_udp_loopback.xml) still apply.
+  dds::DataWriterQos w = publisher->get_default_datawriter_qos();
+  w.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  w.history().depth = qos.depth;
+  w.resource_limits().max_instances = 1;  // no @key: one instance per topic
+  w.resource_limits().max_samples_per_instance = qos.depth;
+  w.resource_limits().max_samples = qos.depth;
+  w.resource_limits().allocated_samples = std::min(qos.depth, 100);
+  w.reliability().kind = qos.reliability == QosProfile::Reliability::Reliable ? dds::RELIABLE_RELIABILITY_QOS
+                                                                              : dds::BEST_EFFORT_RELIABILITY_QOS;
+  w.durability().kind = qos.durability == QosProfile::Durability::TransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                                                                  : dds::VOLATILE_DURABILITY_QOS;
+  // Synchronous: write() puts the sample on the transport on the caller's
+  // thread; no extra hop through the async flow-controller thread.
+  w.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  // Fast DDS defaults (3 s heartbeat) make a single lost datagram cost
+  // seconds; at 400 Hz control rates a lost sample must be repaired within a
+  // few periods. Heartbeat 50 ms, immediate NACK response.
+  w.reliable_writer_qos().times.heartbeatPeriod = ms(50);
+  w.reliable_writer_qos().times.nackResponseDelay = ms(0);
+  w.reliable_writer_qos().times.nackSupressionDuration = ms(0);
+  w.reliable_writer_qos().times.initialHeartbeatDelay = ms(0);
+  return w;
+}
+
+dds::DataReaderQos make_reader_qos(dds::Subscriber* subscriber, const QosProfile& qos) {
+  validate_qos(qos);
+  dds::DataReaderQos r = subscriber->get_default_datareader_qos();
+  r.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  r.history().depth = qos.depth;
+  r.resource_limits().max_instances = 1;
+  r.resource_limits().max_samples_per_instance = qos.depth;
+  r.resource_limits().max_samples = qos.depth;
+  r.resource_limits().allocated_samples = std::min(qos.depth, 100);
+  r.reliability().kind = qos.reliability == QosProfile::Reliability::Reliable ? dds::RELIABLE_RELIABILITY_QOS
+                                                                              : dds::BEST_EFFORT_RELIABILITY_QOS;
+  r.durability().kind = qos.durability == QosProfile::Durability::TransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                                                                  : dds::VOLATILE_DURABILITY_QOS;
+  // Answer heartbeats promptly (default 5 ms / 70 ms) for the same reason.
+  r.reliable_reader_qos().times.heartbeatResponseDelay = ms(0);
+  r.reliable_reader_qos().times.initialAcknackDelay = ms(0);
+  return r;
+}
+
+// --- ContextCore -------------------------------------------------------------
+
+namespace {
+
+int resolve_domain_id(int requested) {
+  if (requested >= 0) return requested;
+  if (const char* env = std::getenv("ROS_DOMAIN_ID"); env != nullptr && *env != '\0') {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end == nullptr || *end != '\0' || v < 0 || v > 232) {
+      throw std::invalid_argument(std::string("ROS_DOMAIN_ID='") + env + "' is not a domain id in [0, 232]");
+    }
+    return static_cast<int>(v);
+  }
+  return 0;
+}
+
+// Profile files are loaded once per process: the factory is a singleton and
+// reloading would only re-register the same profiles.
+std::mutex g_profile_mutex;
+std::set<std::string> g_loaded_profiles;
+
+void load_profile_file(dds::DomainParticipantFactory* factory, const std::string& file) {
+  std::lock_guard<std::mutex> lk(g_profile_mutex);
+  if (g_loaded_profiles.count(file) != 0) return;
+  if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("omni::core: cannot load Fast DDS profile file '" + file + "'");
+  }
+  g_loaded_profiles.insert(file);
+}
+
+}  // namespace
+
+ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.intra_process) {
+  domain_id = resolve_domain_id(options.domain_id);
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+
+  std::string profile_file = options.profile_file;
+  if (profile_file.empty()) {
+    if (const char* env = std::getenv("OMNI_FASTDDS_PROFILE"); env != nullptr) profile_file = env;
+  }
+  dds::DomainParticipantQos pqos;
+  if (!profile_file.empty()) {
+    load_profile_file(factory, profile_file);
+  }
+  if (!options.profile_name.empty()) {
+    if (factory->get_participant_qos_from_profile(options.profile_name, pqos) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("omni::core: no participant profile '" + options.profile_name + "'");
+    }
+  } else {
+    // load_XML_profiles_file resets the factory default to the file's
+    // is_default_profile="true" participant profile (if it has one).
+    factory->get_default_participant_qos(pqos);
+  }
+  pqos.name(options.participant_name);
+  pqos.user_data().data_vec(std::vector<rtps::octet>(options.user_data.begin(), options.user_data.end()));
+
+  participant = factory->create_participant(static_cast<dds::DomainId_t>(domain_id), pqos);
+  if (participant == nullptr) {
+    throw std::runtime_error("omni::core: cannot create DomainParticipant on domain " + std::to_string(domain_id));
+  }
+  own_prefix = participant->guid().guidPrefix;
+  publisher = participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber = participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher == nullptr || subscriber == nullptr) {
+    teardown();
+    throw std::runtime_error("omni::core: cannot create DDS publisher/subscriber");
+  }
+}
+
+ContextCore::~ContextCore() { teardown(); }
+
+TopicEntry& ContextCore::acquire_topic_locked(const std::string& name, dds::TypeSupport type) {
+  if (name.empty()) throw std::invalid_argument("omni::core: empty DDS topic name");
+  const std::string type_name = type.get_type_name();
+  auto it = topics.find(name);
+  if (it != topics.end()) {
+    if (it->second.type_name != type_name) {
+      throw std::invalid_argument("omni::core: topic " + name + " already has type " + it->second.type_name +
+                                  ", not " + type_name);
+    }
+    ++it->second.refs;
+    return it->second;
+  }
+  if (registered_types.count(type_name) == 0) {
+    if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("omni::core: cannot register type " + type_name);
+    }
+    registered_types.insert(type_name);
+  }
+  dds::Topic* topic = participant->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw std::runtime_error("omni::core: cannot create topic " + name);
+  TopicEntry& e = topics[name];
+  e.topic = topic;
+  e.type_name = type_name;
+  e.refs = 1;
+  return e;
+}
+
+void ContextCore::release_topic_locked(const std::string& name) {
+  auto it = topics.find(name);
+  if (it == topics.end()) return;
+  if (--it->second.refs > 0) return;
+  if (participant != nullptr) participant->delete_topic(it->second.topic);
+  topics.erase(it);
+}
+
+void ContextCore::teardown() {
+  shutdown();
+  {
+    std::lock_guard<std::mutex> lk(entity_mutex);
+    if (participant == nullptr) return;
+    // Readers and writers first (they reference topics), then the rest.
+    // detach_locked() does not erase from `endpoints`; iterate over a copy.
+    const std::set<EndpointBase*> all = endpoints;
+    for (EndpointBase* e : all) e->detach_locked();
+    endpoints.clear();
+    for (auto& [name, entry] : topics) participant->delete_topic(entry.topic);
+    topics.clear();
+    if (publisher != nullptr) participant->delete_publisher(publisher);
+    if (subscriber != nullptr) participant->delete_subscriber(subscriber);
+    publisher = nullptr;
+    subscriber = nullptr;
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+    participant = nullptr;
+  }
+  // Destroy queued tasks (they may own user objects) outside every lock.
+  std::deque<QueueItem> drained;
+  {
+    std::lock_guard<std::mutex> q(queue_mutex);
+    drained.swap(queue);
+  }
+}
+
+void ContextCore::add_local_subscription(const std::string& topic, std::weak_ptr<SubscriptionBase> sub) {
+  std::lock_guard<std::mutex> lk(local_mutex);
+  auto& list = local_subs[topic];
+  auto next = list ? std::make_shared<std::vector<std::weak_ptr<SubscriptionBase>>>(*list)
+                   : std::make_shared<std::vector<std::weak_ptr<SubscriptionBase>>>();
+  next->push_back(std::move(sub));
+  list = std::move(next);
+}
+
+void ContextCore::remove_local_subscription(const std::string& topic, const SubscriptionBase* sub) {
+  std::lock_guard<std::mutex> lk(local_mutex);
+  auto it = local_subs.find(topic);
+  if (it == local_subs.end() || !it->second) return;
+  auto next = std::make_shared<std::vector<std::weak_ptr<SubscriptionBase>>>();
+  for (const auto& w : *it->second) {
+    // Compare by owner-independent address: expired entries (the one being
+    // destroyed included) are removed too.
+    auto s = w.lock();
+    if (s && s.get() != sub) next->push_back(w);
+  }
+  if (next->empty()) {
+    local_subs.erase(it);
+  } else {
+    it->second = std::move(next);
+  }
+}
+
+size_t ContextCore::local_subscription_count(const std::string& topic) const {
+  std::lock_guard<std::mutex> lk(local_mutex);
+  auto it = local_subs.find(topic);
+  return it == local_subs.end() || !it->second ? 0 : it->second->size();
+}
+
+void ContextCore::add_local_publisher(const std::string& topic, int delta) {
+  std::lock_guard<std::mutex> lk(local_mutex);
+  auto& n = local_pubs[topic];
+  n = static_cast<size_t>(static_cast<long>(n) + delta);
+  if (n == 0) local_pubs.erase(topic);
+}
+
+size_t ContextCore::local_publisher_count(const std::string& topic) const {
+  std::lock_guard<std::mutex> lk(local_mutex);
+  auto it = local_pubs.find(topic);
+  return it == local_pubs.end() ? 0 : it->second;
+}
+
+// --- executor ----------------------------------------------------------------
+
+void ContextCore::post(std::function<void()> task) {
+  if (!task) return;
+  std::lock_guard<std::mutex> q(queue_mutex);
+  if (is_shutdown) return;
+  queue.push_back(QueueItem{std::move(task), {}});
+  queue_cv.notify_one();
+}
+
+void ContextCore::shutdown() {
+  {
+    std::lock_guard<std::mutex> q(queue_mutex);
+    is_shutdown = true;
+  }
+  queue_cv.notify_all();
+}
+
+// Runs one item. Returns false on timeout or shutdown.
+bool ContextCore::run_one(std::chrono::steady_clock::time_point deadline, bool forever) {
+  std::unique_lock<std::mutex> lock(queue_mutex);
+  for (;;) {
+    auto ready = [&] { return is_shutdown || !queue.empty(); };
+    if (forever) {
+      queue_cv.wait(lock, ready);
+    } else if (!queue_cv.wait_until(lock, deadline, ready)) {
+      return false;
+    }
+    if (is_shutdown) return false;
+    QueueItem item = std::move(queue.front());
+    queue.pop_front();
+    if (item.task) {
+      lock.unlock();
+      item.task();
+      return true;
+    }
+    if (auto sub = item.subscription.lock()) {
+      if (sub->deliver_front(lock)) return true;  // lock released inside
+      // `sub` may be the last reference (the user dropped the Subscription);
+      // its destructor takes queue_mutex, so release it unlocked.
+      lock.unlock();
+      sub.reset();
+      lock.lock();
+    }
+    // Subscription gone (or its message dropped as overflow): not an item
+    // of work; keep waiting within the same deadline.
+  }
+}
+
+}  // namespace detail
+
+// ---------------------------------------------------------------------------
+// Context
+
+Context::Context(const ContextOptions& options) : core_(std::make_shared<detail::ContextCore>(options)) {}
+
+Context::~Context() { core_->teardown(); }
+
+namespace {
+// Enforces the executor contract "one callback at a time".
+struct SpinGuard {
+  std::atomic<bool>& flag;
+  explicit SpinGuard(std::atomic<bool>& f) : flag(f) {
+    if (flag.exchange(true)) throw std::logic_error("omni::core::Context: spin() called from two threads");
+  }
+  ~SpinGuard() { flag.store(false); }
+};
+}  // namespace
+
+void Context::spin() {
+  SpinGuard guard(core_->spinning);
+  while (core_->run_one({}, true)) {
+  }
+}
+
+bool Context::spin_once(std::chrono::nanoseconds timeout) {
+  SpinGuard guard(core_->spinning);
+  return core_->run_one(std::chrono::steady_clock::now() + timeout, false);
+}
+
+void Context::post(std::function<void()> task) { core_->post(std::move(task)); }
+void Context::shutdown() { core_->shutdown(); }
+
+bool Context::ok() const {
+  std::lock_guard<std::mutex> q(core_->queue_mutex);
+  return !core_->is_shutdown;
+}
+
+int Context::domain_id() const { return core_->domain_id; }
+bool Context::intra_process() const { return core_->intra_process; }
+
+size_t Context::queued() const {
+  std::lock_guard<std::mutex> q(core_->queue_mutex);
+  return core_->queue.size();
+}
+
+}  // namespace omni::core

@@ -1,0 +1,65 @@
+// Reference generators: q_d(t), q_d_dot(t), q_d_ddot(t), all analytic.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+
+namespace omni::trajectory {
+
+using Vec3 = Eigen::Vector3d;
+
+struct ReferencePoint {
+  Vec3 q = Vec3::Zero();
+  Vec3 q_dot = Vec3::Zero();
+  Vec3 q_ddot = Vec3::Zero();
+};
+
+enum class Kind { Circle, Lemniscate, RoundedPolygon };
+
+// The paper's circle (Sec. 4.1): q_d = [r cos(a t), -r sin(a t), -(a t + pi/2)],
+// generalised by a centre and a heading offset (defaults give the paper's exactly).
+struct CircleParams {
+  double radius = 0.5;
+  double angular_rate = 0.20943951023931953;  // a = pi/15 rad/s
+  double center_x = 0.0, center_y = 0.0;
+  double heading_offset = 1.5707963267948966;  // phi_d = -(a t + heading_offset)
+};
+
+// Lemniscate of Gerono (figure eight): x = A sin(w t), y = (A/2) sin(2 w t),
+// heading phi_d = heading_initial + heading_rate * t.
+struct LemniscateParams {
+  double amplitude = 0.5;
+  double angular_rate = 0.20943951023931953;
+  double center_x = 0.0, center_y = 0.0;
+  double heading_initial = 0.0;
+  double heading_rate = 0.0;
+};
+
+// A regular polygon with circular arcs at its corners, run at constant speed along its
+// arc length (position and velocity continuous, acceleration bounded: v^2 / corner_radius).
+struct RoundedPolygonParams {
+  int sides = 4;
+  double side_length = 0.6;     // straight part of each side, m
+  double corner_radius = 0.15;  // m
+  double speed = 0.1;           // m/s
+  double center_x = 0.0, center_y = 0.0;
+  double heading_initial = 0.0;
+  double heading_rate = 0.0;
+};
+
+struct TrajectoryParams {
+  Kind kind = Kind::Circle;
+  CircleParams circle;
+  LemniscateParams lemniscate;
+  RoundedPolygonParams polygon;
+};
+
+ReferencePoint evaluate(const TrajectoryParams& p, double t);
+ReferencePoint evaluate(const CircleParams& p, double t);
+ReferencePoint evaluate(const LemniscateParams& p, double t);
+ReferencePoint evaluate(const RoundedPolygonParams& p, double t);
+
+const char* kind_name(Kind k);
+bool parse_kind(const std::string& name, Kind& out);
+
+}  // namespace omni::trajectory

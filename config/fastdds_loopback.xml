@@ -1,0 +1,62 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  omni-rbf: keep all DDS traffic on this machine (tests, CI, the main job).
+
+  * Shared memory for user data between processes on this host, UDPv4 bound
+    to 127.0.0.1 only (discovery, and anything SHM cannot carry).
+  * No multicast: the loopback interface usually has no MULTICAST flag (and
+    containers often lack multicast routes), so discovery uses unicast
+    initial peers on 127.0.0.1. Each participant announces itself to the
+    well-known metatraffic ports of participant ids 0..maxInitialPeersRange-1
+    on this domain; 32 covers every participant a test or a launch starts.
+  * A user on a real network does not load this file (or sets
+    OMNI_FASTDDS_PROFILE to another one) and gets Fast DDS defaults.
+
+  Used via OMNI_FASTDDS_PROFILE=<path> or ContextOptions::profile_file; a
+  ROS 2 tool joins the same graph with FASTRTPS_DEFAULT_PROFILES_FILE=<path>.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>omni_udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>omni_shm</transport_id>
+        <type>SHM</type>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="omni_loopback" is_default_profile="true">
+      <rtps>
+        <userTransports>
+          <transport_id>omni_shm</transport_id>
+          <transport_id>omni_udp_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <metatrafficUnicastLocatorList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>

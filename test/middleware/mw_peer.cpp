@@ -1,0 +1,92 @@
+// Child process for the multi-process middleware tests: a real second
+// participant in another process.
+//
+//   mw_peer pub <dds_topic> <n> <domain>   wait for a reader, then for "go" on
+//                                          stdin, publish Reference seq 0..n-1,
+//                                          wait for acknowledgments, exit 0.
+//   mw_peer sub <dds_topic> <n> <domain>   print "ready" once a writer matched,
+//                                          receive n samples, exit 0 iff they
+//                                          are seq 0..n-1 in order, no gap,
+//                                          no duplicate; print "ok <n>".
+//
+// Every failure path exits non-zero with a message on stderr; the parent test
+// asserts on the exit code and the printed lines.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+#include "mw_test_util.hpp"
+
+using namespace std::chrono_literals;
+using omni::core::Context;
+using omni::core::MessageInfo;
+using omni_msgs::msg::Reference;
+
+namespace {
+
+int fail(const std::string& what) {
+  std::cerr << "mw_peer: " << what << std::endl;
+  return 2;
+}
+
+int run_pub(const std::string& topic, uint64_t n, int domain) {
+  Context ctx(omni::test::test_options("mw_peer_pub", domain));
+  auto pub = ctx.create_publisher<Reference>(topic);
+  if (!pub->wait_for_subscriptions(1, 10s)) return fail("no subscription matched");
+  std::cout << "matched" << std::endl;
+  std::string line;
+  if (!std::getline(std::cin, line) || line != "go") return fail("expected 'go' on stdin, got '" + line + "'");
+  for (uint64_t seq = 0; seq < n; ++seq) {
+    Reference msg;
+    omni::test::fill_header(msg.stamp(), msg.seq(), seq);
+    msg.t(static_cast<double>(seq) * 0.0025);
+    omni::test::fill3(msg.q(), seq, 0);
+    pub->publish(msg);
+  }
+  if (!pub->wait_for_acknowledgments(10s)) return fail("samples not acknowledged");
+  std::cout << "published " << pub->published() << std::endl;
+  return 0;
+}
+
+int run_sub(const std::string& topic, uint64_t n, int domain) {
+  Context ctx(omni::test::test_options("mw_peer_sub", domain));
+  uint64_t expected = 0;
+  std::string error;
+  auto sub = ctx.create_subscription<Reference>(topic, [&](const Reference& msg, const MessageInfo& info) {
+    if (!error.empty()) return;
+    if (info.intra_process) error = "remote sample flagged intra_process";
+    else if (msg.seq() != expected) error = "expected seq " + std::to_string(expected) + ", got " + std::to_string(msg.seq());
+    else if (omni::test::bits(msg.t()) != omni::test::bits(static_cast<double>(msg.seq()) * 0.0025)) error = "payload corrupted";
+    ++expected;
+  });
+  if (!sub->wait_for_publishers(1, 10s)) return fail("no publisher matched");
+  std::cout << "ready" << std::endl;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (expected < n && std::chrono::steady_clock::now() < deadline) ctx.spin_once(100ms);
+  // Anything beyond n (a duplicate) must also fail: drain briefly.
+  const auto drain_until = std::chrono::steady_clock::now() + 200ms;
+  while (std::chrono::steady_clock::now() < drain_until) ctx.spin_once(20ms);
+  if (!error.empty()) return fail(error);
+  if (expected != n) return fail("received " + std::to_string(expected) + " of " + std::to_string(n));
+  std::cout << "ok " << expected << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 5) return fail("usage: mw_peer pub|sub <dds_topic> <n> <domain>");
+  const std::string mode = argv[1];
+  const std::string topic = argv[2];
+  const uint64_t n = std::strtoull(argv[3], nullptr, 10);
+  const int domain = std::atoi(argv[4]);
+  try {
+    if (mode == "pub") return run_pub(topic, n, domain);
+    if (mode == "sub") return run_sub(topic, n, domain);
+  } catch (const std::exception& e) {
+    return fail(std::string("exception: ") + e.what());
+  }
+  return fail("unknown mode " + mode);
+}

@@ -1,0 +1,146 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "omni/controller/controller.hpp"
+#include "omni/sim/plant.hpp"
+
+using namespace omni;
+using namespace omni::control;
+
+TEST(RbfNetwork, PaperCentresAndWidths) {
+  const RbfNetwork net = make_network(RbfShape{}, 3.0);  // gamma_phi = 3 (Sec. 4.1)
+  ASSERT_EQ(net.neurons, 7);
+  const double c[7] = {-1.5, -0.75, -0.375, 0.0, 0.375, 0.75, 1.5};
+  const double w[7] = {1.0, 0.6, 0.2, 0.1, 0.2, 0.6, 1.0};
+  std::array<double, kMaxNeurons> psi{};
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_NEAR(net.centre[j], c[j], 1e-15);
+    EXPECT_NEAR(1.0 / net.inverse_width[j], w[j], 1e-15);
+    activations(net, c[j], psi);
+    EXPECT_DOUBLE_EQ(psi[j], 1.0);  // a neuron peaks at its centre
+    activations(net, c[j] + w[j], psi);
+    EXPECT_NEAR(psi[j], std::exp(-0.5), 1e-15);  // one width away: exp(-1/2)
+  }
+}
+
+TEST(Projection, KeepsWeightsInsideTheBallWhateverTheInput) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double mu : {0.1, 1.0, 10.0}) {
+    std::array<double, kMaxNeurons> w{}, psi{};
+    for (int k = 0; k < 20000; ++k) {
+      for (int j = 0; j < 7; ++j) psi[j] = std::fabs(u(rng));
+      const double s = 1e3 * u(rng) * u(rng) * u(rng);  // occasionally huge errors
+      update_weights(w, 7, psi, s, 35.0, mu, 0.1, true);
+      double n2 = 0;
+      for (int j = 0; j < 7; ++j) n2 += w[j] * w[j];
+      ASSERT_LE(std::sqrt(n2), mu * (1 + 1e-12)) << "step " << k;
+    }
+  }
+}
+
+TEST(Projection, LeavesTheUpdateAloneInsideTheBall) {
+  std::array<double, kMaxNeurons> w{}, psi{};
+  for (int j = 0; j < 7; ++j) { w[j] = 0.1 * j; psi[j] = 0.05 * (j + 1); }
+  auto expected = w;
+  const double s = 0.3, eta = 30, dt = 0.1;
+  for (int j = 0; j < 7; ++j) expected[j] += dt * eta * s * psi[j];  // Eq. 24, inner case
+  update_weights(w, 7, psi, s, eta, 10.0, dt, true);
+  for (int j = 0; j < 7; ++j) EXPECT_DOUBLE_EQ(w[j], expected[j]);
+}
+
+TEST(Projection, WithoutProjectionTheNormIsUnbounded) {
+  std::array<double, kMaxNeurons> w{}, psi{};
+  for (int j = 0; j < 7; ++j) psi[j] = 1.0;
+  for (int k = 0; k < 100; ++k) update_weights(w, 7, psi, 1.0, 35, 1.0, 0.1, false);
+  double n2 = 0;
+  for (int j = 0; j < 7; ++j) n2 += w[j] * w[j];
+  EXPECT_GT(std::sqrt(n2), 100.0);
+}
+
+TEST(ComputedTorque, ExactModelGivesEquation19ErrorDynamics) {
+  // Without disturbance and with the exact model, Eq. 19 becomes e'' + 2 lambda e' +
+  // lambda^2 e = 0, so from e(0) = e0, e'(0) = 0 the error is e0 (1 + lambda t) exp(-lambda t).
+  // With a fast loop (1 kHz) the sampled controller follows that closely.
+  ControllerParams cp;
+  cp.kind = ControllerKind::Conventional;
+  cp.inertia_scale = 1.0;
+  cp.lambda = Vec3(1.0, 2.0, 1.5);
+  const Controller controller(cp);
+  ControllerState cs;
+  sim::TorquePlantParams pp;
+  pp.friction.viscous = Vec3::Zero();
+  const sim::TorquePlant plant(pp);
+  trajectory::TrajectoryParams traj;  // the paper's circle
+  sim::PlantState s;
+  const Vec3 e0(0.05, -0.04, 0.1);
+  const auto ref0 = trajectory::evaluate(traj, 0.0);
+  s.q = ref0.q + e0;
+  s.q_dot = ref0.q_dot;
+  const double dt = 1e-3;
+  double worst = 0;
+  for (int k = 0; k <= 8000; ++k) {
+    const double t = k * dt;
+    const auto ref = trajectory::evaluate(traj, t);
+    for (int i = 0; i < 3; ++i) {
+      const double l = cp.lambda(i);
+      const double expected = e0(i) * (1 + l * t) * std::exp(-l * t);
+      worst = std::max(worst, std::fabs((s.q(i) - ref.q(i)) - expected));
+    }
+    const auto out = step(controller, cs, ref, {s.q, s.q_dot}, dt);
+    for (int n = 0; n < 4; ++n) sim::rk4_step(plant, s, out.torque, dt / 4);
+  }
+  EXPECT_LT(worst, 2e-4);  // 0.2 % of the initial error, the sampling (ZOH) effect
+  const auto ref = trajectory::evaluate(traj, 8.0);
+  EXPECT_LT((s.q - ref.q).norm(), 0.01 * e0.norm());  // converged
+}
+
+TEST(IntelligentController, DHatUsesCurrentWeightsThenLearns) {
+  ControllerParams cp;
+  const Controller controller(cp);
+  ControllerState cs;
+  trajectory::ReferencePoint ref;
+  observer::Estimate est;
+  est.q = Vec3(0.1, 0.0, 0.5);
+  auto out = step(controller, cs, ref, est, 0.1);
+  EXPECT_EQ(out.d_hat, Vec3::Zero());  // weights start at zero (Sec. 4.1)
+  EXPECT_GT(out.weight_norm(2), 0.0);
+  out = step(controller, cs, ref, est, 0.1);
+  EXPECT_GT(out.d_hat(2), 0.0);  // s > 0 drives d_hat up: w_dot = eta s psi
+}
+
+TEST(TorqueToSpeed, GainAndFilterAgreeInSteadyStateAndClamp) {
+  TorqueToSpeedParams gain;
+  Vec3 state = Vec3::Zero();
+  const Vec3 tau(0.1, -0.2, 3.0);
+  const Vec3 rpm = torque_to_speed(gain, state, tau, 0.2);
+  EXPECT_NEAR(rpm(0), 176.01, 1e-9);
+  EXPECT_NEAR(rpm(1), -352.02, 1e-9);
+  EXPECT_EQ(rpm(2), 3600.0);  // clamped
+  TorqueToSpeedParams filter = gain;
+  filter.mode = TorqueToSpeedParams::Mode::Filter;
+  Vec3 fs = Vec3::Zero();
+  Vec3 first = torque_to_speed(filter, fs, tau, 0.2);
+  EXPECT_NEAR(first(0), 176.01 * (1 - std::exp(-0.2)), 1e-9);  // first-order lag, pole 1/s
+  for (int k = 0; k < 200; ++k) first = torque_to_speed(filter, fs, tau, 0.2);
+  EXPECT_NEAR(first(0), 176.01, 1e-6);
+  EXPECT_EQ(first(2), 3600.0);
+}
+
+TEST(Controller, ClosedFormLawEqualsEquation18) {
+  ControllerParams cp;
+  cp.kind = ControllerKind::Conventional;
+  const Controller controller(cp);
+  ControllerState cs;
+  trajectory::ReferencePoint ref = trajectory::evaluate(trajectory::TrajectoryParams{}, 3.0);
+  observer::Estimate est{Vec3(0.4, -0.2, -2.0), Vec3(-0.05, -0.09, -0.25)};
+  const auto out = step(controller, cs, ref, est, 0.1);
+  const auto& r = cp.robot;
+  const Vec3 e = est.q - ref.q, ed = est.q_dot - ref.q_dot;
+  const Vec3 f = model::drift_term(r, est.q(2), est.q_dot);
+  const Vec3 v = -f + ref.q_ddot - 2.0 * cp.lambda.cwiseProduct(ed) - cp.lambda.cwiseProduct(cp.lambda).cwiseProduct(e);
+  const Vec3 tau = 1.1 * model::inertia_matrix(r) * model::body_to_wheel(r, est.q(2)) * v;
+  EXPECT_LT((out.torque - tau).norm(), 1e-13);
+}

@@ -1,0 +1,105 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "omni/bringup/scenario.hpp"
+
+using namespace omni;
+
+namespace {
+const std::string kPaper = std::string(OMNI_SOURCE_DIR) + "/config/paper_scenario.yaml";
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "omni_params_" + name + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+struct BadCase {
+  const char* name;
+  const char* yaml;
+  const char* key;      // must appear in the message
+  const char* allowed;  // must appear in the message too (range, choices, shape)
+};
+
+const BadCase kBadCases[] = {
+    {"eta_short", "controller:\n  ros__parameters:\n    rbf: {eta: [30.0, 35.0]}\n", "rbf.eta", "3 numbers"},
+    {"lambda_negative", "controller:\n  ros__parameters:\n    lambda: [1.0, -1.0, 1.0]\n", "lambda", "(0, 10000]"},
+    {"rate_zero", "/**:\n  ros__parameters:\n    control_rate: 0.0\n", "control_rate", "(0, 100000]"},
+    {"plant_rate_not_multiple", "plant:\n  ros__parameters:\n    rate: 395.0\n", "rate", "whole multiple"},
+    {"controller_type", "controller:\n  ros__parameters:\n    type: fuzzy\n", "type", "intelligent|conventional"},
+    {"gamma_not_number", "controller:\n  ros__parameters:\n    rbf: {gamma: [0.5, abc, 3.0]}\n", "rbf.gamma", "not a number"},
+    {"unknown_key", "controller:\n  ros__parameters:\n    etaa: 3\n", "etaa", "unknown parameter"},
+    {"friction_negative", "plant:\n  ros__parameters:\n    friction: {viscous: [5.0, 4.0, -12.0]}\n", "friction.viscous", "[0, 10000]"},
+    {"xi_zero", "observer:\n  ros__parameters:\n    sliding_mode: {xi: 0}\n", "sliding_mode.xi", "(0, 1000000]"},
+    {"duration_negative", "/**:\n  ros__parameters:\n    duration: -1.0\n", "duration", "(0, 10000000]"},
+    {"weight_bound_shape", "controller:\n  ros__parameters:\n    rbf: {weight_bound: [10.0, 10.0]}\n", "rbf.weight_bound", "3 numbers"},
+    {"trajectory_type", "trajectory:\n  ros__parameters:\n    type: spiral\n", "type", "circle|lemniscate|rounded_polygon"},
+    {"no_ros_parameters", "controller:\n  type: intelligent\n", "controller", "ros__parameters"},
+    {"projection_not_bool", "controller:\n  ros__parameters:\n    rbf: {projection: maybe}\n", "rbf.projection", "true or false"},
+    {"sides_fraction", "trajectory:\n  ros__parameters:\n    rounded_polygon: {sides: 2.5}\n", "rounded_polygon.sides", "integer"},
+    {"mass_infinite", "/**:\n  ros__parameters:\n    robot: {mass: .inf}\n", "robot.mass", "(0, 10000]"},
+    {"gamma_matrix", "controller:\n  ros__parameters:\n    rbf: {gamma: [[0.5, 0.5], [3.0, 1.0]]}\n", "rbf.gamma", "3 numbers"},
+    {"not_yaml", "controller: [\n", "", "not valid YAML"},
+    {"neurons_too_many", "controller:\n  ros__parameters:\n    rbf: {neurons: 40, centres: [0.0], widths: [1.0]}\n", "rbf.neurons", "[1, 16]"},
+    {"centres_mismatch", "controller:\n  ros__parameters:\n    rbf: {neurons: 3, centres: [0.0, 1.0], widths: [1.0, 1.0, 1.0]}\n", "rbf.centres", "3 numbers"},
+};
+}  // namespace
+
+class BadParameterFile : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadParameterFile, IsRejectedNamingFileKeyAndRange) {
+  const BadCase& c = GetParam();
+  const std::string path = write_temp(c.name, c.yaml);
+  try {
+    bringup::load_scenario({kPaper, path});
+    FAIL() << c.name << " was accepted";
+  } catch (const params::ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find(c.key), std::string::npos) << msg;
+    EXPECT_NE(msg.find(c.allowed), std::string::npos) << msg;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Mistakes, BadParameterFile, ::testing::ValuesIn(kBadCases),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Params, MissingFileIsNamed) {
+  try {
+    bringup::load_scenario({"/nonexistent/omni.yaml"});
+    FAIL();
+  } catch (const params::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/omni.yaml"), std::string::npos);
+  }
+}
+
+TEST(Params, PaperFileLoadsThePaperValues) {
+  const auto s = bringup::load_scenario({kPaper});
+  EXPECT_EQ(s.run.control_rate, 10.0);
+  EXPECT_EQ(s.run.steps(), 600);
+  EXPECT_EQ(s.plant.substeps, 40);
+  EXPECT_EQ(s.controller.eta, model::Vec3(30, 30, 35));
+  EXPECT_EQ(s.controller.gamma, model::Vec3(0.5, 0.5, 3.0));
+  EXPECT_EQ(s.plant.torque.friction.viscous, model::Vec3(5, 4, 12));
+  EXPECT_DOUBLE_EQ(s.controller.inertia_scale, 1.1);
+  EXPECT_DOUBLE_EQ(s.trajectory.circle.angular_rate, M_PI / 15);
+}
+
+TEST(Params, LaterFilesAndOverridesWin) {
+  const std::string extra = write_temp("later", "controller:\n  ros__parameters:\n    rbf: {eta: [1.0, 2.0, 3.0]}\n");
+  auto s = bringup::load_scenario({kPaper, extra}, {"controller.type=conventional", "plant.rate:=800.0"});
+  EXPECT_EQ(s.controller.eta, model::Vec3(1, 2, 3));
+  EXPECT_EQ(s.controller.kind, control::ControllerKind::Conventional);
+  EXPECT_EQ(s.plant.substeps, 80);
+  EXPECT_THROW(bringup::load_scenario({kPaper}, {"nonode.type=x"}), params::ConfigError);
+  EXPECT_THROW(bringup::load_scenario({kPaper}, {"controller.lambda=[1, 2]"}), params::ConfigError);
+}
+
+TEST(Params, NamespacedSectionsApply) {
+  const std::string f = write_temp("ns", "/robot_1/controller:\n  ros__parameters:\n    type: conventional\n");
+  EXPECT_EQ(bringup::load_scenario({kPaper, f}, {}, "/robot_1").controller.kind, control::ControllerKind::Conventional);
+  EXPECT_EQ(bringup::load_scenario({kPaper, f}, {}, "/robot_2").controller.kind, control::ControllerKind::Intelligent);
+}

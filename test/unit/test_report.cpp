@@ -1,0 +1,88 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "omni/bringup/report.hpp"
+
+using namespace omni::bringup;
+
+namespace {
+const std::string kRef = OMNI_REFERENCE_DIR;
+double round2(double v) { return std::round(v * 100.0) / 100.0; }
+}  // namespace
+
+TEST(Table1, ReproducedFromTheReferenceLogs) {
+  const auto conv = compute_metrics(read_log(kRef + "/robotino_conventional.txt"), 30, 60);
+  const auto intel = compute_metrics(read_log(kRef + "/robotino_intelligent.txt"), 30, 60);
+  EXPECT_EQ(conv.samples, 150);
+  EXPECT_EQ(intel.samples, 150);
+  const double paper_conv[3] = {32.39, 32.32, 397.45};
+  const double paper_intel[3] = {1.35, 1.23, 1.09};
+  const double paper_red[3] = {95.83, 96.19, 99.73};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_DOUBLE_EQ(round2(conv.sum_abs[i]), paper_conv[i]);
+    EXPECT_DOUBLE_EQ(round2(intel.sum_abs[i]), paper_intel[i]);
+    EXPECT_DOUBLE_EQ(round2(reduction_percent(conv.sum_abs[i], intel.sum_abs[i], true)), paper_red[i]);
+  }
+  // The README's note: unrounded, phi gives 99.72 %.
+  EXPECT_NEAR(conv.sum_abs[2], 397.447368, 1e-6);
+  EXPECT_NEAR(intel.sum_abs[2], 1.094262, 1e-6);
+  EXPECT_DOUBLE_EQ(round2(reduction_percent(conv.sum_abs[2], intel.sum_abs[2], false)), 99.72);
+}
+
+TEST(Table1, TextAndJsonCarryTheNumbers) {
+  Comparison c;
+  c.conventional = compute_metrics(read_log(kRef + "/robotino_conventional.txt"), 30, 60);
+  c.intelligent = compute_metrics(read_log(kRef + "/robotino_intelligent.txt"), 30, 60);
+  const std::string table = format_table(c);
+  for (const char* s : {"32.39", "1.35", "95.83", "32.32", "1.23", "96.19", "397.45", "1.09", "99.73", "RMS torque"})
+    EXPECT_NE(table.find(s), std::string::npos) << s;
+  const std::string json = format_json(c);
+  EXPECT_NE(json.find("\"reduction_percent\""), std::string::npos);
+  EXPECT_NE(json.find("\"samples\": 150"), std::string::npos);
+}
+
+TEST(LogFormat, RoundTripsBitForBit) {
+  LogRow row;
+  for (int i = 0; i < kLogColumns; ++i) row[i] = std::nextafter(0.1 * (i + 1), 1e9) * (i % 2 ? -1 : 1) / 3.0;
+  const std::string path = ::testing::TempDir() + "omni_roundtrip.log";
+  {
+    LogWriter w(path);
+    w.add(row);
+    w.add(row);
+    w.commit();
+  }
+  const auto rows = read_log(path);
+  ASSERT_EQ(rows.size(), 2u);
+  for (int i = 0; i < kLogColumns; ++i) EXPECT_EQ(rows[0][i], row[i]);
+}
+
+TEST(LogFormat, UncommittedLogLeavesNoFile) {
+  const std::string path = ::testing::TempDir() + "omni_uncommitted.log";
+  std::remove(path.c_str());
+  {
+    LogWriter w(path);
+    w.add(LogRow{});
+  }
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  EXPECT_EQ(f, nullptr);
+  f = std::fopen((path + ".tmp").c_str(), "r");
+  EXPECT_EQ(f, nullptr);
+}
+
+TEST(LogFormat, BadRowsAreNamed) {
+  const std::string path = ::testing::TempDir() + "omni_bad.log";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("1\t2\t3\n", f);
+    std::fclose(f);
+  }
+  try {
+    read_log(path);
+    FAIL();
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected 34 columns"), std::string::npos) << e.what();
+  }
+}
