@@ -105,6 +105,8 @@ function(omni_generate_idl)
   add_library(${ARG_TARGET} STATIC ${_sources} ${_headers})
   set_target_properties(${ARG_TARGET} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_include_directories(${ARG_TARGET} PUBLIC "$<BUILD_INTERFACE:${_gen_root}>")
+  # For tools that need the generated root alone (e.g. the header check).
+  set_target_properties(${ARG_TARGET} PROPERTIES OMNI_GENERATED_DIR "${_gen_root}")
   target_link_libraries(${ARG_TARGET} PUBLIC fastrtps fastcdr)
   # Generated code is not ours to fix; keep our -Wall -Wextra -Wpedantic
   # output about our own sources.
