@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <set>
+#include <thread>
 #include <vector>
 
 #include "mw_samples.hpp"

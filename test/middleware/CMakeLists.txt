@@ -1,0 +1,44 @@
+# Middleware (layer 2) tests: real DomainParticipants, real child processes,
+# all traffic on loopback via config/fastdds_loopback.xml. Each test process
+# uses its own DDS domain and topic names (see mw_test_util.hpp).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+if(NOT TARGET omni_middleware)
+  message(FATAL_ERROR "test/middleware needs the omni_middleware target (components/core, OMNI_WITH_DDS=ON)")
+endif()
+
+add_library(omni_mw_test_support INTERFACE)
+target_include_directories(omni_mw_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(omni_mw_test_support INTERFACE omni_middleware)
+target_compile_definitions(omni_mw_test_support INTERFACE
+  OMNI_TEST_FASTDDS_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+
+# The child process of the multi-process tests.
+add_executable(mw_peer mw_peer.cpp)
+target_link_libraries(mw_peer PRIVATE omni_mw_test_support)
+
+add_executable(middleware_test
+  topic_names_test.cpp
+  remote_pubsub_test.cpp
+  intra_process_test.cpp
+  multiprocess_test.cpp)
+target_link_libraries(middleware_test PRIVATE omni_mw_test_support GTest::gtest_main)
+target_compile_definitions(middleware_test PRIVATE OMNI_TEST_MW_PEER="$<TARGET_FILE:mw_peer>")
+add_dependencies(middleware_test mw_peer)
+
+# One CTest per TEST(): every test gets a fresh process (fresh participants,
+# its own domain), and a hang shows up as one test's timeout.
+gtest_discover_tests(middleware_test
+  TEST_PREFIX "middleware."
+  PROPERTIES TIMEOUT 30 LABELS middleware
+  DISCOVERY_TIMEOUT 30)
+
+add_test(NAME middleware.public_headers_have_no_fastdds
+  COMMAND ${CMAKE_COMMAND}
+    -DINCLUDE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/../../components/core/include
+    -DGENERATED_DIR=$<TARGET_PROPERTY:omni_msgs_cpp,OMNI_GENERATED_DIR>
+    -DTU_HEADER=omni/core/transport.hpp
+    -DCXX=${CMAKE_CXX_COMPILER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_public_headers.cmake)
+set_tests_properties(middleware.public_headers_have_no_fastdds PROPERTIES LABELS middleware)
