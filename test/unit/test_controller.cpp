@@ -33,7 +33,7 @@ TEST(Projection, KeepsWeightsInsideTheBallWhateverTheInput) {
     for (int k = 0; k < 20000; ++k) {
       for (int j = 0; j < 7; ++j) psi[j] = std::fabs(u(rng));
       const double s = 1e3 * u(rng) * u(rng) * u(rng);  // occasionally huge errors
-      update_weights(w, 7, psi, s, 35.0, mu, 0.1, true);
+      update_weights(w, 7, psi.data(), s, 35.0, mu, 0.1, true);
       double n2 = 0;
       for (int j = 0; j < 7; ++j) n2 += w[j] * w[j];
       ASSERT_LE(std::sqrt(n2), mu * (1 + 1e-12)) << "step " << k;
@@ -47,14 +47,14 @@ TEST(Projection, LeavesTheUpdateAloneInsideTheBall) {
   auto expected = w;
   const double s = 0.3, eta = 30, dt = 0.1;
   for (int j = 0; j < 7; ++j) expected[j] += dt * eta * s * psi[j];  // Eq. 24, inner case
-  update_weights(w, 7, psi, s, eta, 10.0, dt, true);
+  update_weights(w, 7, psi.data(), s, eta, 10.0, dt, true);
   for (int j = 0; j < 7; ++j) EXPECT_DOUBLE_EQ(w[j], expected[j]);
 }
 
 TEST(Projection, WithoutProjectionTheNormIsUnbounded) {
   std::array<double, kMaxNeurons> w{}, psi{};
   for (int j = 0; j < 7; ++j) psi[j] = 1.0;
-  for (int k = 0; k < 100; ++k) update_weights(w, 7, psi, 1.0, 35, 1.0, 0.1, false);
+  for (int k = 0; k < 100; ++k) update_weights(w, 7, psi.data(), 1.0, 35, 1.0, 0.1, false);
   double n2 = 0;
   for (int j = 0; j < 7; ++j) n2 += w[j] * w[j];
   EXPECT_GT(std::sqrt(n2), 100.0);
@@ -143,4 +143,20 @@ TEST(Controller, ClosedFormLawEqualsEquation18) {
   const Vec3 v = -f + ref.q_ddot - 2.0 * cp.lambda.cwiseProduct(ed) - cp.lambda.cwiseProduct(cp.lambda).cwiseProduct(e);
   const Vec3 tau = 1.1 * model::inertia_matrix(r) * model::body_to_wheel(r, est.q(2)) * v;
   EXPECT_LT((out.torque - tau).norm(), 1e-13);
+}
+
+TEST(FastExp, MatchesStdExpToAboutOneUlp) {
+  double worst = 0;
+  for (double x = -707.9; x <= 0.0; x += 0.0137) {
+    const double a = exp_non_positive(x), b = std::exp(x);
+    worst = std::max(worst, std::fabs(a - b) / b);
+  }
+  for (double x = -2.0; x <= 0.0; x += 1e-5) {
+    const double a = exp_non_positive(x), b = std::exp(x);
+    worst = std::max(worst, std::fabs(a - b) / b);
+  }
+  EXPECT_LT(worst, 4e-16);
+  EXPECT_EQ(exp_non_positive(0.0), 1.0);
+  EXPECT_LT(exp_non_positive(-800.0), 1e-307);
+  EXPECT_GE(exp_non_positive(-800.0), 0.0);
 }

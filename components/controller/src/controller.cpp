@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace omni::control {
 
@@ -25,11 +27,64 @@ RbfNetwork make_network(const RbfShape& shape, double gamma) {
   return net;
 }
 
+namespace {
+// exp(x), x <= 0: see the header. Inline and branch-free so that loops over it vectorise.
+// The argument must already be >= -708 (callers clamp it: a clamp inside would stop the
+// loop below from vectorising).
+inline double exp_kernel(double x) {
+  constexpr double kLog2e = 1.4426950408889634;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01;  // ln 2 split so k * kLn2Hi is exact
+  constexpr double kLn2Lo = 1.90821492927058770002e-10;
+  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding it rounds to an integer
+  const double kd = (x * kLog2e + kRound) - kRound;
+  const double r = (x - kd * kLn2Hi) - kd * kLn2Lo;
+  // exp(r) = sum r^n / n!, n <= 13: truncation error < 4e-18 for |r| <= ln2 / 2.
+  double p = 1.0 / 6227020800.0;
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  // 2^k from its bits: k in [-1022, 0] here. (The integer is formed from kd's own bits:
+  // kd + kRound holds k in its low mantissa bits.)
+  double shifted = kd + kRound;
+  int64_t bits;
+  std::memcpy(&bits, &shifted, sizeof bits);
+  bits = (bits + 1023) << 52;
+  double scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return p * scale;
+}
+
+// All neurons of the three networks in one fixed-length loop, so that it vectorises
+// (AVX2 clone where the CPU has it; the same operations in the same order, so every
+// clone gives bit-identical results: no FMA contraction under -std=c++17).
+template <int kLanes>
+__attribute__((target_clones("avx2", "default"))) void exp_lanes(const double* __restrict x,
+                                                                double* __restrict out) {
+  for (int j = 0; j < kLanes; ++j) out[j] = exp_kernel(x[j]);
+}
+
+// Exponent of a Gaussian neuron, -0.5 ((s - c) / sigma)^2, clamped where exp underflows.
+inline double gaussian_exponent(double s, double centre, double inverse_width) {
+  const double z = (s - centre) * inverse_width;
+  const double x = -0.5 * z * z;
+  return x < -708.0 ? -708.0 : x;  // exp(-708) ~ 3e-308 stands in for the underflow; NaN stays NaN
+}
+}  // namespace
+
+double exp_non_positive(double x) { return exp_kernel(x < -708.0 ? -708.0 : x); }
+
 void activations(const RbfNetwork& net, double s, std::array<double, kMaxNeurons>& out) {
-  for (int j = 0; j < net.neurons; ++j) {
-    const double z = (s - net.centre[j]) * net.inverse_width[j];
-    out[j] = std::exp(-0.5 * z * z);  // Gaussian neuron (Sec. 4.1)
-  }
+  for (int j = 0; j < net.neurons; ++j) out[j] = exp_kernel(gaussian_exponent(s, net.centre[j], net.inverse_width[j]));
 }
 
 Controller::Controller(const ControllerParams& p)
@@ -38,10 +93,16 @@ Controller::Controller(const ControllerParams& p)
       model_inertia_inverse(model_inertia.inverse()),
       torque_map(model_inertia * model::wheel_to_body(p.robot, 0.0).inverse()) {
   for (int i = 0; i < 3; ++i) networks[i] = make_network(p.shape, p.gamma(i));
+  lane_stride = p.shape.neurons <= 8 ? 8 : kMaxNeurons;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < networks[i].neurons; ++j) {
+      lane_centre[i * lane_stride + j] = networks[i].centre[j];
+      lane_inverse_width[i * lane_stride + j] = networks[i].inverse_width[j];
+    }
+  }
 }
 
-void update_weights(std::array<double, kMaxNeurons>& w, int neurons,
-                    const std::array<double, kMaxNeurons>& psi, double s, double eta, double mu,
+double update_weights(std::array<double, kMaxNeurons>& w, int neurons, const double* psi, double s, double eta, double mu,
                     double dt, bool projection) {
   double norm2 = 0.0;
   const double k = dt * eta * s;  // Euler step of w_dot = eta s psi (Eq. 24, inner case)
@@ -53,7 +114,9 @@ void update_weights(std::array<double, kMaxNeurons>& w, int neurons,
     // Outside the ball W = {w : ||w|| <= mu}: bring w back radially onto its boundary.
     const double scale = mu / std::sqrt(norm2);
     for (int j = 0; j < neurons; ++j) w[j] *= scale;
+    return mu;
   }
+  return std::sqrt(norm2);
 }
 
 Vec3 torque_to_speed(const TorqueToSpeedParams& p, Vec3& filter_state, const Vec3& torque, double dt) {
@@ -80,13 +143,20 @@ ControllerOutput step(const Controller& c, ControllerState& state,
   out.error_dot = est.q_dot - ref.q_dot;
   out.combined_error = out.error_dot + p.lambda.cwiseProduct(out.error);  // Eq. 20
 
-  std::array<std::array<double, kMaxNeurons>, 3> psi;
+  // psi_i(s_i) of all three networks in one vectorised pass (Fig. 3, Sec. 4.1).
+  std::array<double, 3 * kMaxNeurons> psi;
+  const int stride = c.lane_stride;
   if (p.kind == ControllerKind::Intelligent) {
+    std::array<double, 3 * kMaxNeurons> exponent;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < stride; ++j)
+        exponent[i * stride + j] = gaussian_exponent(out.combined_error(i), c.lane_centre[i * stride + j],
+                                                     c.lane_inverse_width[i * stride + j]);
+    if (stride == 8) exp_lanes<24>(exponent.data(), psi.data());
+    else exp_lanes<3 * kMaxNeurons>(exponent.data(), psi.data());
     for (int i = 0; i < 3; ++i) {
-      const RbfNetwork& net = c.networks[i];
-      activations(net, out.combined_error(i), psi[i]);
       double d = 0.0;
-      for (int j = 0; j < net.neurons; ++j) d += state.weights[i][j] * psi[i][j];  // Eq. 22
+      for (int j = 0; j < c.networks[i].neurons; ++j) d += state.weights[i][j] * psi[i * stride + j];  // Eq. 22
       out.d_hat(i) = d;
     }
   }
@@ -100,11 +170,8 @@ ControllerOutput step(const Controller& c, ControllerState& state,
   if (p.kind == ControllerKind::Intelligent) {
     for (int i = 0; i < 3; ++i) {
       const int n = c.networks[i].neurons;
-      update_weights(state.weights[i], n, psi[i], out.combined_error(i), p.eta(i),
-                     p.weight_bound(i), dt, p.projection);  // Eq. 24
-      double norm2 = 0.0;
-      for (int j = 0; j < n; ++j) norm2 += state.weights[i][j] * state.weights[i][j];
-      out.weight_norm(i) = std::sqrt(norm2);
+      out.weight_norm(i) = update_weights(state.weights[i], n, psi.data() + i * stride, out.combined_error(i),
+                                          p.eta(i), p.weight_bound(i), dt, p.projection);  // Eq. 24
     }
   }
   out.wheel_speed_rpm = torque_to_speed(p.torque_to_speed, state.filter_output, out.torque, dt);

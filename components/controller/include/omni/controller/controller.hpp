@@ -56,6 +56,13 @@ struct RbfShape {
 
 RbfNetwork make_network(const RbfShape& shape, double gamma);
 
+// exp(x) for x <= 0, accurate to about one ulp (relative error < 4e-16, tested against
+// std::exp), written so that the compiler can vectorise it over the neurons: Cody-Waite range
+// reduction x = k ln2 + r, |r| <= ln2/2, a degree-13 Taylor polynomial for exp(r), and 2^k
+// built from its bits. Below -708 (where exp underflows) it returns exp(-708) ~ 3e-308. The controller's step
+// spends most of its time in 21 exponentials; this halves it (see README, performance).
+double exp_non_positive(double x);
+
 // Activations psi(s) into out[0..neurons).
 void activations(const RbfNetwork& net, double s, std::array<double, kMaxNeurons>& out);
 
@@ -89,6 +96,11 @@ struct Controller {
   Mat3 model_inertia_inverse;   // M_hat^-1
   Mat3 torque_map;              // M_hat T_r(0)^-1: tau = torque_map R(-phi) v (Eq. 18)
   std::array<RbfNetwork, 3> networks;
+  // The three networks laid out side by side for one vectorised pass (controller.cpp):
+  // network i's neuron j at lane i * lane_stride + j; unused lanes have inverse width 0.
+  int lane_stride = 8;
+  std::array<double, 3 * kMaxNeurons> lane_centre{};
+  std::array<double, 3 * kMaxNeurons> lane_inverse_width{};
   explicit Controller(const ControllerParams& p);
 };
 
@@ -113,8 +125,8 @@ ControllerOutput step(const Controller& c, ControllerState& state,
                       double dt);
 
 // Eq. 24 discretised: w <- w + dt eta s psi, then radial clamp to ||w|| <= mu.
-void update_weights(std::array<double, kMaxNeurons>& w, int neurons,
-                    const std::array<double, kMaxNeurons>& psi, double s, double eta, double mu,
+// Returns ||w|| after the update.
+double update_weights(std::array<double, kMaxNeurons>& w, int neurons, const double* psi, double s, double eta, double mu,
                     double dt, bool projection);
 
 // The torque-to-wheel-speed stage (per wheel).
