@@ -71,3 +71,70 @@ TEST(QosPresets, SensorIsBestEffortShallow) {
   EXPECT_EQ(q.durability, QosProfile::Durability::Volatile);
   EXPECT_EQ(q.depth, 10);
 }
+
+// ---------------------------------------------------------------------------
+// Wire contract details that need a look behind the API. Tests may include
+// Fast DDS; components above the middleware may not.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+#include "builtin_interfaces/msg/TimePubSubTypes.h"
+#include "mw_test_util.hpp"
+#include "omni_msgs/msg/ControllerStatusPubSubTypes.h"
+#include "omni_msgs/msg/GroundTruthPubSubTypes.h"
+#include "omni_msgs/msg/MeasuredPosePubSubTypes.h"
+#include "omni_msgs/msg/ReferencePubSubTypes.h"
+#include "omni_msgs/msg/StateEstimatePubSubTypes.h"
+#include "omni_msgs/msg/WheelCommandPubSubTypes.h"
+#include "rosgraph_msgs/msg/ClockPubSubTypes.h"
+
+TEST(WireContract, DdsTypeNamesFollowRmwFastrtps) {
+  EXPECT_STREQ(omni_msgs::msg::ReferencePubSubType().getName(), "omni_msgs::msg::dds_::Reference_");
+  EXPECT_STREQ(omni_msgs::msg::MeasuredPosePubSubType().getName(), "omni_msgs::msg::dds_::MeasuredPose_");
+  EXPECT_STREQ(omni_msgs::msg::StateEstimatePubSubType().getName(), "omni_msgs::msg::dds_::StateEstimate_");
+  EXPECT_STREQ(omni_msgs::msg::WheelCommandPubSubType().getName(), "omni_msgs::msg::dds_::WheelCommand_");
+  EXPECT_STREQ(omni_msgs::msg::ControllerStatusPubSubType().getName(), "omni_msgs::msg::dds_::ControllerStatus_");
+  EXPECT_STREQ(omni_msgs::msg::GroundTruthPubSubType().getName(), "omni_msgs::msg::dds_::GroundTruth_");
+  EXPECT_STREQ(rosgraph_msgs::msg::ClockPubSubType().getName(), "rosgraph_msgs::msg::dds_::Clock_");
+  EXPECT_STREQ(builtin_interfaces::msg::TimePubSubType().getName(), "builtin_interfaces::msg::dds_::Time_");
+}
+
+// The loopback profile must really be in force (Fast DDS ignores a loaded
+// file's default profile unless told to), and the participant carries the
+// ROS 2 enclave user data and our name.
+TEST(WireContract, ContextAppliesLoopbackProfileAndUserData) {
+  auto options = omni::test::test_options("profile_check");
+  omni::core::Context ctx(options);
+  namespace dds = eprosima::fastdds::dds;
+  dds::DomainParticipant* p = dds::DomainParticipantFactory::get_instance()->lookup_participant(
+      static_cast<dds::DomainId_t>(ctx.domain_id()));
+  ASSERT_NE(p, nullptr);
+  const dds::DomainParticipantQos qos = p->get_qos();
+  EXPECT_FALSE(qos.transport().use_builtin_transports);
+  EXPECT_EQ(qos.transport().user_transports.size(), 2u);  // SHM + UDPv4 on 127.0.0.1
+  ASSERT_FALSE(qos.wire_protocol().builtin.initialPeersList.empty());
+  EXPECT_EQ(qos.name().to_string(), "profile_check");
+  const auto& ud = qos.user_data().data_vec();
+  EXPECT_EQ(std::string(ud.begin(), ud.end()), "enclave=/;");
+}
+
+TEST(WireContract, BadProfileFileOrNameThrows) {
+  auto options = omni::test::test_options("bad_profile");
+  options.profile_file = "/nonexistent/omni_profile.xml";
+  EXPECT_THROW(omni::core::Context{options}, std::runtime_error);
+  options = omni::test::test_options("bad_profile_name");
+  options.profile_name = "no_such_profile";
+  EXPECT_THROW(omni::core::Context{options}, std::runtime_error);
+}
+
+TEST(WireContract, DomainFromRosDomainIdEnvironment) {
+  auto options = omni::test::test_options("env_domain");
+  options.domain_id = -1;
+  const std::string domain = std::to_string(omni::test::test_domain_id());
+  ::setenv("ROS_DOMAIN_ID", domain.c_str(), 1);
+  omni::core::Context ctx(options);
+  EXPECT_EQ(ctx.domain_id(), omni::test::test_domain_id());
+  ::setenv("ROS_DOMAIN_ID", "not-a-number", 1);
+  EXPECT_THROW(omni::core::Context{options}, std::invalid_argument);
+  ::unsetenv("ROS_DOMAIN_ID");
+}

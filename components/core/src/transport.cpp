@@ -206,9 +206,16 @@ std::set<std::string> g_loaded_profiles;
 void load_profile_file(dds::DomainParticipantFactory* factory, const std::string& file) {
   std::lock_guard<std::mutex> lk(g_profile_mutex);
   if (g_loaded_profiles.count(file) != 0) return;
+  // Fast DDS 2.9 pitfall: load_XML_profiles_file() registers the file's
+  // profiles but does not refresh the factory's cached default participant
+  // QoS, so the file's is_default_profile="true" participant would be
+  // silently ignored. Load the standard default file first (otherwise the
+  // next step ignores XML), then reset the default from the XML manager.
+  factory->load_profiles();
   if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("omni::core: cannot load Fast DDS profile file '" + file + "'");
   }
+  factory->set_default_participant_qos(dds::PARTICIPANT_QOS_DEFAULT);
   g_loaded_profiles.insert(file);
 }
 
@@ -231,8 +238,8 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
       throw std::runtime_error("omni::core: no participant profile '" + options.profile_name + "'");
     }
   } else {
-    // load_XML_profiles_file resets the factory default to the file's
-    // is_default_profile="true" participant profile (if it has one).
+    // The file's is_default_profile="true" participant (see load_profile_file),
+    // or Fast DDS's defaults.
     factory->get_default_participant_qos(pqos);
   }
   pqos.name(options.participant_name);
