@@ -56,6 +56,7 @@ target_link_libraries(omni_params PUBLIC omni_algo yaml-cpp)
 # --- Layer 2: middleware over Fast DDS ---
 if(OMNI_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/components/core/CMakeLists.txt)
   add_subdirectory(components/core)
+  add_subdirectory(components)
 endif()
 
 # --- Layer 3/4: components, container, launcher, the omni CLI ---

@@ -6,7 +6,17 @@ set(OMNI_CLI_SOURCES
   src/cmd_simulate.cpp
   src/cmd_report.cpp
 )
+if(TARGET omni_components)
+  list(APPEND OMNI_CLI_SOURCES src/cmd_container.cpp)
+endif()
 add_library(omni_cli_commands OBJECT ${OMNI_CLI_SOURCES})
 target_link_libraries(omni_cli_commands PUBLIC omni_params)
+if(TARGET omni_components)
+  target_link_libraries(omni_cli_commands PUBLIC omni_components)
+endif()
 add_executable(omni $<TARGET_OBJECTS:omni_cli_commands>)
-target_link_libraries(omni PRIVATE omni_params)
+target_link_libraries(omni PRIVATE omni_cli_commands)
+if(TARGET omni_components)
+  # Object libraries' objects reach only targets that link them directly.
+  target_link_libraries(omni PRIVATE omni_components)
+endif()

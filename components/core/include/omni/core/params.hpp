@@ -84,6 +84,8 @@ class ParameterSet {
   std::string origin(const std::string& key) const;
   std::string describe_origin() const;  // the files that were loaded, for messages
 
+  const std::vector<std::string>& files() const { return files_; }
+
   // All keys (for diagnostics and tools).
   std::vector<std::string> keys() const;
 

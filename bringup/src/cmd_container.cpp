@@ -1,0 +1,89 @@
+// omni container / omni run: component processes.
+#include <cstdio>
+#include <cstdlib>
+#include <sys/stat.h>
+
+#include "omni/bringup/cli.hpp"
+#include "omni/core/container.hpp"
+
+namespace omni::cli {
+namespace {
+
+constexpr const char* kContainerHelp =
+    "usage: omni container --component PLUGIN[:NODE] [--component ...] --params FILE [--params FILE2 ...]\n"
+    "                      [--ns /omni] [--name NAME] [--set node.key=value ...] [--log-dir DIR]\n"
+    "                      [--profile FASTDDS.xml] [--no-autostart]\n\n"
+    "Loads components into one process (one DDS participant; co-located components talk\n"
+    "without serialisation), configures and activates them, and runs until they finish or\n"
+    "SIGINT/SIGTERM. Components: %s\n";
+
+constexpr const char* kRunHelp =
+    "usage: omni run PLUGIN [--node NODE] --params FILE [...] [--ns /omni] [--set node.key=value ...]\n"
+    "                [--log-dir DIR] [--profile FASTDDS.xml] [--no-autostart]\n\n"
+    "Runs one component in its own process. Components: %s\n";
+
+std::string known_components() {
+  std::string s;
+  for (const auto& kv : core::component_registry()) s += (s.empty() ? "" : ", ") + kv.first;
+  return s;
+}
+
+core::ContainerOptions common_options(Args& args) {
+  core::ContainerOptions o;
+  o.param_files = args.values("params");
+  o.overrides = args.values("set");
+  const std::string ns = args.value("ns");
+  if (!ns.empty()) o.ns = ns;
+  const std::string name = args.value("name");
+  if (!name.empty()) o.name = name;
+  o.log_dir = args.value("log-dir");
+  o.profile_file = args.value("profile");
+  o.autostart = !args.flag("no-autostart");
+  if (o.param_files.empty()) args.usage_error("--params FILE is required");
+  if (!o.log_dir.empty()) {
+    struct stat st;
+    if (::stat(o.log_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+      args.usage_error("--log-dir " + o.log_dir + " is not a directory");
+  }
+  return o;
+}
+
+int run_checked(Args& args, const core::ContainerOptions& o) {
+  try {
+    return core::run_container(o);
+  } catch (const std::invalid_argument& e) {
+    args.usage_error(e.what());
+  }
+}
+
+int container(const std::vector<std::string>& argv) {
+  Args args("container", argv);
+  if (args.flag("help")) { std::printf(kContainerHelp, known_components().c_str()); return kExitOk; }
+  core::ContainerOptions o = common_options(args);
+  for (const auto& c : args.values("component")) {
+    const auto colon = c.find(':');
+    o.components.push_back({c.substr(0, colon), colon == std::string::npos ? "" : c.substr(colon + 1)});
+  }
+  args.finish();
+  if (o.components.empty()) args.usage_error("at least one --component is required");
+  return run_checked(args, o);
+}
+
+int run(const std::vector<std::string>& argv) {
+  Args args("run", argv);
+  if (args.flag("help")) { std::printf(kRunHelp, known_components().c_str()); return kExitOk; }
+  core::ContainerOptions o = common_options(args);
+  const std::string node = args.value("node");
+  const auto pos = args.positionals();
+  args.finish();
+  if (pos.size() != 1) args.usage_error("expected exactly one component name");
+  o.components.push_back({pos[0], node});
+  if (o.name == "omni_container") o.name = "omni_" + pos[0];
+  return run_checked(args, o);
+}
+
+const Register reg_container("container", "run several components in one process (intra-process hops)", container);
+const Register reg_run("run", "run one component in its own process", run);
+
+}  // namespace
+}  // namespace omni::cli

@@ -1,0 +1,12 @@
+# Layer 3: the component base (lifecycle, registry, container) and the components.
+# An OBJECT library, so that every component's one-line registration is linked in.
+add_library(omni_components OBJECT
+  core/src/component.cpp
+  core/src/container.cpp
+  trajectory/src/trajectory_component.cpp
+  observer/src/observer_component.cpp
+  controller/src/controller_component.cpp
+  ${PROJECT_SOURCE_DIR}/sim/src/plant_component.cpp
+)
+target_include_directories(omni_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
+target_link_libraries(omni_components PUBLIC omni_params omni_middleware Threads::Threads)

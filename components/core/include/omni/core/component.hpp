@@ -1,0 +1,188 @@
+// Components: the thin adapters of layer 3 and what they see of the middleware.
+//
+// A component (like an rclcpp_components node) is registered by name with one line,
+//   OMNI_REGISTER_COMPONENT(omni::components::Controller, "controller", "controller");
+// and loaded by a container process. It gets a Node: its name and namespace, its
+// parameters (ROS 2 params YAML, overrides), publishers and subscriptions by ROS topic
+// name, a way to post work, and a managed lifecycle in the spirit of ROS 2 managed nodes:
+//
+//   unconfigured --configure--> inactive --activate--> active
+//   active --deactivate--> inactive;  any --shutdown--> finalized
+//
+// Publishers created through the Node publish only while the component is active
+// (a configured but inactive component publishes nothing); subscriptions always deliver,
+// and the component decides what an inactive state means for its input.
+// No Fast DDS header is reachable from here.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "omni/core/params.hpp"
+#include "omni/core/transport.hpp"
+
+namespace omni::core {
+
+// ROS 2 lifecycle_msgs/State ids.
+enum class LifecycleState : uint8_t { Unconfigured = 1, Inactive = 2, Active = 3, Finalized = 4 };
+const char* state_name(LifecycleState s);
+
+class Node;
+
+// A publisher that is silent unless its component is active.
+template <class T>
+class LifecyclePublisher {
+ public:
+  LifecyclePublisher(std::shared_ptr<Publisher<T>> pub, const std::atomic<LifecycleState>* state)
+      : pub_(std::move(pub)), state_(state) {}
+  // Returns false (and counts) when the component is not active.
+  bool publish(const T& msg) {
+    if (state_->load() != LifecycleState::Active) {
+      ++suppressed_;
+      return false;
+    }
+    pub_->publish(msg);
+    return true;
+  }
+  Publisher<T>& raw() { return *pub_; }
+  uint64_t suppressed() const { return suppressed_; }
+
+ private:
+  std::shared_ptr<Publisher<T>> pub_;
+  const std::atomic<LifecycleState>* state_;
+  uint64_t suppressed_ = 0;
+};
+
+struct NodeOptions {
+  std::string log_dir;  // where the component that owns the run log writes it ("" = none)
+  // Parameters of another node of the same graph from the same files and overrides (the
+  // plant starts on the trajectory's reference, so it reads the trajectory's section).
+  std::function<params::ParameterSet(const std::string& node_name)> sibling_params;
+};
+
+// Delayed tasks for the executor: one thread per container sleeps until the next deadline
+// and posts the task to the Context, so callbacks still run one at a time. Stopped (and
+// joined) by the container before the Context goes away.
+class TimerService {
+ public:
+  explicit TimerService(Context& context);
+  ~TimerService();
+  void post_after(std::chrono::nanoseconds delay, std::function<void()> task);
+  void stop();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+class Node {
+ public:
+  Node(Context& context, TimerService& timers, std::string name, std::string ns, params::ParameterSet params,
+       NodeOptions options);
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  const std::string& name() const { return name_; }
+  const std::string& ns() const { return ns_; }
+  // "/omni/controller"
+  std::string fully_qualified_name() const;
+  params::ParameterSet& params() { return params_; }
+  const NodeOptions& options() const { return options_; }
+  Context& context() { return context_; }
+
+  // ROS topic names: relative ones resolve in the node's namespace ("reference" ->
+  // "/omni/reference" -> DDS "rt/omni/reference"); absolute ones stay ("/clock").
+  std::string resolve(const std::string& topic) const;
+
+  template <class T>
+  std::shared_ptr<LifecyclePublisher<T>> create_publisher(const std::string& topic,
+                                                          const QosProfile& qos = control_path_qos()) {
+    auto pub = context_.create_publisher<T>(dds_topic_name(ns_, topic), qos);
+    raw_publishers_.push_back([p = pub.get()](std::chrono::milliseconds t) { return p->wait_for_acknowledgments(t); });
+    match_checks_.push_back([p = pub.get()] { return p->matched_subscriptions() > 0; });
+    return std::make_shared<LifecyclePublisher<T>>(std::move(pub), &state_);
+  }
+
+  template <class T>
+  std::shared_ptr<Subscription<T>> create_subscription(const std::string& topic, std::function<void(const T&)> callback,
+                                                       const QosProfile& qos = control_path_qos()) {
+    auto sub = context_.create_subscription<T>(
+        dds_topic_name(ns_, topic), [cb = std::move(callback)](const T& msg, const MessageInfo&) { cb(msg); }, qos);
+    match_checks_.push_back([s = sub.get()] { return s->matched_publishers() > 0; });
+    return sub;
+  }
+
+  // Runs `task` on the executor thread after `delay` (wall clock). Used for retransmission
+  // timers and realtime loops; the task is dropped when the context shuts down.
+  void post_after(std::chrono::nanoseconds delay, std::function<void()> task);
+  void post(std::function<void()> task) { context_.post(std::move(task)); }
+
+  // True when every publisher and subscription created so far is matched at least once.
+  bool all_endpoints_matched() const;
+
+  // The component's run is complete (lockstep: the last step is done): wait until the
+  // remote readers acknowledged what was published, then tell the container.
+  void finished();
+  bool is_finished() const { return finished_; }
+
+  LifecycleState state() const { return state_.load(); }
+  bool active() const { return state_.load() == LifecycleState::Active; }
+
+  // Set by the container.
+  void set_state(LifecycleState s) { state_.store(s); }
+  void set_on_finished(std::function<void()> f) { on_finished_ = std::move(f); }
+
+ private:
+  Context& context_;
+  TimerService& timers_;
+  std::string name_, ns_;
+  params::ParameterSet params_;
+  NodeOptions options_;
+  std::atomic<LifecycleState> state_{LifecycleState::Unconfigured};
+  std::vector<std::function<bool(std::chrono::milliseconds)>> raw_publishers_;
+  std::vector<std::function<bool()>> match_checks_;
+  bool finished_ = false;
+  std::function<void()> on_finished_;
+};
+
+class Component {
+ public:
+  virtual ~Component() = default;
+  // Read parameters (throwing params::ConfigError on mistakes), create endpoints.
+  virtual void on_configure(Node& node) = 0;
+  virtual void on_activate() {}
+  virtual void on_deactivate() {}
+  virtual void on_shutdown() {}
+};
+
+// ---------------------------------------------------------------- registry
+struct ComponentInfo {
+  std::string name;               // plugin name used by containers and launch files
+  std::string default_node_name;  // its section in the params file
+  std::string summary;
+  std::function<std::unique_ptr<Component>()> create;
+  // Validates a parameter set exactly as on_configure would (without any DDS), so that
+  // `omni launch --check` can refuse bad parameters before anything starts.
+  std::function<void(const params::ParameterSet&)> validate;
+};
+
+std::map<std::string, ComponentInfo>& component_registry();
+const ComponentInfo* find_component(const std::string& name);
+
+struct ComponentRegistrar {
+  explicit ComponentRegistrar(ComponentInfo info);
+};
+
+#define OMNI_REGISTER_COMPONENT_CONCAT2(a, b) a##b
+#define OMNI_REGISTER_COMPONENT_CONCAT(a, b) OMNI_REGISTER_COMPONENT_CONCAT2(a, b)
+// One line per component: class, plugin name, default node name, summary, validator.
+#define OMNI_REGISTER_COMPONENT(Class, plugin, node, summary, validator)                          \
+  static const ::omni::core::ComponentRegistrar OMNI_REGISTER_COMPONENT_CONCAT(omni_registrar_, __LINE__)( \
+      ::omni::core::ComponentInfo{plugin, node, summary, [] { return std::make_unique<Class>(); }, validator})
+
+}  // namespace omni::core

@@ -1,0 +1,121 @@
+#include "omni/core/component.hpp"
+
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <thread>
+
+namespace omni::core {
+
+const char* state_name(LifecycleState s) {
+  switch (s) {
+    case LifecycleState::Unconfigured: return "unconfigured";
+    case LifecycleState::Inactive: return "inactive";
+    case LifecycleState::Active: return "active";
+    case LifecycleState::Finalized: return "finalized";
+  }
+  return "?";
+}
+
+Node::Node(Context& context, TimerService& timers, std::string name, std::string ns, params::ParameterSet params,
+           NodeOptions options)
+    : context_(context), timers_(timers), name_(std::move(name)), ns_(std::move(ns)), params_(std::move(params)),
+      options_(std::move(options)) {}
+
+std::string Node::fully_qualified_name() const {
+  if (ns_.empty() || ns_ == "/") return "/" + name_;
+  return ns_ + "/" + name_;
+}
+
+std::string Node::resolve(const std::string& topic) const {
+  if (!topic.empty() && topic[0] == '/') return topic;
+  if (ns_.empty() || ns_ == "/") return "/" + topic;
+  return ns_ + "/" + topic;
+}
+
+void Node::post_after(std::chrono::nanoseconds delay, std::function<void()> task) {
+  timers_.post_after(delay, std::move(task));
+}
+
+struct TimerService::Impl {
+  Context& context;
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::multimap<std::chrono::steady_clock::time_point, std::function<void()>> due;
+  bool stopping = false;
+  std::thread thread;
+  explicit Impl(Context& c) : context(c) {
+    thread = std::thread([this] { run(); });
+  }
+  void run() {
+    std::unique_lock<std::mutex> lock(mutex);
+    while (!stopping) {
+      if (due.empty()) {
+        wake.wait(lock);
+        continue;
+      }
+      auto first = due.begin();
+      if (wake.wait_until(lock, first->first) == std::cv_status::timeout || first->first <= std::chrono::steady_clock::now()) {
+        if (stopping) break;
+        auto it = due.begin();
+        if (it != due.end() && it->first <= std::chrono::steady_clock::now()) {
+          auto task = std::move(it->second);
+          due.erase(it);
+          lock.unlock();
+          context.post(std::move(task));
+          lock.lock();
+        }
+      }
+    }
+  }
+};
+
+TimerService::TimerService(Context& context) : impl_(std::make_unique<Impl>(context)) {}
+TimerService::~TimerService() { stop(); }
+
+void TimerService::post_after(std::chrono::nanoseconds delay, std::function<void()> task) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (impl_->stopping) return;
+  impl_->due.emplace(std::chrono::steady_clock::now() + delay, std::move(task));
+  impl_->wake.notify_all();
+}
+
+void TimerService::stop() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (impl_->stopping) return;
+    impl_->stopping = true;
+    impl_->wake.notify_all();
+  }
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+bool Node::all_endpoints_matched() const {
+  for (const auto& check : match_checks_)
+    if (!check()) return false;
+  return true;
+}
+
+void Node::finished() {
+  if (finished_) return;
+  finished_ = true;
+  for (const auto& wait : raw_publishers_) wait(std::chrono::milliseconds(2000));
+  if (on_finished_) on_finished_();
+}
+
+std::map<std::string, ComponentInfo>& component_registry() {
+  static std::map<std::string, ComponentInfo> registry;
+  return registry;
+}
+
+const ComponentInfo* find_component(const std::string& name) {
+  auto& r = component_registry();
+  auto it = r.find(name);
+  return it == r.end() ? nullptr : &it->second;
+}
+
+ComponentRegistrar::ComponentRegistrar(ComponentInfo info) {
+  component_registry()[info.name] = std::move(info);
+}
+
+}  // namespace omni::core

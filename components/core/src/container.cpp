@@ -1,0 +1,146 @@
+#include "omni/core/container.hpp"
+
+#include <pthread.h>
+#include <signal.h>
+
+#include <atomic>
+#include <cstdio>
+#include <ctime>
+#include <set>
+#include <thread>
+
+namespace omni::core {
+
+params::ParameterSet node_parameters(const ContainerOptions& options, const std::string& node_name) {
+  params::ParameterSet p = params::ParameterSet::load(options.param_files, node_name, options.ns);
+  const std::string prefix = node_name + ".";
+  for (const auto& o : options.overrides) {
+    if (o.rfind(prefix, 0) == 0) p.set_override(o.substr(prefix.size()));
+  }
+  return p;
+}
+
+namespace {
+std::string node_name_of(const ComponentSpec& spec, const ComponentInfo& info) {
+  return spec.node_name.empty() ? info.default_node_name : spec.node_name;
+}
+}  // namespace
+
+void check_container(const ContainerOptions& options) {
+  if (options.components.empty()) throw std::invalid_argument("the container has no components");
+  std::set<std::string> names;
+  for (const auto& spec : options.components) {
+    const ComponentInfo* info = find_component(spec.plugin);
+    if (!info) {
+      std::string known;
+      for (const auto& kv : component_registry()) known += (known.empty() ? "" : ", ") + kv.first;
+      throw std::invalid_argument("unknown component '" + spec.plugin + "' (known: " + known + ")");
+    }
+    const std::string node = node_name_of(spec, *info);
+    if (!names.insert(node).second)
+      throw std::invalid_argument("two components named '" + node + "' in namespace " + options.ns);
+    info->validate(node_parameters(options, node));
+  }
+  for (const auto& o : options.overrides) {
+    const auto dot = o.find('.');
+    if (dot == std::string::npos || o.find('=') == std::string::npos || o.find('=') < dot)
+      throw params::ConfigError("command line", o, "an override is node.key=value");
+  }
+  for (const auto& f : options.param_files) params::ParameterSet::load({f}, "_check_", options.ns);
+}
+
+namespace {
+struct SignalWatcher {
+  // SIGINT/SIGTERM are blocked in every thread (so Fast DDS's threads inherit the mask)
+  // and taken here by sigtimedwait, which shuts the context down.
+  std::atomic<bool> stop{false};
+  std::atomic<int> signal{0};
+  std::thread thread;
+  sigset_t set;
+  SignalWatcher() {
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  }
+  void start(Context& ctx) {
+    thread = std::thread([this, &ctx] {
+      const timespec timeout{0, 50 * 1000 * 1000};
+      while (!stop) {
+        const int s = sigtimedwait(&set, nullptr, &timeout);
+        if (s == SIGINT || s == SIGTERM) {
+          signal = s;
+          ctx.shutdown();
+          return;
+        }
+      }
+    });
+  }
+  ~SignalWatcher() {
+    stop = true;
+    if (thread.joinable()) thread.join();
+  }
+};
+
+struct Loaded {
+  const ComponentInfo* info;
+  std::unique_ptr<Node> node;
+  std::unique_ptr<Component> component;
+};
+}  // namespace
+
+int run_container(const ContainerOptions& options) {
+  check_container(options);  // refuse bad input before any DDS entity exists
+  SignalWatcher signals;
+  ContextOptions co;
+  co.participant_name = options.name;
+  co.profile_file = options.profile_file;
+  Context context(co);
+  TimerService timers(context);
+  signals.start(context);
+
+  std::vector<Loaded> loaded;
+  size_t finished = 0;
+  for (const auto& spec : options.components) {
+    const ComponentInfo* info = find_component(spec.plugin);
+    const std::string node_name = node_name_of(spec, *info);
+    NodeOptions no;
+    no.log_dir = options.log_dir;
+    no.sibling_params = [&options](const std::string& n) { return node_parameters(options, n); };
+    Loaded l{info, std::make_unique<Node>(context, timers, node_name, options.ns, node_parameters(options, node_name), no),
+             info->create()};
+    l.node->set_on_finished([&finished, &context, &loaded] {
+      if (++finished == loaded.size()) context.shutdown();
+    });
+    loaded.push_back(std::move(l));
+  }
+  for (auto& l : loaded) {
+    l.component->on_configure(*l.node);
+    l.node->set_state(LifecycleState::Inactive);
+  }
+  if (options.autostart) {
+    // Activation runs on the executor so that it is ordered with the callbacks.
+    context.post([&loaded] {
+      for (auto& l : loaded) {
+        l.node->set_state(LifecycleState::Active);
+        l.component->on_activate();
+      }
+    });
+  }
+  context.spin();
+  timers.stop();
+  for (auto& l : loaded) {
+    if (l.node->state() == LifecycleState::Active) l.component->on_deactivate();
+    l.component->on_shutdown();
+    l.node->set_state(LifecycleState::Finalized);
+  }
+  const int sig = signals.signal.load();
+  if (sig != 0) {
+    std::fprintf(stderr, "%s: stopped by %s after %zu of %zu components finished\n", options.name.c_str(),
+                 sig == SIGINT ? "SIGINT" : "SIGTERM", finished, loaded.size());
+    return 128 + sig;
+  }
+  return 0;
+}
+
+}  // namespace omni::core

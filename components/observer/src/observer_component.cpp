@@ -1,0 +1,81 @@
+// Observer component: measured pose (sliding mode) or ground truth (ideal) -> state estimate.
+#include <optional>
+
+#include "omni/bringup/direct_runner.hpp"
+#include "omni/bringup/wire.hpp"
+#include "omni/core/component.hpp"
+
+namespace omni::components {
+namespace {
+
+class Observer final : public core::Component {
+ public:
+  void on_configure(core::Node& node) override {
+    node_ = &node;
+    run_ = bringup::load_run(node.params());
+    config_ = bringup::load_observer(node.params());
+    node.params().check_all_used();
+    stepper_.emplace(config_, run_);
+    estimate_pub_ = node.create_publisher<omni_msgs::msg::StateEstimate>("state_estimate");
+    if (stepper_->needs_truth()) {
+      // Ideal observer (the paper's simulation): the truth, from the simulator.
+      truth_sub_ = node.create_subscription<omni_msgs::msg::GroundTruth>(
+          "ground_truth", [this](const omni_msgs::msg::GroundTruth& m) {
+            on_input(m.seq(), m.stamp(), wire::to_vec(m.q()), wire::to_vec(m.q_dot()));
+          });
+    } else {
+      pose_sub_ = node.create_subscription<omni_msgs::msg::MeasuredPose>(
+          "measured_pose", [this](const omni_msgs::msg::MeasuredPose& m) {
+            on_input(m.seq(), m.stamp(), wire::to_vec(m.q()), model::Vec3::Zero());
+          });
+    }
+  }
+
+ private:
+  void on_input(uint64_t seq, const builtin_interfaces::msg::Time& stamp, const model::Vec3& q,
+                const model::Vec3& q_dot) {
+    const long k = static_cast<long>(seq);
+    if (k >= run_.steps()) {
+      node_->finished();
+      return;
+    }
+    if (k == last_k_) {  // retransmission of a step already estimated
+      estimate_pub_->publish(last_);
+      return;
+    }
+    if (k < last_k_ || !node_->active()) return;
+    const observer::Estimate est = stepper_->step(q, q_dot);
+    omni_msgs::msg::StateEstimate msg;
+    msg.stamp(stamp);
+    msg.seq(seq);
+    msg.q(wire::to_array(est.q));
+    msg.q_dot(wire::to_array(est.q_dot));
+    estimate_pub_->publish(msg);
+    last_ = msg;
+    last_k_ = k;
+  }
+
+  core::Node* node_ = nullptr;
+  bringup::RunParams run_;
+  bringup::ObserverConfig config_;
+  std::optional<bringup::ObserverStepper> stepper_;
+  std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::StateEstimate>> estimate_pub_;
+  std::shared_ptr<core::Subscription<omni_msgs::msg::GroundTruth>> truth_sub_;
+  std::shared_ptr<core::Subscription<omni_msgs::msg::MeasuredPose>> pose_sub_;
+  omni_msgs::msg::StateEstimate last_;
+  long last_k_ = -1;
+};
+
+void validate(const params::ParameterSet& p) {
+  bringup::load_run(p);
+  bringup::load_observer(p);
+  p.check_all_used();
+}
+
+}  // namespace
+
+OMNI_REGISTER_COMPONENT(Observer, "observer", "observer",
+                        "state observer (ideal | sliding_mode): measured_pose or ground_truth -> state_estimate",
+                        validate);
+
+}  // namespace omni::components

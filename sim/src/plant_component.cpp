@@ -1,0 +1,149 @@
+// Plant simulator component: owns time in lockstep mode (lockstep.hpp). Publishes the
+// measured pose, the ground truth and /clock of each step; advances one control period
+// when that step's wheel command has arrived. Torque-driven or wheel-speed-driven plant.
+#include <chrono>
+#include <optional>
+
+#include "omni/bringup/direct_runner.hpp"
+#include "omni/bringup/lockstep.hpp"
+#include "omni/bringup/wire.hpp"
+#include "omni/core/component.hpp"
+
+namespace omni::components {
+namespace {
+
+using params::Range;
+
+class PlantSimulator final : public core::Component {
+ public:
+  void on_configure(core::Node& node) override {
+    node_ = &node;
+    run_ = bringup::load_run(node.params());
+    config_ = bringup::load_plant(node.params(), run_);
+    retransmit_ = std::chrono::microseconds(static_cast<long>(
+        1000.0 * node.params().get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0),
+                                          bringup::kDefaultRetransmitMs)));
+    node.params().check_all_used();
+    trajectory::TrajectoryParams traj;
+    if (config_.initial == bringup::InitialState::OnReference) {
+      // The paper starts on the reference: read the trajectory's own section.
+      const params::ParameterSet tp = node.options().sibling_params("trajectory");
+      traj = bringup::load_trajectory(tp);
+    }
+    stepper_.emplace(config_, run_);
+    state_ = bringup::initial_state(config_, traj);
+    measured_pub_ = node.create_publisher<omni_msgs::msg::MeasuredPose>("measured_pose");
+    truth_pub_ = node.create_publisher<omni_msgs::msg::GroundTruth>("ground_truth");
+    clock_pub_ = node.create_publisher<rosgraph_msgs::msg::Clock>("/clock");
+    command_sub_ = node.create_subscription<omni_msgs::msg::WheelCommand>(
+        "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); });
+  }
+
+  void on_activate() override {
+    if (!started_) {
+      startup_deadline_ = std::chrono::steady_clock::now() + bringup::kStartupMatchTimeout;
+      wait_for_graph();
+    } else if (pending_) {
+      on_command(*pending_);  // a command that came while inactive
+    } else {
+      publish_step();  // resume: the graph may have missed step k while we were inactive
+    }
+  }
+
+ private:
+  // Before step 0: wait (briefly) until the graph is there — a controller that commands
+  // us, a clock reader (trajectory) and a pose or ground-truth reader (observer) — so that
+  // step 0 is not lost to discovery; retransmission covers the links this cannot see.
+  bool graph_present() const {
+    return command_sub_->matched_publishers() > 0 && clock_pub_->raw().matched_subscriptions() > 0 &&
+           (measured_pub_->raw().matched_subscriptions() > 0 || truth_pub_->raw().matched_subscriptions() > 0);
+  }
+
+  void wait_for_graph() {
+    if (!node_->active()) return;
+    if (graph_present() || std::chrono::steady_clock::now() > startup_deadline_) {
+      started_ = true;
+      publish_step();
+      return;
+    }
+    node_->post_after(std::chrono::milliseconds(5), [this] { wait_for_graph(); });
+  }
+
+  void publish_step() {
+    const double t = run_.time_of(k_);
+    const auto stamp = wire::to_time(t);
+    omni_msgs::msg::MeasuredPose pose;
+    pose.stamp(stamp);
+    pose.seq(static_cast<uint64_t>(k_));
+    pose.q(wire::to_array(state_.q));
+    omni_msgs::msg::GroundTruth truth;
+    truth.stamp(stamp);
+    truth.seq(static_cast<uint64_t>(k_));
+    truth.q(wire::to_array(state_.q));
+    truth.q_dot(wire::to_array(state_.q_dot));
+    truth.disturbance(wire::to_array(sim::friction_acceleration(config_.torque.friction, state_.q_dot)));
+    rosgraph_msgs::msg::Clock clock;
+    clock.clock(stamp);
+    // Order matters for nothing downstream (each component waits for what it needs), but
+    // publishing the clock last lets a monitor see a complete step when it sees the tick.
+    measured_pub_->publish(pose);
+    truth_pub_->publish(truth);
+    clock_pub_->publish(clock);
+    if (k_ >= run_.steps()) {
+      node_->finished();
+      return;
+    }
+    const long waiting_for = k_;
+    const uint64_t generation = ++generation_;
+    node_->post_after(retransmit_, [this, waiting_for, generation] {
+      if (node_->active() && k_ == waiting_for && generation_ == generation && !node_->is_finished()) {
+        ++retransmissions_;
+        publish_step();
+      }
+    });
+  }
+
+  void on_command(const omni_msgs::msg::WheelCommand& cmd) {
+    if (node_->is_finished() || static_cast<long>(cmd.seq()) != k_) return;  // old or duplicate
+    if (!node_->active()) {
+      pending_ = cmd;
+      return;
+    }
+    pending_.reset();
+    stepper_->advance(state_, wire::to_vec(cmd.torque()), wire::to_vec(cmd.wheel_speed_rpm()));
+    ++k_;
+    publish_step();
+  }
+
+  core::Node* node_ = nullptr;
+  bringup::RunParams run_;
+  bringup::PlantConfig config_;
+  std::optional<bringup::PlantStepper> stepper_;
+  sim::PlantState state_;
+  long k_ = 0;
+  bool started_ = false;
+  uint64_t generation_ = 0;
+  uint64_t retransmissions_ = 0;
+  std::chrono::microseconds retransmit_{200000};
+  std::chrono::steady_clock::time_point startup_deadline_;
+  std::optional<omni_msgs::msg::WheelCommand> pending_;
+  std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> measured_pub_;
+  std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::GroundTruth>> truth_pub_;
+  std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;
+  std::shared_ptr<core::Subscription<omni_msgs::msg::WheelCommand>> command_sub_;
+};
+
+void validate(const params::ParameterSet& p) {
+  const auto run = bringup::load_run(p);
+  bringup::load_plant(p, run);
+  p.get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0), bringup::kDefaultRetransmitMs);
+  p.check_all_used();
+}
+
+}  // namespace
+
+OMNI_REGISTER_COMPONENT(PlantSimulator, "plant", "plant",
+                        "plant simulator (lockstep time owner): wheel_command -> measured_pose, ground_truth, /clock",
+                        validate);
+
+}  // namespace omni::components
