@@ -9,6 +9,13 @@
     initial peers on 127.0.0.1. Each participant announces itself to the
     well-known metatraffic ports of participant ids 0..maxInitialPeersRange-1
     on this domain; 32 covers every participant a test or a launch starts.
+  * Data sharing (an endpoint QoS, AUTO by default in Fast DDS) is OFF: with
+    Fast DDS 2.9.1, a RELIABLE writer's wait_for_acknowledgments() to a
+    data-sharing reader in another process intermittently never completes
+    when the processes are slow (reproduced under AddressSanitizer in the
+    MultiProcess tests; gone with data sharing off and SHM transport on).
+    Same-host traffic still avoids the network stack through the SHM
+    transport. Revisit together with loan_sample() zero copy.
   * A user on a real network does not load this file (or sets
     OMNI_FASTDDS_PROFILE to another one) and gets Fast DDS defaults.
 
@@ -58,5 +65,20 @@
         </builtin>
       </rtps>
     </participant>
+
+    <data_writer profile_name="omni_loopback_writer" is_default_profile="true">
+      <qos>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="omni_loopback_reader" is_default_profile="true">
+      <qos>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
   </profiles>
 </dds>

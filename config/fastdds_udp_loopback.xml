@@ -3,7 +3,7 @@
   omni-rbf: UDPv4 on 127.0.0.1 only -- no shared memory transport and no
   data sharing, so every sample really goes through serialisation and the
   UDP stack. For benchmarks that compare against fastdds_loopback.xml
-  (SHM + data sharing). Discovery as in fastdds_loopback.xml: unicast
+  (SHM transport). Discovery as in fastdds_loopback.xml: unicast
   initial peers on loopback, no multicast.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
