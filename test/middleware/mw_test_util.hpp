@@ -27,7 +27,11 @@ inline omni::core::ContextOptions test_options(const std::string& name, int doma
   omni::core::ContextOptions o;
   o.domain_id = domain;
   o.participant_name = name;
-  o.profile_file = OMNI_TEST_FASTDDS_PROFILE;  // config/fastdds_loopback.xml (compile definition)
+  // config/fastdds_loopback.xml (compile definition), unless the run asks for
+  // another one (e.g. OMNI_FASTDDS_PROFILE=config/fastdds_udp_loopback.xml
+  // to run the suite without shared memory / data sharing).
+  const char* env = std::getenv("OMNI_FASTDDS_PROFILE");
+  o.profile_file = env != nullptr && *env != '\0' ? env : OMNI_TEST_FASTDDS_PROFILE;
   return o;
 }
 
