@@ -4,9 +4,9 @@
 #   omni_msgs_cpp     static (PIC) library of the fastddsgen-generated types;
 #                     include "omni_msgs/msg/Reference.h" etc.
 #   omni_middleware   omni::core::Context / Publisher / Subscription;
-#                     include "omni/core/transport.hpp". Fast DDS is a
-#                     PRIVATE dependency of its headers' users in spirit:
-#                     nothing public includes a Fast DDS entity header.
+#                     include "omni/core/transport.hpp". Its public headers
+#                     include no Fast DDS header (pimpl; checked by the
+#                     middleware.public_headers_have_no_fastdds test).
 #
 # Variables for users (tests, bringup):
 #   OMNI_FASTDDS_LOOPBACK_PROFILE      absolute path of config/fastdds_loopback.xml
