@@ -7,7 +7,7 @@ set(OMNI_CLI_SOURCES
   src/cmd_report.cpp
 )
 if(TARGET omni_components)
-  list(APPEND OMNI_CLI_SOURCES src/cmd_container.cpp)
+  list(APPEND OMNI_CLI_SOURCES src/cmd_container.cpp src/cmd_launch.cpp src/launch.cpp)
 endif()
 add_library(omni_cli_commands OBJECT ${OMNI_CLI_SOURCES})
 target_link_libraries(omni_cli_commands PUBLIC omni_params)

@@ -23,6 +23,7 @@ class PlantSimulator final : public core::Component {
     retransmit_ = std::chrono::microseconds(static_cast<long>(
         1000.0 * node.params().get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0),
                                           bringup::kDefaultRetransmitMs)));
+    clock_topic_ = node.params().get_string("clock_topic", {}, bringup::kDefaultClockTopic);
     node.params().check_all_used();
     trajectory::TrajectoryParams traj;
     if (config_.initial == bringup::InitialState::OnReference) {
@@ -34,7 +35,7 @@ class PlantSimulator final : public core::Component {
     state_ = bringup::initial_state(config_, traj);
     measured_pub_ = node.create_publisher<omni_msgs::msg::MeasuredPose>("measured_pose");
     truth_pub_ = node.create_publisher<omni_msgs::msg::GroundTruth>("ground_truth");
-    clock_pub_ = node.create_publisher<rosgraph_msgs::msg::Clock>("/clock");
+    clock_pub_ = node.create_publisher<rosgraph_msgs::msg::Clock>(clock_topic_);
     command_sub_ = node.create_subscription<omni_msgs::msg::WheelCommand>(
         "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); });
   }
@@ -116,6 +117,7 @@ class PlantSimulator final : public core::Component {
   }
 
   core::Node* node_ = nullptr;
+  std::string clock_topic_;
   bringup::RunParams run_;
   bringup::PlantConfig config_;
   std::optional<bringup::PlantStepper> stepper_;
@@ -134,6 +136,7 @@ class PlantSimulator final : public core::Component {
 };
 
 void validate(const params::ParameterSet& p) {
+  p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
   const auto run = bringup::load_run(p);
   bringup::load_plant(p, run);
   p.get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0), bringup::kDefaultRetransmitMs);

@@ -16,10 +16,11 @@ class TrajectorySource final : public core::Component {
     node_ = &node;
     run_ = bringup::load_run(node.params());
     params_ = bringup::load_trajectory(node.params());
+    clock_topic_ = node.params().get_string("clock_topic", {}, bringup::kDefaultClockTopic);
     node.params().check_all_used();
     reference_pub_ = node.create_publisher<omni_msgs::msg::Reference>("reference");
     clock_sub_ = node.create_subscription<rosgraph_msgs::msg::Clock>(
-        "/clock", [this](const rosgraph_msgs::msg::Clock& c) { on_clock(c); });
+        clock_topic_, [this](const rosgraph_msgs::msg::Clock& c) { on_clock(c); });
   }
 
  private:
@@ -51,6 +52,7 @@ class TrajectorySource final : public core::Component {
   }
 
   core::Node* node_ = nullptr;
+  std::string clock_topic_;
   bringup::RunParams run_;
   trajectory::TrajectoryParams params_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::Reference>> reference_pub_;
@@ -60,6 +62,7 @@ class TrajectorySource final : public core::Component {
 };
 
 void validate(const params::ParameterSet& p) {
+  p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
   bringup::load_run(p);
   bringup::load_trajectory(p);
   p.check_all_used();

@@ -20,6 +20,11 @@
 
 namespace omni::bringup {
 
+// The topic the simulator's time goes out on: ROS 2's global /clock by default. Robots that
+// each run their own lockstep simulator in one DDS domain set `clock_topic: clock` (it
+// then resolves in the robot's namespace, /<ns>/clock), or their ticks would mix.
+constexpr const char* kDefaultClockTopic = "/clock";
+
 // Default retransmission timeout of the simulator (wall clock), parameter
 // `lockstep.retransmit_ms`.
 constexpr double kDefaultRetransmitMs = 200.0;

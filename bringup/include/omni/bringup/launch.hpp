@@ -1,0 +1,82 @@
+// Launch files (YAML, in the spirit of ROS 2's YAML launch files): which components run,
+// in which process, in which namespace, with which parameter files and environment.
+//
+//   arguments:                        # launch arguments: --arg name=value
+//     controller: {default: intelligent, choices: [intelligent, conventional]}
+//   processes:
+//     - name: graph                   # unique
+//       type: container               # container (several components) | component (one)
+//       namespace: /omni
+//       parameters: [../config/paper_scenario.yaml]   # relative to this file
+//       overrides: ["controller.type=$(arg controller)"]
+//       env: {OMNI_EXAMPLE: "1"}
+//       on_exit: shutdown             # shutdown (default): the launch stops when it exits | continue
+//       components:
+//         - plugin: trajectory        # node: optional node name (default: the plugin's)
+//         - plugin: plant
+//
+// A `component` process names one plugin with `plugin:` (and optional `node:`) instead
+// of `components:`. Substitutions: $(arg NAME), $(env NAME), $(dirname) (this file's folder).
+#pragma once
+
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "omni/core/container.hpp"
+
+namespace omni::bringup {
+
+class LaunchError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct LaunchArgument {
+  std::string name, default_value, description;
+  std::vector<std::string> choices;
+  bool has_default = false;
+};
+
+enum class OnExit { Shutdown, Continue };
+
+struct LaunchProcess {
+  std::string name;
+  bool container = true;
+  core::ContainerOptions options;
+  std::map<std::string, std::string> env;
+  OnExit on_exit = OnExit::Shutdown;
+};
+
+struct LaunchDescription {
+  std::string file;
+  std::vector<LaunchArgument> arguments;
+  std::map<std::string, std::string> argument_values;  // resolved
+  std::vector<LaunchProcess> processes;
+};
+
+// Parses and resolves a launch file with "name=value" arguments. Throws LaunchError naming
+// the file and the key for any mistake (unknown key, bad argument, duplicate names...).
+LaunchDescription load_launch(const std::string& file, const std::vector<std::string>& arguments);
+
+// Everything a launch needs, checked without starting anything: every process's components
+// exist, node names are unique per namespace across the launch, parameter files load and
+// validate. Throws LaunchError.
+void check_launch(const LaunchDescription& launch);
+
+struct LaunchOptions {
+  std::string log_dir;
+  std::string profile_file;
+  std::string self_exe;  // the omni executable to start processes with
+  bool verbose = false;
+};
+
+// Starts every process, supervises them, stops all on SIGINT/SIGTERM or (by default) when
+// one exits; returns 0 when every process ended with status 0.
+int run_launch(const LaunchDescription& launch, const LaunchOptions& options);
+
+// The command line a process of the launch runs ("omni container ...").
+std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOptions& options);
+
+}  // namespace omni::bringup

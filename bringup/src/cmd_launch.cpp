@@ -1,0 +1,65 @@
+// omni launch: start a graph from a launch file.
+#include <unistd.h>
+
+#include <climits>
+#include <cstdio>
+#include <sys/stat.h>
+
+#include "omni/bringup/cli.hpp"
+#include "omni/bringup/launch.hpp"
+
+namespace omni::cli {
+namespace {
+
+constexpr const char* kHelp =
+    "usage: omni launch FILE [--arg name=value ...] [--check] [--log-dir DIR] [--profile FASTDDS.xml] [--verbose]\n\n"
+    "Starts the processes of a launch file (bringup/*.yaml), supervises them and stops them\n"
+    "all on Ctrl-C / SIGTERM, or when one of them fails (on_exit: shutdown). --check validates\n"
+    "the launch file and everything it names (components, parameter files and values,\n"
+    "arguments, unique names) without starting anything. --log-dir makes the controller of\n"
+    "every namespace write its 34-column log there (<namespace>.log).\n";
+
+std::string self_exe() {
+  char buf[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw std::runtime_error("cannot find the omni executable (/proc/self/exe)");
+  buf[n] = 0;
+  return buf;
+}
+
+int launch(const std::vector<std::string>& argv) {
+  Args args("launch", argv);
+  if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
+  const auto launch_args = args.values("arg");
+  const bool check = args.flag("check");
+  bringup::LaunchOptions o;
+  o.log_dir = args.value("log-dir");
+  o.profile_file = args.value("profile");
+  o.verbose = args.flag("verbose");
+  const auto files = args.positionals();
+  args.finish();
+  if (files.size() != 1) args.usage_error("expected one launch file");
+  if (!o.log_dir.empty()) {
+    struct stat st;
+    if (::stat(o.log_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+      args.usage_error("--log-dir " + o.log_dir + " is not a directory");
+  }
+  o.self_exe = self_exe();
+  try {
+    const auto d = bringup::load_launch(files[0], launch_args);
+    bringup::check_launch(d);
+    if (check) {
+      std::printf("%s: ok (%zu processes)\n", files[0].c_str(), d.processes.size());
+      return kExitOk;
+    }
+    return bringup::run_launch(d, o);
+  } catch (const bringup::LaunchError& e) {
+    std::fprintf(stderr, "omni launch: %s\n", e.what());
+    return kExitUsage;
+  }
+}
+
+const Register reg("launch", "start, supervise and stop the processes of a launch file", launch);
+
+}  // namespace
+}  // namespace omni::cli

@@ -1,0 +1,380 @@
+#include "omni/bringup/launch.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <set>
+#include <thread>
+
+#include <yaml-cpp/yaml.h>
+
+namespace omni::bringup {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& file, const std::string& key, const std::string& message) {
+  throw LaunchError(file + (key.empty() ? "" : ": key '" + key + "'") + ": " + message);
+}
+
+std::string dirname_of(const std::string& path) {
+  const auto slash = path.rfind('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+
+struct Resolver {
+  const std::string& file;
+  const std::map<std::string, std::string>& args;
+  std::string resolve(const std::string& text, const std::string& key) const {
+    std::string out;
+    size_t i = 0;
+    while (i < text.size()) {
+      const auto start = text.find("$(", i);
+      if (start == std::string::npos) {
+        out += text.substr(i);
+        break;
+      }
+      out += text.substr(i, start - i);
+      const auto end = text.find(')', start);
+      if (end == std::string::npos) fail(file, key, "unterminated substitution in '" + text + "'");
+      const std::string inner = text.substr(start + 2, end - start - 2);
+      const auto space = inner.find(' ');
+      const std::string verb = inner.substr(0, space);
+      const std::string name = space == std::string::npos ? "" : inner.substr(space + 1);
+      if (verb == "arg") {
+        auto it = args.find(name);
+        if (it == args.end()) fail(file, key, "$(arg " + name + ") names no declared argument");
+        out += it->second;
+      } else if (verb == "env") {
+        const char* v = std::getenv(name.c_str());
+        out += v ? v : "";
+      } else if (verb == "dirname" && name.empty()) {
+        out += dirname_of(file);
+      } else {
+        fail(file, key, "unknown substitution $(" + inner + ") (known: $(arg NAME), $(env NAME), $(dirname))");
+      }
+      i = end + 1;
+    }
+    return out;
+  }
+  std::string path(const std::string& text, const std::string& key) const {
+    const std::string p = resolve(text, key);
+    if (p.empty() || p[0] == '/') return p;
+    return dirname_of(file) + "/" + p;
+  }
+};
+
+std::string scalar(const YAML::Node& n, const std::string& file, const std::string& key) {
+  if (!n.IsScalar()) fail(file, key, "expected a string");
+  return n.Scalar();
+}
+
+std::vector<std::string> string_list(const YAML::Node& n, const std::string& file, const std::string& key) {
+  std::vector<std::string> out;
+  if (!n) return out;
+  if (!n.IsSequence()) fail(file, key, "expected a list of strings");
+  for (size_t i = 0; i < n.size(); ++i) out.push_back(scalar(n[i], file, key + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+void only_keys(const YAML::Node& n, const std::set<std::string>& allowed, const std::string& file,
+               const std::string& where) {
+  for (const auto& kv : n) {
+    const std::string k = kv.first.as<std::string>();
+    if (!allowed.count(k)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      fail(file, where.empty() ? k : where + "." + k, "unknown key (allowed: " + list + ")");
+    }
+  }
+}
+
+}  // namespace
+
+LaunchDescription load_launch(const std::string& file, const std::vector<std::string>& arguments) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    fail(file, "", "cannot open the launch file");
+  } catch (const YAML::Exception& e) {
+    fail(file, "", std::string("not valid YAML: ") + e.what());
+  }
+  if (!root.IsMap()) fail(file, "", "a launch file is a map with 'arguments' and 'processes'");
+  only_keys(root, {"arguments", "processes"}, file, "");
+  LaunchDescription d;
+  d.file = file;
+
+  // Arguments: declared names, defaults, choices; then the command line.
+  if (root["arguments"]) {
+    if (!root["arguments"].IsMap()) fail(file, "arguments", "expected a map of argument names");
+    for (const auto& kv : root["arguments"]) {
+      LaunchArgument a;
+      a.name = kv.first.as<std::string>();
+      const std::string key = "arguments." + a.name;
+      const YAML::Node spec = kv.second;
+      if (spec.IsMap()) {
+        only_keys(spec, {"default", "choices", "description"}, file, key);
+        if (spec["default"]) {
+          a.default_value = scalar(spec["default"], file, key + ".default");
+          a.has_default = true;
+        }
+        a.choices = string_list(spec["choices"], file, key + ".choices");
+        if (spec["description"]) a.description = scalar(spec["description"], file, key + ".description");
+      } else if (spec.IsScalar()) {
+        a.default_value = spec.Scalar();
+        a.has_default = true;
+      } else if (!spec.IsNull()) {
+        fail(file, key, "expected {default, choices, description} or a default value");
+      }
+      d.arguments.push_back(a);
+    }
+  }
+  std::map<std::string, std::string> given;
+  for (const auto& text : arguments) {
+    const auto eq = text.find('=');
+    if (eq == std::string::npos || eq == 0) fail(file, "", "a launch argument is name=value, got '" + text + "'");
+    given[text.substr(0, eq)] = text.substr(eq + 1);
+  }
+  for (const auto& [name, value] : given) {
+    bool declared = false;
+    for (const auto& a : d.arguments) declared = declared || a.name == name;
+    if (!declared) {
+      std::string list;
+      for (const auto& a : d.arguments) list += (list.empty() ? "" : ", ") + a.name;
+      fail(file, "arguments." + name, "no such launch argument (declared: " + (list.empty() ? std::string("none") : list) + ")");
+    }
+  }
+  for (const auto& a : d.arguments) {
+    auto it = given.find(a.name);
+    std::string value;
+    if (it != given.end()) value = it->second;
+    else if (a.has_default) value = a.default_value;
+    else fail(file, "arguments." + a.name, "required argument not given (--arg " + a.name + "=VALUE)");
+    if (!a.choices.empty()) {
+      bool ok = false;
+      std::string list;
+      for (const auto& c : a.choices) {
+        ok = ok || c == value;
+        list += (list.empty() ? "" : "|") + c;
+      }
+      if (!ok) fail(file, "arguments." + a.name, "'" + value + "' is not one of " + list);
+    }
+    d.argument_values[a.name] = value;
+  }
+  const Resolver res{file, d.argument_values};
+
+  const YAML::Node procs = root["processes"];
+  if (!procs || !procs.IsSequence() || procs.size() == 0) fail(file, "processes", "expected a non-empty list of processes");
+  std::set<std::string> process_names;
+  for (size_t i = 0; i < procs.size(); ++i) {
+    const YAML::Node p = procs[i];
+    const std::string where = "processes[" + std::to_string(i) + "]";
+    if (!p.IsMap()) fail(file, where, "expected a map");
+    only_keys(p, {"name", "type", "namespace", "parameters", "overrides", "env", "on_exit", "components", "plugin", "node"},
+              file, where);
+    LaunchProcess lp;
+    if (!p["name"]) fail(file, where + ".name", "missing");
+    lp.name = res.resolve(scalar(p["name"], file, where + ".name"), where + ".name");
+    if (!process_names.insert(lp.name).second) fail(file, where + ".name", "duplicate process name '" + lp.name + "'");
+    const std::string type = p["type"] ? scalar(p["type"], file, where + ".type") : "container";
+    if (type != "container" && type != "component") fail(file, where + ".type", "'" + type + "' is not container|component");
+    lp.container = type == "container";
+    lp.options.name = lp.name;
+    if (p["namespace"]) lp.options.ns = res.resolve(scalar(p["namespace"], file, where + ".namespace"), where + ".namespace");
+    for (const auto& f : string_list(p["parameters"], file, where + ".parameters"))
+      lp.options.param_files.push_back(res.path(f, where + ".parameters"));
+    if (lp.options.param_files.empty()) fail(file, where + ".parameters", "at least one parameter file is required");
+    for (const auto& o : string_list(p["overrides"], file, where + ".overrides"))
+      lp.options.overrides.push_back(res.resolve(o, where + ".overrides"));
+    if (p["env"]) {
+      if (!p["env"].IsMap()) fail(file, where + ".env", "expected a map NAME: value");
+      for (const auto& kv : p["env"])
+        lp.env[kv.first.as<std::string>()] = res.resolve(scalar(kv.second, file, where + ".env"), where + ".env");
+    }
+    if (p["on_exit"]) {
+      const std::string e = scalar(p["on_exit"], file, where + ".on_exit");
+      if (e != "shutdown" && e != "continue") fail(file, where + ".on_exit", "'" + e + "' is not shutdown|continue");
+      lp.on_exit = e == "shutdown" ? OnExit::Shutdown : OnExit::Continue;
+    }
+    if (lp.container) {
+      if (p["plugin"] || p["node"]) fail(file, where + ".plugin", "a container lists 'components'; 'plugin' is for type: component");
+      const YAML::Node comps = p["components"];
+      if (!comps || !comps.IsSequence() || comps.size() == 0) fail(file, where + ".components", "expected a non-empty list");
+      for (size_t j = 0; j < comps.size(); ++j) {
+        const std::string cw = where + ".components[" + std::to_string(j) + "]";
+        if (!comps[j].IsMap()) fail(file, cw, "expected {plugin: NAME, node: NAME}");
+        only_keys(comps[j], {"plugin", "node"}, file, cw);
+        if (!comps[j]["plugin"]) fail(file, cw + ".plugin", "missing");
+        core::ComponentSpec spec;
+        spec.plugin = res.resolve(scalar(comps[j]["plugin"], file, cw + ".plugin"), cw + ".plugin");
+        if (comps[j]["node"]) spec.node_name = res.resolve(scalar(comps[j]["node"], file, cw + ".node"), cw + ".node");
+        lp.options.components.push_back(spec);
+      }
+    } else {
+      if (p["components"]) fail(file, where + ".components", "a component process names one 'plugin'");
+      if (!p["plugin"]) fail(file, where + ".plugin", "missing");
+      core::ComponentSpec spec;
+      spec.plugin = res.resolve(scalar(p["plugin"], file, where + ".plugin"), where + ".plugin");
+      if (p["node"]) spec.node_name = res.resolve(scalar(p["node"], file, where + ".node"), where + ".node");
+      lp.options.components.push_back(spec);
+    }
+    d.processes.push_back(lp);
+  }
+  return d;
+}
+
+void check_launch(const LaunchDescription& d) {
+  std::set<std::string> fq_names;
+  for (const auto& p : d.processes) {
+    try {
+      core::check_container(p.options);
+    } catch (const params::ConfigError& e) {
+      throw LaunchError(d.file + ": process '" + p.name + "': " + e.what());
+    } catch (const std::exception& e) {
+      throw LaunchError(d.file + ": process '" + p.name + "': " + e.what());
+    }
+    for (const auto& c : p.options.components) {
+      const auto* info = core::find_component(c.plugin);
+      const std::string node = c.node_name.empty() ? info->default_node_name : c.node_name;
+      const std::string fq = (p.options.ns == "/" ? "" : p.options.ns) + "/" + node;
+      if (!fq_names.insert(fq).second)
+        throw LaunchError(d.file + ": process '" + p.name + "': node " + fq + " is already started by another process");
+    }
+  }
+}
+
+std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOptions& o) {
+  std::vector<std::string> cmd = {o.self_exe, "container", "--name", p.name, "--ns", p.options.ns};
+  for (const auto& f : p.options.param_files) { cmd.push_back("--params"); cmd.push_back(f); }
+  for (const auto& s : p.options.overrides) { cmd.push_back("--set"); cmd.push_back(s); }
+  for (const auto& c : p.options.components) {
+    cmd.push_back("--component");
+    cmd.push_back(c.node_name.empty() ? c.plugin : c.plugin + ":" + c.node_name);
+  }
+  if (!o.log_dir.empty()) { cmd.push_back("--log-dir"); cmd.push_back(o.log_dir); }
+  if (!o.profile_file.empty()) { cmd.push_back("--profile"); cmd.push_back(o.profile_file); }
+  return cmd;
+}
+
+namespace {
+struct Child {
+  const LaunchProcess* process;
+  pid_t pid = -1;
+  bool running = false;
+  int status = 0;
+};
+
+std::string describe_status(int status) {
+  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return std::string("was killed by signal ") + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+  return "ended";
+}
+
+pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& original_mask) {
+  const auto cmd = process_command(p, o);
+  pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    // The child dies with the launcher even if the launcher is killed outright.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    ::setpgid(0, 0);
+    ::sigprocmask(SIG_SETMASK, &original_mask, nullptr);
+    for (const auto& [k, v] : p.env) ::setenv(k.c_str(), v.c_str(), 1);
+    std::vector<char*> argv;
+    for (const auto& a : cmd) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    std::fprintf(stderr, "omni launch: cannot start %s: %s\n", argv[0], std::strerror(errno));
+    ::_exit(127);
+  }
+  ::setpgid(pid, pid);
+  return pid;
+}
+}  // namespace
+
+int run_launch(const LaunchDescription& d, const LaunchOptions& o) {
+  check_launch(d);  // nothing starts unless everything is valid
+  sigset_t stop_signals, original;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGCHLD);
+  ::sigprocmask(SIG_BLOCK, &stop_signals, &original);
+
+  std::vector<Child> children;
+  for (const auto& p : d.processes) {
+    Child c{&p};
+    c.pid = spawn(p, o, original);
+    c.running = true;
+    if (o.verbose) std::fprintf(stderr, "omni launch: started '%s' (pid %d)\n", p.name.c_str(), c.pid);
+    children.push_back(c);
+  }
+
+  int exit_code = 0;
+  bool stopping = false;
+  auto stop_all = [&](int sig) {
+    for (auto& c : children)
+      if (c.running) ::kill(-c.pid, sig);  // the whole process group of the child
+  };
+  std::chrono::steady_clock::time_point kill_deadline;
+  auto running = [&] {
+    for (const auto& c : children)
+      if (c.running) return true;
+    return false;
+  };
+  while (running()) {
+    // Reap whatever ended.
+    int status = 0;
+    pid_t pid;
+    while ((pid = ::waitpid(-1, &status, WNOHANG)) > 0) {
+      for (auto& c : children) {
+        if (c.pid != pid || !c.running) continue;
+        c.running = false;
+        c.status = status;
+        const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+        if (!ok || o.verbose || stopping)
+          std::fprintf(stderr, "omni launch: process '%s' (pid %d) %s\n", c.process->name.c_str(), pid,
+                       describe_status(status).c_str());
+        if (!ok && !stopping) {
+          exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+          if (c.process->on_exit == OnExit::Shutdown) {
+            std::fprintf(stderr, "omni launch: stopping the launch (on_exit: shutdown)\n");
+            stopping = true;
+            kill_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+            stop_all(SIGTERM);
+          }
+        }
+      }
+    }
+    if (!running()) break;
+    if (stopping && std::chrono::steady_clock::now() > kill_deadline) {
+      std::fprintf(stderr, "omni launch: processes still running 5 s after SIGTERM: SIGKILL\n");
+      stop_all(SIGKILL);
+      kill_deadline = std::chrono::steady_clock::now() + std::chrono::hours(1);
+    }
+    const timespec timeout{0, 100 * 1000 * 1000};
+    const int sig = ::sigtimedwait(&stop_signals, nullptr, &timeout);
+    if ((sig == SIGINT || sig == SIGTERM) && !stopping) {
+      std::fprintf(stderr, "omni launch: %s: stopping every process\n", sig == SIGINT ? "SIGINT" : "SIGTERM");
+      stopping = true;
+      exit_code = 128 + sig;
+      kill_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+      stop_all(SIGTERM);
+    }
+  }
+  ::sigprocmask(SIG_SETMASK, &original, nullptr);
+  return exit_code;
+}
+
+}  // namespace omni::bringup
