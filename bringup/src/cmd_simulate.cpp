@@ -10,7 +10,7 @@ namespace omni::cli {
 namespace {
 
 constexpr const char* kHelp =
-    "usage: omni simulate --scenario FILE [--scenario FILE2 ...] [--controller intelligent|conventional]\n"
+    "usage: omni simulate --scenario FILE [--scenario FILE2 ...] [--controller intelligent|conventional|pid|smc]\n"
     "                     [--log FILE] [--set node.key=value ...] [--quiet]\n\n"
     "Runs a scenario with the algorithms wired in one loop (no DDS) and writes the\n"
     "34-column log of ../shared/reference-data. Later --scenario files and --set override\n"
@@ -27,8 +27,9 @@ int simulate(const std::vector<std::string>& argv) {
   args.finish();
   if (files.empty()) args.usage_error("--scenario FILE is required");
   if (!controller.empty()) {
-    if (controller != "intelligent" && controller != "conventional")
-      args.usage_error("--controller must be intelligent or conventional, got '" + controller + "'");
+    control::ControllerKind kind;
+    if (!control::parse_kind(controller, kind))
+      args.usage_error("--controller must be intelligent, conventional, pid or smc, got '" + controller + "'");
     overrides.push_back("controller.type=" + controller);
   }
   const bringup::Scenario scenario = bringup::load_scenario(files, overrides);

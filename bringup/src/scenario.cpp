@@ -38,7 +38,8 @@ model::RobotParams load_robot(const ParameterSet& p) {
 
 trajectory::TrajectoryParams load_trajectory(const ParameterSet& p) {
   trajectory::TrajectoryParams t;
-  const std::string type = p.get_string("type", {"circle", "lemniscate", "rounded_polygon"}, "circle");
+  const std::string type =
+      p.get_string("type", {"circle", "lemniscate", "rounded_polygon", "point_to_point", "circle_sweep"}, "circle");
   trajectory::parse_kind(type, t.kind);
   auto& c = t.circle;
   c.radius = p.get_double("circle.radius", Range::open_closed(0.0, 1000.0), c.radius);
@@ -65,6 +66,21 @@ trajectory::TrajectoryParams load_trajectory(const ParameterSet& p) {
   g.center_y = gc[1];
   g.heading_initial = p.get_double("rounded_polygon.heading_initial", Range::any(), g.heading_initial);
   g.heading_rate = p.get_double("rounded_polygon.heading_rate", Range::any(), g.heading_rate);
+  auto& m = t.point_to_point;
+  m.start = vec3(p.get_doubles("point_to_point.start", 3, Range::closed(-1e4, 1e4), list(m.start)));
+  m.goal = vec3(p.get_doubles("point_to_point.goal", 3, Range::closed(-1e4, 1e4), list(m.goal)));
+  m.max_speed = p.get_double("point_to_point.max_speed", Range::open_closed(0.0, 100.0), m.max_speed);
+  m.max_acceleration = p.get_double("point_to_point.max_acceleration", Range::open_closed(0.0, 1000.0), m.max_acceleration);
+  m.start_time = p.get_double("point_to_point.start_time", Range::closed(0.0, 1e7), m.start_time);
+  auto& w = t.circle_sweep;
+  w.radius = p.get_double("circle_sweep.radius", Range::open_closed(0.0, 1000.0), w.radius);
+  w.initial_rate = p.get_double("circle_sweep.initial_rate", Range::closed(-100.0, 100.0), w.initial_rate);
+  w.final_rate = p.get_double("circle_sweep.final_rate", Range::closed(-100.0, 100.0), w.final_rate);
+  w.sweep_time = p.get_double("circle_sweep.sweep_time", Range::open_closed(0.0, 1e7), w.sweep_time);
+  const auto wc = p.get_doubles("circle_sweep.center", 2, Range::any(), std::vector<double>{0.0, 0.0});
+  w.center_x = wc[0];
+  w.center_y = wc[1];
+  w.heading_offset = p.get_double("circle_sweep.heading_offset", Range::any(), w.heading_offset);
   return t;
 }
 
@@ -92,6 +108,36 @@ PlantConfig load_plant(const ParameterSet& p, const RunParams& run) {
   w.motor_time_constant = p.get_double("wheel_speed.motor_time_constant", Range::open_closed(0.0, 10.0), w.motor_time_constant);
   w.max_motor_rpm = p.get_double("wheel_speed.max_motor_rpm", Range::open_closed(0.0, 1e5), w.max_motor_rpm);
   w.load_friction = vec3(p.get_doubles("wheel_speed.load_friction", 3, friction, list(w.load_friction)));
+  // Conditions beyond the paper.
+  const Range scale_range = Range::closed(0.0, 100.0);
+  c.friction_scale = p.get_double("friction.scale", scale_range, 1.0);
+  const sim::FrictionParams paper_friction = c.torque.friction;
+  const model::Vec3 paper_load = w.load_friction;
+  auto scaled = [&](double k, sim::FrictionParams& f, model::Vec3& load) {
+    f = paper_friction;
+    f.viscous = k * paper_friction.viscous;  // k = 1 leaves the bits alone
+    f.coulomb = k * paper_friction.coulomb;
+    load = k * paper_load;
+  };
+  scaled(c.friction_scale, c.torque.friction, w.load_friction);
+  const double slip = p.get_double("slip", Range::open_closed(0.0, 1.0), 1.0);
+  c.torque.slip = slip;
+  w.slip = slip;
+  c.torque.torque_limit = p.get_double("saturation.torque", Range::closed(0.0, 1e6), 0.0);
+  auto& pl = c.torque.payload;
+  pl.mass = p.get_double("payload.mass", Range::closed(0.0, 1000.0), 0.0);
+  const auto offset = p.get_doubles("payload.offset", 2, Range::closed(-10.0, 10.0), std::vector<double>{0.0, 0.0});
+  pl.offset_x = offset[0];
+  pl.offset_y = offset[1];
+  c.torque_after = c.torque;
+  c.wheel_speed_after = w;
+  if (p.has("step_change.time") || p.has("step_change.friction_scale") || p.has("step_change.payload_mass")) {
+    const double at = p.get_double("step_change.time", Range::closed(0.0, 1e7));
+    c.step_period = static_cast<long>(std::ceil(at * run.control_rate - 1e-9));
+    const double k = p.get_double("step_change.friction_scale", scale_range, c.friction_scale);
+    scaled(k, c.torque_after.friction, c.wheel_speed_after.load_friction);
+    c.torque_after.payload.mass = p.get_double("step_change.payload_mass", Range::closed(0.0, 1000.0), pl.mass);
+  }
   const std::string init = p.get_string("initial_state", {"on_reference", "given"}, "on_reference");
   c.initial = init == "on_reference" ? InitialState::OnReference : InitialState::Given;
   c.initial_q = vec3(p.get_doubles("initial.q", 3, Range::any(), list(c.initial_q)));
@@ -100,7 +146,9 @@ PlantConfig load_plant(const ParameterSet& p, const RunParams& run) {
   return c;
 }
 
-ObserverConfig load_observer(const ParameterSet& p) {
+ObserverConfig load_observer(const ParameterSet& p) { return load_observer(p, load_run(p)); }
+
+ObserverConfig load_observer(const ParameterSet& p, const RunParams& run) {
   ObserverConfig c;
   const std::string type = p.get_string("type", {"ideal", "sliding_mode"}, "ideal");
   c.kind = type == "ideal" ? ObserverKind::Ideal : ObserverKind::SlidingMode;
@@ -109,12 +157,24 @@ ObserverConfig load_observer(const ParameterSet& p) {
   s.xi = p.get_double("sliding_mode.xi", Range::open_closed(0.0, 1e6), s.xi);
   s.filter_gain = p.get_double("sliding_mode.filter_gain", Range::open_closed(0.0, 1e6), s.filter_gain);
   s.substeps = p.get_int("sliding_mode.substeps", Range::closed(1, 100000), s.substeps);
+  auto& m = c.measurement;
+  m.noise_std = vec3(p.get_doubles("measurement.noise_std", 3, Range::closed(0.0, 10.0), list(m.noise_std)));
+  m.seed = static_cast<unsigned long long>(p.get_int("measurement.seed", Range::closed(0, 2000000000), 1));
+  const double rate = p.get_double("measurement.rate", Range::open_closed(0.0, 100000.0), run.control_rate);
+  const double ratio = run.control_rate / rate;
+  m.hold_periods = static_cast<int>(std::lround(ratio));
+  if (m.hold_periods < 1 || std::fabs(ratio - m.hold_periods) > 1e-9 * ratio)
+    throw ConfigError(p.origin("measurement.rate"), p.node_name() + ".measurement.rate",
+                      "must divide control_rate (" + std::to_string(run.control_rate) + " Hz) a whole number of times, got " +
+                          std::to_string(rate) + " Hz");
+  m.delay_periods = p.get_int("measurement.delay", Range::closed(0, 1000), 0);
   return c;
 }
 
 control::ControllerParams load_controller(const ParameterSet& p) {
   control::ControllerParams c;
-  const std::string type = p.get_string("type", {"intelligent", "conventional"}, "intelligent");
+  const std::string type =
+      p.get_string("type", {"intelligent", "conventional", "pid", "smc", "computed_torque", "sliding_mode"}, "intelligent");
   control::parse_kind(type, c.kind);
   c.robot = load_robot(p);
   c.inertia_scale = p.get_double("inertia_scale", Range::open_closed(0.0, 100.0), c.inertia_scale);
@@ -123,7 +183,13 @@ control::ControllerParams load_controller(const ParameterSet& p) {
   c.eta = vec3(p.get_doubles("rbf.eta", 3, Range::open_closed(0.0, 1e6), list(c.eta)));
   c.weight_bound = vec3(p.get_doubles("rbf.weight_bound", 3, Range::open_closed(0.0, 1e6), list(c.weight_bound)));
   c.projection = p.get_bool("rbf.projection", c.projection);
-  if (p.has("rbf.centres") || p.has("rbf.widths") || p.has("rbf.neurons")) {
+  const std::string layout = p.get_string("rbf.layout", {"paper", "even", "custom"},
+                                          p.has("rbf.centres") || p.has("rbf.widths") ? "custom" : "paper");
+  if (layout == "even") {
+    // n neurons evenly over gamma [-1/2, 1/2], widths = rbf.width_factor x spacing.
+    const int n = p.get_int("rbf.neurons", Range::closed(1, control::kMaxNeurons), 7);
+    c.shape = control::even_shape(n, p.get_double("rbf.width_factor", Range::open_closed(0.0, 100.0), 1.0));
+  } else if (layout == "custom" || p.has("rbf.neurons")) {
     const int n = p.get_int("rbf.neurons", Range::closed(1, control::kMaxNeurons), 7);
     const auto centres = p.get_doubles("rbf.centres", n, Range::closed(-100.0, 100.0));
     const auto widths = p.get_doubles("rbf.widths", n, Range::open_closed(0.0, 100.0));
@@ -133,6 +199,15 @@ control::ControllerParams load_controller(const ParameterSet& p) {
       c.shape.width_over_gamma[j] = widths[j];
     }
   }
+  auto& g = c.pid;
+  const Range gain = Range::closed(0.0, 1e4);
+  g.kp = vec3(p.get_doubles("pid.kp", 3, gain, list(g.kp)));
+  g.ki = vec3(p.get_doubles("pid.ki", 3, gain, list(g.ki)));
+  g.kd = vec3(p.get_doubles("pid.kd", 3, gain, list(g.kd)));
+  g.integral_limit = vec3(p.get_doubles("pid.integral_limit", 3, Range::open_closed(0.0, 1e6), list(g.integral_limit)));
+  g.feedforward = p.get_bool("pid.feedforward", g.feedforward);
+  c.smc.gain = vec3(p.get_doubles("smc.gain", 3, gain, list(c.smc.gain)));
+  c.smc.boundary = vec3(p.get_doubles("smc.boundary", 3, Range::open_closed(0.0, 1e4), list(c.smc.boundary)));
   auto& t = c.torque_to_speed;
   const std::string mode = p.get_string("torque_to_speed.mode", {"gain", "filter"}, "gain");
   t.mode = mode == "gain" ? control::TorqueToSpeedParams::Mode::Gain : control::TorqueToSpeedParams::Mode::Filter;
@@ -166,7 +241,7 @@ Scenario load_scenario(const std::vector<std::string>& files, const std::vector<
   s.run = load_run(plant);
   s.trajectory = load_trajectory(traj);
   s.plant = load_plant(plant, s.run);
-  s.observer = load_observer(obs);
+  s.observer = load_observer(obs, s.run);
   s.controller = load_controller(ctrl);
   // Every node reads the shared run clock; make sure all agree (they do when it is in /**).
   for (const ParameterSet* p : {&traj, &obs, &ctrl}) {

@@ -8,7 +8,32 @@ namespace omni::sim {
 TorquePlant::TorquePlant(const TorquePlantParams& p)
     : params(p),
       inertia_inverse(model::inertia_matrix(p.robot).inverse()),
-      body_input(model::wheel_to_body(p.robot, 0.0) * inertia_inverse) {}
+      body_input(p.slip * (model::wheel_to_body(p.robot, 0.0) * inertia_inverse)),
+      force_map(p.slip * model::wheel_to_body(p.robot, 0.0).inverse().transpose()),
+      has_payload(p.payload.mass > 0.0) {}
+
+Vec3 saturate_torque(const Vec3& torque, double limit) {
+  if (limit <= 0.0) return torque;
+  return torque.cwiseMax(-limit).cwiseMin(limit);
+}
+
+namespace {
+// q_ddot with a payload (see PayloadParams): D(phi)^-1 (T_r^-T tau - c) + f + d.
+Vec3 payload_acceleration(const TorquePlant& plant, const Vec3& q, const Vec3& q_dot, const Vec3& torque) {
+  const auto& p = plant.params;
+  const double mp = p.payload.mass;
+  const Vec3 rho = model::rotate(q(2), Vec3(p.payload.offset_x, p.payload.offset_y, 0.0));
+  const double m = p.robot.mass + mp;
+  const double inertia = p.robot.mass * p.robot.body_radius * p.robot.body_radius / 2.0;  // Eq. 15
+  Mat3 d;
+  d << m, 0.0, -mp * rho(1), 0.0, m, mp * rho(0), -mp * rho(1), mp * rho(0),
+      inertia + mp * (rho(0) * rho(0) + rho(1) * rho(1));
+  const Vec3 bias(-mp * q_dot(2) * q_dot(2) * rho(0), -mp * q_dot(2) * q_dot(2) * rho(1), 0.0);
+  const Vec3 force = model::rotate(q(2), plant.force_map * torque);  // T_r(phi)^-T tau = R(phi) T_r(0)^-T tau
+  return model::drift_term_fast(q_dot) + d.inverse() * (force - bias) +
+         friction_acceleration(p.friction, q_dot);
+}
+}  // namespace
 
 Vec3 friction_acceleration(const FrictionParams& f, const Vec3& q_dot) {
   Vec3 d = -f.viscous.cwiseProduct(q_dot);  // -Xi q_dot (Sec. 4.1)
@@ -19,6 +44,7 @@ Vec3 friction_acceleration(const FrictionParams& f, const Vec3& q_dot) {
 }
 
 Vec3 acceleration(const TorquePlant& plant, const Vec3& q, const Vec3& q_dot, const Vec3& torque) {
+  if (plant.has_payload) return payload_acceleration(plant, q, q_dot, torque);
   // Eq. 17: q_ddot = f + T_r M^-1 tau + d, with T_r(phi) = R(phi) T_r(0) (robot_model.hpp).
   return model::drift_term_fast(q_dot) + model::rotate(q(2), plant.body_input * torque) +
          friction_acceleration(plant.params.friction, q_dot);
@@ -41,6 +67,12 @@ void rk4_step(const TorquePlant& plant, PlantState& s, const Vec3& torque, doubl
 
 Vec3 effective_disturbance(const TorquePlant& plant, const PlantState& s, const Vec3& torque,
                            const Mat3& model_inertia_inverse) {
+  if (plant.has_payload || plant.params.slip != 1.0) {
+    // The true acceleration minus what the controller's model predicts (Eq. 17 with M_hat).
+    const Vec3 nominal = model::drift_term_fast(s.q_dot) +
+                         model::wheel_to_body(plant.params.robot, s.q(2)) * (model_inertia_inverse * torque);
+    return acceleration(plant, s.q, s.q_dot, torque) - nominal;
+  }
   const Mat3 t_r = model::wheel_to_body(plant.params.robot, s.q(2));
   return t_r * ((plant.inertia_inverse - model_inertia_inverse) * torque) +
          friction_acceleration(plant.params.friction, s.q_dot);
@@ -66,7 +98,7 @@ struct WheelDerivative {
 WheelDerivative wheel_derivative(const WheelSpeedPlant& plant, const Vec3& q, const Vec3& omega,
                                  const Vec3& omega_set) {
   const auto& p = plant.params;
-  const Vec3 q_dot = model::rotate(q(2), plant.wheel_to_body0 * omega);  // Eq. 10
+  const Vec3 q_dot = p.slip * model::rotate(q(2), plant.wheel_to_body0 * omega);  // Eq. 10 (times slip)
   // Motor speed loop: first-order lag towards the set point, loaded by friction
   // expressed in q-space and mapped to the wheels (T_r^-1).
   const Vec3 load = plant.body_to_wheel0 * model::rotate(-q(2), p.load_friction.cwiseProduct(q_dot));
@@ -89,7 +121,7 @@ void rk4_step(const WheelSpeedPlant& plant, PlantState& s, const Vec3& motor_rpm
   const auto k4 = wheel_derivative(plant, q0 + h * k3.q_dot, w0 + h * k3.omega_dot, omega_set);
   s.q = q0 + (h / 6.0) * (k1.q_dot + 2.0 * k2.q_dot + 2.0 * k3.q_dot + k4.q_dot);
   s.wheel_speed = w0 + (h / 6.0) * (k1.omega_dot + 2.0 * k2.omega_dot + 2.0 * k3.omega_dot + k4.omega_dot);
-  s.q_dot = model::rotate(s.q(2), plant.wheel_to_body0 * s.wheel_speed);
+  s.q_dot = p.slip * model::rotate(s.q(2), plant.wheel_to_body0 * s.wheel_speed);
 }
 
 }  // namespace omni::sim

@@ -8,13 +8,33 @@
 namespace omni::control {
 
 const char* kind_name(ControllerKind k) {
-  return k == ControllerKind::Conventional ? "conventional" : "intelligent";
+  switch (k) {
+    case ControllerKind::Conventional: return "conventional";
+    case ControllerKind::Intelligent: return "intelligent";
+    case ControllerKind::Pid: return "pid";
+    case ControllerKind::SlidingMode: return "smc";
+  }
+  return "?";
 }
 
 bool parse_kind(const std::string& name, ControllerKind& out) {
   if (name == "conventional" || name == "computed_torque") { out = ControllerKind::Conventional; return true; }
   if (name == "intelligent") { out = ControllerKind::Intelligent; return true; }
+  if (name == "pid") { out = ControllerKind::Pid; return true; }
+  if (name == "smc" || name == "sliding_mode") { out = ControllerKind::SlidingMode; return true; }
   return false;
+}
+
+RbfShape even_shape(int neurons, double width_factor) {
+  RbfShape shape;
+  shape.neurons = neurons;
+  const double spacing = neurons > 1 ? 1.0 / (neurons - 1) : 0.5;
+  for (int j = 0; j < neurons; ++j) {
+    shape.centre_over_gamma[j] = neurons > 1 ? -0.5 + j * spacing : 0.0;
+    shape.width_over_gamma[j] = width_factor * spacing;
+  }
+  for (int j = neurons; j < kMaxNeurons; ++j) shape.centre_over_gamma[j] = shape.width_over_gamma[j] = 0.0;
+  return shape;
 }
 
 RbfNetwork make_network(const RbfShape& shape, double gamma) {
@@ -163,6 +183,22 @@ ControllerOutput step(const Controller& c, ControllerState& state,
 
   // f = T_r_dot T_r^-1 q_dot and T_r^-1 = T_r(0)^-1 R(-phi): closed forms of robot_model.hpp.
   const Vec3 f = model::drift_term_fast(est.q_dot);
+  if (p.kind == ControllerKind::Pid) {
+    // Per-coordinate PID through the same mapping as Eq. 18: tau = M_hat T_r^-1 v.
+    const PidParams& g = p.pid;
+    out.d_hat = g.ki.cwiseProduct(state.integral);  // the integral action: its estimate of d
+    Vec3 v = -g.kp.cwiseProduct(out.error) - out.d_hat - g.kd.cwiseProduct(out.error_dot);
+    if (g.feedforward) v += ref.q_ddot - f;
+    out.torque = c.torque_map * model::rotate(-est.q(2), v);
+    state.integral = (state.integral + dt * out.error).cwiseMax(-g.integral_limit).cwiseMin(g.integral_limit);
+    out.wheel_speed_rpm = torque_to_speed(p.torque_to_speed, state.filter_output, out.torque, dt);
+    return out;
+  }
+  if (p.kind == ControllerKind::SlidingMode) {
+    // d_hat = K sat(s / phi): the boundary-layer switching term in place of Eq. 22.
+    for (int i = 0; i < 3; ++i)
+      out.d_hat(i) = p.smc.gain(i) * std::clamp(out.combined_error(i) / p.smc.boundary(i), -1.0, 1.0);
+  }
   const Vec3 v = -f - out.d_hat + ref.q_ddot - 2.0 * p.lambda.cwiseProduct(out.error_dot) -
                  p.lambda.cwiseProduct(p.lambda).cwiseProduct(out.error);
   out.torque = c.torque_map * model::rotate(-est.q(2), v);  // Eq. 18: M_hat T_r^-1 v

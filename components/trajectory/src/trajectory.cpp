@@ -69,11 +69,74 @@ ReferencePoint evaluate(const RoundedPolygonParams& p, double t) {
   return ref;
 }
 
+ReferencePoint evaluate(const PointToPointParams& p, double t) {
+  const Vec3 delta = p.goal - p.start;
+  const double length = delta.norm();
+  ReferencePoint ref;
+  ref.q = p.start;
+  if (length == 0.0) return ref;
+  const Vec3 dir = delta / length;
+  const double v = p.max_speed, a = p.max_acceleration;
+  // Trapezoid: accelerate for t_a, cruise for t_c, decelerate for t_a (triangle if t_c < 0).
+  double t_a = v / a, peak = v;
+  if (a * t_a * t_a > length) {  // the two ramps alone would overshoot: triangle profile
+    t_a = std::sqrt(length / a);
+    peak = a * t_a;
+  }
+  const double t_c = (length - a * t_a * t_a) / peak;
+  const double tau = t - p.start_time;
+  double sigma = 0.0, sigma_dot = 0.0, sigma_ddot = 0.0;
+  if (tau <= 0.0) {
+    sigma = 0.0;
+  } else if (tau < t_a) {
+    sigma = 0.5 * a * tau * tau;
+    sigma_dot = a * tau;
+    sigma_ddot = a;
+  } else if (tau < t_a + t_c) {
+    sigma = 0.5 * a * t_a * t_a + peak * (tau - t_a);
+    sigma_dot = peak;
+  } else if (tau < 2.0 * t_a + t_c) {
+    const double r = 2.0 * t_a + t_c - tau;  // time left
+    sigma = length - 0.5 * a * r * r;
+    sigma_dot = a * r;
+    sigma_ddot = -a;
+  } else {
+    sigma = length;
+  }
+  ref.q = p.start + sigma * dir;
+  ref.q_dot = sigma_dot * dir;
+  ref.q_ddot = sigma_ddot * dir;
+  return ref;
+}
+
+ReferencePoint evaluate(const CircleSweepParams& p, double t) {
+  const double a0 = p.initial_rate, a1 = p.final_rate, T = p.sweep_time, r = p.radius;
+  double theta, rate, accel;
+  if (t <= T) {
+    const double alpha = (a1 - a0) / T;
+    theta = a0 * t + 0.5 * alpha * t * t;
+    rate = a0 + alpha * t;
+    accel = alpha;
+  } else {
+    theta = 0.5 * (a0 + a1) * T + a1 * (t - T);
+    rate = a1;
+    accel = 0.0;
+  }
+  const double c = std::cos(theta), s = std::sin(theta);
+  ReferencePoint ref;
+  ref.q = Vec3(p.center_x + r * c, p.center_y - r * s, -(theta + p.heading_offset));
+  ref.q_dot = Vec3(-r * rate * s, -r * rate * c, -rate);
+  ref.q_ddot = Vec3(-r * accel * s - r * rate * rate * c, -r * accel * c + r * rate * rate * s, -accel);
+  return ref;
+}
+
 ReferencePoint evaluate(const TrajectoryParams& p, double t) {
   switch (p.kind) {
     case Kind::Circle: return evaluate(p.circle, t);
     case Kind::Lemniscate: return evaluate(p.lemniscate, t);
     case Kind::RoundedPolygon: return evaluate(p.polygon, t);
+    case Kind::PointToPoint: return evaluate(p.point_to_point, t);
+    case Kind::CircleSweep: return evaluate(p.circle_sweep, t);
   }
   return {};
 }
@@ -83,6 +146,8 @@ const char* kind_name(Kind k) {
     case Kind::Circle: return "circle";
     case Kind::Lemniscate: return "lemniscate";
     case Kind::RoundedPolygon: return "rounded_polygon";
+    case Kind::PointToPoint: return "point_to_point";
+    case Kind::CircleSweep: return "circle_sweep";
   }
   return "?";
 }
@@ -91,6 +156,8 @@ bool parse_kind(const std::string& name, Kind& out) {
   if (name == "circle") { out = Kind::Circle; return true; }
   if (name == "lemniscate") { out = Kind::Lemniscate; return true; }
   if (name == "rounded_polygon") { out = Kind::RoundedPolygon; return true; }
+  if (name == "point_to_point") { out = Kind::PointToPoint; return true; }
+  if (name == "circle_sweep") { out = Kind::CircleSweep; return true; }
   return false;
 }
 

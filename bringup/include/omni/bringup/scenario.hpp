@@ -38,12 +38,34 @@ struct PlantConfig {
   model::Vec3 initial_q = model::Vec3::Zero();
   model::Vec3 initial_q_dot = model::Vec3::Zero();
   model::Vec3 initial_offset = model::Vec3::Zero();  // added to the reference start
+  // Scenario conditions beyond the paper (all inside the plant, so the DDS simulator and
+  // the direct runner see them alike):
+  double friction_scale = 1.0;  // friction.scale: Xi (and Coulomb) scaled, already applied to `torque`
+  // step_change: from the first control period starting at or after step_change.time the
+  // plant runs with `torque_after` / `wheel_speed_after` (new friction scale, payload mass).
+  long step_period = -1;        // -1: no step change
+  sim::TorquePlantParams torque_after;
+  sim::WheelSpeedPlantParams wheel_speed_after;
 };
 
 enum class ObserverKind { Ideal, SlidingMode };
+
+// What the pose sensor (odometry) delivers, before any observer sees it:
+// a sample every `hold_periods` control periods (measurement.rate), `delay_periods` control
+// periods old, with Gaussian noise of std dev `noise_std` (m, m, rad) drawn by a counter-based
+// generator from (seed, period, coordinate): identical bits wherever the stepper runs.
+struct MeasurementConfig {
+  model::Vec3 noise_std = model::Vec3::Zero();
+  unsigned long long seed = 1;
+  int hold_periods = 1;   // control_rate / measurement.rate
+  int delay_periods = 0;  // measurement.delay
+  bool active() const { return hold_periods != 1 || delay_periods != 0 || !noise_std.isZero(); }
+};
+
 struct ObserverConfig {
   ObserverKind kind = ObserverKind::Ideal;
   observer::SlidingModeParams sliding_mode;
+  MeasurementConfig measurement;
 };
 
 struct Scenario {
@@ -64,7 +86,8 @@ RunParams load_run(const params::ParameterSet& p);
 model::RobotParams load_robot(const params::ParameterSet& p);
 trajectory::TrajectoryParams load_trajectory(const params::ParameterSet& p);
 PlantConfig load_plant(const params::ParameterSet& p, const RunParams& run);
-ObserverConfig load_observer(const params::ParameterSet& p);
+ObserverConfig load_observer(const params::ParameterSet& p, const RunParams& run);
+ObserverConfig load_observer(const params::ParameterSet& p);  // run clock read from p
 control::ControllerParams load_controller(const params::ParameterSet& p);
 
 // The whole scenario from params files plus overrides "node.key=value" (e.g.

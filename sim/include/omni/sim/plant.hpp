@@ -30,21 +30,45 @@ struct PlantState {
   Vec3 q = Vec3::Zero();      // x, y, phi (phi unwrapped)
   Vec3 q_dot = Vec3::Zero();
   Vec3 wheel_speed = Vec3::Zero();  // omega, rad/s: state of the wheel-speed plant only
+  long period = 0;  // control periods advanced so far: time-dependent conditions (step changes) key on it
+};
+
+// A point mass carried by the robot at `offset` (body frame, m) from the wheel centre.
+// With the payload the true q-space inertia is configuration dependent (Newton-Euler on
+// body + point mass, rho = R(phi) offset, J the 90 degree rotation):
+//   D(phi) q_ddot + c = T_r^-T tau,
+//   D = [[m, 0, -m_p rho_y], [0, m, m_p rho_x], [-m_p rho_y, m_p rho_x, I_r + m_p |rho|^2]],
+//   c = -m_p phi_dot^2 [rho_x, rho_y, 0],    m = m_r + m_p, I_r = m_r R_r^2 / 2 (Eq. 15).
+// For m_p = 0, D^-1 T_r^-T = T_r M^-1 (M = T_r^T D T_r): Eq. 17 exactly.
+struct PayloadParams {
+  double mass = 0.0;           // m_p, kg (0: no payload, the paper's plant)
+  double offset_x = 0.0;       // body frame, m
+  double offset_y = 0.0;
 };
 
 // ---------------------------------------------------------------- torque plant
 struct TorquePlantParams {
   model::RobotParams robot;
   FrictionParams friction;
+  PayloadParams payload;
+  // Wheel slip: the fraction of the wheel force the floor transmits to the body
+  // (1: rolling without slipping, the assumption behind Eq. 1).
+  double slip = 1.0;
+  double torque_limit = 0.0;  // |tau_i| the motors can deliver (0: unlimited)
 };
 
 // Precomputed constants of the torque plant (M^-1 is constant, see Appendix).
 struct TorquePlant {
   TorquePlantParams params;
   Mat3 inertia_inverse;
-  Mat3 body_input;  // T_r(0) M^-1: q_ddot = f + R(phi) body_input tau + d
+  Mat3 body_input;  // slip T_r(0) M^-1: q_ddot = f + R(phi) body_input tau + d
+  Mat3 force_map;   // slip T_r(0)^-T: generalised force R(phi) force_map tau (payload path)
+  bool has_payload = false;
   explicit TorquePlant(const TorquePlantParams& p);
 };
+
+// The motors' torque limit: each |tau_i| clamped to `limit` (limit <= 0: unchanged).
+Vec3 saturate_torque(const Vec3& torque, double limit);
 
 // d of Eq. 17 as the plant applies it: the friction forces.
 Vec3 friction_acceleration(const FrictionParams& f, const Vec3& q_dot);
@@ -69,6 +93,7 @@ struct WheelSpeedPlantParams {
   // Friction felt by the speed loops, as an acceleration -load q_dot in q-space
   // (a stiff speed loop rejects most of the paper's friction: default 10 % of Xi).
   Vec3 load_friction{0.5, 0.4, 1.2};
+  double slip = 1.0;  // wheel slip: q_dot = slip T_r(phi) omega (1: Eq. 10, no slip)
 };
 
 struct WheelSpeedPlant {

@@ -7,6 +7,16 @@
 //                        ||w_i|| <= mu_i                                        (Eq. 24)
 // Computed torque ("conventional") is the same law with d_hat = 0.
 //
+// Two simpler baselines share the law's torque mapping tau = M_hat T_r^-1 v, so that all four
+// are compared on the same footing:
+//   pid:  v = [q_d_ddot - f] - Kp e - Ki integral(e) - Kd e_dot   (per coordinate; the
+//         bracket is the optional feed-forward; the integral is clamped, anti-windup). The
+//         integral action Ki integral(e) is reported as its disturbance estimate d_hat.
+//   smc:  Eq. 18 with d_hat = K sat(s / phi): sliding-mode control with a boundary layer
+//         of width phi on the combined error s of Eq. 20. Inside the layer Eq. 21 becomes
+//         s_dot = -(Lambda + K / phi) s + d, so the sampled loop at period dt needs
+//         dt (lambda + K / phi) < 2, or it chatters.
+//
 // Eq. 24 is discretised as one explicit Euler step over the control period followed by a
 // radial clamp onto the ball ||w|| <= mu: unlike the tangential projection alone, the clamp
 // keeps the bound exactly (the authors' code let an Euler step jump out of the ball and
@@ -34,7 +44,7 @@ using model::Vec3;
 
 constexpr int kMaxNeurons = 16;
 
-enum class ControllerKind { Conventional, Intelligent };
+enum class ControllerKind { Conventional, Intelligent, Pid, SlidingMode };
 const char* kind_name(ControllerKind k);
 bool parse_kind(const std::string& name, ControllerKind& out);
 
@@ -76,6 +86,19 @@ struct TorqueToSpeedParams {
   // agree in steady state and differ only by the lag 1/b.
 };
 
+struct PidParams {
+  Vec3 kp{1.0, 1.0, 1.0};   // Lambda^2 of Eq. 18 with Lambda = 1
+  Vec3 ki{0.5, 0.5, 0.5};   // s^3 + Kd s^2 + Kp s + Ki is Hurwitz for Ki < Kp Kd
+  Vec3 kd{2.0, 2.0, 2.0};   // 2 Lambda of Eq. 18
+  Vec3 integral_limit{10.0, 10.0, 10.0};  // |integral(e)| clamp (m s, m s, rad s): anti-windup
+  bool feedforward = true;  // add q_d_ddot - f (as Eq. 18 does)
+};
+
+struct SlidingModeControlParams {
+  Vec3 gain{1.0, 1.0, 3.0};      // K: above the friction of Sec. 4.1 on the circle (0.5, 0.4, 2.5)
+  Vec3 boundary{0.1, 0.1, 0.5};  // phi: boundary layer width on s
+};
+
 struct ControllerParams {
   ControllerKind kind = ControllerKind::Intelligent;
   model::RobotParams robot;           // the controller's model of the robot
@@ -86,8 +109,14 @@ struct ControllerParams {
   Vec3 weight_bound{10.0, 10.0, 10.0};  // mu_i of Eq. 24 (not given by the paper; see README)
   bool projection = true;             // false: plain w_dot = eta s psi (no bound)
   RbfShape shape;
+  PidParams pid;
+  SlidingModeControlParams smc;
   TorqueToSpeedParams torque_to_speed;
 };
+
+// n neurons with centres evenly spaced over [-1/2, 1/2] (times gamma, the paper's span) and
+// widths width_factor times the spacing (n = 1: one neuron at 0 of width width_factor / 2).
+RbfShape even_shape(int neurons, double width_factor);
 
 // Constants derived once from the parameters.
 struct Controller {
@@ -107,6 +136,7 @@ struct Controller {
 struct ControllerState {
   std::array<std::array<double, kMaxNeurons>, 3> weights{};  // w_i, start at zero (Sec. 4.1)
   Vec3 filter_output = Vec3::Zero();                         // torque-to-speed filter state
+  Vec3 integral = Vec3::Zero();                              // PID: integral of e
 };
 
 struct ControllerOutput {

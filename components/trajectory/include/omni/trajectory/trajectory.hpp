@@ -14,7 +14,7 @@ struct ReferencePoint {
   Vec3 q_ddot = Vec3::Zero();
 };
 
-enum class Kind { Circle, Lemniscate, RoundedPolygon };
+enum class Kind { Circle, Lemniscate, RoundedPolygon, PointToPoint, CircleSweep };
 
 // The paper's circle (Sec. 4.1): q_d = [r cos(a t), -r sin(a t), -(a t + pi/2)],
 // generalised by a centre and a heading offset (defaults give the paper's exactly).
@@ -47,17 +47,45 @@ struct RoundedPolygonParams {
   double heading_rate = 0.0;
 };
 
+// A straight move from `start` to `goal` in q = (x, y, phi), with a trapezoidal profile of
+// the path length sigma along it (L = ||goal - start||, metres and radians alike): constant
+// acceleration to max_speed, cruise, constant deceleration; a triangle when L is too short
+// to reach max_speed. Holds `start` before start_time and `goal` after arrival.
+struct PointToPointParams {
+  Vec3 start = Vec3(0.0, 0.0, 0.0);
+  Vec3 goal = Vec3(1.0, 0.5, 0.0);
+  double max_speed = 0.2;         // along the path
+  double max_acceleration = 0.1;  // along the path
+  double start_time = 1.0;        // s
+};
+
+// The paper's circle with an angular rate that ramps linearly from initial_rate to
+// final_rate over sweep_time, then stays: theta(t) = a0 t + (a1 - a0) t^2 / (2 T) for t <= T.
+// q_d = [cx + r cos theta, cy - r sin theta, -(theta + heading_offset)].
+struct CircleSweepParams {
+  double radius = 0.5;
+  double initial_rate = 0.20943951023931953;  // pi/15 rad/s (the paper's)
+  double final_rate = 0.8377580409572781;     // 4 pi/15 rad/s
+  double sweep_time = 60.0;                   // s
+  double center_x = 0.0, center_y = 0.0;
+  double heading_offset = 1.5707963267948966;
+};
+
 struct TrajectoryParams {
   Kind kind = Kind::Circle;
   CircleParams circle;
   LemniscateParams lemniscate;
   RoundedPolygonParams polygon;
+  PointToPointParams point_to_point;
+  CircleSweepParams circle_sweep;
 };
 
 ReferencePoint evaluate(const TrajectoryParams& p, double t);
 ReferencePoint evaluate(const CircleParams& p, double t);
 ReferencePoint evaluate(const LemniscateParams& p, double t);
 ReferencePoint evaluate(const RoundedPolygonParams& p, double t);
+ReferencePoint evaluate(const PointToPointParams& p, double t);
+ReferencePoint evaluate(const CircleSweepParams& p, double t);
 
 const char* kind_name(Kind k);
 bool parse_kind(const std::string& name, Kind& out);
