@@ -24,6 +24,7 @@ class PlantSimulator final : public core::Component {
         1000.0 * node.params().get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0),
                                           bringup::kDefaultRetransmitMs)));
     clock_topic_ = node.params().get_string("clock_topic", {}, bringup::kDefaultClockTopic);
+    min_clock_readers_ = node.params().get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
     node.params().check_all_used();
     trajectory::TrajectoryParams traj;
     if (config_.initial == bringup::InitialState::OnReference) {
@@ -56,7 +57,8 @@ class PlantSimulator final : public core::Component {
   // us, a clock reader (trajectory) and a pose or ground-truth reader (observer) — so that
   // step 0 is not lost to discovery; retransmission covers the links this cannot see.
   bool graph_present() const {
-    return command_sub_->matched_publishers() > 0 && clock_pub_->raw().matched_subscriptions() > 0 &&
+    return command_sub_->matched_publishers() > 0 &&
+           clock_pub_->raw().matched_subscriptions() >= static_cast<size_t>(min_clock_readers_) &&
            (measured_pub_->raw().matched_subscriptions() > 0 || truth_pub_->raw().matched_subscriptions() > 0);
   }
 
@@ -118,6 +120,10 @@ class PlantSimulator final : public core::Component {
 
   core::Node* node_ = nullptr;
   std::string clock_topic_;
+  // Readers of the clock to wait for before step 0: the trajectory, plus any monitor or
+  // recorder that must see the run from its first message (it subscribes to the clock
+  // last, once its other subscriptions are matched).
+  int min_clock_readers_ = 1;
   bringup::RunParams run_;
   bringup::PlantConfig config_;
   std::optional<bringup::PlantStepper> stepper_;
@@ -137,6 +143,7 @@ class PlantSimulator final : public core::Component {
 
 void validate(const params::ParameterSet& p) {
   p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
+  p.get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
   const auto run = bringup::load_run(p);
   bringup::load_plant(p, run);
   p.get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0), bringup::kDefaultRetransmitMs);

@@ -1,0 +1,13 @@
+# The DDS component graph: equivalence with the direct runner, monitors, launch files,
+# signals, lifecycle. Real processes and participants on loopback; each test uses its own
+# DDS domain so that ctest -j runs them side by side without cross-talk.
+add_executable(graph_monitor graph_monitor.cpp)
+target_link_libraries(graph_monitor PRIVATE omni_middleware)
+
+add_executable(omni_graph_tests test_graph.cpp test_launch.cpp test_lifecycle.cpp)
+target_link_libraries(omni_graph_tests PRIVATE omni_components GTest::gtest_main)
+target_compile_definitions(omni_graph_tests PRIVATE ${OMNI_TEST_DEFS}
+  OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}"
+  OMNI_GRAPH_MONITOR="$<TARGET_FILE:graph_monitor>")
+add_dependencies(omni_graph_tests omni graph_monitor)
+gtest_discover_tests(omni_graph_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS graph)

@@ -1,0 +1,86 @@
+// The graph gives the direct runner's results, byte for byte, in one container and in
+// four processes; a monitor in another process sees every sample in order.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "../support/child.hpp"
+#include "../support/run_command.hpp"
+#include "graph_env.hpp"
+
+using omni::test::Child;
+using omni::test::graph_env;
+using omni::test::run_command;
+
+namespace {
+const std::string kOmni = OMNI_BIN;
+const std::string kSrc = OMNI_SOURCE_DIR;
+const std::string kPaper = kSrc + "/config/paper_scenario.yaml";
+
+std::string fresh_dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "omni_graph_" + name + "_" + std::to_string(::getpid());
+  run_command("rm -rf '" + d + "' && mkdir -p '" + d + "'");
+  return d;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class GraphEquivalence : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GraphEquivalence, DirectContainerAndProcessesGiveByteIdenticalLogs) {
+  const std::string controller = GetParam();
+  const std::string dir = fresh_dir(controller);
+  auto r = run_command(kOmni + " simulate --quiet --scenario " + kPaper + " --controller " + controller + " --log " + dir + "/direct.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  run_command("mkdir -p " + dir + "/container " + dir + "/processes");
+  r = run_command(graph_env() + kOmni + " launch " + kSrc + "/bringup/paper_container.yaml --arg controller=" + controller +
+                  " --log-dir " + dir + "/container");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_command(graph_env() + kOmni + " launch " + kSrc + "/bringup/paper_processes.yaml --arg controller=" + controller +
+                  " --log-dir " + dir + "/processes");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  const std::string direct = slurp(dir + "/direct.log");
+  ASSERT_GT(direct.size(), 100000u);
+  EXPECT_TRUE(direct == slurp(dir + "/container/omni.log")) << "container log differs from the direct runner's";
+  EXPECT_TRUE(direct == slurp(dir + "/processes/omni.log")) << "multi-process log differs from the direct runner's";
+  // The same holds on the hardware-like path (wheel-speed plant, sliding-mode observer),
+  // with the components started by hand as separate `omni run` processes.
+  const std::string hw = " --set plant.model=wheel_speed --set observer.type=sliding_mode --set controller.type=" + controller;
+  r = run_command(kOmni + " simulate --quiet --scenario " + kPaper + hw + " --log " + dir + "/direct_hw.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  run_command("mkdir -p " + dir + "/hw");
+  const std::string env = graph_env();
+  std::string cmd;
+  for (const char* c : {"trajectory", "plant", "observer", "controller"})
+    cmd += env + kOmni + " run " + c + " --params " + kPaper + hw + " --log-dir " + dir + "/hw & ";
+  r = run_command("(" + cmd + "wait)");
+  EXPECT_TRUE(slurp(dir + "/direct_hw.log") == slurp(dir + "/hw/omni.log")) << r.output;
+}
+
+INSTANTIATE_TEST_SUITE_P(Controllers, GraphEquivalence, ::testing::Values("intelligent", "conventional"));
+
+TEST(GraphMonitor, AnotherProcessReceivesEverySampleInOrder) {
+  const std::string dir = fresh_dir("monitor");
+  const std::string env = graph_env();
+  Child monitor(env + std::string(OMNI_GRAPH_MONITOR) + " /omni 600 60", dir + "/monitor.txt");
+  ASSERT_TRUE(monitor.wait_for_output("ready", std::chrono::seconds(10)));
+  // The simulator waits for two clock readers: the trajectory and the monitor.
+  const auto r = run_command(env + kOmni + " container --params " + kPaper +
+                             " --set plant.lockstep.min_clock_subscribers=2 --component trajectory --component plant"
+                             " --component observer --component controller --log-dir " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(monitor.wait(std::chrono::seconds(30)), 0) << monitor.output();
+  const std::string out = monitor.output();
+  EXPECT_NE(out.find("MONITOR OK"), std::string::npos) << out;
+  EXPECT_NE(out.find("controller_status  received 600"), std::string::npos) << out;
+}
+
+}  // namespace

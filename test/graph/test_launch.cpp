@@ -1,0 +1,148 @@
+// Launch files: mistakes are refused before anything starts; signals leave no process.
+#include <gtest/gtest.h>
+
+#include <dirent.h>
+#include <signal.h>
+
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "../support/child.hpp"
+#include "../support/run_command.hpp"
+#include "graph_env.hpp"
+
+using omni::test::Child;
+using omni::test::graph_env;
+using omni::test::run_command;
+
+namespace {
+const std::string kOmni = OMNI_BIN;
+const std::string kSrc = OMNI_SOURCE_DIR;
+const std::string kPaper = kSrc + "/config/paper_scenario.yaml";
+
+std::string write(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "omni_launch_" + name + "_" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string process(const std::string& body) {
+  return "processes:\n  - name: graph\n    type: container\n    namespace: /omni\n    parameters: [" + kPaper + "]\n" + body;
+}
+const std::string kComponents = "    components: [{plugin: trajectory}, {plugin: plant}, {plugin: observer}, {plugin: controller}]\n";
+
+struct BadLaunch {
+  const char* name;
+  std::string yaml;
+  std::string args;
+  const char* message;
+};
+
+std::vector<BadLaunch> bad_launches() {
+  return {
+      {"unknown_component", process("    components: [{plugin: trajectory}, {plugin: planet}]\n"), "",
+       "unknown component 'planet'"},
+      {"missing_params", "processes:\n  - name: g\n    parameters: [/nonexistent/params.yaml]\n" + kComponents, "",
+       "/nonexistent/params.yaml"},
+      {"duplicate_process", process(kComponents) + "  - name: graph\n    parameters: [" + kPaper + "]\n" + kComponents, "",
+       "duplicate process name 'graph'"},
+      {"duplicate_node", process("    components: [{plugin: trajectory}, {plugin: trajectory}]\n"), "",
+       "two components named 'trajectory'"},
+      {"duplicate_node_across_processes",
+       process(kComponents) + "  - name: second\n    type: component\n    plugin: controller\n    namespace: /omni\n    parameters: [" +
+           kPaper + "]\n",
+       "", "node /omni/controller is already started"},
+      {"unknown_argument", "arguments:\n  controller: {default: intelligent}\n" + process(kComponents), "--arg color=red",
+       "no such launch argument"},
+      {"bad_choice", "arguments:\n  controller: {default: intelligent, choices: [intelligent, conventional]}\n" +
+           process("    overrides: [\"controller.type=$(arg controller)\"]\n" + kComponents),
+       "--arg controller=fuzzy", "'fuzzy' is not one of intelligent|conventional"},
+      {"missing_required_argument", "arguments:\n  robot: {}\n" + process(kComponents), "", "required argument not given"},
+      {"unknown_key", process("    colour: blue\n" + kComponents), "", "unknown key"},
+      {"bad_parameter_value", process("    overrides: [\"controller.rbf.eta=[1, 2]\"]\n" + kComponents), "",
+       "controller.rbf.eta"},
+      {"undeclared_substitution", process("    overrides: [\"controller.type=$(arg nope)\"]\n" + kComponents), "",
+       "names no declared argument"},
+      {"not_yaml", "processes: [\n", "", "not valid YAML"},
+  };
+}
+}  // namespace
+
+TEST(LaunchCheck, ShippedLaunchFilesAreValid) {
+  for (const char* f : {"paper_container.yaml", "paper_processes.yaml", "paper_both.yaml"}) {
+    const auto r = run_command(kOmni + " launch " + kSrc + "/bringup/" + f + " --check");
+    EXPECT_EQ(r.exit_code, 0) << f << ": " << r.output;
+  }
+}
+
+TEST(LaunchCheck, MistakesAreRefusedBeforeAnythingStarts) {
+  const std::string logs = ::testing::TempDir() + "omni_launch_bad_logs_" + std::to_string(::getpid());
+  run_command("rm -rf " + logs + " && mkdir -p " + logs);
+  for (const auto& c : bad_launches()) {
+    const std::string file = write(c.name, c.yaml);
+    const auto check = run_command(kOmni + " launch " + file + " " + c.args + " --check");
+    EXPECT_EQ(check.exit_code, 2) << c.name << ": " << check.output;
+    EXPECT_NE(check.output.find(c.message), std::string::npos) << c.name << ": " << check.output;
+    EXPECT_NE(check.output.find(file), std::string::npos) << c.name << " does not name the file: " << check.output;
+    const auto launch = run_command(graph_env() + kOmni + " launch " + file + " " + c.args + " --log-dir " + logs);
+    EXPECT_EQ(launch.exit_code, 2) << c.name << ": " << launch.output;
+    EXPECT_NE(launch.output.find(c.message), std::string::npos) << c.name << ": " << launch.output;
+  }
+  // Nothing ran: no process wrote a log.
+  EXPECT_EQ(run_command("ls -A " + logs).output, "");
+}
+
+namespace {
+std::set<int> pids_in(const std::string& text) {
+  std::set<int> pids;
+  const std::regex re("\\(pid ([0-9]+)\\)");
+  for (std::sregex_iterator it(text.begin(), text.end(), re), end; it != end; ++it) pids.insert(std::stoi((*it)[1]));
+  return pids;
+}
+bool alive(int pid) { return ::kill(pid, 0) == 0; }
+}  // namespace
+
+class LaunchSignal : public ::testing::TestWithParam<int> {};
+
+TEST_P(LaunchSignal, StopsEveryProcessAndLeavesNoneBehind) {
+  const int sig = GetParam();
+  // A long run (the lockstep graph would take minutes), so it is surely mid-run.
+  std::ifstream in(kPaper);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  text.replace(text.find("duration: 60.0"), 14, "duration: 100000.0");
+  const std::string params = write(std::string("long_") + std::to_string(sig), text);
+  const std::string out = ::testing::TempDir() + "omni_launch_sig_" + std::to_string(sig) + "_" + std::to_string(::getpid()) + ".txt";
+  Child launcher(graph_env() + kOmni + " launch " + kSrc + "/bringup/paper_processes.yaml --verbose --arg params=" + params, out);
+  ASSERT_TRUE(launcher.wait_for_output("started 'controller'", std::chrono::seconds(10))) << launcher.output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::set<int> children = pids_in(launcher.output());
+  ASSERT_EQ(children.size(), 4u) << launcher.output();
+  for (int pid : children) EXPECT_TRUE(alive(pid)) << "child " << pid << " died before the signal";
+  launcher.signal(sig);
+  const int code = launcher.wait(std::chrono::seconds(15));
+  EXPECT_EQ(code, 128 + sig) << launcher.output();
+  for (int pid : children) EXPECT_FALSE(alive(pid)) << "child " << pid << " survived the launcher";
+  EXPECT_NE(launcher.output().find(sig == SIGINT ? "SIGINT: stopping every process" : "SIGTERM: stopping every process"),
+            std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, LaunchSignal, ::testing::Values(SIGTERM, SIGINT),
+                         [](const auto& info) { return info.param == SIGINT ? std::string("SIGINT") : std::string("SIGTERM"); });
+
+TEST(LaunchSupervision, AFailingProcessIsReportedAndStopsTheLaunch) {
+  // The controller process gets an override that fails at configure time only in that
+  // process (a missing log directory is refused by the container before DDS starts).
+  const std::string file = write("failing", "processes:\n"
+      "  - name: graph\n    type: container\n    namespace: /omni\n    parameters: [" + kPaper + "]\n" +
+      kComponents + "  - name: crasher\n    type: component\n    plugin: trajectory\n    node: other\n    namespace: /elsewhere\n"
+      "    parameters: [" + kPaper + "]\n    env: {OMNI_FASTDDS_PROFILE: /nonexistent/profile.xml}\n");
+  const auto r = run_command(graph_env() + kOmni + " launch " + file + " --verbose");
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("process 'crasher'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("exited with status"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stopping the launch (on_exit: shutdown)"), std::string::npos) << r.output;
+}
