@@ -88,7 +88,7 @@ inline double exp_kernel(double x) {
 // (AVX2 clone where the CPU has it; the same operations in the same order, so every
 // clone gives bit-identical results: no FMA contraction under -std=c++17).
 template <int kLanes>
-__attribute__((target_clones("avx2", "default"))) void exp_lanes(const double* __restrict x,
+__attribute__((target_clones("avx512f", "avx2", "default"))) void exp_lanes(const double* __restrict x,
                                                                 double* __restrict out) {
   for (int j = 0; j < kLanes; ++j) out[j] = exp_kernel(x[j]);
 }
