@@ -5,11 +5,15 @@ set(OMNI_CLI_SOURCES
   src/cli.cpp
   src/cmd_simulate.cpp
   src/cmd_report.cpp
+  src/cmd_study.cpp
+  src/study.cpp
 )
 if(TARGET omni_components)
   list(APPEND OMNI_CLI_SOURCES src/cmd_container.cpp src/cmd_launch.cpp src/launch.cpp)
 endif()
 add_library(omni_cli_commands OBJECT ${OMNI_CLI_SOURCES})
+# omni study draws its plots with tools/study_plots.py of this source tree.
+set_property(SOURCE src/cmd_study.cpp APPEND PROPERTY COMPILE_DEFINITIONS OMNI_SOURCE_DIR_FOR_TOOLS="${PROJECT_SOURCE_DIR}")
 target_link_libraries(omni_cli_commands PUBLIC omni_params)
 if(TARGET omni_components)
   target_link_libraries(omni_cli_commands PUBLIC omni_components)

@@ -220,20 +220,28 @@ control::ControllerParams load_controller(const ParameterSet& p) {
 
 Scenario load_scenario(const std::vector<std::string>& files, const std::vector<std::string>& overrides,
                        const std::string& ns) {
+  // "run.key=value" sets the shared clock (control_rate, duration) in every node at once.
   auto node = [&](const char* name) {
     ParameterSet p = ParameterSet::load(files, name, ns);
     const std::string prefix = std::string(name) + ".";
     for (const auto& o : overrides) {
       if (o.rfind(prefix, 0) == 0) p.set_override(o.substr(prefix.size()));
+      else if (o.rfind("run.", 0) == 0) p.set_override(o.substr(4));
     }
     return p;
   };
   for (const auto& o : overrides) {
     const auto dot = o.find('.');
     const std::string head = dot == std::string::npos ? o : o.substr(0, dot);
-    if (head != kTrajectoryNode && head != kPlantNode && head != kObserverNode && head != kControllerNode)
+    if (head != kTrajectoryNode && head != kPlantNode && head != kObserverNode && head != kControllerNode &&
+        head != "run")
       throw ConfigError("command line", o,
-                        "an override is node.key=value with node one of trajectory|plant|observer|controller");
+                        "an override is node.key=value with node one of trajectory|plant|observer|controller|run");
+    if (head == "run") {
+      const std::string key = o.substr(4, o.find('=') == std::string::npos ? std::string::npos : o.find('=') - 4);
+      if (key != "control_rate" && key != "duration" && key != "control_rate:" && key != "duration:")
+        throw ConfigError("command line", o, "run.KEY sets the shared clock: KEY is control_rate or duration");
+    }
   }
   Scenario s;
   ParameterSet traj = node(kTrajectoryNode), plant = node(kPlantNode), obs = node(kObserverNode),

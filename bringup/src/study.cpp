@@ -1,0 +1,225 @@
+#include "omni/bringup/study.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "omni/bringup/direct_runner.hpp"
+#include "omni/core/params.hpp"
+
+namespace omni::bringup {
+
+using params::ConfigError;
+
+namespace {
+std::string directory_of(const std::string& file) {
+  const auto slash = file.find_last_of('/');
+  return slash == std::string::npos ? std::string() : file.substr(0, slash + 1);
+}
+std::string stem_of(const std::string& file) {
+  const auto slash = file.find_last_of('/');
+  std::string name = slash == std::string::npos ? file : file.substr(slash + 1);
+  const auto dot = name.find_last_of('.');
+  return dot == std::string::npos ? name : name.substr(0, dot);
+}
+std::vector<std::string> strings(const YAML::Node& n, const std::string& file, const std::string& key) {
+  std::vector<std::string> out;
+  if (!n || n.IsNull()) return out;
+  if (n.IsScalar()) return {n.Scalar()};
+  if (!n.IsSequence()) throw ConfigError(file, key, "expected a list of strings \"node.key=value\"");
+  for (const auto& e : n) {
+    if (!e.IsScalar()) throw ConfigError(file, key, "expected a list of strings \"node.key=value\"");
+    out.push_back(e.Scalar());
+  }
+  return out;
+}
+bool valid_name(const std::string& s) {
+  if (s.empty()) return false;
+  for (char c : s)
+    if (c == ',' || c == '/' || c == '=' || c == '"' || c == '\n' || c == ' ') return false;
+  return true;
+}
+}  // namespace
+
+StudySpec load_study(const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(file, "", "cannot open the study file");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file, "", std::string("not valid YAML: ") + e.what());
+  }
+  if (!root.IsMap()) throw ConfigError(file, "", "a study file is a map with base, axes (and name, set, window)");
+  StudySpec s;
+  s.file = file;
+  for (const auto& kv : root) {
+    const std::string k = kv.first.as<std::string>();
+    if (k != "name" && k != "base" && k != "set" && k != "window" && k != "axes")
+      throw ConfigError(file, k, "unknown key (one of name|base|set|window|axes)");
+  }
+  s.name = root["name"] ? root["name"].as<std::string>() : stem_of(file);
+  if (!valid_name(s.name)) throw ConfigError(file, "name", "must be a plain name (no spaces , / = \")");
+  for (const auto& b : strings(root["base"], file, "base"))
+    s.base.push_back(!b.empty() && b[0] == '/' ? b : directory_of(file) + b);
+  if (s.base.empty()) throw ConfigError(file, "base", "missing (a list of scenario files)");
+  s.common = strings(root["set"], file, "set");
+  if (root["window"]) {
+    const YAML::Node w = root["window"];
+    if (!w.IsSequence() || w.size() != 2) throw ConfigError(file, "window", "expected [from, to] in seconds");
+    try {
+      s.from = w[0].as<double>();
+      s.to = w[1].as<double>();
+    } catch (const YAML::Exception&) {
+      throw ConfigError(file, "window", "expected [from, to] in seconds");
+    }
+    if (!(s.from >= 0.0 && s.to > s.from)) throw ConfigError(file, "window", "expected 0 <= from < to");
+    s.has_window = true;
+  }
+  const YAML::Node axes = root["axes"];
+  if (!axes || !axes.IsMap() || axes.size() == 0)
+    throw ConfigError(file, "axes", "missing (a map: axis name -> {value name: [overrides]})");
+  for (const auto& a : axes) {
+    StudyAxis axis;
+    axis.name = a.first.as<std::string>();
+    const std::string key = "axes." + axis.name;
+    if (!valid_name(axis.name)) throw ConfigError(file, key, "axis names must be plain names (no spaces , / = \")");
+    if (!a.second.IsMap() || a.second.size() == 0)
+      throw ConfigError(file, key, "expected a map of value name -> [overrides]");
+    for (const auto& v : a.second) {
+      StudyAxisValue value;
+      value.name = v.first.as<std::string>();
+      if (!valid_name(value.name))
+        throw ConfigError(file, key + "." + value.name, "value names must be plain names (no spaces , / = \")");
+      value.overrides = strings(v.second, file, key + "." + value.name);
+      axis.values.push_back(value);
+    }
+    s.axes.push_back(axis);
+  }
+  // Every combination must load: check each axis value once against the base (cheap and
+  // names the culprit before hours of runs).
+  for (const auto& axis : s.axes) {
+    for (const auto& v : axis.values) {
+      std::vector<std::string> o = s.common;
+      o.insert(o.end(), v.overrides.begin(), v.overrides.end());
+      try {
+        load_scenario(s.base, o);
+      } catch (const ConfigError& e) {
+        throw ConfigError(file, "axes." + axis.name + "." + v.name, std::string("does not load: ") + e.what());
+      }
+    }
+  }
+  return s;
+}
+
+std::vector<StudyRun> expand(const StudySpec& spec) {
+  std::vector<StudyRun> runs(1);
+  for (const auto& axis : spec.axes) {
+    std::vector<StudyRun> next;
+    for (const auto& r : runs) {
+      for (const auto& v : axis.values) {
+        StudyRun n = r;
+        n.id += (n.id.empty() ? "" : "/") + axis.name + "=" + v.name;
+        n.values.push_back(v.name);
+        n.overrides.insert(n.overrides.end(), v.overrides.begin(), v.overrides.end());
+        next.push_back(n);
+      }
+    }
+    runs.swap(next);
+  }
+  for (size_t i = 0; i < runs.size(); ++i) {
+    runs[i].index = static_cast<long>(i);
+    std::vector<std::string> o = spec.common;
+    o.insert(o.end(), runs[i].overrides.begin(), runs[i].overrides.end());
+    runs[i].overrides = o;
+  }
+  return runs;
+}
+
+RunResult run_one(const StudySpec& spec, const StudyRun& run) {
+  const auto start = std::chrono::steady_clock::now();
+  const Scenario s = load_scenario(spec.base, run.overrides);
+  const std::vector<LogRow> rows = run_direct(s);
+  RunResult r;
+  r.from = spec.has_window ? spec.from : s.run.duration / 2.0;
+  r.to = spec.has_window ? spec.to : s.run.duration;
+  r.metrics = compute_metrics(rows, r.from, r.to);
+  const PlantStepper plant(s.plant, s.run);
+  const double eps = 1e-9;
+  long saturated = 0, steps = 0;
+  double variation = 0.0;
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const LogRow& row = rows[k];
+    const model::Vec3 tau(row[col::torque], row[col::torque + 1], row[col::torque + 2]);
+    const model::Vec3 rpm(row[col::rpm], row[col::rpm + 1], row[col::rpm + 2]);
+    if (plant.saturated(tau, rpm)) ++saturated;
+    const double t = row[col::t];
+    if (t < r.from - eps || t > r.to + eps) continue;
+    for (int i = 0; i < 3; ++i) r.max_abs_d_hat[i] = std::max(r.max_abs_d_hat[i], std::fabs(row[col::d_hat + i]));
+    if (k > 0) {
+      for (int i = 0; i < 3; ++i) variation += std::fabs(row[col::torque + i] - rows[k - 1][col::torque + i]);
+      ++steps;
+    }
+  }
+  r.saturation_time = static_cast<double>(saturated) * s.run.period();
+  r.torque_variation = steps ? variation / static_cast<double>(steps) : 0.0;
+  r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+namespace {
+const char* kCoord[3] = {"x", "y", "phi"};
+void num(std::string& out, double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, ",%.17g", v);
+  out += buf;
+}
+std::string quoted(const std::string& v) {
+  std::string o = "\"";
+  for (char c : v) {
+    if (c == '"') o += '"';
+    o += c;
+  }
+  return o + "\"";
+}
+}  // namespace
+
+std::string csv_header(const StudySpec& spec) {
+  std::string h = "run_id";
+  for (const auto& a : spec.axes) h += "," + a.name;
+  h += ",from,to,samples";
+  for (const char* m : {"sum_abs", "rms", "max_abs"})
+    for (const char* c : kCoord) h += std::string(",") + m + "_" + c;
+  for (int i = 1; i <= 3; ++i) h += ",torque_rms_" + std::to_string(i);
+  for (int i = 1; i <= 3; ++i) h += ",torque_peak_" + std::to_string(i);
+  h += ",torque_variation,saturation_time";
+  for (const char* c : kCoord) h += std::string(",max_abs_d_hat_") + c;
+  h += ",overrides,wall_time";
+  return h;
+}
+
+std::string csv_row(const StudySpec& spec, const StudyRun& run, const RunResult& r) {
+  (void)spec;
+  std::string line = run.id;
+  for (const auto& v : run.values) line += "," + v;
+  num(line, r.from);
+  num(line, r.to);
+  line += "," + std::to_string(r.metrics.samples);
+  for (const auto* m : {&r.metrics.sum_abs, &r.metrics.rms, &r.metrics.max_abs})
+    for (double v : *m) num(line, v);
+  for (double v : r.metrics.torque_rms) num(line, v);
+  for (double v : r.metrics.torque_peak) num(line, v);
+  num(line, r.torque_variation);
+  num(line, r.saturation_time);
+  for (double v : r.max_abs_d_hat) num(line, v);
+  std::string joined;
+  for (const auto& o : run.overrides) joined += (joined.empty() ? "" : ";") + o;
+  line += "," + quoted(joined);
+  char buf[40];
+  std::snprintf(buf, sizeof buf, ",%.6f", r.wall_time);
+  return line + buf;
+}
+
+}  // namespace omni::bringup
