@@ -11,6 +11,8 @@
 #include "rosgraph_msgs/msg/ClockPubSubTypes.h"
 #include "transport_impl.hpp"
 
+#include <cstring>
+
 namespace omni::core {
 
 // --- public wrappers: forward to the pimpl -----------------------------------
@@ -88,5 +90,65 @@ std::shared_ptr<Subscription<T>> Context::create_subscription(const std::string&
 
 OMNI_CORE_MESSAGE_TYPES(OMNI_CORE_INSTANTIATE)
 #undef OMNI_CORE_INSTANTIATE
+
+// --- serialized samples and the wire-type table (raw endpoints, recordings) -----
+
+template <class T>
+std::vector<uint8_t> to_cdr(const T& msg) {
+  typename detail::PubSubTypeOf<T>::type type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.m_typeSize);
+  if (!type.serialize(const_cast<T*>(&msg), &payload)) throw std::runtime_error("omni::core: cannot serialise a sample");
+  return std::vector<uint8_t>(payload.data, payload.data + payload.length);
+}
+
+template <class T>
+T from_cdr(const uint8_t* cdr, size_t size) {
+  typename detail::PubSubTypeOf<T>::type type;
+  if (size < 4 || size > type.m_typeSize) {
+    throw std::runtime_error("omni::core: " + std::string(type.getName()) + " sample of " + std::to_string(size) +
+                             " bytes (valid: 4.." + std::to_string(type.m_typeSize) + ")");
+  }
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(size));
+  std::memcpy(payload.data, cdr, size);
+  payload.length = static_cast<uint32_t>(size);
+  T msg;
+  // fastcdr throws NotEnoughMemoryException on a truncated sample; the generated
+  // deserialize() turns it into false.
+  bool ok = false;
+  try {
+    ok = type.deserialize(&payload, &msg);
+  } catch (const std::exception&) {
+    ok = false;
+  }
+  if (!ok) throw std::runtime_error("omni::core: malformed " + std::string(type.getName()) + " sample");
+  return msg;
+}
+
+#define OMNI_CORE_INSTANTIATE_CDR(pkg, Type)                                   \
+  template std::vector<uint8_t> to_cdr<pkg::msg::Type>(const pkg::msg::Type&); \
+  template pkg::msg::Type from_cdr<pkg::msg::Type>(const uint8_t*, size_t);
+OMNI_CORE_MESSAGE_TYPES(OMNI_CORE_INSTANTIATE_CDR)
+#undef OMNI_CORE_INSTANTIATE_CDR
+
+const std::vector<WireType>& wire_types() {
+  static const std::vector<WireType> table = [] {
+    std::vector<WireType> t;
+#define OMNI_CORE_WIRE_TYPE(pkg, Type)                                            \
+  {                                                                               \
+    pkg::msg::Type##PubSubType g;                                                 \
+    t.push_back(WireType{#pkg "/msg/" #Type, g.getName(), g.m_typeSize});         \
+  }
+    OMNI_CORE_MESSAGE_TYPES(OMNI_CORE_WIRE_TYPE)
+#undef OMNI_CORE_WIRE_TYPE
+    return t;
+  }();
+  return table;
+}
+
+const WireType* find_wire_type(const std::string& ros_name) {
+  for (const auto& w : wire_types())
+    if (w.ros_name == ros_name) return &w;
+  return nullptr;
+}
 
 }  // namespace omni::core

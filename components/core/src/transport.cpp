@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <typeinfo>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -263,6 +264,15 @@ ContextCore::~ContextCore() { teardown(); }
 TopicEntry& ContextCore::acquire_topic_locked(const std::string& name, dds::TypeSupport type) {
   if (name.empty()) throw std::invalid_argument("omni::core: empty DDS topic name");
   const std::string type_name = type.get_type_name();
+  if (registered_types.count(type_name) != 0) {
+    // One TopicDataType per type name per participant: a raw endpoint (bytes) and a
+    // typed one (struct) of the same type cannot share it.
+    dds::TypeSupport registered = participant->find_type(type_name);
+    if (!registered.empty() && typeid(*registered.get()) != typeid(*type.get())) {
+      throw std::invalid_argument("omni::core: type " + type_name +
+                                  " is already used by this Context with another (raw/typed) type support");
+    }
+  }
   auto it = topics.find(name);
   if (it != topics.end()) {
     if (it->second.type_name != type_name) {

@@ -22,6 +22,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "omni/core/messages.hpp"
 
@@ -147,6 +148,87 @@ class Subscription {
 };
 
 // ---------------------------------------------------------------------------
+// Raw (type-erased) endpoints, for tools: recorders and replayers.
+//
+// A raw endpoint carries the serialized sample exactly as it is on the wire: XCDR1
+// (plain CDR) with its 4-byte encapsulation header first, which is also what rosbag2
+// stores in a bag. The type is named by its ROS name ("omni_msgs/msg/Reference") and
+// must be one of OMNI_CORE_MESSAGE_TYPES (wire_types()); the DDS type name and the
+// maximum sample size come from the generated type, so raw endpoints match typed
+// ones in other participants.
+//
+// Differences from Publisher<T>/Subscription<T>, on purpose:
+//   * DDS only, no intra-process path: use a Context of its own (a recorder
+//     process), since typed publishers of the same Context do not write to DDS for
+//     readers of their own participant;
+//   * a raw subscription's callback runs on a Fast DDS listener thread (one call at
+//     a time per subscription), not on the executor, so a recorder needs no spin
+//     thread and a slow executor never backs up the DDS history;
+//   * one Context cannot use a type both raw and typed (std::invalid_argument): the
+//     participant registers one TopicDataType per type name.
+
+struct WireType {
+  std::string ros_name;   // "omni_msgs/msg/Reference"
+  std::string dds_name;   // "omni_msgs::msg::dds_::Reference_"
+  size_t max_cdr_size;    // bound of the serialized sample incl. the encapsulation header
+};
+const std::vector<WireType>& wire_types();
+const WireType* find_wire_type(const std::string& ros_name);  // nullptr if unknown
+
+// Serialized sample <-> message struct (same bytes as on the wire).
+template <class T>
+std::vector<uint8_t> to_cdr(const T& msg);
+// Throws std::runtime_error if `cdr` is not a valid sample of T.
+template <class T>
+T from_cdr(const uint8_t* cdr, size_t size);
+
+namespace detail {
+class RawPublisherImpl;
+class RawSubscriptionImpl;
+}  // namespace detail
+
+class RawPublisher {
+ public:
+  RawPublisher(const RawPublisher&) = delete;
+  RawPublisher& operator=(const RawPublisher&) = delete;
+  ~RawPublisher();
+  // Thread-safe. `cdr` is one serialized sample (with encapsulation header); throws
+  // std::invalid_argument if it is larger than the type's bound or shorter than 4 bytes.
+  void publish(const uint8_t* cdr, size_t size);
+  size_t matched_subscriptions() const;
+  bool wait_for_subscriptions(size_t n, std::chrono::milliseconds timeout) const;
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const;
+  uint64_t published() const;
+  const std::string& topic() const;
+
+ private:
+  friend class Context;
+  explicit RawPublisher(std::shared_ptr<detail::RawPublisherImpl> impl);
+  std::shared_ptr<detail::RawPublisherImpl> impl_;
+};
+
+class RawSubscription {
+ public:
+  // `cdr` is valid for the duration of the call.
+  using Callback = std::function<void(const std::vector<uint8_t>& cdr, const MessageInfo&)>;
+  RawSubscription(const RawSubscription&) = delete;
+  RawSubscription& operator=(const RawSubscription&) = delete;
+  ~RawSubscription();  // no callback runs after it returns
+  size_t matched_publishers() const;
+  bool wait_for_publishers(size_t n, std::chrono::milliseconds timeout) const;
+  uint64_t received() const;
+  // Takes every sample the DDS reader still holds and runs the callback for each, on the
+  // calling thread (a recorder calls it before closing its file).
+  void drain();
+  const std::string& topic() const;
+
+ private:
+  friend class Context;
+  explicit RawSubscription(std::shared_ptr<detail::RawSubscriptionImpl> impl);
+  std::shared_ptr<detail::RawSubscriptionImpl> impl_;
+};
+
+// ---------------------------------------------------------------------------
 // Context
 
 class Context {
@@ -170,6 +252,14 @@ class Context {
   std::shared_ptr<Subscription<T>> create_subscription(
       const std::string& dds_topic, std::function<void(const T&, const MessageInfo&)> callback,
       const QosProfile& qos = control_path_qos());
+
+  // Raw endpoints (see RawPublisher/RawSubscription). `ros_type` is a WireType::ros_name;
+  // std::invalid_argument if it is unknown.
+  std::shared_ptr<RawPublisher> create_raw_publisher(const std::string& dds_topic, const std::string& ros_type,
+                                                     const QosProfile& qos = control_path_qos());
+  std::shared_ptr<RawSubscription> create_raw_subscription(const std::string& dds_topic, const std::string& ros_type,
+                                                           RawSubscription::Callback callback,
+                                                           const QosProfile& qos = control_path_qos());
 
   // Executor. Only one thread may spin at a time (std::logic_error otherwise);
   // exceptions thrown by callbacks propagate out of spin()/spin_once().

@@ -1,0 +1,235 @@
+// Raw (type-erased) endpoints of omni/core/transport.hpp: samples as serialized CDR
+// bytes, for recorders and replayers. The TopicDataType below copies bytes instead of
+// (de)serialising a struct; it carries the generated type's DDS name and size bound, so
+// its endpoints match the typed endpoints of other participants.
+#include <cstring>
+
+#include "transport_impl.hpp"
+
+namespace omni::core {
+namespace detail {
+
+struct RawSample {
+  std::vector<uint8_t> bytes;
+};
+
+class RawPubSubType : public dds::TopicDataType {
+ public:
+  explicit RawPubSubType(const WireType& w) {
+    setName(w.dds_name.c_str());
+    m_typeSize = static_cast<uint32_t>(w.max_cdr_size);
+    m_isGetKeyDefined = false;  // no @key in the wire contract
+  }
+  bool serialize(void* data, rtps::SerializedPayload_t* payload) override {
+    const auto& b = static_cast<RawSample*>(data)->bytes;
+    if (b.size() < 4 || b.size() > payload->max_size) return false;
+    std::memcpy(payload->data, b.data(), b.size());
+    payload->length = static_cast<uint32_t>(b.size());
+    // Byte 1 of the encapsulation header: 0x00 big endian, 0x01 little endian.
+    payload->encapsulation = (b[1] & 1) ? CDR_LE : CDR_BE;
+    return true;
+  }
+  bool deserialize(rtps::SerializedPayload_t* payload, void* data) override {
+    auto& b = static_cast<RawSample*>(data)->bytes;
+    b.assign(payload->data, payload->data + payload->length);
+    return true;
+  }
+  std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
+    const auto n = static_cast<uint32_t>(static_cast<RawSample*>(data)->bytes.size());
+    return [n] { return n; };
+  }
+  void* createData() override { return new RawSample(); }
+  void deleteData(void* data) override { delete static_cast<RawSample*>(data); }
+  bool getKey(void*, rtps::InstanceHandle_t*, bool) override { return false; }
+};
+
+namespace {
+const WireType& require_type(const std::string& ros_type) {
+  const WireType* w = find_wire_type(ros_type);
+  if (w == nullptr) throw std::invalid_argument("omni::core: unknown wire type '" + ros_type + "'");
+  return *w;
+}
+}  // namespace
+
+class RawPublisherImpl : public EndpointBase, public dds::DataWriterListener {
+ public:
+  RawPublisherImpl(std::shared_ptr<ContextCore> core, std::string topic, const WireType& type, const QosProfile& qos)
+      : core_(std::move(core)), topic_(std::move(topic)), max_size_(type.max_cdr_size) {
+    std::lock_guard<std::mutex> lk(core_->entity_mutex);
+    if (core_->participant == nullptr) throw std::logic_error("omni::core: Context already destroyed");
+    TopicEntry& entry = core_->acquire_topic_locked(topic_, dds::TypeSupport(new RawPubSubType(type)));
+    writer_ = core_->publisher->create_datawriter(entry.topic, make_writer_qos(core_->publisher, qos), this,
+                                                 dds::StatusMask::publication_matched());
+    if (writer_ == nullptr) {
+      core_->release_topic_locked(topic_);
+      throw std::runtime_error("omni::core: cannot create DataWriter on " + topic_);
+    }
+    core_->endpoints.insert(this);
+    core_->notify_graph_change();
+  }
+  ~RawPublisherImpl() override {
+    std::lock_guard<std::mutex> lk(core_->entity_mutex);
+    if (writer_ != nullptr) detach_locked();
+    core_->endpoints.erase(this);
+  }
+  void detach_locked() override {
+    std::lock_guard<std::mutex> wl(write_mutex_);
+    if (writer_ == nullptr) return;
+    writer_->set_listener(nullptr);
+    core_->publisher->delete_datawriter(writer_);
+    writer_ = nullptr;
+    core_->release_topic_locked(topic_);
+    core_->notify_graph_change();
+  }
+  void publish(const uint8_t* cdr, size_t size) {
+    if (size < 4 || size > max_size_) {
+      throw std::invalid_argument("omni::core: raw sample of " + std::to_string(size) + " bytes on " + topic_ +
+                                  " (valid: 4.." + std::to_string(max_size_) + ")");
+    }
+    std::lock_guard<std::mutex> wl(write_mutex_);
+    if (writer_ == nullptr) return;
+    sample_.bytes.assign(cdr, cdr + size);
+    if (writer_->write(&sample_)) published_.fetch_add(1, std::memory_order_relaxed);
+  }
+  size_t matched() const { return static_cast<size_t>(readers_.load()); }
+  bool wait_for(size_t n, std::chrono::milliseconds timeout) const {
+    return core_->wait_graph(timeout, [&] { return matched() >= n; });
+  }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const {
+    std::lock_guard<std::mutex> wl(write_mutex_);
+    if (writer_ == nullptr) return false;
+    const auto ns = timeout.count() * 1000000LL;
+    Duration_t d(static_cast<int32_t>(ns / 1000000000LL), static_cast<uint32_t>(ns % 1000000000LL));
+    return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+  }
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& status) override {
+    readers_.fetch_add(status.current_count_change);
+    core_->notify_graph_change();
+  }
+  uint64_t published() const { return published_.load(); }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  std::shared_ptr<ContextCore> core_;
+  const std::string topic_;
+  const size_t max_size_;
+  mutable std::mutex write_mutex_;
+  dds::DataWriter* writer_ = nullptr;
+  RawSample sample_;  // reused buffer, guarded by write_mutex_
+  std::atomic<int> readers_{0};
+  std::atomic<uint64_t> published_{0};
+};
+
+class RawSubscriptionImpl : public EndpointBase, public dds::DataReaderListener {
+ public:
+  RawSubscriptionImpl(std::shared_ptr<ContextCore> core, std::string topic, const WireType& type,
+                      RawSubscription::Callback cb, const QosProfile& qos)
+      : core_(std::move(core)), topic_(std::move(topic)), callback_(std::move(cb)) {
+    if (!callback_) throw std::invalid_argument("omni::core: empty raw subscription callback for " + topic_);
+    std::lock_guard<std::mutex> lk(core_->entity_mutex);
+    if (core_->participant == nullptr) throw std::logic_error("omni::core: Context already destroyed");
+    TopicEntry& entry = core_->acquire_topic_locked(topic_, dds::TypeSupport(new RawPubSubType(type)));
+    reader_ = core_->subscriber->create_datareader(
+        entry.topic, make_reader_qos(core_->subscriber, qos), this,
+        dds::StatusMask::data_available() << dds::StatusMask::subscription_matched());
+    if (reader_ == nullptr) {
+      core_->release_topic_locked(topic_);
+      throw std::runtime_error("omni::core: cannot create DataReader on " + topic_);
+    }
+    core_->endpoints.insert(this);
+    core_->notify_graph_change();
+  }
+  ~RawSubscriptionImpl() override {
+    std::lock_guard<std::mutex> lk(core_->entity_mutex);
+    if (reader_ != nullptr) detach_locked();
+    core_->endpoints.erase(this);
+  }
+  void detach_locked() override {
+    std::lock_guard<std::mutex> tl(take_mutex_);  // waits for a callback in progress
+    if (reader_ == nullptr) return;
+    reader_->set_listener(nullptr);
+    core_->subscriber->delete_datareader(reader_);
+    reader_ = nullptr;
+    core_->release_topic_locked(topic_);
+    core_->notify_graph_change();
+  }
+  void on_data_available(dds::DataReader*) override { drain(); }
+  void drain() {
+    std::lock_guard<std::mutex> tl(take_mutex_);
+    if (reader_ == nullptr) return;
+    dds::SampleInfo info;
+    for (;;) {
+      if (reader_->take_next_sample(&sample_, &info) != ReturnCode_t::RETCODE_OK) break;
+      if (!info.valid_data) continue;
+      MessageInfo mi;
+      mi.source_timestamp_ns = info.source_timestamp.to_ns();
+      mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
+      mi.intra_process = false;
+      mi.publisher_id = guid_hash(info.sample_identity.writer_guid());
+      received_.fetch_add(1, std::memory_order_relaxed);
+      callback_(sample_.bytes, mi);
+    }
+  }
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& status) override {
+    writers_.fetch_add(status.current_count_change);
+    core_->notify_graph_change();
+  }
+  size_t matched() const { return static_cast<size_t>(writers_.load()); }
+  bool wait_for(size_t n, std::chrono::milliseconds timeout) const {
+    return core_->wait_graph(timeout, [&] { return matched() >= n; });
+  }
+  uint64_t received() const { return received_.load(); }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  std::shared_ptr<ContextCore> core_;
+  const std::string topic_;
+  const RawSubscription::Callback callback_;
+  std::mutex take_mutex_;  // one take/callback at a time (listener thread vs drain())
+  dds::DataReader* reader_ = nullptr;
+  RawSample sample_;  // guarded by take_mutex_
+  std::atomic<int> writers_{0};
+  std::atomic<uint64_t> received_{0};
+};
+
+}  // namespace detail
+
+RawPublisher::RawPublisher(std::shared_ptr<detail::RawPublisherImpl> impl) : impl_(std::move(impl)) {}
+RawPublisher::~RawPublisher() = default;
+void RawPublisher::publish(const uint8_t* cdr, size_t size) { impl_->publish(cdr, size); }
+size_t RawPublisher::matched_subscriptions() const { return impl_->matched(); }
+bool RawPublisher::wait_for_subscriptions(size_t n, std::chrono::milliseconds timeout) const {
+  return impl_->wait_for(n, timeout);
+}
+bool RawPublisher::wait_for_acknowledgments(std::chrono::milliseconds timeout) const {
+  return impl_->wait_for_acknowledgments(timeout);
+}
+uint64_t RawPublisher::published() const { return impl_->published(); }
+const std::string& RawPublisher::topic() const { return impl_->topic(); }
+
+RawSubscription::RawSubscription(std::shared_ptr<detail::RawSubscriptionImpl> impl) : impl_(std::move(impl)) {}
+RawSubscription::~RawSubscription() = default;
+size_t RawSubscription::matched_publishers() const { return impl_->matched(); }
+bool RawSubscription::wait_for_publishers(size_t n, std::chrono::milliseconds timeout) const {
+  return impl_->wait_for(n, timeout);
+}
+uint64_t RawSubscription::received() const { return impl_->received(); }
+void RawSubscription::drain() { impl_->drain(); }
+const std::string& RawSubscription::topic() const { return impl_->topic(); }
+
+std::shared_ptr<RawPublisher> Context::create_raw_publisher(const std::string& dds_topic, const std::string& ros_type,
+                                                            const QosProfile& qos) {
+  auto impl = std::make_shared<detail::RawPublisherImpl>(core_, dds_topic, detail::require_type(ros_type), qos);
+  return std::shared_ptr<RawPublisher>(new RawPublisher(std::move(impl)));
+}
+
+std::shared_ptr<RawSubscription> Context::create_raw_subscription(const std::string& dds_topic,
+                                                                  const std::string& ros_type,
+                                                                  RawSubscription::Callback callback,
+                                                                  const QosProfile& qos) {
+  auto impl = std::make_shared<detail::RawSubscriptionImpl>(core_, dds_topic, detail::require_type(ros_type),
+                                                            std::move(callback), qos);
+  return std::shared_ptr<RawSubscription>(new RawSubscription(std::move(impl)));
+}
+
+}  // namespace omni::core
