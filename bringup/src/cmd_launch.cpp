@@ -12,12 +12,14 @@ namespace omni::cli {
 namespace {
 
 constexpr const char* kHelp =
-    "usage: omni launch FILE [--arg name=value ...] [--check] [--log-dir DIR] [--profile FASTDDS.xml] [--verbose]\n\n"
+    "usage: omni launch FILE [--arg name=value ...] [--check] [--log-dir DIR] [--profile FASTDDS.xml] [--verbose]\n"
+    "                   [--record FILE.mcap]\n\n"
     "Starts the processes of a launch file (bringup/*.yaml), supervises them and stops them\n"
     "all on Ctrl-C / SIGTERM, or when one of them fails (on_exit: shutdown). --check validates\n"
     "the launch file and everything it names (components, parameter files and values,\n"
     "arguments, unique names) without starting anything. --log-dir makes the controller of\n"
-    "every namespace write its 34-column log there (<namespace>.log).\n";
+    "every namespace write its 34-column log there (<namespace>.log). --record records every\n"
+    "topic of the launch's namespaces into FILE.mcap (see omni record) from the first message.\n";
 
 std::string self_exe() {
   char buf[PATH_MAX];
@@ -36,6 +38,7 @@ int launch(const std::vector<std::string>& argv) {
   o.log_dir = args.value("log-dir");
   o.profile_file = args.value("profile");
   o.verbose = args.flag("verbose");
+  o.record = args.value("record");
   const auto files = args.positionals();
   args.finish();
   if (files.size() != 1) args.usage_error("expected one launch file");

@@ -1,6 +1,7 @@
 #include "omni/bringup/launch.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
@@ -10,6 +11,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <set>
@@ -303,14 +305,86 @@ pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& orig
 }
 }  // namespace
 
-int run_launch(const LaunchDescription& d, const LaunchOptions& o) {
-  check_launch(d);  // nothing starts unless everything is valid
+namespace {
+// --record: starts `omni record FILE --ns <every namespace>` and waits (up to 10 s) until it
+// has created its readers (one byte on a pipe). Returns its pid.
+pid_t start_recorder(const LaunchDescription& d, const LaunchOptions& o, const sigset_t& original_mask) {
+  std::vector<std::string> cmd = {o.self_exe, "record", o.record, "--quiet"};
+  std::set<std::string> namespaces;
+  for (const auto& p : d.processes) namespaces.insert(p.options.ns);
+  for (const auto& ns : namespaces) { cmd.push_back("--ns"); cmd.push_back(ns); }
+  if (!o.profile_file.empty()) { cmd.push_back("--profile"); cmd.push_back(o.profile_file); }
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe failed: ") + std::strerror(errno));
+  cmd.push_back("--ready-fd");
+  cmd.push_back(std::to_string(fds[1]));
+  pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // the recorder closes its file when the launcher dies
+    ::setpgid(0, 0);
+    ::sigprocmask(SIG_SETMASK, &original_mask, nullptr);
+    ::fcntl(fds[1], F_SETFD, 0);  // the ready pipe survives exec
+    std::vector<char*> argv;
+    for (const auto& a : cmd) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    std::fprintf(stderr, "omni launch: cannot start %s: %s\n", argv[0], std::strerror(errno));
+    ::_exit(127);
+  }
+  ::setpgid(pid, pid);
+  ::close(fds[1]);
+  pollfd pfd{fds[0], POLLIN, 0};
+  char byte = 0;
+  const bool ready = ::poll(&pfd, 1, 10000) == 1 && ::read(fds[0], &byte, 1) == 1;
+  ::close(fds[0]);
+  if (!ready) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+    throw LaunchError("--record " + o.record + ": the recorder did not start");
+  }
+  return pid;
+}
+
+// The lockstep simulator starts step 0 once its clock has min_clock_subscribers readers;
+// one more (the recorder's) makes the graph wait until the recorder is matched, so the
+// recording starts with the graph's first message.
+void wait_for_recorder(LaunchDescription& d) {
+  for (auto& p : d.processes) {
+    for (const auto& c : p.options.components) {
+      if (c.plugin != "plant") continue;
+      const std::string key = (c.node_name.empty() ? c.plugin : c.node_name) + ".lockstep.min_clock_subscribers";
+      int readers = 1;
+      for (const auto& ov : p.options.overrides)
+        if (ov.rfind(key + "=", 0) == 0) readers = std::atoi(ov.c_str() + key.size() + 1);
+      p.options.overrides.push_back(key + "=" + std::to_string(readers + 1));
+    }
+  }
+}
+}  // namespace
+
+int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
+  check_launch(launch);  // nothing starts unless everything is valid
+  LaunchDescription d = launch;
   sigset_t stop_signals, original;
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGINT);
   sigaddset(&stop_signals, SIGTERM);
   sigaddset(&stop_signals, SIGCHLD);
   ::sigprocmask(SIG_BLOCK, &stop_signals, &original);
+
+  pid_t recorder = -1;
+  int recorder_status = 0;
+  if (!o.record.empty()) {
+    try {
+      recorder = start_recorder(d, o, original);
+    } catch (...) {
+      ::sigprocmask(SIG_SETMASK, &original, nullptr);
+      throw;
+    }
+    wait_for_recorder(d);
+    if (o.verbose) std::fprintf(stderr, "omni launch: recording into %s (pid %d)\n", o.record.c_str(), recorder);
+  }
 
   std::vector<Child> children;
   for (const auto& p : d.processes) {
@@ -338,6 +412,18 @@ int run_launch(const LaunchDescription& d, const LaunchOptions& o) {
     int status = 0;
     pid_t pid;
     while ((pid = ::waitpid(-1, &status, WNOHANG)) > 0) {
+      if (pid == recorder) {  // the recording was asked for: losing it stops the launch
+        recorder = -1;
+        recorder_status = status;
+        std::fprintf(stderr, "omni launch: the recorder %s\n", describe_status(status).c_str());
+        if (!stopping) {
+          stopping = true;
+          exit_code = 1;
+          kill_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+          stop_all(SIGTERM);
+        }
+        continue;
+      }
       for (auto& c : children) {
         if (c.pid != pid || !c.running) continue;
         c.running = false;
@@ -373,6 +459,23 @@ int run_launch(const LaunchDescription& d, const LaunchOptions& o) {
       stop_all(SIGTERM);
     }
   }
+  if (recorder > 0) {
+    // Stopped last, after every process of the graph (which waited for the recorder's
+    // acknowledgments before exiting): SIGINT makes it close the file cleanly.
+    ::kill(recorder, SIGINT);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    pid_t r = 0;
+    while ((r = ::waitpid(recorder, &recorder_status, WNOHANG)) == 0 && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (r == 0) {
+      std::fprintf(stderr, "omni launch: the recorder did not stop within 10 s: SIGKILL (%s.active is incomplete)\n",
+                   o.record.c_str());
+      ::kill(recorder, SIGKILL);
+      ::waitpid(recorder, &recorder_status, 0);
+    }
+  }
+  if (!o.record.empty() && !(WIFEXITED(recorder_status) && WEXITSTATUS(recorder_status) == 0) && exit_code == 0)
+    exit_code = 1;
   ::sigprocmask(SIG_SETMASK, &original, nullptr);
   return exit_code;
 }

@@ -70,6 +70,9 @@ struct LaunchOptions {
   std::string profile_file;
   std::string self_exe;  // the omni executable to start processes with
   bool verbose = false;
+  // --record FILE.mcap: an `omni record` child records every namespace of the launch from
+  // its first message (started and matched before the graph, stopped after it).
+  std::string record;
 };
 
 // Starts every process, supervises them, stops all on SIGINT/SIGTERM or (by default) when
