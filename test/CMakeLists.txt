@@ -16,6 +16,7 @@ add_executable(omni_unit_tests
   unit/test_controller.cpp
   unit/test_params.cpp
   unit/test_report.cpp
+  unit/test_study_algorithms.cpp
 )
 target_link_libraries(omni_unit_tests PRIVATE omni_params GTest::gtest_main)
 target_compile_definitions(omni_unit_tests PRIVATE ${OMNI_TEST_DEFS})
@@ -25,6 +26,8 @@ gtest_discover_tests(omni_unit_tests DISCOVERY_TIMEOUT 60)
 add_executable(omni_scenario_tests
   integration/test_paper_scenario.cpp
   integration/test_cli.cpp
+  integration/test_study_scenarios.cpp
+  integration/test_study_cli.cpp
 )
 target_link_libraries(omni_scenario_tests PRIVATE omni_params GTest::gtest_main)
 target_compile_definitions(omni_scenario_tests PRIVATE ${OMNI_TEST_DEFS})

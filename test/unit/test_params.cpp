@@ -44,6 +44,25 @@ const BadCase kBadCases[] = {
     {"gamma_matrix", "controller:\n  ros__parameters:\n    rbf: {gamma: [[0.5, 0.5], [3.0, 1.0]]}\n", "rbf.gamma", "3 numbers"},
     {"not_yaml", "controller: [\n", "", "not valid YAML"},
     {"neurons_too_many", "controller:\n  ros__parameters:\n    rbf: {neurons: 40, centres: [0.0], widths: [1.0]}\n", "rbf.neurons", "[1, 16]"},
+    {"friction_scale_negative", "plant:\n  ros__parameters:\n    friction: {scale: -0.5}\n", "friction.scale", "[0, 100]"},
+    {"slip_above_one", "plant:\n  ros__parameters:\n    slip: 1.5\n", "plant.slip", "(0, 1]"},
+    {"torque_limit_negative", "plant:\n  ros__parameters:\n    saturation: {torque: -1}\n", "saturation.torque", "[0, 1000000]"},
+    {"payload_mass_negative", "plant:\n  ros__parameters:\n    payload: {mass: -2}\n", "payload.mass", "[0, 1000]"},
+    {"payload_offset_shape", "plant:\n  ros__parameters:\n    payload: {mass: 2, offset: [0.1]}\n", "payload.offset", "2 numbers"},
+    {"step_without_time", "plant:\n  ros__parameters:\n    step_change: {friction_scale: 2.0}\n", "step_change.time", "missing"},
+    {"step_payload_negative", "plant:\n  ros__parameters:\n    step_change: {time: 3, payload_mass: -1}\n", "step_change.payload_mass", "[0, 1000]"},
+    {"noise_negative", "observer:\n  ros__parameters:\n    measurement: {noise_std: [0.1, -0.1, 0.0]}\n", "measurement.noise_std", "[0, 10]"},
+    {"measurement_rate_not_divisor", "observer:\n  ros__parameters:\n    measurement: {rate: 3.0}\n", "measurement.rate", "divide control_rate"},
+    {"measurement_delay_too_long", "observer:\n  ros__parameters:\n    measurement: {delay: 5000}\n", "measurement.delay", "[0, 1000]"},
+    {"seed_fraction", "observer:\n  ros__parameters:\n    measurement: {seed: 1.5}\n", "measurement.seed", "integer"},
+    {"pid_kp_negative", "controller:\n  ros__parameters:\n    pid: {kp: [1.0, -1.0, 1.0]}\n", "pid.kp", "[0, 10000]"},
+    {"pid_feedforward_not_bool", "controller:\n  ros__parameters:\n    pid: {feedforward: sometimes}\n", "pid.feedforward", "true or false"},
+    {"smc_boundary_zero", "controller:\n  ros__parameters:\n    smc: {boundary: [0.1, 0.0, 0.5]}\n", "smc.boundary", "(0, 10000]"},
+    {"rbf_layout", "controller:\n  ros__parameters:\n    rbf: {layout: random}\n", "rbf.layout", "paper|even|custom"},
+    {"rbf_width_factor_zero", "controller:\n  ros__parameters:\n    rbf: {layout: even, width_factor: 0}\n", "rbf.width_factor", "(0, 100]"},
+    {"p2p_speed_zero", "trajectory:\n  ros__parameters:\n    type: point_to_point\n    point_to_point: {max_speed: 0}\n", "point_to_point.max_speed", "(0, 100]"},
+    {"p2p_goal_shape", "trajectory:\n  ros__parameters:\n    point_to_point: {goal: [1, 2]}\n", "point_to_point.goal", "3 numbers"},
+    {"sweep_time_zero", "trajectory:\n  ros__parameters:\n    circle_sweep: {sweep_time: 0}\n", "circle_sweep.sweep_time", "(0, 10000000]"},
     {"centres_mismatch", "controller:\n  ros__parameters:\n    rbf: {neurons: 3, centres: [0.0, 1.0], widths: [1.0, 1.0, 1.0]}\n", "rbf.centres", "3 numbers"},
 };
 }  // namespace
@@ -102,4 +121,22 @@ TEST(Params, NamespacedSectionsApply) {
   const std::string f = write_temp("ns", "/robot_1/controller:\n  ros__parameters:\n    type: conventional\n");
   EXPECT_EQ(bringup::load_scenario({kPaper, f}, {}, "/robot_1").controller.kind, control::ControllerKind::Conventional);
   EXPECT_EQ(bringup::load_scenario({kPaper, f}, {}, "/robot_2").controller.kind, control::ControllerKind::Intelligent);
+}
+
+TEST(Params, StudyConditionsLoad) {
+  const auto s = bringup::load_scenario(
+      {kPaper}, {"plant.friction.scale=2.0", "plant.step_change.time=30", "plant.step_change.friction_scale=3.0",
+                 "plant.step_change.payload_mass=4.0", "observer.measurement.rate=5", "observer.measurement.delay=2",
+                 "controller.type=smc", "controller.rbf.layout=even", "controller.rbf.neurons=9", "run.control_rate=20",
+                 "plant.rate=400"});
+  EXPECT_EQ(s.plant.torque.friction.viscous, model::Vec3(10, 8, 24));
+  EXPECT_EQ(s.plant.torque_after.friction.viscous, model::Vec3(15, 12, 36));
+  EXPECT_EQ(s.plant.torque_after.payload.mass, 4.0);
+  EXPECT_EQ(s.plant.step_period, 600);  // 30 s at 20 Hz
+  EXPECT_EQ(s.observer.measurement.hold_periods, 4);
+  EXPECT_EQ(s.observer.measurement.delay_periods, 2);
+  EXPECT_EQ(s.controller.kind, control::ControllerKind::SlidingMode);
+  EXPECT_EQ(s.controller.shape.neurons, 9);
+  EXPECT_EQ(s.run.control_rate, 20.0);
+  EXPECT_THROW(bringup::load_scenario({kPaper}, {"run.mass=3"}), params::ConfigError);
 }
