@@ -1,11 +1,21 @@
-// Plant simulator component: owns time in lockstep mode (lockstep.hpp). Publishes the
-// measured pose, the ground truth and /clock of each step; advances one control period
-// when that step's wheel command has arrived. Torque-driven or wheel-speed-driven plant.
+// Plant simulator component. Publishes the measured pose, the ground truth and the clock of
+// each control step. Torque-driven or wheel-speed-driven plant.
+//
+// Lockstep (lockstep.hpp): owns time; advances one control period (RK4 at the plant rate)
+// when that step's wheel command has arrived.
+// Realtime (timing.hpp): paced by the wall clock (scaled by time_scale). At the end of each
+// control period on the wall clock it integrates that period at the plant rate with the
+// command that arrived in time for it (zero-order hold from the period's start, as a motor
+// driver latches its set points at the control tick), then publishes the next step. A
+// command that misses its period is a deadline miss: the previous command is held; after
+// watchdog_periods without a fresh command the robot is stopped (zero command).
 #include <chrono>
+#include <cstdio>
 #include <optional>
 
 #include "omni/bringup/direct_runner.hpp"
 #include "omni/bringup/lockstep.hpp"
+#include "omni/bringup/timing.hpp"
 #include "omni/bringup/wire.hpp"
 #include "omni/core/component.hpp"
 
@@ -25,6 +35,9 @@ class PlantSimulator final : public core::Component {
                                           bringup::kDefaultRetransmitMs)));
     clock_topic_ = node.params().get_string("clock_topic", {}, bringup::kDefaultClockTopic);
     min_clock_readers_ = node.params().get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
+    timing_ = bringup::load_timing(node.params());
+    if (timing_.mode == bringup::TimeMode::Realtime)
+      deadlines_.emplace(node.fully_qualified_name() + " wheel_command", timing_.wall(run_.period()).count() * 1e-9);
     node.params().check_all_used();
     trajectory::TrajectoryParams traj;
     if (config_.initial == bringup::InitialState::OnReference) {
@@ -41,10 +54,18 @@ class PlantSimulator final : public core::Component {
         "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); });
   }
 
+  void on_shutdown() override {
+    if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
+  }
+
   void on_activate() override {
     if (!started_) {
       startup_deadline_ = std::chrono::steady_clock::now() + bringup::kStartupMatchTimeout;
       wait_for_graph();
+    } else if (realtime()) {
+      // Resume on the wall clock from where we paused.
+      period_start_ = std::chrono::steady_clock::now();
+      schedule_period_end();
     } else if (pending_) {
       on_command(*pending_);  // a command that came while inactive
     } else {
@@ -66,7 +87,9 @@ class PlantSimulator final : public core::Component {
     if (!node_->active()) return;
     if (graph_present() || std::chrono::steady_clock::now() > startup_deadline_) {
       started_ = true;
+      period_start_ = std::chrono::steady_clock::now();
       publish_step();
+      if (realtime()) schedule_period_end();
       return;
     }
     node_->post_after(std::chrono::milliseconds(5), [this] { wait_for_graph(); });
@@ -96,6 +119,8 @@ class PlantSimulator final : public core::Component {
       node_->finished();
       return;
     }
+    published_at_ = std::chrono::steady_clock::now();
+    if (realtime()) return;  // realtime never waits, so never retransmits
     const long waiting_for = k_;
     const uint64_t generation = ++generation_;
     node_->post_after(retransmit_, [this, waiting_for, generation] {
@@ -106,7 +131,54 @@ class PlantSimulator final : public core::Component {
     });
   }
 
+  bool realtime() const { return timing_.mode == bringup::TimeMode::Realtime; }
+
+  void schedule_period_end() {
+    const auto end = period_start_ + timing_.wall(run_.period());
+    const uint64_t generation = ++generation_;
+    node_->post_at(end, [this, end, generation] {
+      if (generation != generation_ || !node_->active() || node_->is_finished()) return;
+      end_realtime_period(end);
+    });
+  }
+
+  // Realtime: the control period k has elapsed on the wall clock.
+  void end_realtime_period(std::chrono::steady_clock::time_point end) {
+    if (!command_for_period_) {
+      deadlines_->missed();
+      ++periods_without_command_;
+    }
+    if (periods_without_command_ >= timing_.watchdog_periods) {
+      // Watchdog: the controller has gone quiet; stop the robot.
+      if (!stopped_) std::fprintf(stderr, "%s: no wheel command for %ld periods: commanding zero\n",
+                                  node_->fully_qualified_name().c_str(), periods_without_command_);
+      stopped_ = true;
+      held_torque_.setZero();
+      held_rpm_.setZero();
+    }
+    stepper_->advance(state_, held_torque_, held_rpm_);
+    command_for_period_ = false;
+    ++k_;
+    period_start_ = end;
+    publish_step();
+    if (!node_->is_finished()) schedule_period_end();
+  }
+
   void on_command(const omni_msgs::msg::WheelCommand& cmd) {
+    if (realtime()) {
+      // The command for the current period latches until its end; a late one (for an
+      // earlier period) still becomes the held command, but the period counts as missed.
+      if (node_->is_finished() || static_cast<long>(cmd.seq()) > k_) return;
+      if (static_cast<long>(cmd.seq()) == k_) {
+        deadlines_->arrived(k_, std::chrono::steady_clock::now());
+        command_for_period_ = true;
+      }
+      held_torque_ = wire::to_vec(cmd.torque());
+      held_rpm_ = wire::to_vec(cmd.wheel_speed_rpm());
+      periods_without_command_ = 0;
+      stopped_ = false;
+      return;
+    }
     if (node_->is_finished() || static_cast<long>(cmd.seq()) != k_) return;  // old or duplicate
     if (!node_->active()) {
       pending_ = cmd;
@@ -135,6 +207,14 @@ class PlantSimulator final : public core::Component {
   std::chrono::microseconds retransmit_{200000};
   std::chrono::steady_clock::time_point startup_deadline_;
   std::optional<omni_msgs::msg::WheelCommand> pending_;
+  // Realtime mode.
+  bringup::TimingParams timing_;
+  std::optional<bringup::DeadlineMonitor> deadlines_;
+  std::chrono::steady_clock::time_point period_start_, published_at_;
+  bool command_for_period_ = false;
+  long periods_without_command_ = 0;
+  bool stopped_ = false;
+  model::Vec3 held_torque_ = model::Vec3::Zero(), held_rpm_ = model::Vec3::Zero();
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> measured_pub_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::GroundTruth>> truth_pub_;
   std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;
@@ -144,6 +224,7 @@ class PlantSimulator final : public core::Component {
 void validate(const params::ParameterSet& p) {
   p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
   p.get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
+  bringup::load_timing(p);
   const auto run = bringup::load_run(p);
   bringup::load_plant(p, run);
   p.get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0), bringup::kDefaultRetransmitMs);

@@ -1,10 +1,13 @@
 // Controller component: reference + state estimate of a step -> wheel command and status
 // (Eqs. 18-24 via the algorithm layer); owns the run log (34 columns, as omni simulate).
+#include <chrono>
+#include <cstdio>
 #include <memory>
 #include <optional>
 
 #include "omni/bringup/log_format.hpp"
 #include "omni/bringup/scenario.hpp"
+#include "omni/bringup/timing.hpp"
 #include "omni/bringup/wire.hpp"
 #include "omni/core/component.hpp"
 
@@ -24,7 +27,10 @@ class ControllerComponent final : public core::Component {
     node_ = &node;
     run_ = bringup::load_run(node.params());
     controller_.emplace(bringup::load_controller(node.params()));
+    timing_ = bringup::load_timing(node.params());
     node.params().check_all_used();
+    if (timing_.mode == bringup::TimeMode::Realtime)
+      deadlines_.emplace(node.fully_qualified_name() + " inputs", timing_.wall(run_.period()).count() * 1e-9);
     command_pub_ = node.create_publisher<omni_msgs::msg::WheelCommand>("wheel_command");
     status_pub_ = node.create_publisher<omni_msgs::msg::ControllerStatus>("controller_status");
     reference_sub_ = node.create_subscription<omni_msgs::msg::Reference>(
@@ -36,7 +42,15 @@ class ControllerComponent final : public core::Component {
     }
   }
 
+  void on_activate() override {
+    if (deadlines_) {
+      last_input_ = std::chrono::steady_clock::now();
+      watchdog();
+    }
+  }
+
   void on_shutdown() override {
+    if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
     // An interrupted run leaves no half-written log behind (LogWriter removes its .tmp).
     log_.reset();
   }
@@ -50,6 +64,10 @@ class ControllerComponent final : public core::Component {
 
   void on_estimate(const omni_msgs::msg::StateEstimate& e) {
     const long k = static_cast<long>(e.seq());
+    if (k >= run_.steps()) {  // the observer passes on the end of the run
+      finish();
+      return;
+    }
     if (k == next_k_ - 1 && last_command_) {  // a retransmission: the same command again
       command_pub_->publish(*last_command_);
       return;
@@ -61,8 +79,14 @@ class ControllerComponent final : public core::Component {
 
   void try_step() {
     if (!reference_ || !estimate_ || !node_->active()) return;
-    if (reference_->seq() != estimate_->seq() || static_cast<long>(reference_->seq()) != next_k_) return;
-    const long k = next_k_;
+    // Lockstep delivers every step in order; realtime may skip one (counted as a miss).
+    if (reference_->seq() != estimate_->seq() || static_cast<long>(reference_->seq()) < next_k_) return;
+    const long k = static_cast<long>(reference_->seq());
+    if (deadlines_) {
+      last_input_ = std::chrono::steady_clock::now();
+      deadlines_->arrived(k, last_input_);
+      stopped_ = false;
+    }
     const double t = run_.time_of(k);
     trajectory::ReferencePoint ref{wire::to_vec(reference_->q()), wire::to_vec(reference_->q_dot()),
                                    wire::to_vec(reference_->q_ddot())};
@@ -86,15 +110,39 @@ class ControllerComponent final : public core::Component {
     status.weight_norm(wire::to_array(out.weight_norm));
     status.mode(controller_->params.kind == control::ControllerKind::Intelligent ? 1 : 0);
     status.fault(0);
+    status.deadline_misses(deadlines_ ? static_cast<uint32_t>(deadlines_->misses()) : 0);
     if (log_) log_->add(bringup::make_row(t, est, ref, out));
     status_pub_->publish(status);
     command_pub_->publish(cmd);
     last_command_ = cmd;
-    ++next_k_;
-    if (next_k_ >= run_.steps()) {
-      if (log_) log_->commit();
-      node_->finished();
+    next_k_ = k + 1;
+  }
+
+  void finish() {
+    if (node_->is_finished()) return;
+    if (log_) log_->commit();
+    node_->finished();
+  }
+
+  // Realtime: when inputs stop coming for watchdog_periods, command zero and say so.
+  void watchdog() {
+    if (node_->is_finished() || !node_->active()) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!stopped_ && next_k_ > 0 && now - last_input_ > timing_.wall(timing_.watchdog_periods * run_.period())) {
+      stopped_ = true;
+      std::fprintf(stderr, "%s: no fresh input for %.3g periods: commanding zero\n", node_->fully_qualified_name().c_str(),
+                   timing_.watchdog_periods);
+      omni_msgs::msg::WheelCommand zero;
+      zero.seq(static_cast<uint64_t>(next_k_));
+      zero.mode(1);  // stop
+      command_pub_->publish(zero);
+      omni_msgs::msg::ControllerStatus status;
+      status.seq(static_cast<uint64_t>(next_k_));
+      status.fault(1);  // inputs stale
+      status.deadline_misses(static_cast<uint32_t>(deadlines_->misses()));
+      status_pub_->publish(status);
     }
+    node_->post_after(timing_.wall(run_.period()), [this] { watchdog(); });
   }
 
   core::Node* node_ = nullptr;
@@ -106,6 +154,10 @@ class ControllerComponent final : public core::Component {
   std::optional<omni_msgs::msg::StateEstimate> estimate_;
   std::optional<omni_msgs::msg::WheelCommand> last_command_;
   std::unique_ptr<bringup::LogWriter> log_;
+  bringup::TimingParams timing_;
+  std::optional<bringup::DeadlineMonitor> deadlines_;
+  std::chrono::steady_clock::time_point last_input_;
+  bool stopped_ = false;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::WheelCommand>> command_pub_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::ControllerStatus>> status_pub_;
   std::shared_ptr<core::Subscription<omni_msgs::msg::Reference>> reference_sub_;
@@ -115,6 +167,7 @@ class ControllerComponent final : public core::Component {
 void validate(const params::ParameterSet& p) {
   bringup::load_run(p);
   bringup::load_controller(p);
+  bringup::load_timing(p);
   p.check_all_used();
 }
 

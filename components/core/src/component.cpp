@@ -20,7 +20,10 @@ const char* state_name(LifecycleState s) {
 Node::Node(Context& context, TimerService& timers, std::string name, std::string ns, params::ParameterSet params,
            NodeOptions options)
     : context_(context), timers_(timers), name_(std::move(name)), ns_(std::move(ns)), params_(std::move(params)),
-      options_(std::move(options)) {}
+      options_(std::move(options)) {
+  // Announce the node on ros_discovery_info, so ROS 2 tools list it (ros2 node list).
+  context_.add_ros_node(ns_, name_);
+}
 
 std::string Node::fully_qualified_name() const {
   if (ns_.empty() || ns_ == "/") return "/" + name_;
@@ -35,6 +38,10 @@ std::string Node::resolve(const std::string& topic) const {
 
 void Node::post_after(std::chrono::nanoseconds delay, std::function<void()> task) {
   timers_.post_after(delay, std::move(task));
+}
+
+void Node::post_at(std::chrono::steady_clock::time_point when, std::function<void()> task) {
+  timers_.post_at(when, std::move(task));
 }
 
 struct TimerService::Impl {
@@ -74,9 +81,14 @@ TimerService::TimerService(Context& context) : impl_(std::make_unique<Impl>(cont
 TimerService::~TimerService() { stop(); }
 
 void TimerService::post_after(std::chrono::nanoseconds delay, std::function<void()> task) {
+  post_at(std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(delay),
+          std::move(task));
+}
+
+void TimerService::post_at(std::chrono::steady_clock::time_point when, std::function<void()> task) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   if (impl_->stopping) return;
-  impl_->due.emplace(std::chrono::steady_clock::now() + delay, std::move(task));
+  impl_->due.emplace(when, std::move(task));
   impl_->wake.notify_all();
 }
 

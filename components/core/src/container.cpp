@@ -13,7 +13,11 @@ namespace omni::core {
 
 params::ParameterSet node_parameters(const ContainerOptions& options, const std::string& node_name) {
   params::ParameterSet p = params::ParameterSet::load(options.param_files, node_name, options.ns);
+  // "node.key=value" sets one node's parameter; "*.key=value" every node's (like "/**").
   const std::string prefix = node_name + ".";
+  for (const auto& o : options.overrides) {
+    if (o.rfind("*.", 0) == 0) p.set_override(o.substr(2), "command line", true);
+  }
   for (const auto& o : options.overrides) {
     if (o.rfind(prefix, 0) == 0) p.set_override(o.substr(prefix.size()));
   }
@@ -44,7 +48,7 @@ void check_container(const ContainerOptions& options) {
   for (const auto& o : options.overrides) {
     const auto dot = o.find('.');
     if (dot == std::string::npos || o.find('=') == std::string::npos || o.find('=') < dot)
-      throw params::ConfigError("command line", o, "an override is node.key=value");
+      throw params::ConfigError("command line", o, "an override is node.key=value (or *.key=value for every node)");
   }
   for (const auto& f : options.param_files) params::ParameterSet::load({f}, "_check_", options.ns);
 }

@@ -108,7 +108,7 @@ std::pair<std::string, std::string> split_assignment(const std::string& text) {
   return {key, text.substr(eq + 1)};
 }
 
-void ParameterSet::set_override(const std::string& assignment, const std::string& origin) {
+void ParameterSet::set_override(const std::string& assignment, const std::string& origin, bool wildcard) {
   std::pair<std::string, std::string> kv;
   try {
     kv = split_assignment(assignment);
@@ -121,11 +121,11 @@ void ParameterSet::set_override(const std::string& assignment, const std::string
   } catch (const YAML::Exception& e) {
     throw ConfigError(origin, kv.first, std::string("value is not valid YAML: ") + e.what());
   }
-  set(kv.first, value, origin);
+  set(kv.first, value, origin, wildcard);
 }
 
-void ParameterSet::set(const std::string& key, const YAML::Node& value, const std::string& origin) {
-  entries_[key] = Entry{value, origin, false};
+void ParameterSet::set(const std::string& key, const YAML::Node& value, const std::string& origin, bool wildcard) {
+  entries_[key] = Entry{value, origin, wildcard};
 }
 
 bool ParameterSet::has(const std::string& key) const { return entries_.count(key) != 0; }

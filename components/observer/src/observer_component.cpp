@@ -36,6 +36,14 @@ class Observer final : public core::Component {
                 const model::Vec3& q_dot) {
     const long k = static_cast<long>(seq);
     if (k >= run_.steps()) {
+      // The end of the run: pass the final step on so that the controller learns it too
+      // (in realtime it may have missed the last step it would otherwise finish on).
+      omni_msgs::msg::StateEstimate end;
+      end.stamp(stamp);
+      end.seq(seq);
+      end.q(wire::to_array(q));
+      end.q_dot(wire::to_array(q_dot));
+      estimate_pub_->publish(end);
       node_->finished();
       return;
     }

@@ -73,6 +73,7 @@ class TimerService {
   explicit TimerService(Context& context);
   ~TimerService();
   void post_after(std::chrono::nanoseconds delay, std::function<void()> task);
+  void post_at(std::chrono::steady_clock::time_point when, std::function<void()> task);
   void stop();
 
  private:
@@ -103,6 +104,7 @@ class Node {
   std::shared_ptr<LifecyclePublisher<T>> create_publisher(const std::string& topic,
                                                           const QosProfile& qos = control_path_qos()) {
     auto pub = context_.create_publisher<T>(dds_topic_name(ns_, topic), qos);
+    context_.add_ros_node_endpoint(ns_, name_, pub->gid(), /*is_writer=*/true);  // ros2 node info
     raw_publishers_.push_back([p = pub.get()](std::chrono::milliseconds t) { return p->wait_for_acknowledgments(t); });
     match_checks_.push_back([p = pub.get()] { return p->matched_subscriptions() > 0; });
     return std::make_shared<LifecyclePublisher<T>>(std::move(pub), &state_);
@@ -113,6 +115,7 @@ class Node {
                                                        const QosProfile& qos = control_path_qos()) {
     auto sub = context_.create_subscription<T>(
         dds_topic_name(ns_, topic), [cb = std::move(callback)](const T& msg, const MessageInfo&) { cb(msg); }, qos);
+    context_.add_ros_node_endpoint(ns_, name_, sub->gid(), /*is_writer=*/false);
     match_checks_.push_back([s = sub.get()] { return s->matched_publishers() > 0; });
     return sub;
   }
@@ -120,6 +123,7 @@ class Node {
   // Runs `task` on the executor thread after `delay` (wall clock). Used for retransmission
   // timers and realtime loops; the task is dropped when the context shuts down.
   void post_after(std::chrono::nanoseconds delay, std::function<void()> task);
+  void post_at(std::chrono::steady_clock::time_point when, std::function<void()> task);
   void post(std::function<void()> task) { context_.post(std::move(task)); }
 
   // True when every publisher and subscription created so far is matched at least once.

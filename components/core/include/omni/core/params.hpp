@@ -58,8 +58,10 @@ class ParameterSet {
                            const std::string& ns = "");
 
   // "key=value" (value parsed as YAML: 1.5, [1, 2, 3], true, text); later wins.
-  void set_override(const std::string& assignment, const std::string& origin = "command line");
-  void set(const std::string& key, const YAML::Node& value, const std::string& origin);
+  // A wildcard override (like a "/**" entry) may name keys this node does not read.
+  void set_override(const std::string& assignment, const std::string& origin = "command line",
+                    bool wildcard = false);
+  void set(const std::string& key, const YAML::Node& value, const std::string& origin, bool wildcard = false);
 
   const std::string& node_name() const { return node_; }
   bool has(const std::string& key) const;

@@ -1,0 +1,60 @@
+// How a graph keeps time (DESIGN.md "Time"), shared by every component ("/**" or "*."):
+//
+//   time_mode: lockstep   the simulator owns time and waits for each command (lockstep.hpp)
+//   time_mode: realtime   the simulator steps the plant on the wall clock at its rate and
+//                         never waits; the other components react to each sample as it
+//                         comes; late or missing commands are counted and held, and a
+//                         watchdog stops the robot when they stop coming.
+//   time_scale: 4.0       realtime runs 4x faster than the wall clock (every component and
+//                         any hardware emulator honours it), so long scenarios test quickly.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "omni/core/params.hpp"
+
+namespace omni::bringup {
+
+enum class TimeMode { Lockstep, Realtime };
+
+struct TimingParams {
+  TimeMode mode = TimeMode::Lockstep;
+  double time_scale = 1.0;       // sim seconds per wall second (realtime)
+  double watchdog_periods = 3.0;  // realtime: no fresh input for this many periods -> stop
+  // Wall-clock length of a sim-time interval.
+  std::chrono::nanoseconds wall(double sim_seconds) const {
+    return std::chrono::nanoseconds(static_cast<int64_t>(sim_seconds / time_scale * 1e9));
+  }
+};
+
+TimingParams load_timing(const params::ParameterSet& p);
+
+// Deadline accounting of one component's input or output stream in realtime mode: the
+// lateness of each period's sample against the ideal schedule anchored at the first one
+// (arrival_k - arrival_0 - k T), misses (later than half a period, or a skipped period),
+// summarised at the end of the run.
+class DeadlineMonitor {
+ public:
+  DeadlineMonitor(std::string name, double period_wall_s) : name_(std::move(name)), period_(period_wall_s) {}
+  // Sample of period k arrived now; returns its lateness in seconds.
+  double arrived(long k, std::chrono::steady_clock::time_point now);
+  void missed(long count = 1) { misses_ += count; }
+  uint64_t misses() const { return misses_; }
+  uint64_t samples() const { return static_cast<uint64_t>(lateness_.size()); }
+  std::string summary() const;  // "name: N samples, lateness p50/p99/max ..., M misses"
+
+ private:
+  std::string name_;
+  double period_;
+  bool started_ = false;
+  long k0_ = 0;
+  long last_k_ = -1;
+  std::chrono::steady_clock::time_point t0_;
+  std::vector<double> lateness_;
+  uint64_t misses_ = 0;
+};
+
+}  // namespace omni::bringup

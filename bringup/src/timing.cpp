@@ -1,0 +1,42 @@
+#include "omni/bringup/timing.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace omni::bringup {
+
+TimingParams load_timing(const params::ParameterSet& p) {
+  TimingParams t;
+  const std::string mode = p.get_string("time_mode", {"lockstep", "realtime"}, "lockstep");
+  t.mode = mode == "lockstep" ? TimeMode::Lockstep : TimeMode::Realtime;
+  t.time_scale = p.get_double("time_scale", params::Range::open_closed(0.0, 1000.0), 1.0);
+  t.watchdog_periods = p.get_double("watchdog_periods", params::Range::closed(1.0, 1000.0), 3.0);
+  return t;
+}
+
+double DeadlineMonitor::arrived(long k, std::chrono::steady_clock::time_point now) {
+  if (!started_) {
+    started_ = true;
+    k0_ = k;
+    t0_ = now;
+  }
+  if (last_k_ >= 0 && k > last_k_ + 1) misses_ += static_cast<uint64_t>(k - last_k_ - 1);  // skipped periods
+  last_k_ = std::max(last_k_, k);
+  const double lateness = std::chrono::duration<double>(now - t0_).count() - (k - k0_) * period_;
+  lateness_.push_back(lateness);
+  if (lateness > 0.5 * period_) ++misses_;
+  return lateness;
+}
+
+std::string DeadlineMonitor::summary() const {
+  std::vector<double> v = lateness_;
+  std::sort(v.begin(), v.end());
+  auto q = [&](double f) { return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<size_t>(f * (v.size() - 1) + 0.5))]; };
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s: %zu periods, lateness p50 %.3f ms, p99 %.3f ms, max %.3f ms, %llu deadline misses",
+                name_.c_str(), v.size(), q(0.5) * 1e3, q(0.99) * 1e3, v.empty() ? 0.0 : v.back() * 1e3,
+                static_cast<unsigned long long>(misses_));
+  return buf;
+}
+
+}  // namespace omni::bringup
