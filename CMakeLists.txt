@@ -47,6 +47,7 @@ add_library(omni_params STATIC
   bringup/src/log_format.cpp
   bringup/src/direct_runner.cpp
   bringup/src/report.cpp
+  bringup/src/timing.cpp
 )
 target_include_directories(omni_params PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/components/core/include
