@@ -49,3 +49,5 @@ set(OMNI_FASTDDS_LOOPBACK_PROFILE "${_omni_root}/config/fastdds_loopback.xml"
     CACHE INTERNAL "Fast DDS profile keeping all traffic on this host (UDP lo + SHM)")
 set(OMNI_FASTDDS_UDP_LOOPBACK_PROFILE "${_omni_root}/config/fastdds_udp_loopback.xml"
     CACHE INTERNAL "Fast DDS profile: UDPv4 on loopback only, no SHM, no data sharing")
+set(OMNI_FASTDDS_DATASHARING_PROFILE "${_omni_root}/config/fastdds_datasharing.xml"
+    CACHE INTERNAL "Fast DDS profile: data sharing (zero copy) + SHM + UDP on loopback")

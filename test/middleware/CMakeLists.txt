@@ -22,7 +22,8 @@ add_executable(middleware_test
   topic_names_test.cpp
   remote_pubsub_test.cpp
   intra_process_test.cpp
-  multiprocess_test.cpp)
+  multiprocess_test.cpp
+  zero_copy_test.cpp)
 target_link_libraries(middleware_test PRIVATE omni_mw_test_support GTest::gtest_main)
 target_compile_definitions(middleware_test PRIVATE OMNI_TEST_MW_PEER="$<TARGET_FILE:mw_peer>")
 add_dependencies(middleware_test mw_peer)
@@ -33,6 +34,22 @@ gtest_discover_tests(middleware_test
   TEST_PREFIX "middleware."
   PROPERTIES TIMEOUT 30 LABELS middleware
   DISCOVERY_TIMEOUT 30)
+
+# The tests that cross processes or participants again under the other two
+# Fast DDS profiles: data sharing (zero copy through shared memory) and UDP
+# only. The loan path must be taken, and every sample arrive, in all three.
+foreach(_profile datasharing udp)
+  if(_profile STREQUAL "datasharing")
+    set(_file "${OMNI_FASTDDS_DATASHARING_PROFILE}")
+  else()
+    set(_file "${OMNI_FASTDDS_UDP_LOOPBACK_PROFILE}")
+  endif()
+  gtest_discover_tests(middleware_test
+    TEST_PREFIX "middleware.${_profile}."
+    TEST_FILTER "ZeroCopy.*:LoanedWire/*:MultiProcess.*:RemotePubSub/*:IntraProcess.LocalAndOtherProcess*:IntraProcess.LateRemote*"
+    PROPERTIES TIMEOUT 30 LABELS middleware ENVIRONMENT "OMNI_FASTDDS_PROFILE=${_file}"
+    DISCOVERY_TIMEOUT 30)
+endforeach()
 
 add_test(NAME middleware.public_headers_have_no_fastdds
   COMMAND ${CMAKE_COMMAND}

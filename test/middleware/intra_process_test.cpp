@@ -76,12 +76,17 @@ TEST(IntraProcess, DisabledGoesThroughDdsAndSerialises) {
   auto pub = ctx.create_publisher<Reference>(topic);
   ASSERT_TRUE(pub->wait_for_subscriptions(1, 5s));
   const uint64_t ser = omni::core::debug::serialize_calls();
+  const uint64_t loaned = omni::core::debug::loaned_writes();
   for (uint64_t i = 0; i < 10; ++i) pub->publish(Sample<Reference>::make(i));
   ASSERT_TRUE(omni::test::spin_until(ctx, [&] { return rx.msgs.size() >= 10; }));
   omni::test::spin_for(ctx, 100ms);
   EXPECT_EQ(rx.seqs(), iota(0, 10));
   for (const auto& i : rx.infos) EXPECT_FALSE(i.intra_process);
-  EXPECT_EQ(omni::core::debug::serialize_calls() - ser, 10u);
+  // Every DDS write of a plain type goes through the writer's loan: one loan
+  // per sample, no TopicDataType::serialize call.
+  EXPECT_EQ(omni::core::debug::loaned_writes() - loaned, 10u);
+  EXPECT_EQ(pub->loaned(), 10u);
+  EXPECT_EQ(omni::core::debug::serialize_calls(), ser);
 }
 
 TEST(IntraProcess, EveryLocalSubscriptionGetsEachMessageOnce) {
@@ -168,8 +173,10 @@ TEST(IntraProcess, LateRemoteReaderGetsSubsequentMessages) {
   auto sub = ctx.create_subscription<Reference>(topic, local.callback());
   auto pub = ctx.create_publisher<Reference>(topic);
   const uint64_t ser = omni::core::debug::serialize_calls();
+  const uint64_t loaned = omni::core::debug::loaned_writes();
   for (uint64_t i = 0; i < 10; ++i) pub->publish(Sample<Reference>::make(i));
   EXPECT_EQ(omni::core::debug::serialize_calls(), ser);  // no remote reader yet: no DDS write
+  EXPECT_EQ(omni::core::debug::loaned_writes(), loaned);
 
   Context other(omni::test::test_options("late_sub"));
   Received remote;
@@ -186,7 +193,8 @@ TEST(IntraProcess, LateRemoteReaderGetsSubsequentMessages) {
   for (const auto& i : local.infos) EXPECT_TRUE(i.intra_process);
   for (const auto& i : remote.infos) EXPECT_FALSE(i.intra_process);
   EXPECT_EQ(remote.infos.front().publisher_id, local.infos.front().publisher_id);  // same writer identity
-  EXPECT_EQ(omni::core::debug::serialize_calls() - ser, 20u);
+  EXPECT_EQ(omni::core::debug::loaned_writes() - loaned, 20u);  // one DDS write (a loan) per sample
+  EXPECT_EQ(omni::core::debug::serialize_calls(), ser);
 }
 
 // With a subscriber in a second process, both it and the local subscription
@@ -205,6 +213,7 @@ TEST(IntraProcess, LocalAndOtherProcessBothGetEveryMessage) {
   ASSERT_TRUE(pub->wait_for_subscriptions(2, 5s));  // local + the child's reader
 
   const uint64_t ser = omni::core::debug::serialize_calls();
+  const uint64_t loaned = omni::core::debug::loaned_writes();
   for (int i = 0; i < kCount; ++i) {
     Reference m;
     omni::test::fill_header(m.stamp(), m.seq(), static_cast<uint64_t>(i));
@@ -217,5 +226,7 @@ TEST(IntraProcess, LocalAndOtherProcessBothGetEveryMessage) {
   omni::test::spin_for(ctx, 100ms);
   EXPECT_EQ(local.seqs(), iota(0, kCount));
   for (const auto& i : local.infos) EXPECT_TRUE(i.intra_process);
-  EXPECT_EQ(omni::core::debug::serialize_calls() - ser, static_cast<uint64_t>(kCount));  // once per write
+  // Once per sample for DDS (a loan), never for the local hop.
+  EXPECT_EQ(omni::core::debug::loaned_writes() - loaned, static_cast<uint64_t>(kCount));
+  EXPECT_EQ(omni::core::debug::serialize_calls(), ser);
 }

@@ -4,6 +4,11 @@
 //   mw_peer pub <dds_topic> <n> <domain>   wait for a reader, then for "go" on
 //                                          stdin, publish Reference seq 0..n-1,
 //                                          wait for acknowledgments, exit 0.
+//   mw_peer pub-all <prefix> <n> <domain>  like pub, for every control-path type at once
+//                                          (topics <prefix>/<type>, see kControlPath);
+//                                          after the acks prints one line per topic,
+//                                          "loaned <topic> <loaned writes>", then
+//                                          "published <n>".
 //   mw_peer sub <dds_topic> <n> <domain>   print "ready" once a writer matched,
 //                                          receive n samples, exit 0 iff they
 //                                          are seq 0..n-1 in order, no gap,
@@ -15,7 +20,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <functional>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 #include "mw_test_util.hpp"
 
@@ -47,6 +55,61 @@ int run_pub(const std::string& topic, uint64_t n, int domain) {
   }
   if (!pub->wait_for_acknowledgments(10s)) return fail("samples not acknowledged");
   std::cout << "published " << pub->published() << std::endl;
+  return 0;
+}
+
+// Publishes seq 0..n-1 of every control-path type, interleaved like a
+// control loop (one sample of each type per period).
+struct AnyPub {
+  std::function<void(uint64_t)> publish;
+  std::function<bool(std::chrono::milliseconds)> matched;
+  std::function<bool(std::chrono::milliseconds)> acked;
+  std::function<uint64_t()> loaned;
+  std::string topic;
+};
+
+template <class T>
+AnyPub make_any_pub(Context& ctx, const std::string& topic) {
+  auto pub = ctx.create_publisher<T>(topic);
+  AnyPub a;
+  a.topic = topic;
+  a.publish = [pub](uint64_t seq) {
+    T msg;
+    if constexpr (std::is_same_v<T, rosgraph_msgs::msg::Clock>) {
+      msg.clock().sec(1);  // Clock has no seq field: its nanosec carries the sequence
+      msg.clock().nanosec(static_cast<uint32_t>(seq));
+    } else {
+      omni::test::fill_header(msg.stamp(), msg.seq(), seq);
+    }
+    pub->publish(msg);
+  };
+  a.matched = [pub](std::chrono::milliseconds t) { return pub->wait_for_subscriptions(1, t); };
+  a.acked = [pub](std::chrono::milliseconds t) { return pub->wait_for_acknowledgments(t); };
+  a.loaned = [pub] { return pub->loaned(); };
+  return a;
+}
+
+int run_pub_all(const std::string& prefix, uint64_t n, int domain) {
+  Context ctx(omni::test::test_options("mw_peer_pub_all", domain));
+  std::vector<AnyPub> pubs;
+  pubs.push_back(make_any_pub<omni_msgs::msg::Reference>(ctx, prefix + "/reference"));
+  pubs.push_back(make_any_pub<omni_msgs::msg::MeasuredPose>(ctx, prefix + "/measured_pose"));
+  pubs.push_back(make_any_pub<omni_msgs::msg::StateEstimate>(ctx, prefix + "/state_estimate"));
+  pubs.push_back(make_any_pub<omni_msgs::msg::WheelCommand>(ctx, prefix + "/wheel_command"));
+  pubs.push_back(make_any_pub<omni_msgs::msg::ControllerStatus>(ctx, prefix + "/controller_status"));
+  pubs.push_back(make_any_pub<omni_msgs::msg::GroundTruth>(ctx, prefix + "/ground_truth"));
+  pubs.push_back(make_any_pub<rosgraph_msgs::msg::Clock>(ctx, prefix + "/clock"));
+  for (auto& p : pubs)
+    if (!p.matched(10s)) return fail("no subscription matched on " + p.topic);
+  std::cout << "matched" << std::endl;
+  std::string line;
+  if (!std::getline(std::cin, line) || line != "go") return fail("expected 'go' on stdin, got '" + line + "'");
+  for (uint64_t seq = 0; seq < n; ++seq)
+    for (auto& p : pubs) p.publish(seq);
+  for (auto& p : pubs)
+    if (!p.acked(10s)) return fail("samples not acknowledged on " + p.topic);
+  for (auto& p : pubs) std::cout << "loaned " << p.topic << " " << p.loaned() << "\n";
+  std::cout << "published " << n << std::endl;
   return 0;
 }
 
@@ -85,6 +148,7 @@ int main(int argc, char** argv) {
   try {
     if (mode == "pub") return run_pub(topic, n, domain);
     if (mode == "sub") return run_sub(topic, n, domain);
+    if (mode == "pub-all") return run_pub_all(topic, n, domain);
   } catch (const std::exception& e) {
     return fail(std::string("exception: ") + e.what());
   }

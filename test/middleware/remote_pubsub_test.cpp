@@ -43,7 +43,9 @@ TYPED_TEST(RemotePubSub, EveryFieldArrivesBitExact) {
   EXPECT_EQ(pub->matched_subscriptions(), 1u);
   EXPECT_EQ(sub->matched_publishers(), 1u);
 
+  EXPECT_TRUE(pub->loans_samples()) << "every wire type is plain and must use the loan path";
   const uint64_t serialized_before = omni::core::debug::serialize_calls();
+  const uint64_t loaned_before = omni::core::debug::loaned_writes();
   constexpr uint64_t kCount = 6;  // covers every tricky_double pattern on each field
   for (uint64_t i = 0; i < kCount; ++i) pub->publish(Sample<T>::make(i));
   ASSERT_TRUE(omni::test::spin_until(b, [&] { return got.size() >= kCount; }));
@@ -52,8 +54,11 @@ TYPED_TEST(RemotePubSub, EveryFieldArrivesBitExact) {
   ASSERT_EQ(got.size(), kCount);
   EXPECT_EQ(sub->received(), kCount);
   EXPECT_EQ(pub->published(), kCount);
-  // A real DDS hop: one serialisation per write.
-  EXPECT_EQ(omni::core::debug::serialize_calls() - serialized_before, kCount);
+  // A real DDS hop: one write per sample, from a loaned sample (plain type:
+  // the memory layout is the CDR encoding), so no serialisation at all.
+  EXPECT_EQ(omni::core::debug::loaned_writes() - loaned_before, kCount);
+  EXPECT_EQ(pub->loaned(), kCount);
+  EXPECT_EQ(omni::core::debug::serialize_calls() - serialized_before, 0u);
   for (uint64_t i = 0; i < kCount; ++i) {
     SCOPED_TRACE("sample " + std::to_string(i));
     Sample<T>::expect_eq(got[i], Sample<T>::make(i));

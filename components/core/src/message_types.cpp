@@ -36,6 +36,10 @@ bool Publisher<T>::wait_for_acknowledgments(std::chrono::milliseconds timeout) c
 template <class T>
 uint64_t Publisher<T>::published() const { return impl_->published(); }
 template <class T>
+uint64_t Publisher<T>::loaned() const { return impl_->loaned(); }
+template <class T>
+bool Publisher<T>::loans_samples() const { return impl_->loans_samples(); }
+template <class T>
 const std::string& Publisher<T>::topic() const { return impl_->topic(); }
 
 template <class T>

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstring>
 #include <deque>
 #include <map>
 #include <memory>
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -43,11 +45,125 @@ using Duration_t = eprosima::fastrtps::Duration_t;  // seconds + nanosec (DDS du
 // --- serialisation counters (debug::serialize_calls) ------------------------
 extern std::atomic<uint64_t> g_serialize_calls;
 extern std::atomic<uint64_t> g_deserialize_calls;
+extern std::atomic<uint64_t> g_loaned_writes;
+
+// Per-topic write counters (debug::topic_write_counters); one entry per DDS
+// topic name for the life of the process, shared by its publishers.
+struct TopicCounters {
+  std::atomic<uint64_t> published{0};
+  std::atomic<uint64_t> dds_loaned{0};
+  std::atomic<uint64_t> dds_serialized{0};
+  std::atomic<uint64_t> intra_only{0};
+};
+std::shared_ptr<TopicCounters> topic_counters(const std::string& topic);
+
+// --- plain types ---------------------------------------------------------------
+//
+// Fast DDS calls a type "plain" when its in-memory representation is its CDR
+// encoding; then DataWriter::loan_sample() hands out the sample's bytes inside
+// a payload (after the 4-byte encapsulation header) and writing the loan needs
+// no serialisation, and a data-sharing reader in another process reads those
+// bytes from shared memory. fastddsgen 2.3 generates `is_plain() { return
+// true; }` for every struct without strings or sequences, without checking
+// the layout. PlainLayout checks it for this machine and compiler: the
+// members must sit at their CDR offsets (XCDR1, little endian: alignment =
+// size, relative to the end of the encapsulation header), and the loaned
+// region must hold them.
+//
+// The check: deserialize a payload of all-0xFF bytes into a zero-filled
+// object, so every member byte becomes 0xFF and every padding byte stays 0;
+// serialize that object into a zero-filled payload, so CDR member bytes are
+// 0xFF and CDR alignment gaps 0. The type is plain iff both byte maps agree
+// over the CDR size and the object has nothing but padding after it. The map
+// also gives the padding bytes, which the loan path zeroes (deterministic
+// wire bytes, no stray stack contents).
+struct PlainLayout {
+  bool plain = false;
+  size_t cdr_size = 0;                 // bytes of the members in CDR = in memory (from offset 0)
+  size_t loan_size = 0;                // bytes available in a loaned sample (m_typeSize - header)
+  std::vector<uint16_t> padding;       // padding byte offsets inside [0, cdr_size)
+  std::string why_not;                 // empty when plain
+};
+
+template <class T, class GeneratedPubSubType>
+PlainLayout check_plain_layout() {
+  static_assert(sizeof(T) < 65536, "wire types are small");
+  PlainLayout out;
+  GeneratedPubSubType type;
+#if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+  out.why_not = "big-endian host: memory layout is not the little-endian CDR a loan declares";
+  return out;
+#endif
+#ifdef TOPIC_DATA_TYPE_API_HAS_IS_PLAIN
+  if (!type.is_plain()) {
+    out.why_not = "the generated TopicDataType is not plain";
+    return out;
+  }
+#endif
+  constexpr uint32_t kHeader = rtps::SerializedPayload_t::representation_header_size;
+  if (type.m_typeSize < kHeader) {
+    out.why_not = "no room for the encapsulation header";
+    return out;
+  }
+  out.loan_size = type.m_typeSize - kHeader;
+
+  alignas(T) unsigned char object_bytes[sizeof(T)];
+  std::memset(object_bytes, 0, sizeof object_bytes);
+  T* object = new (object_bytes) T();
+  std::memset(object_bytes, 0, sizeof object_bytes);  // constructors may leave padding alone: zero it all
+  rtps::SerializedPayload_t ones(type.m_typeSize);
+  std::memset(ones.data, 0xFF, type.m_typeSize);
+  ones.data[0] = 0x00;
+  ones.data[1] = 0x01;  // CDR_LE
+  ones.data[2] = ones.data[3] = 0x00;
+  ones.length = type.m_typeSize;
+  bool ok = false;
+  try {
+    ok = type.deserialize(&ones, object);
+  } catch (const std::exception&) {
+    ok = false;
+  }
+  rtps::SerializedPayload_t cdr(type.m_typeSize);
+  std::memset(cdr.data, 0, type.m_typeSize);
+  if (ok) ok = type.serialize(object, &cdr);
+  if (!ok || cdr.length < kHeader) {
+    object->~T();
+    out.why_not = "cannot round-trip a sample";
+    return out;
+  }
+  out.cdr_size = cdr.length - kHeader;
+  if (out.cdr_size > out.loan_size) {
+    out.why_not = "members do not fit the loaned sample";
+  } else if (out.cdr_size > sizeof(T)) {
+    out.why_not = "CDR encoding is longer than the object";
+  } else {
+    for (size_t i = 0; i < sizeof(T) && out.why_not.empty(); ++i) {
+      const unsigned char mem = object_bytes[i];
+      const unsigned char wire = i < out.cdr_size ? cdr.data[kHeader + i] : 0x00;
+      if (mem != wire || (mem != 0x00 && mem != 0xFF)) {
+        out.why_not = "member byte " + std::to_string(i) + " is not at its CDR offset";
+      } else if (i < out.cdr_size && mem == 0x00) {
+        out.padding.push_back(static_cast<uint16_t>(i));
+      }
+    }
+  }
+  object->~T();
+  out.plain = out.why_not.empty();
+  return out;
+}
+
+template <class T, class GeneratedPubSubType>
+const PlainLayout& plain_layout() {
+  static const PlainLayout layout = check_plain_layout<T, GeneratedPubSubType>();
+  return layout;
+}
 
 // Wraps a fastddsgen TopicDataType and counts (de)serialisations, so tests
-// can tell a DDS hop from an intra-process hand-over. Type name, size and
-// plain/bounded flags are the generated ones, so the wire is unchanged.
-template <class GeneratedPubSubType>
+// can tell a DDS hop from an intra-process hand-over, and declares
+// plainness from the checked layout (see PlainLayout) instead of trusting the
+// generator. Type name, size and bounded flag are the generated ones, so the
+// wire is unchanged.
+template <class T, class GeneratedPubSubType>
 class CountingPubSubType : public GeneratedPubSubType {
  public:
   bool serialize(void* data, rtps::SerializedPayload_t* payload) override {
@@ -58,6 +174,9 @@ class CountingPubSubType : public GeneratedPubSubType {
     g_deserialize_calls.fetch_add(1, std::memory_order_relaxed);
     return GeneratedPubSubType::deserialize(payload, data);
   }
+#ifdef TOPIC_DATA_TYPE_API_HAS_IS_PLAIN
+  bool is_plain() const override { return plain_layout<T, GeneratedPubSubType>().plain; }
+#endif
 };
 
 // Maps a message struct to its generated TopicDataType; specialised for
@@ -186,7 +305,7 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
     std::lock_guard<std::mutex> lk(core_->entity_mutex);
     if (core_->participant == nullptr) throw std::logic_error("omni::core: Context already destroyed");
     TopicEntry& entry =
-        core_->acquire_topic_locked(topic_, dds::TypeSupport(new CountingPubSubType<typename PubSubTypeOf<T>::type>()));
+        core_->acquire_topic_locked(topic_, dds::TypeSupport(new CountingPubSubType<T, typename PubSubTypeOf<T>::type>()));
     writer_ = core_->publisher->create_datawriter(entry.topic, make_writer_qos(core_->publisher, qos_), this,
                                                  dds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
@@ -194,6 +313,8 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
       throw std::runtime_error("omni::core: cannot create DataWriter on " + topic_);
     }
     id_ = guid_hash(writer_->guid());
+    counters_ = topic_counters(topic_);
+    loans_ = plain_layout<T, typename PubSubTypeOf<T>::type>().plain;
     core_->endpoints.insert(this);
     if (core_->intra_process) core_->add_local_publisher(topic_, +1);
     core_->notify_graph_change();
@@ -234,6 +355,8 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
     return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
   }
   uint64_t published() const { return published_.load(); }
+  uint64_t loaned() const { return loaned_.load(); }
+  bool loans_samples() const { return loans_; }
   const std::string& topic() const { return topic_; }
 
   // DataWriterListener (Fast DDS thread).
@@ -256,6 +379,12 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
   uint64_t id_ = 0;
   std::atomic<int> remote_readers_{0};
   std::atomic<uint64_t> published_{0};
+  std::atomic<uint64_t> loaned_{0};
+  bool loans_ = false;
+  std::shared_ptr<TopicCounters> counters_;
+
+  // write_mutex_ held, writer_ != nullptr.
+  void write_locked(const T& msg);
 };
 
 // ---------------------------------------------------------------------------
@@ -281,7 +410,7 @@ class SubscriptionImpl : public SubscriptionBase,
     std::lock_guard<std::mutex> lk(core_->entity_mutex);
     if (core_->participant == nullptr) throw std::logic_error("omni::core: Context already destroyed");
     TopicEntry& entry =
-        core_->acquire_topic_locked(topic_, dds::TypeSupport(new CountingPubSubType<typename PubSubTypeOf<T>::type>()));
+        core_->acquire_topic_locked(topic_, dds::TypeSupport(new CountingPubSubType<T, typename PubSubTypeOf<T>::type>()));
     // Register locally before the reader exists, so no sample can arrive on
     // either path before the other is ready.
     if (core_->intra_process) core_->add_local_subscription(topic_, this->weak_from_this());
@@ -346,6 +475,10 @@ class SubscriptionImpl : public SubscriptionBase,
 
   // DataReaderListener (Fast DDS thread): drain the reader into our queue.
   void on_data_available(dds::DataReader* reader) override {
+    if (plain_layout<T, typename PubSubTypeOf<T>::type>().plain) {
+      take_loaned(reader);
+      return;
+    }
     dds::SampleInfo info;
     for (;;) {
       auto msg = std::make_shared<T>();
@@ -361,6 +494,41 @@ class SubscriptionImpl : public SubscriptionBase,
       mi.intra_process = false;
       mi.publisher_id = guid_hash(writer);
       enqueue(std::move(msg), mi);
+    }
+  }
+
+  // Plain types: take loaned samples, which for a plain type are the received
+  // payload's bytes themselves (no deserialisation; with data sharing, the
+  // writer's shared-memory pool). Samples of our own participant are dropped
+  // without ever being decoded; the others are copied once, into the
+  // immutable message the executor hands to the callback.
+  void take_loaned(dds::DataReader* reader) {
+    for (;;) {
+      dds::LoanableSequence<T> data;
+      dds::SampleInfoSeq infos;
+      if (reader->take(data, infos, 64) != ReturnCode_t::RETCODE_OK) break;
+      for (dds::LoanableCollection::size_type i = 0; i < data.length(); ++i) {
+        const dds::SampleInfo& info = infos[i];
+        if (!info.valid_data) continue;  // dispose/unregister notifications carry no data
+        const rtps::GUID_t& writer = info.sample_identity.writer_guid();
+        // Samples written by our own participant were already delivered
+        // intra-process by Publisher::publish(); never deliver twice.
+        if (core_->intra_process && writer.guidPrefix == core_->own_prefix) continue;
+        auto msg = std::make_shared<T>(data[i]);
+        // A data-sharing writer may recycle the slot once the sample is
+        // acknowledged; Fast DDS tells whether it changed under the copy.
+        if (!reader->is_sample_valid(&data[i], &info)) {
+          dropped_.fetch_add(1, std::memory_order_relaxed);
+          continue;
+        }
+        MessageInfo mi;
+        mi.source_timestamp_ns = info.source_timestamp.to_ns();
+        mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
+        mi.intra_process = false;
+        mi.publisher_id = guid_hash(writer);
+        enqueue(std::move(msg), mi);
+      }
+      reader->return_loan(data, infos);
     }
   }
 
@@ -404,6 +572,7 @@ void PublisherImpl<T>::publish(const T& msg) {
   // reference to a subscription destroys it, which takes entity_mutex.
   if (detached_.load()) return;  // Context (or this publisher) torn down
   published_.fetch_add(1, std::memory_order_relaxed);
+  counters_->published.fetch_add(1, std::memory_order_relaxed);
   if (core_->intra_process) {
     auto subs = core_->local_subscriptions(topic_);
     if (subs && !subs->empty()) {
@@ -423,10 +592,50 @@ void PublisherImpl<T>::publish(const T& msg) {
     // would not receive earlier samples anyway, and remote_readers_ is
     // updated on match, so it gets every sample published after that.
     // TRANSIENT_LOCAL must keep its history for late joiners: always write.
-    if (remote_readers_.load() == 0 && qos_.durability == QosProfile::Durability::Volatile) return;
+    if (remote_readers_.load() == 0 && qos_.durability == QosProfile::Durability::Volatile) {
+      counters_->intra_only.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
   }
   std::lock_guard<std::mutex> wl(write_mutex_);
-  if (writer_ != nullptr) writer_->write(const_cast<T*>(&msg));
+  if (writer_ != nullptr) write_locked(msg);
+}
+
+template <class T>
+void PublisherImpl<T>::write_locked(const T& msg) {
+  if (loans_) {
+    // Zero copy: borrow the sample from the writer's payload pool (shared
+    // memory when data sharing is on), put the message bytes there (for a
+    // plain type this memcpy is the whole serialisation) and write the loan.
+    void* sample = nullptr;
+    if (writer_->loan_sample(sample, dds::DataWriter::LoanInitializationKind::NO_LOAN_INITIALIZATION) ==
+        ReturnCode_t::RETCODE_OK) {
+      const PlainLayout& layout = plain_layout<T, typename PubSubTypeOf<T>::type>();
+      auto* bytes = static_cast<unsigned char*>(sample);
+      std::memcpy(bytes, &msg, layout.cdr_size);
+      for (uint16_t pad : layout.padding) bytes[pad] = 0;
+      if (layout.loan_size > layout.cdr_size) std::memset(bytes + layout.cdr_size, 0, layout.loan_size - layout.cdr_size);
+      // The encapsulation header in front of the sample: Fast DDS sets byte 1
+      // (CDR_LE); the others are whatever the pooled buffer held. Identifier
+      // high byte and options must be 0 (XCDR1, no padding announced).
+      unsigned char* header = bytes - rtps::SerializedPayload_t::representation_header_size;
+      header[0] = 0x00;
+      header[2] = 0x00;
+      header[3] = 0x00;
+      if (writer_->write(sample, rtps::c_InstanceHandle_Unknown) == ReturnCode_t::RETCODE_OK) {
+        loaned_.fetch_add(1, std::memory_order_relaxed);
+        counters_->dds_loaned.fetch_add(1, std::memory_order_relaxed);
+        g_loaned_writes.fetch_add(1, std::memory_order_relaxed);
+      } else {
+        // A failed write (history full past max_blocking_time) gives the loan back to us.
+        writer_->discard_loan(sample);
+      }
+      return;
+    }
+    // Pool exhausted (cannot happen with KEEP_LAST, but be safe): the copying path.
+  }
+  writer_->write(const_cast<T*>(&msg));
+  counters_->dds_serialized.fetch_add(1, std::memory_order_relaxed);
 }
 
 }  // namespace omni::core::detail

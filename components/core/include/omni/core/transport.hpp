@@ -13,7 +13,13 @@
 //     simulation runs are deterministic;
 //   * intra-process: a publish() on a topic with subscriptions in the same
 //     Context hands the message to them without CDR serialisation, and writes
-//     to DDS only when a reader in another participant is matched.
+//     to DDS only when a reader in another participant is matched;
+//   * zero copy between processes: every wire type is plain (its memory layout
+//     is its CDR encoding, checked at run time), so a DDS write borrows a
+//     sample from the writer's pool (DataWriter::loan_sample), copies the
+//     message into it and writes the loan; with Fast DDS data sharing on
+//     (config/fastdds_datasharing.xml) that pool is shared memory the reader
+//     in the other process reads directly.
 #pragma once
 
 #include <chrono>
@@ -113,6 +119,11 @@ class Publisher {
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const;
 
   uint64_t published() const;
+  // DDS writes that went through the writer's loan path (loan_sample + write
+  // of the loan: no CDR serialisation). See also debug::topic_write_counters().
+  uint64_t loaned() const;
+  // True if this publisher's DDS writes use loaned samples (the type is plain).
+  bool loans_samples() const;
   const std::string& topic() const;
 
  private:
@@ -286,6 +297,23 @@ namespace debug {
 // to prove that intra-process delivery does not serialise.
 uint64_t serialize_calls();
 uint64_t deserialize_calls();
+// Process-wide count of DDS writes made from a loaned sample (zero copy path).
+uint64_t loaned_writes();
+
+// Per DDS topic, accumulated over every typed Publisher of this process (also
+// ones already destroyed): what publish() did with the samples.
+struct TopicWriteCounters {
+  std::string topic;
+  uint64_t published = 0;      // publish() calls
+  uint64_t dds_loaned = 0;     // written to DDS from a loaned sample (no serialisation)
+  uint64_t dds_serialized = 0; // written to DDS through TopicDataType::serialize
+  uint64_t intra_only = 0;     // handed to local subscriptions only, never reached DDS
+};
+std::vector<TopicWriteCounters> topic_write_counters();
+// One line per topic plus the process totals, for OMNI_DEBUG_COUNTERS=1 prints:
+//   "omni-counters topic=rt/omni/reference published=24001 loaned=24001 serialized=0 intra_only=0"
+//   "omni-counters total serialize=0 deserialize=48002 loaned=24001"
+std::string format_counters();
 }  // namespace debug
 
 }  // namespace omni::core

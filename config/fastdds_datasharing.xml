@@ -1,0 +1,86 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  omni-rbf: zero copy between processes on this host, all traffic on this
+  machine. Like fastdds_loopback.xml, plus Fast DDS data sharing:
+
+  * Data sharing (an endpoint QoS) AUTOMATIC on every writer and reader:
+    when both ends are on this host, share a domain id and the type is
+    bounded (every omni wire type is plain and bounded), the writer's
+    history lives in a shared-memory pool and the reader in the other
+    process reads the sample from there. The middleware writes every sample
+    of a plain type through DataWriter::loan_sample(), so the one copy is the
+    message into the pool; there is no serialisation and no transport send
+    (only a notification). Endpoints that cannot share (another host, a
+    ROS 2 node with data sharing off, an unbounded type) fall back to the
+    transports below, chosen per remote locator.
+  * Transports: SHM first, then UDPv4 on 127.0.0.1 (discovery, and every
+    reader the SHM transport cannot reach). No multicast; unicast initial
+    peers on loopback (see fastdds_loopback.xml).
+  * Fast DDS 2.9.1 caveat, see README "Zero copy and latency": a RELIABLE
+    writer's acknowledgments from data-sharing readers travel as ACKNACKs
+    over the transport after the writer's heartbeats; this profile keeps
+    the middleware's 50 ms heartbeat so wait_for_acknowledgments() always
+    converges.
+
+  Used via OMNI_FASTDDS_PROFILE=<path> or ContextOptions::profile_file.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>omni_udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>omni_shm</transport_id>
+        <type>SHM</type>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="omni_datasharing" is_default_profile="true">
+      <rtps>
+        <userTransports>
+          <transport_id>omni_shm</transport_id>
+          <transport_id>omni_udp_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <metatrafficUnicastLocatorList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <data_writer profile_name="omni_datasharing_writer" is_default_profile="true">
+      <qos>
+        <data_sharing>
+          <kind>AUTOMATIC</kind>
+        </data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="omni_datasharing_reader" is_default_profile="true">
+      <qos>
+        <data_sharing>
+          <kind>AUTOMATIC</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>
