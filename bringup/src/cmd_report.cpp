@@ -1,18 +1,34 @@
-// omni report: Table 1 of the paper from two logs.
+// omni report: Table 1 of the paper from two logs or recordings; with --out also the
+// Fig. 5 panels (PNG, drawn by tools/omni_report_plots.py) and a Markdown summary.
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 
 #include "omni/bringup/cli.hpp"
 #include "omni/bringup/report.hpp"
+#ifdef OMNI_WITH_RECORDINGS
+#include "mcap_ros.hpp"
+#endif
 
 namespace omni::cli {
 namespace {
 
 constexpr const char* kHelp =
-    "usage: omni report CONVENTIONAL_LOG INTELLIGENT_LOG [--from 30] [--to 60] [--json]\n\n"
+    "usage: omni report CONVENTIONAL INTELLIGENT [--from 30] [--to 60] [--json] [--out DIR]\n\n"
     "Prints Table 1 of the paper: per coordinate the sum of |q - q_d| over the logged samples\n"
     "with FROM <= t <= TO, the reduction in percent (from the sums rounded to two decimals,\n"
     "as the paper computes it; the unrounded figures are printed too), RMS and maximum\n"
-    "error, and the control effort (RMS and peak wheel torque). --json prints one JSON object.\n";
+    "error, and the control effort (RMS and peak wheel torque). --json prints one JSON object.\n"
+    "CONVENTIONAL and INTELLIGENT are 34-column logs or recordings (FILE.mcap, or\n"
+    "FILE.mcap:/NAMESPACE when it holds several robots), decoded back into log rows.\n"
+    "--out DIR (created if missing) also writes the paper's Fig. 5 panels (fig5a..d_*.png,\n"
+    "fig5.png with all four; needs /usr/bin/python3 with matplotlib), the two logs\n"
+    "(conventional.log, intelligent.log) and report.md with the table and the figures.\n";
 
 double number(Args& args, const std::string& name, double fallback) {
   const std::string v = args.value(name);
@@ -27,6 +43,86 @@ double number(Args& args, const std::string& name, double fallback) {
   }
 }
 
+// A log, or a recording ("x.mcap" / "x.mcap:/ns") decoded into log rows.
+std::vector<bringup::LogRow> load_rows(const std::string& spec) {
+  const auto pos = spec.find(".mcap");
+  const bool recording = pos != std::string::npos &&
+                         (pos + 5 == spec.size() || spec[pos + 5] == ':');
+  if (!recording) return bringup::read_log(spec);
+#ifdef OMNI_WITH_RECORDINGS
+  const std::string path = spec.substr(0, pos + 5);
+  const std::string ns = pos + 5 < spec.size() ? spec.substr(pos + 6) : "";
+  const auto rec = bringup::mcap::read(path);
+  if (!rec.complete)
+    std::fprintf(stderr, "omni report: warning: %s: %s; using the messages it holds\n", path.c_str(),
+                 rec.problem.c_str());
+  return bringup::rows_from_recording(rec, path, ns);
+#else
+  throw std::runtime_error(spec + ": this omni was built without the middleware; recordings cannot be decoded");
+#endif
+}
+
+void write_log(const std::string& path, const std::vector<bringup::LogRow>& rows) {
+  bringup::LogWriter w(path);
+  for (const auto& r : rows) w.add(r);
+  w.commit();
+}
+
+// Runs the plot script; its own message explains a missing matplotlib.
+void draw_figures(const std::string& dir, const std::string& conventional, const std::string& intelligent) {
+  const std::vector<std::string> cmd = {OMNI_PYTHON, OMNI_REPORT_PLOTS, "--conventional", conventional,
+                                        "--intelligent", intelligent, "--out", dir};
+  if (::access(OMNI_PYTHON, X_OK) != 0)
+    throw std::runtime_error(std::string("cannot run ") + OMNI_PYTHON +
+                             " for the figures (needs python3-matplotlib; configure with -DOMNI_PYTHON=...)");
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (const auto& a : cmd) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    std::fprintf(stderr, "omni report: cannot start %s: %s\n", argv[0], std::strerror(errno));
+    ::_exit(127);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error(std::string("the figures were not drawn: ") + OMNI_REPORT_PLOTS + " failed" +
+                             (WIFEXITED(status) && WEXITSTATUS(status) == 3 ? " (matplotlib missing)" : ""));
+}
+
+std::string markdown(const bringup::Comparison& c) {
+  char buf[256];
+  std::string s = "# Tracking report: conventional vs intelligent controller\n\n";
+  s += "- conventional: `" + c.conventional_name + "` (" + std::to_string(c.conventional.samples) +
+       " samples in the window)\n";
+  s += "- intelligent: `" + c.intelligent_name + "` (" + std::to_string(c.intelligent.samples) +
+       " samples in the window)\n\n";
+  std::snprintf(buf, sizeof buf, "## Table 1: sum of |q - q_d| over the samples with %g <= t <= %g s\n\n", c.from,
+                c.to);
+  s += buf;
+  s += "| | Conventional | Intelligent | Reduction (%) |\n|---|---:|---:|---:|\n";
+  const char* names[] = {"x", "y", "phi"};
+  for (int i = 0; i < 3; ++i) {
+    std::snprintf(buf, sizeof buf, "| E_%s | %.2f | %.2f | %.2f |\n", names[i], c.conventional.sum_abs[i],
+                  c.intelligent.sum_abs[i],
+                  bringup::reduction_percent(c.conventional.sum_abs[i], c.intelligent.sum_abs[i], true));
+    s += buf;
+  }
+  s += "\nThe reduction is computed the paper's way, from the sums rounded to two decimals.\n"
+       "All metrics (`omni report`):\n\n```\n" +
+       bringup::format_table(c) + "```\n\n";
+  s += "## Figures (the panels of the paper's Fig. 5; Fig. 7 for the Robotino logs)\n\n";
+  s += "![(a) trajectory](fig5a_trajectory.png)\n\n";
+  s += "![(b) tracking error](fig5b_tracking_error.png)\n\n";
+  s += "![(c) control signals](fig5c_control.png)\n\n";
+  s += "![(d) uncertainty estimates](fig5d_d_hat.png)\n\n";
+  s += "All four: [fig5.png](fig5.png)\n";
+  return s;
+}
+
 int report(const std::vector<std::string>& argv) {
   Args args("report", argv);
   if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
@@ -34,20 +130,41 @@ int report(const std::vector<std::string>& argv) {
   c.from = number(args, "from", 30.0);
   c.to = number(args, "to", 60.0);
   const bool json = args.flag("json");
+  const std::string out_dir = args.value("out");
   const auto logs = args.positionals();
   args.finish();
   if (logs.size() != 2) args.usage_error("expected two logs: CONVENTIONAL_LOG INTELLIGENT_LOG");
   if (!(c.to > c.from)) args.usage_error("--to must be greater than --from");
+  if (!out_dir.empty()) {
+    struct stat st;
+    if (::stat(out_dir.c_str(), &st) != 0 && ::mkdir(out_dir.c_str(), 0777) != 0)
+      args.usage_error("--out " + out_dir + ": cannot create the directory: " + std::strerror(errno));
+    if (::stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+      args.usage_error("--out " + out_dir + " is not a directory");
+  }
   c.conventional_name = logs[0];
   c.intelligent_name = logs[1];
-  c.conventional = bringup::compute_metrics(bringup::read_log(logs[0]), c.from, c.to);
-  c.intelligent = bringup::compute_metrics(bringup::read_log(logs[1]), c.from, c.to);
+  const auto conventional_rows = load_rows(logs[0]);
+  const auto intelligent_rows = load_rows(logs[1]);
+  c.conventional = bringup::compute_metrics(conventional_rows, c.from, c.to);
+  c.intelligent = bringup::compute_metrics(intelligent_rows, c.from, c.to);
   for (const auto* m : {&c.conventional, &c.intelligent}) {
     if (m->samples == 0)
       throw std::runtime_error("no samples of " + std::string(m == &c.conventional ? logs[0] : logs[1]) +
                                " lie in the window " + std::to_string(c.from) + " <= t <= " + std::to_string(c.to));
   }
   std::fputs((json ? bringup::format_json(c) : bringup::format_table(c)).c_str(), stdout);
+  if (!out_dir.empty()) {
+    const std::string conv = out_dir + "/conventional.log", intel = out_dir + "/intelligent.log";
+    write_log(conv, conventional_rows);
+    write_log(intel, intelligent_rows);
+    draw_figures(out_dir, conv, intel);
+    const std::string md_path = out_dir + "/report.md";
+    std::ofstream md(md_path, std::ios::binary);
+    md << markdown(c);
+    if (!md.flush()) throw std::runtime_error(md_path + ": cannot write the report");
+    std::fprintf(stderr, "omni report: wrote %s and the figures\n", md_path.c_str());
+  }
   return kExitOk;
 }
 

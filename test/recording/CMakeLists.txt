@@ -1,0 +1,48 @@
+# Recordings (MCAP) and reports, checked with the ecosystem's readers: Foxglove's
+# @mcap/core, @foxglove/ros2idl-parser and @foxglove/rosmsg2-serialization (npm), run by
+# node. The packages are installed at configure time into the build tree (gitignored);
+# if that fails the tests still run and fail, saying why - they are never skipped.
+find_program(OMNI_NODE node)
+find_program(OMNI_NPM npm)
+set(_npm_prefix "${CMAKE_CURRENT_BINARY_DIR}/npm")
+set(_pkg "${CMAKE_CURRENT_SOURCE_DIR}/package.json")
+set(_stamp "${_npm_prefix}/.installed")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_pkg}")
+if(OMNI_NPM AND (NOT EXISTS "${_stamp}" OR "${_pkg}" IS_NEWER_THAN "${_stamp}"))
+  file(MAKE_DIRECTORY "${_npm_prefix}")
+  configure_file("${_pkg}" "${_npm_prefix}/package.json" COPYONLY)
+  execute_process(COMMAND "${OMNI_NPM}" install --prefix "${_npm_prefix}" --no-audit --no-fund
+                  RESULT_VARIABLE _npm_rc OUTPUT_QUIET ERROR_VARIABLE _npm_err)
+  if(_npm_rc EQUAL 0)
+    file(WRITE "${_stamp}" "ok\n")
+  else()
+    message(WARNING "test/recording: npm install failed (${_npm_rc}): ${_npm_err}\n"
+                    "The recording.* tests will fail until it succeeds.")
+  endif()
+elseif(NOT OMNI_NPM)
+  message(WARNING "test/recording: npm not found; the recording.* tests will fail")
+endif()
+
+set(_node "${OMNI_NODE}")
+if(NOT _node)
+  set(_node node)  # the test then fails with "not found", which says what is missing
+endif()
+foreach(_mode launch_record report_reference sigterm replay)
+  add_test(NAME recording.${_mode}
+           COMMAND "${_node}" "${CMAKE_CURRENT_SOURCE_DIR}/check_recording.js" ${_mode}
+                   --omni "$<TARGET_FILE:omni>" --source "${PROJECT_SOURCE_DIR}"
+                   --work "${CMAKE_CURRENT_BINARY_DIR}/work")
+  set_tests_properties(recording.${_mode} PROPERTIES
+    LABELS recording
+    TIMEOUT 120
+    ENVIRONMENT "NODE_PATH=${_npm_prefix}/node_modules;OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+endforeach()
+# Each test starts DDS graphs; run them one at a time so discovery and timing do not
+# compete with each other on a 2-core machine.
+set_tests_properties(recording.launch_record recording.sigterm recording.replay PROPERTIES RESOURCE_LOCK omni_dds_graph)
+
+# MCAP writer/reader unit tests (format details no external reader checks for us).
+add_executable(omni_mcap_tests test_mcap.cpp "${PROJECT_SOURCE_DIR}/bringup/src/mcap.cpp")
+target_include_directories(omni_mcap_tests PRIVATE "${PROJECT_SOURCE_DIR}/bringup/include")
+target_link_libraries(omni_mcap_tests PRIVATE GTest::gtest_main)
+gtest_discover_tests(omni_mcap_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS recording)
