@@ -35,7 +35,8 @@ omni_generate_idl(
 add_library(omni_middleware STATIC
   src/transport.cpp
   src/message_types.cpp
-  src/raw_transport.cpp)
+  src/raw_transport.cpp
+  src/ros_graph.cpp)
 set_target_properties(omni_middleware PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_features(omni_middleware PUBLIC cxx_std_17)
 target_include_directories(omni_middleware

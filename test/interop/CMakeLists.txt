@@ -70,3 +70,57 @@ add_test(NAME interop.cyclone_control_path
 # so their /omni topics cannot mix with this run.
 set_tests_properties(interop.cyclone_control_path PROPERTIES TIMEOUT 120
   ENVIRONMENT "ROS_DOMAIN_ID=71;CYCLONEDDS_URI=${OMNI_CYCLONE_LOOPBACK_URI};OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+
+# --- ros_discovery_info (ROS 2 graph presence), Humble and Jazzy layouts ------
+#   interop.ros_discovery_info_humble / _jazzy: the graph with OMNI_ROS_DISTRO
+#   set announces its nodes; a Cyclone reader generated from rmw_dds_common's
+#   IDL of that distribution decodes them (Gid 24 vs 16 bytes).
+set(_rmw_idls
+  rmw_dds_common/msg/Gid.idl
+  rmw_dds_common/msg/NodeEntitiesInfo.idl
+  rmw_dds_common/msg/ParticipantEntitiesInfo.idl)
+foreach(distro humble jazzy)
+  if(distro STREQUAL "humble")
+    set(_gid_size 24)
+    set(_domain 72)
+  else()
+    set(_gid_size 16)
+    set(_domain 73)
+  endif()
+  set(_src_root ${CMAKE_CURRENT_SOURCE_DIR}/rmw_dds_common_${distro})
+  set(_wrap_root ${CMAKE_CURRENT_BINARY_DIR}/dds_idl_${distro})
+  set(_out_root ${CMAKE_CURRENT_BINARY_DIR}/cyclone_gen_${distro})
+  set(_wrapped "")
+  set(_srcs "")
+  set(_cs "")
+  foreach(rel IN LISTS _rmw_idls)
+    list(APPEND _wrapped ${_wrap_root}/${rel})
+    list(APPEND _srcs ${_src_root}/${rel})
+  endforeach()
+  add_custom_command(OUTPUT ${_wrapped}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_dds_idl.py ${_src_root} ${_wrap_root} ${_rmw_idls}
+    DEPENDS ${_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_dds_idl.py
+    COMMENT "rmw_dds_common IDL (${distro}) in ROS 2 dds_ naming")
+  foreach(rel IN LISTS _rmw_idls)
+    get_filename_component(_dir ${rel} DIRECTORY)
+    get_filename_component(_name ${rel} NAME_WE)
+    add_custom_command(OUTPUT ${_out_root}/${_dir}/${_name}.c ${_out_root}/${_dir}/${_name}.h
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${_out_root}/${_dir}
+      COMMAND ${OMNI_CYCLONE_IDLC} -l c -I ${_wrap_root} -o ${_out_root}/${_dir} ${_wrap_root}/${rel}
+      DEPENDS ${_wrapped}
+      COMMENT "idlc ${rel} (${distro})")
+    list(APPEND _cs ${_out_root}/${_dir}/${_name}.c)
+  endforeach()
+  add_executable(cyclone_ros_graph_${distro} cyclone_ros_graph.cpp ${_cs})
+  target_include_directories(cyclone_ros_graph_${distro} PRIVATE ${_out_root})
+  target_compile_definitions(cyclone_ros_graph_${distro} PRIVATE GID_SIZE=${_gid_size})
+  target_link_libraries(cyclone_ros_graph_${distro} PRIVATE omni_cyclone_types)
+  set_source_files_properties(${_cs} PROPERTIES COMPILE_OPTIONS -w)
+  add_test(NAME interop.ros_discovery_info_${distro}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_with_graph.sh
+            ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/omni ${CMAKE_CURRENT_SOURCE_DIR}/interop_graph.yaml 2
+            ${CMAKE_CURRENT_BINARY_DIR}/ros_discovery_info_${distro}
+            -- $<TARGET_FILE:cyclone_ros_graph_${distro}> /omni trajectory plant observer controller)
+  set_tests_properties(interop.ros_discovery_info_${distro} PROPERTIES TIMEOUT 120
+    ENVIRONMENT "ROS_DOMAIN_ID=${_domain};OMNI_ROS_DISTRO=${distro};CYCLONEDDS_URI=${OMNI_CYCLONE_LOOPBACK_URI};OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+endforeach()

@@ -36,7 +36,10 @@ def main() -> None:
     for rel in sys.argv[3:]:
         out = dst / rel
         out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(wrap((src / rel).read_text()))
+        # Include guard: ROS 2 IDL files have none (rosidl tolerates a file
+        # included twice), idlc rejects the repeated declarations.
+        guard = "OMNI_DDS_IDL_" + "".join(c if c.isalnum() else "_" for c in rel).upper()
+        out.write_text(f"#ifndef {guard}\n#define {guard}\n" + wrap((src / rel).read_text()) + "#endif\n")
 
 
 if __name__ == "__main__":

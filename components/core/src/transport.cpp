@@ -481,7 +481,9 @@ bool ContextCore::run_one(std::chrono::steady_clock::time_point deadline, bool f
 // ---------------------------------------------------------------------------
 // Context
 
-Context::Context(const ContextOptions& options) : core_(std::make_shared<detail::ContextCore>(options)) {}
+Context::Context(const ContextOptions& options) : core_(std::make_shared<detail::ContextCore>(options)) {
+  core_->ros_distro = detail::resolve_ros_distro(options.ros_distro);
+}
 
 Context::~Context() { core_->teardown(); }
 

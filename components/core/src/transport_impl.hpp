@@ -189,6 +189,18 @@ uint64_t guid_hash(const rtps::GUID_t& guid);
 
 class SubscriptionBase;
 class ContextCore;
+class RosGraph;  // ros_graph.cpp: ros_discovery_info
+// ContextOptions::ros_distro ("" -> environment) -> "humble" | "jazzy" | "off";
+// std::invalid_argument for anything else.
+std::string resolve_ros_distro(const std::string& requested);
+
+// GUID bytes (prefix + entity id), as ROS 2's rmw layers copy them into a Gid.
+inline Gid gid_of(const rtps::GUID_t& guid) {
+  Gid g{};
+  for (size_t i = 0; i < 12; ++i) g[i] = guid.guidPrefix.value[i];
+  for (size_t i = 0; i < 4; ++i) g[12 + i] = guid.entityId.value[i];
+  return g;
+}
 
 // Anything owning a DDS entity of the participant; the Context detaches all
 // of them before deleting the participant.
@@ -238,6 +250,10 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   rtps::GuidPrefix_t own_prefix;
   int domain_id = 0;
   bool intra_process = true;
+  // ROS 2 graph presence (ros_graph.cpp); created by the first add_ros_node().
+  std::mutex ros_graph_mutex;
+  std::shared_ptr<RosGraph> ros_graph;
+  std::string ros_distro = "humble";
 
   // Registers the type if needed and returns the topic entry (refs + 1).
   // Throws std::invalid_argument on a type clash. entity_mutex must be held.
@@ -313,6 +329,7 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
       throw std::runtime_error("omni::core: cannot create DataWriter on " + topic_);
     }
     id_ = guid_hash(writer_->guid());
+    gid_ = gid_of(writer_->guid());
     counters_ = topic_counters(topic_);
     loans_ = plain_layout<T, typename PubSubTypeOf<T>::type>().plain;
     core_->endpoints.insert(this);
@@ -357,6 +374,7 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
   uint64_t published() const { return published_.load(); }
   uint64_t loaned() const { return loaned_.load(); }
   bool loans_samples() const { return loans_; }
+  Gid gid() const { return gid_; }
   const std::string& topic() const { return topic_; }
 
   // DataWriterListener (Fast DDS thread).
@@ -374,6 +392,7 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
   const std::string topic_;
   const QosProfile qos_;
   mutable std::mutex write_mutex_;  // guards writer_ against detach during publish
+  Gid gid_{};
   dds::DataWriter* writer_ = nullptr;
   std::atomic<bool> detached_{false};
   uint64_t id_ = 0;
@@ -422,6 +441,7 @@ class SubscriptionImpl : public SubscriptionBase,
       core_->release_topic_locked(topic_);
       throw std::runtime_error("omni::core: cannot create DataReader on " + topic_);
     }
+    gid_ = gid_of(reader_->guid());
     core_->endpoints.insert(this);
     core_->notify_graph_change();
   }
@@ -548,6 +568,7 @@ class SubscriptionImpl : public SubscriptionBase,
   }
   uint64_t received() const { return received_.load(); }
   uint64_t dropped() const { return dropped_.load(); }
+  Gid gid() const { return gid_; }
   const std::string& topic() const { return topic_; }
 
  private:
@@ -559,6 +580,7 @@ class SubscriptionImpl : public SubscriptionBase,
   const std::string topic_;
   const Callback callback_;
   const QosProfile qos_;
+  Gid gid_{};
   dds::DataReader* reader_ = nullptr;
   std::deque<Pending> pending_;  // guarded by core_->queue_mutex
   std::atomic<int> remote_writers_{0};

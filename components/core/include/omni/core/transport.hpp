@@ -22,6 +22,7 @@
 //     in the other process reads directly.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -82,6 +83,10 @@ struct MessageInfo {
   uint64_t publisher_id = 0;           // stable hash of the writer's DDS GUID (same value on both paths)
 };
 
+// DDS GUID of an endpoint or participant (16 bytes: prefix + entity id), as
+// ROS 2 lists it in ros_discovery_info.
+using Gid = std::array<uint8_t, 16>;
+
 struct ContextOptions {
   int domain_id = -1;                    // -1: ROS_DOMAIN_ID from the environment, else 0
   std::string participant_name = "omni";
@@ -89,6 +94,11 @@ struct ContextOptions {
   std::string profile_name;              // participant profile in that file; "" -> its default profile
   bool intra_process = true;             // co-located publishers hand messages to local subscriptions without serialisation
   std::string user_data = "enclave=/;";  // participant USER_DATA; ROS 2 (rmw_fastrtps) announces its enclave this way
+  // ROS 2 graph presence (ros_discovery_info, see Context::add_ros_node): which
+  // distribution's rmw_dds_common layout to publish. "humble" (24-byte Gid;
+  // also foxy, galactic), "jazzy" (16-byte Gid; also iron, kilted, rolling), "off".
+  // "" -> env OMNI_ROS_DISTRO, else env ROS_DISTRO if it is one of those, else "humble".
+  std::string ros_distro;
 };
 
 namespace detail {
@@ -151,6 +161,7 @@ class Subscription {
   uint64_t received() const;  // messages handed to the callback
   uint64_t dropped() const;   // messages discarded because `depth` were already waiting for the executor
   const std::string& topic() const;
+  Gid gid() const;  // the DataReader's GUID
 
  private:
   friend class Context;
@@ -211,6 +222,7 @@ class RawPublisher {
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const;
   uint64_t published() const;
   const std::string& topic() const;
+  Gid gid() const;  // the DataWriter's GUID
 
  private:
   friend class Context;
@@ -279,6 +291,18 @@ class Context {
   void post(std::function<void()> task);             // thread-safe; dropped after shutdown()
   void shutdown();                                   // thread-safe; spin() returns; final
   bool ok() const;
+
+  // ROS 2 graph presence: like rmw_fastrtps/rmw_cyclonedds, the Context
+  // publishes rmw_dds_common/msg/ParticipantEntitiesInfo on the DDS topic
+  // "ros_discovery_info" (RELIABLE, TRANSIENT_LOCAL, depth 1) listing its
+  // nodes and their readers'/writers' GIDs, so `ros2 node list` / `ros2 node
+  // info` show them. The writer is created by the first add_ros_node() (a
+  // Context without nodes announces nothing). Thread-safe; re-announces on
+  // every change. No-op when ros_distro is "off".
+  void add_ros_node(const std::string& ns, const std::string& name);
+  void add_ros_node_endpoint(const std::string& ns, const std::string& name, const Gid& gid, bool is_writer);
+  std::string ros_distro() const;  // "humble", "jazzy" or "off" (resolved)
+  Gid gid() const;                 // the participant's GUID
 
   int domain_id() const;
   bool intra_process() const;
