@@ -11,3 +11,12 @@ target_compile_definitions(omni_graph_tests PRIVATE ${OMNI_TEST_DEFS}
   OMNI_GRAPH_MONITOR="$<TARGET_FILE:graph_monitor>")
 add_dependencies(omni_graph_tests omni graph_monitor)
 gtest_discover_tests(omni_graph_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS graph)
+
+# Realtime runs measure wall-clock behaviour: they run alone (RUN_SERIAL), so that other
+# tests starting processes on the two cores do not starve them.
+add_executable(omni_realtime_tests test_realtime.cpp)
+target_link_libraries(omni_realtime_tests PRIVATE omni_params GTest::gtest_main)
+target_compile_definitions(omni_realtime_tests PRIVATE ${OMNI_TEST_DEFS}
+  OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+add_dependencies(omni_realtime_tests omni)
+gtest_discover_tests(omni_realtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE LABELS realtime)

@@ -1,0 +1,88 @@
+// Realtime mode: the paper's scenario on the wall clock (2x faster than real time) across
+// four processes tracks like the lockstep run and reports its deadline misses.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <fstream>
+#include <thread>
+#include <sstream>
+
+#include "../support/child.hpp"
+#include "../support/run_command.hpp"
+#include "graph_env.hpp"
+#include "omni/bringup/report.hpp"
+
+using namespace omni;
+using omni::test::Child;
+using omni::test::graph_env;
+using omni::test::run_command;
+
+namespace {
+const std::string kOmni = OMNI_BIN;
+const std::string kSrc = OMNI_SOURCE_DIR;
+
+std::string scenario_40s(const std::string& dir) {
+  std::ifstream in(kSrc + "/config/paper_scenario.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  text.replace(text.find("duration: 60.0"), 14, "duration: 40.0");
+  const std::string path = dir + "/paper_40s.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+}  // namespace
+
+TEST(Realtime, PaperScenarioAcrossProcessesTracksLikeLockstep) {
+  const std::string dir = ::testing::TempDir() + "omni_realtime_" + std::to_string(::getpid());
+  run_command("rm -rf " + dir + " && mkdir -p " + dir + "/conventional " + dir + "/intelligent");
+  const std::string params = scenario_40s(dir);
+  // Both controllers at once, each graph in its own DDS domain: 40 s of robot time in 20 s.
+  Child conv(graph_env() + kOmni + " launch " + kSrc + "/bringup/paper_realtime.yaml --arg controller=conventional"
+             " --arg time_scale=2 --arg params=" + params + " --log-dir " + dir + "/conventional", dir + "/conv.txt");
+  Child intel(graph_env() + kOmni + " launch " + kSrc + "/bringup/paper_realtime.yaml --arg controller=intelligent"
+              " --arg time_scale=2 --arg params=" + params + " --log-dir " + dir + "/intelligent", dir + "/intel.txt");
+  ASSERT_EQ(conv.wait(std::chrono::seconds(60)), 0) << conv.output();
+  ASSERT_EQ(intel.wait(std::chrono::seconds(60)), 0) << intel.output();
+  for (const Child* c : {&conv, &intel}) {
+    // Each run accounts for its deadlines, per component and topic, at the end.
+    EXPECT_NE(c->output().find("/omni/controller inputs: "), std::string::npos) << c->output();
+    EXPECT_NE(c->output().find("/omni/plant wheel_command: "), std::string::npos) << c->output();
+    EXPECT_NE(c->output().find(" deadline misses"), std::string::npos) << c->output();
+  }
+  auto r = run_command(kOmni + " simulate --quiet --scenario " + params + " --controller conventional --log " + dir + "/lockstep_conv.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto lockstep = bringup::compute_metrics(bringup::read_log(dir + "/lockstep_conv.log"), 20, 40);
+  const auto rt_conv = bringup::compute_metrics(bringup::read_log(dir + "/conventional/omni.log"), 20, 40);
+  const auto rt_intel = bringup::compute_metrics(bringup::read_log(dir + "/intelligent/omni.log"), 20, 40);
+  EXPECT_GT(rt_conv.samples, 150);  // most of the 200 periods of 20..40 s were controlled
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(rt_conv.sum_abs[i], lockstep.sum_abs[i], 0.10 * lockstep.sum_abs[i]) << "coordinate " << i;
+    EXPECT_LT(rt_intel.sum_abs[i], 0.10 * rt_conv.sum_abs[i]) << "coordinate " << i;
+  }
+  std::printf("realtime E(20..40 s): conventional %.3f %.3f %.3f (lockstep %.3f %.3f %.3f), intelligent %.4f %.4f %.4f\n",
+              rt_conv.sum_abs[0], rt_conv.sum_abs[1], rt_conv.sum_abs[2], lockstep.sum_abs[0], lockstep.sum_abs[1],
+              lockstep.sum_abs[2], rt_intel.sum_abs[0], rt_intel.sum_abs[1], rt_intel.sum_abs[2]);
+}
+
+TEST(Realtime, PlantStopsTheRobotWhenTheControllerDies) {
+  // SIGKILL the controller process mid-run: the simulator's watchdog commands zero.
+  const std::string dir = ::testing::TempDir() + "omni_watchdog_" + std::to_string(::getpid());
+  run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  const std::string params = scenario_40s(dir);
+  const std::string env = graph_env();
+  const std::string common = " --params " + params + " --set '*.time_mode=realtime' --set '*.time_scale=4'";
+  Child plant(env + kOmni + " run plant" + common, dir + "/plant.txt");
+  Child traj(env + kOmni + " run trajectory" + common, dir + "/traj.txt");
+  Child obs(env + kOmni + " run observer" + common, dir + "/obs.txt");
+  Child ctrl(env + kOmni + " run controller" + common, dir + "/ctrl.txt");
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  ASSERT_EQ(ctrl.wait(std::chrono::milliseconds(1)), -1) << "controller ended early: " << ctrl.output();
+  ::kill(ctrl.pid(), SIGKILL);
+  EXPECT_TRUE(plant.wait_for_output("commanding zero", std::chrono::seconds(5))) << plant.output();
+  plant.signal(SIGTERM);
+  traj.signal(SIGTERM);
+  obs.signal(SIGTERM);
+  EXPECT_NE(plant.wait(std::chrono::seconds(10)), -1);
+}
