@@ -135,6 +135,7 @@ class Publisher {
   // True if this publisher's DDS writes use loaned samples (the type is plain).
   bool loans_samples() const;
   const std::string& topic() const;
+  Gid gid() const;  // the DataWriter's GUID
 
  private:
   friend class Context;
@@ -222,7 +223,6 @@ class RawPublisher {
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const;
   uint64_t published() const;
   const std::string& topic() const;
-  Gid gid() const;  // the DataWriter's GUID
 
  private:
   friend class Context;
