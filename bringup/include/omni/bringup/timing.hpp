@@ -33,9 +33,9 @@ struct TimingParams {
 TimingParams load_timing(const params::ParameterSet& p);
 
 // Deadline accounting of one component's input or output stream in realtime mode: the
-// lateness of each period's sample against the ideal schedule anchored at the first one
-// (arrival_k - arrival_0 - k T), misses (later than half a period, or a skipped period),
-// summarised at the end of the run.
+// lateness of each period's sample against the ideal periodic schedule (phase = the earliest
+// arrival offset seen), misses (later than half a period, or a skipped period), summarised
+// at the end of the run.
 class DeadlineMonitor {
  public:
   DeadlineMonitor(std::string name, double period_wall_s) : name_(std::move(name)), period_(period_wall_s) {}
@@ -53,7 +53,8 @@ class DeadlineMonitor {
   long k0_ = 0;
   long last_k_ = -1;
   std::chrono::steady_clock::time_point t0_;
-  std::vector<double> lateness_;
+  std::vector<double> lateness_;  // offsets from the schedule, seconds
+  double best_offset_ = 0.0;
   uint64_t misses_ = 0;
 };
 
