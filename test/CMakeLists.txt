@@ -16,6 +16,7 @@ add_executable(omni_unit_tests
   unit/test_controller.cpp
   unit/test_params.cpp
   unit/test_report.cpp
+  unit/test_timing.cpp
   unit/test_study_algorithms.cpp
 )
 target_link_libraries(omni_unit_tests PRIVATE omni_params GTest::gtest_main)
