@@ -10,3 +10,7 @@ add_library(omni_components OBJECT
 )
 target_include_directories(omni_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
 target_link_libraries(omni_components PUBLIC omni_params omni_middleware Threads::Threads)
+# Hardware bridges (components/bridges): the library and the bridge component.
+add_subdirectory(bridges)
+target_sources(omni_components PRIVATE bridges/src/hardware_component.cpp)
+target_link_libraries(omni_components PUBLIC omni_bridges)

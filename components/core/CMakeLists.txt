@@ -30,7 +30,8 @@ omni_generate_idl(
     omni_msgs/msg/StateEstimate.idl
     omni_msgs/msg/WheelCommand.idl
     omni_msgs/msg/ControllerStatus.idl
-    omni_msgs/msg/GroundTruth.idl)
+    omni_msgs/msg/GroundTruth.idl
+    omni_msgs/msg/Trigger.idl)
 
 add_library(omni_middleware STATIC
   src/transport.cpp

@@ -21,6 +21,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/WheelCommand.idl"
   "msg/ControllerStatus.idl"
   "msg/GroundTruth.idl"
+  "msg/Trigger.idl"
   DEPENDENCIES builtin_interfaces)
 
 ament_export_dependencies(rosidl_default_runtime)

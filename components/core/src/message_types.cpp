@@ -7,6 +7,7 @@
 #include "omni_msgs/msg/MeasuredPosePubSubTypes.h"
 #include "omni_msgs/msg/ReferencePubSubTypes.h"
 #include "omni_msgs/msg/StateEstimatePubSubTypes.h"
+#include "omni_msgs/msg/TriggerPubSubTypes.h"
 #include "omni_msgs/msg/WheelCommandPubSubTypes.h"
 #include "rosgraph_msgs/msg/ClockPubSubTypes.h"
 #include "transport_impl.hpp"

@@ -17,6 +17,7 @@
 #include "omni_msgs/msg/MeasuredPose.h"
 #include "omni_msgs/msg/Reference.h"
 #include "omni_msgs/msg/StateEstimate.h"
+#include "omni_msgs/msg/Trigger.h"
 #include "omni_msgs/msg/WheelCommand.h"
 #include "rosgraph_msgs/msg/Clock.h"
 
@@ -29,6 +30,7 @@
   X(omni_msgs, WheelCommand)         \
   X(omni_msgs, ControllerStatus)     \
   X(omni_msgs, GroundTruth)          \
+  X(omni_msgs, Trigger)              \
   X(rosgraph_msgs, Clock)            \
   X(builtin_interfaces, Time)
 

@@ -1,0 +1,73 @@
+// A Robotino on 127.0.0.1: an HTTP server with the robot's REST endpoints and JSON shapes,
+// backed by the project's wheel-speed plant (motor lag, friction load, RK4 at `rate`),
+// with odometry noise, the real robot's command timeout (no POST /data/omnidrive for
+// 200 ms robot time -> it stops), the time scale of the graph, and fault injection:
+//
+//   GET  /data/odometry            [x, y, rot, vx, vy, omega, seq]  (rot wrapped to (-pi, pi],
+//                                   vx, vy, omega in the robot frame, seq counts samples served)
+//   POST /data/omnidrive           [vx, vy, omega] robot frame
+//   GET  /data/bumper              {"value": bool}
+//   GET  /data/distancesensorarray [9 distances, m]
+//   POST /emulator/fault           {"kind": ..., "endpoint": ..., "count": n, "at": t, ...} (see FaultSpec)
+//   GET  /emulator/state           counters, pose, velocity, robot time (JSON)
+//
+// Every command received is logged with its times (a monotonic wall clock comparable
+// across processes on this machine, and robot time), as are stops by timeout and
+// injected faults, so tests can check when zero velocity arrived.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "omni/sim/plant.hpp"
+
+namespace omni::hardware {
+
+struct EmulatorFault {
+  // latency | drop | status500 | malformed | wrong_length | nan  (replies of `endpoint`)
+  // bumper | obstacle                                          (sensor state from `at`)
+  std::string kind;
+  std::string endpoint = "odometry";  // odometry | omnidrive | bumper | distancesensorarray
+  int count = 1;              // replies affected
+  double at = 0.0;            // robot time (s since start) from which it applies
+  double latency_ms = 300.0;  // latency: added wall delay; drop: how long the reply is withheld
+  double duration = 1e9;      // bumper/obstacle: robot seconds the condition lasts
+  double value = 0.02;        // obstacle: distance reported (m)
+};
+// "kind[:endpoint[:count]][@at]", e.g. "status500:odometry:3@10", "bumper@12.5".
+EmulatorFault parse_emulator_fault(const std::string& spec);
+
+struct EmulatorConfig {
+  std::string host = "127.0.0.1";
+  int port = 0;  // 0: any free port (see RobotinoEmulator::port())
+  double time_scale = 1.0;
+  double rate = 400.0;                // Hz (robot time), plant RK4
+  double command_timeout = 0.2;       // s robot time, as the real robot
+  sim::WheelSpeedPlantParams plant;   // motor lag, load friction, gear, rpm clamp
+  model::Vec3 initial_pose = model::Vec3::Zero();
+  model::Vec3 odometry_noise = model::Vec3::Zero();  // std of x, y, rot (m, m, rad)
+  unsigned seed = 1;
+  double free_distance = 0.41;        // m: what the distance sensors see with nothing near
+  std::string command_log;            // file ("" = none)
+  std::vector<EmulatorFault> faults;
+};
+
+class RobotinoEmulator {
+ public:
+  explicit RobotinoEmulator(EmulatorConfig config);
+  ~RobotinoEmulator();
+  // Binds and starts serving and simulating; false (and *error) when the port is taken.
+  bool start(std::string* error);
+  void stop();
+  int port() const;
+  void inject(const EmulatorFault& fault);
+  std::string state_json() const;
+  std::string summary() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace omni::hardware

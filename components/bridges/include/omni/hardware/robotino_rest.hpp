@@ -1,0 +1,79 @@
+// The Festo Robotino behind its REST API (HTTP on port 80 of the robot):
+//   GET  /data/odometry            -> [x, y, rot, vx, vy, omega, seq]  (m, m, rad, m/s, m/s, rad/s, counter)
+//   POST /data/omnidrive  [vx, vy, omega]  (robot frame, m/s, rad/s)
+//   GET  /data/bumper              -> {"value": bool}
+//   GET  /data/distancesensorarray -> [d1 .. d9]  (m)
+//
+// Two threads of its own, each with a keep-alive client and timeouts on every request:
+// the drive thread POSTs the (limited) velocity at a fixed rate, because the robot stops
+// by itself when no command came for 200 ms; the sensor thread polls odometry, bumper and
+// distances. A slow sensor answer therefore never delays a drive command. read() and
+// write() only touch shared state under a mutex and return at once.
+//
+// Safety (all of it latches until reset_fault() or deactivate/activate, except the
+// watchdog, which clears with the next fresh command):
+//   - watchdog: no write() for command_timeout robot seconds -> zero velocity;
+//   - a pressed bumper, or a distance sensor below min_distance -> zero, fault;
+//   - raise_fault (the bridge's /estop) -> zero at once, fault;
+//   - max_consecutive_failures failed calls in a row on one endpoint -> zero, fault;
+//   - deactivate (and so SIGINT/SIGTERM through the container) -> zero, POSTed before return.
+// Every bad answer (timeout, status != 200, malformed JSON, wrong length, NaN) is counted
+// and never used.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "omni/hardware/hardware_interface.hpp"
+#include "omni/hardware/robotino_kinematics.hpp"
+
+namespace omni::hardware {
+
+struct RobotinoRestConfig {
+  std::string address = "127.0.0.1";
+  int port = 80;
+  double time_scale = 1.0;        // robot seconds per wall second (an emulator may run faster)
+  double resend_rate = 20.0;      // Hz (robot time): drive commands between control updates
+  double poll_rate = 20.0;        // Hz (robot time): odometry, bumper, distance sensors
+  double connect_timeout_ms = 100.0;  // wall clock, every request
+  double request_timeout_ms = 100.0;  // wall clock, read and write of every request
+  int max_consecutive_failures = 3;   // on one endpoint -> communication fault
+  double command_timeout = 0.3;   // robot s without write() -> zero velocity (watchdog)
+  bool use_bumper = true;
+  bool use_distance_sensors = true;
+  double min_distance = 0.05;     // m: a distance sensor below this stops the robot (0: off)
+  DriveKinematics kinematics;
+  MotionLimits limits;
+};
+
+class RobotinoRest final : public HardwareInterface {
+ public:
+  explicit RobotinoRest(RobotinoRestConfig config);
+  ~RobotinoRest() override;
+  bool activate(std::string* error) override;
+  void deactivate() override;
+  PoseSample read(double time) override;
+  void write(const HardwareCommand& command) override;
+  void raise_fault(Fault fault) override;
+  void reset_fault() override;
+  HardwareStatus status() const override;
+  // The velocity last sent to the robot (robot frame), for tests and status.
+  Vec3 sent_velocity() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Parsing of the robot's answers (exposed for tests). Each returns false on anything
+// that is not exactly the documented shape with finite numbers; *non_finite is set when
+// the shape was right but a value was NaN/inf/null.
+struct OdometryReading {
+  double x = 0, y = 0, rot = 0, vx = 0, vy = 0, omega = 0;
+  uint64_t seq = 0;
+};
+bool parse_odometry(const std::string& body, OdometryReading* out, bool* non_finite);
+bool parse_bumper(const std::string& body, bool* pressed);
+bool parse_distances(const std::string& body, std::vector<double>* out, bool* non_finite);
+
+}  // namespace omni::hardware

@@ -1,0 +1,298 @@
+// Hardware bridge component ("robot_bridge"): the plant simulator's place in the graph,
+// taken by a real robot behind a HardwareInterface (hardware_interface.hpp).
+//
+// Realtime only (wall clock, scaled by time_scale): every control period it reads the
+// hardware and publishes /<ns>/measured_pose (phi unwrapped: a jump of more than pi between
+// samples is a wrap of 2 pi) and the clock, with the same seq/stamp contract as the
+// simulator, so the trajectory, observer and controller cannot tell the difference. Each
+// /<ns>/wheel_command is written to the hardware as it arrives.
+//
+// Safety: no fresh wheel command for command_timeout_periods (default 1.5) -> zero;
+// /<ns>/estop -> zero at once and a latched fault; /<ns>/reset_fault (or deactivate and
+// activate) clears it; deactivation (and SIGINT/SIGTERM through the container) -> zero.
+// A period whose sample is missing or bad publishes no pose (counted), never a guess.
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <optional>
+
+#include "omni/bringup/lockstep.hpp"
+#include "omni/bringup/scenario.hpp"
+#include "omni/bringup/timing.hpp"
+#include "omni/bringup/wire.hpp"
+#include "omni/core/component.hpp"
+#include "omni/hardware/hardware_interface.hpp"
+#include "omni/hardware/robotino_kinematics.hpp"
+#include "omni/hardware/robotino_rest.hpp"
+#include "omni/trajectory/trajectory.hpp"
+
+namespace omni::components {
+namespace {
+
+using params::Range;
+
+struct BridgeConfig {
+  std::string type = "robotino_rest";  // robotino_rest | mock
+  hardware::RobotinoRestConfig rest;
+  double command_timeout_periods = 1.5;
+  bool start_on_reference = true;
+  std::string clock_topic = bringup::kDefaultClockTopic;
+};
+
+BridgeConfig load_bridge(const params::ParameterSet& p, const bringup::RunParams& run,
+                         const bringup::TimingParams& timing) {
+  if (timing.mode != bringup::TimeMode::Realtime)
+    throw params::ConfigError(p.origin("time_mode"), "time_mode",
+                              "the hardware bridge runs on the wall clock: set time_mode: realtime");
+  BridgeConfig c;
+  c.type = p.get_string("type", {"robotino_rest", "mock"}, "robotino_rest");
+  auto& r = c.rest;
+  r.address = p.get_string("robotino.address", {}, r.address);
+  r.port = p.get_int("robotino.port", Range::closed(1, 65535), r.port);
+  r.resend_rate = p.get_double("robotino.resend_rate", Range::closed(5.1, 1000.0), r.resend_rate);
+  r.poll_rate = p.get_double("robotino.poll_rate", Range::closed(0.1, 1000.0), r.poll_rate);
+  r.connect_timeout_ms = p.get_double("robotino.connect_timeout_ms", Range::closed(1.0, 10000.0), r.connect_timeout_ms);
+  r.request_timeout_ms = p.get_double("robotino.request_timeout_ms", Range::closed(1.0, 10000.0), r.request_timeout_ms);
+  r.max_consecutive_failures = p.get_int("robotino.max_consecutive_failures", Range::closed(1, 1000), r.max_consecutive_failures);
+  r.use_bumper = p.get_bool("robotino.use_bumper", r.use_bumper);
+  r.use_distance_sensors = p.get_bool("robotino.use_distance_sensors", r.use_distance_sensors);
+  r.min_distance = p.get_double("robotino.min_distance", Range::closed(0.0, 2.0), r.min_distance);
+  r.kinematics.robot = bringup::load_robot(p);
+  r.kinematics.gear_ratio = p.get_double("robotino.gear_ratio", Range::open_closed(0.0, 1000.0), r.kinematics.gear_ratio);
+  r.kinematics.max_motor_rpm = p.get_double("robotino.max_motor_rpm", Range::open_closed(0.0, 100000.0), r.kinematics.max_motor_rpm);
+  r.limits.max_linear_speed = p.get_double("limits.max_linear_speed", Range::open_closed(0.0, 5.0), r.limits.max_linear_speed);
+  r.limits.max_angular_speed = p.get_double("limits.max_angular_speed", Range::open_closed(0.0, 20.0), r.limits.max_angular_speed);
+  r.limits.max_linear_accel = p.get_double("limits.max_linear_accel", Range::open_closed(0.0, 50.0), r.limits.max_linear_accel);
+  r.limits.max_angular_accel = p.get_double("limits.max_angular_accel", Range::open_closed(0.0, 200.0), r.limits.max_angular_accel);
+  c.command_timeout_periods = p.get_double("command_timeout_periods", Range::closed(0.5, 100.0), 1.5);
+  c.start_on_reference = p.get_string("initial_pose", {"on_reference", "odometry"}, "on_reference") == "on_reference";
+  c.clock_topic = p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
+  r.time_scale = timing.time_scale;
+  r.command_timeout = c.command_timeout_periods * run.period();
+  return c;
+}
+
+class HardwareBridge final : public core::Component {
+ public:
+  void on_configure(core::Node& node) override {
+    node_ = &node;
+    run_ = bringup::load_run(node.params());
+    timing_ = bringup::load_timing(node.params());
+    config_ = load_bridge(node.params(), run_, timing_);
+    node.params().check_all_used();
+    if (config_.start_on_reference) {
+      const auto traj = bringup::load_trajectory(node.options().sibling_params("trajectory"));
+      reference_start_ = trajectory::evaluate(traj, 0.0).q;
+    }
+    if (config_.type == "mock") {
+      const auto kin = config_.rest.kinematics;
+      hardware_ = std::make_unique<hardware::MockHardware>(
+          [kin](const hardware::Vec3& rpm) { return hardware::rpm_to_robot_velocity(kin, rpm, 0.0); });
+    } else {
+      hardware_ = std::make_unique<hardware::RobotinoRest>(config_.rest);
+    }
+    deadlines_.emplace(node.fully_qualified_name() + " wheel_command", timing_.wall(run_.period()).count() * 1e-9);
+    pose_pub_ = node.create_publisher<omni_msgs::msg::MeasuredPose>("measured_pose");
+    clock_pub_ = node.create_publisher<rosgraph_msgs::msg::Clock>(config_.clock_topic);
+    command_sub_ = node.create_subscription<omni_msgs::msg::WheelCommand>(
+        "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); });
+    estop_sub_ = node.create_subscription<omni_msgs::msg::Trigger>("estop", [this](const omni_msgs::msg::Trigger&) {
+      std::fprintf(stderr, "%s: emergency stop\n", node_->fully_qualified_name().c_str());
+      ++estops_;
+      hardware_->raise_fault(hardware::Fault::EmergencyStop);
+    });
+    reset_sub_ = node.create_subscription<omni_msgs::msg::Trigger>("reset_fault", [this](const omni_msgs::msg::Trigger&) {
+      std::fprintf(stderr, "%s: reset_fault\n", node_->fully_qualified_name().c_str());
+      hardware_->reset_fault();
+    });
+  }
+
+  void on_activate() override {
+    std::string error;
+    if (!hardware_->activate(&error)) {
+      // Not reachable (yet): say so and try again; nothing is published meanwhile.
+      if (activation_failures_++ % 10 == 0)
+        std::fprintf(stderr, "%s: %s (retrying)\n", node_->fully_qualified_name().c_str(), error.c_str());
+      node_->post_after(std::chrono::milliseconds(500), [this] {
+        if (node_->active() && !node_->is_finished()) on_activate();
+      });
+      return;
+    }
+    hardware_active_ = true;
+    last_command_ = std::chrono::steady_clock::now();
+    watchdog_tripped_ = false;
+    if (!started_) {
+      startup_deadline_ = std::chrono::steady_clock::now() + bringup::kStartupMatchTimeout;
+      wait_for_graph();
+    } else {
+      period_start_ = std::chrono::steady_clock::now();
+      schedule_period_end();
+    }
+    watchdog();
+  }
+
+  void on_deactivate() override {
+    ++generation_;
+    if (hardware_active_) hardware_->deactivate();  // zero velocity before returning
+    hardware_active_ = false;
+  }
+
+  void on_shutdown() override {
+    if (hardware_active_) hardware_->deactivate();
+    hardware_active_ = false;
+    const std::string fqn = node_ ? node_->fully_qualified_name() : "hardware";
+    if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
+    if (hardware_)
+      std::fprintf(stderr, "%s hardware: %s; %llu periods without a pose, %llu estops, %llu watchdog stops\n",
+                   fqn.c_str(), hardware_->status().summary().c_str(), (unsigned long long)skipped_,
+                   (unsigned long long)estops_, (unsigned long long)watchdog_stops_);
+  }
+
+ private:
+  bool graph_present() const {
+    return command_sub_->matched_publishers() > 0 && clock_pub_->raw().matched_subscriptions() > 0 &&
+           pose_pub_->raw().matched_subscriptions() > 0;
+  }
+
+  void wait_for_graph() {
+    if (!node_->active()) return;
+    if (graph_present() || std::chrono::steady_clock::now() > startup_deadline_) {
+      started_ = true;
+      period_start_ = std::chrono::steady_clock::now();
+      publish_step();
+      schedule_period_end();
+      return;
+    }
+    node_->post_after(std::chrono::milliseconds(5), [this] { wait_for_graph(); });
+  }
+
+  void schedule_period_end() {
+    const auto end = period_start_ + timing_.wall(run_.period());
+    const uint64_t generation = ++generation_;
+    node_->post_at(end, [this, end, generation] {
+      if (generation != generation_ || !node_->active() || node_->is_finished()) return;
+      if (!command_for_period_) deadlines_->missed();
+      command_for_period_ = false;
+      ++k_;
+      period_start_ = end;
+      publish_step();
+      if (!node_->is_finished()) schedule_period_end();
+    });
+  }
+
+  // Odometry frame -> the graph's frame: with initial_pose: on_reference the robot's pose
+  // at the first sample is taken as the reference's start (as the simulator starts there).
+  hardware::Vec3 to_graph_frame(const hardware::Vec3& odometry_q) {
+    hardware::Vec3 q = odometry_q;
+    q(2) = unwrap_(odometry_q(2));
+    if (!have_origin_) {
+      have_origin_ = true;
+      origin_ = q;
+    }
+    if (!config_.start_on_reference) return q;
+    const double turn = reference_start_(2) - origin_(2);
+    const hardware::Vec3 d = model::rotate(turn, hardware::Vec3(q(0) - origin_(0), q(1) - origin_(1), 0.0));
+    return hardware::Vec3(reference_start_(0) + d(0), reference_start_(1) + d(1), q(2) + turn);
+  }
+
+  void publish_step() {
+    const double t = run_.time_of(k_);
+    const auto stamp = wire::to_time(t);
+    const hardware::PoseSample sample = hardware_->read(t);
+    const bool last = k_ >= run_.steps();
+    if (sample.valid) last_pose_ = to_graph_frame(sample.q);
+    if (sample.valid || (last && have_origin_)) {
+      omni_msgs::msg::MeasuredPose pose;
+      pose.stamp(stamp);
+      pose.seq(static_cast<uint64_t>(k_));
+      pose.q(wire::to_array(last_pose_));  // the final step only marks the end of the run
+      pose_pub_->publish(pose);
+    } else {
+      ++skipped_;
+    }
+    rosgraph_msgs::msg::Clock clock;
+    clock.clock(stamp);
+    clock_pub_->publish(clock);
+    if (last) {
+      hardware_->write(hardware::HardwareCommand{hardware::Vec3::Zero(), hardware::Vec3::Zero(), true});
+      node_->finished();
+    }
+  }
+
+  void on_command(const omni_msgs::msg::WheelCommand& cmd) {
+    if (!node_->active() || !hardware_active_ || node_->is_finished()) return;
+    const long seq = static_cast<long>(cmd.seq());
+    if (have_command_ && seq < last_command_seq_) return;  // older than one already applied
+    if (seq == k_) {
+      deadlines_->arrived(k_, std::chrono::steady_clock::now());
+      command_for_period_ = true;
+    }
+    have_command_ = true;
+    last_command_seq_ = seq;
+    last_command_ = std::chrono::steady_clock::now();
+    if (watchdog_tripped_) std::fprintf(stderr, "%s: wheel commands again\n", node_->fully_qualified_name().c_str());
+    watchdog_tripped_ = false;
+    hardware::HardwareCommand c;
+    c.wheel_speed_rpm = wire::to_vec(cmd.wheel_speed_rpm());
+    c.torque = wire::to_vec(cmd.torque());
+    c.stop = cmd.mode() == 1;
+    hardware_->write(c);
+  }
+
+  // No fresh wheel command for command_timeout_periods: zero (and say so once).
+  void watchdog() {
+    if (!node_->active() || node_->is_finished() || !hardware_active_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (have_command_ && !watchdog_tripped_ &&
+        now - last_command_ > timing_.wall(config_.command_timeout_periods * run_.period())) {
+      watchdog_tripped_ = true;
+      ++watchdog_stops_;
+      std::fprintf(stderr, "%s: no fresh wheel command for %.3g periods: commanding zero\n",
+                   node_->fully_qualified_name().c_str(), config_.command_timeout_periods);
+      hardware_->write(hardware::HardwareCommand{hardware::Vec3::Zero(), hardware::Vec3::Zero(), true});
+    }
+    node_->post_after(timing_.wall(0.25 * run_.period()), [this] { watchdog(); });
+  }
+
+  core::Node* node_ = nullptr;
+  bringup::RunParams run_;
+  bringup::TimingParams timing_;
+  BridgeConfig config_;
+  std::unique_ptr<hardware::HardwareInterface> hardware_;
+  bool hardware_active_ = false;
+  uint64_t activation_failures_ = 0;
+  std::optional<bringup::DeadlineMonitor> deadlines_;
+  hardware::Vec3 reference_start_ = hardware::Vec3::Zero(), origin_ = hardware::Vec3::Zero(),
+                 last_pose_ = hardware::Vec3::Zero();
+  bool have_origin_ = false;
+  hardware::AngleUnwrapper unwrap_;
+  long k_ = 0;
+  bool started_ = false;
+  uint64_t generation_ = 0;
+  std::chrono::steady_clock::time_point startup_deadline_, period_start_, last_command_;
+  bool command_for_period_ = false;
+  bool have_command_ = false;
+  long last_command_seq_ = -1;
+  bool watchdog_tripped_ = false;
+  uint64_t skipped_ = 0, estops_ = 0, watchdog_stops_ = 0;
+  std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> pose_pub_;
+  std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;
+  std::shared_ptr<core::Subscription<omni_msgs::msg::WheelCommand>> command_sub_;
+  std::shared_ptr<core::Subscription<omni_msgs::msg::Trigger>> estop_sub_, reset_sub_;
+};
+
+void validate(const params::ParameterSet& p) {
+  const auto run = bringup::load_run(p);
+  const auto timing = bringup::load_timing(p);
+  load_bridge(p, run, timing);
+  p.check_all_used();
+}
+
+}  // namespace
+
+OMNI_REGISTER_COMPONENT(HardwareBridge, "robot_bridge", "hardware",
+                        "hardware bridge (realtime; Robotino REST or mock): wheel_command -> robot -> measured_pose, "
+                        "/clock; estop, reset_fault",
+                        validate);
+
+}  // namespace omni::components

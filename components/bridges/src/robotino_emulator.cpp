@@ -1,0 +1,370 @@
+#include "omni/hardware/robotino_emulator.hpp"
+
+#include <httplib.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdarg>
+#include <optional>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+namespace omni::hardware {
+
+using Clock = std::chrono::steady_clock;
+using model::Vec3;
+
+EmulatorFault parse_emulator_fault(const std::string& spec) {
+  EmulatorFault f;
+  std::string head = spec;
+  const auto at = spec.find('@');
+  if (at != std::string::npos) {
+    head = spec.substr(0, at);
+    try {
+      f.at = std::stod(spec.substr(at + 1));
+    } catch (...) {
+      throw std::invalid_argument("fault '" + spec + "': the time after @ is not a number");
+    }
+  }
+  std::vector<std::string> parts;
+  size_t start = 0;
+  while (true) {
+    const auto c = head.find(':', start);
+    parts.push_back(head.substr(start, c == std::string::npos ? std::string::npos : c - start));
+    if (c == std::string::npos) break;
+    start = c + 1;
+  }
+  f.kind = parts[0];
+  static const std::vector<std::string> kinds = {"latency", "drop",   "status500", "malformed",
+                                                 "wrong_length", "nan", "bumper", "obstacle"};
+  if (std::find(kinds.begin(), kinds.end(), f.kind) == kinds.end())
+    throw std::invalid_argument("fault '" + spec +
+                                "': kind must be latency|drop|status500|malformed|wrong_length|nan|bumper|obstacle");
+  if (parts.size() > 1 && !parts[1].empty()) f.endpoint = parts[1];
+  static const std::vector<std::string> endpoints = {"odometry", "omnidrive", "bumper", "distancesensorarray"};
+  if (std::find(endpoints.begin(), endpoints.end(), f.endpoint) == endpoints.end())
+    throw std::invalid_argument("fault '" + spec + "': endpoint must be odometry|omnidrive|bumper|distancesensorarray");
+  if (parts.size() > 2) {
+    try {
+      f.count = std::stoi(parts[2]);
+    } catch (...) {
+      throw std::invalid_argument("fault '" + spec + "': count is not a number");
+    }
+    if (f.count < 1) throw std::invalid_argument("fault '" + spec + "': count must be >= 1");
+  }
+  if (parts.size() > 3) throw std::invalid_argument("fault '" + spec + "': expected kind[:endpoint[:count]][@time]");
+  return f;
+}
+
+struct RobotinoEmulator::Impl {
+  explicit Impl(EmulatorConfig c) : config(std::move(c)), plant(config.plant), rng(config.seed) {
+    state.q = config.initial_pose;
+  }
+  EmulatorConfig config;
+  sim::WheelSpeedPlant plant;
+  httplib::Server server;
+  std::thread server_thread, physics_thread;
+  std::atomic<bool> running{false};
+  int bound_port = 0;
+
+  mutable std::mutex mutex;
+  sim::PlantState state;
+  Vec3 command = Vec3::Zero();  // robot-frame velocity being driven
+  double robot_time = 0.0;      // integrated so far
+  double last_command_time = -1.0;
+  bool timed_out = false;
+  Clock::time_point start_wall;
+  std::mt19937 rng;
+  uint64_t odometry_served = 0, commands = 0, rejected = 0, timeouts = 0, faults_applied = 0;
+  std::vector<EmulatorFault> faults;  // remaining
+  std::FILE* log = nullptr;
+
+  double now_robot() const {
+    return std::chrono::duration<double>(Clock::now() - start_wall).count() * config.time_scale;
+  }
+  static double mono_now() {
+    return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+  }
+  void log_line(const char* fmt, ...) __attribute__((format(printf, 2, 3))) {
+    if (!log) return;
+    va_list ap;
+    va_start(ap, fmt);
+    std::vfprintf(log, fmt, ap);
+    va_end(ap);
+    std::fflush(log);
+  }
+
+  // The wheel set points that realise a robot-frame velocity: omega = T_r(0)^-1 v.
+  Vec3 rpm_for(const Vec3& v) const {
+    const Vec3 omega = plant.body_to_wheel0 * v;
+    Vec3 rpm;
+    for (int i = 0; i < 3; ++i) rpm(i) = sim::wheel_speed_to_motor_rpm(omega(i), config.plant.gear_ratio);
+    return rpm;
+  }
+
+  void physics_loop() {
+    const double h = 1.0 / config.rate;
+    while (running) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      std::lock_guard<std::mutex> lock(mutex);
+      const double target = now_robot();
+      while (robot_time + h <= target) {
+        if (!timed_out && last_command_time >= 0.0 && robot_time - last_command_time > config.command_timeout &&
+            command != Vec3::Zero()) {
+          // The real robot's own safety: no command for 200 ms -> stop.
+          timed_out = true;
+          ++timeouts;
+          command.setZero();
+          log_line("timeout %.6f %.6f\n", mono_now(), robot_time);
+        }
+        sim::rk4_step(plant, state, rpm_for(command), h);
+        robot_time += h;
+        ++state.period;
+      }
+    }
+  }
+
+  // The reply fault due now for `endpoint`, if any (mutex held); consumes one count.
+  std::optional<EmulatorFault> take_fault(const std::string& endpoint) {
+    const double t = now_robot();
+    for (auto it = faults.begin(); it != faults.end(); ++it) {
+      if (it->endpoint != endpoint || it->kind == "bumper" || it->kind == "obstacle" || it->at > t) continue;
+      EmulatorFault f = *it;
+      if (--it->count <= 0) faults.erase(it);
+      ++faults_applied;
+      log_line("fault %.6f %.6f %s %s\n", mono_now(), t, f.kind.c_str(), f.endpoint.c_str());
+      return f;
+    }
+    return std::nullopt;
+  }
+  bool condition_active(const std::string& kind, double* value) const {
+    const double t = now_robot();
+    for (const auto& f : faults)
+      if (f.kind == kind && f.at <= t && t < f.at + f.duration) {
+        if (value) *value = f.value;
+        return true;
+      }
+    return false;
+  }
+
+  // Applies a reply fault; returns true when the normal answer must not be produced.
+  bool apply(const std::optional<EmulatorFault>& f, httplib::Response& res, const std::string& wrong_body) {
+    if (!f) return false;
+    if (f->kind == "latency") {
+      std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(f->latency_ms * 1000)));
+      return false;
+    }
+    if (f->kind == "drop") {
+      // Withhold the answer until the client has given up on it.
+      std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(f->latency_ms * 1000)));
+      res.status = 503;
+      return true;
+    }
+    if (f->kind == "status500") {
+      res.status = 500;
+      res.set_content("internal error", "text/plain");
+      return true;
+    }
+    if (f->kind == "malformed") {
+      res.set_content("[0.5, -0.0, 1.2,", "application/json");
+      return true;
+    }
+    if (f->kind == "wrong_length") {
+      res.set_content(wrong_body, "application/json");
+      return true;
+    }
+    return false;  // nan: handled by the endpoint
+  }
+
+  void routes() {
+    server.Get("/data/odometry", [this](const httplib::Request&, httplib::Response& res) {
+      std::optional<EmulatorFault> f;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++odometry_served;  // the robot produced this sample whether or not it arrives
+        f = take_fault("odometry");
+      }
+      if (apply(f, res, "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]")) return;
+      std::lock_guard<std::mutex> lock(mutex);
+      std::normal_distribution<double> n(0.0, 1.0);
+      const double phi = state.q(2);
+      const Vec3 v = model::rotate(-phi, state.q_dot);
+      double x = state.q(0) + config.odometry_noise(0) * n(rng);
+      const double y = state.q(1) + config.odometry_noise(1) * n(rng);
+      const double rot = std::remainder(phi + config.odometry_noise(2) * n(rng), 2.0 * M_PI);
+      if (f && f->kind == "nan") x = std::nan("");
+      const nlohmann::json j = {x, y, rot, v(0), v(1), v(2), odometry_served};
+      res.set_content(j.dump(), "application/json");  // NaN serialises as null, as in JSON it must
+    });
+    server.Post("/data/omnidrive", [this](const httplib::Request& req, httplib::Response& res) {
+      std::optional<EmulatorFault> f;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        f = take_fault("omnidrive");
+      }
+      if (f && f->kind != "latency") {
+        apply(f, res, "[]");  // the command is lost
+        return;
+      }
+      apply(f, res, "");
+      const auto j = nlohmann::json::parse(req.body, nullptr, false);
+      std::lock_guard<std::mutex> lock(mutex);
+      bool ok = !j.is_discarded() && j.is_array() && j.size() == 3;
+      Vec3 v = Vec3::Zero();
+      for (int i = 0; ok && i < 3; ++i) {
+        ok = j[i].is_number() && std::isfinite(j[i].get<double>());
+        if (ok) v(i) = j[i].get<double>();
+      }
+      if (!ok) {
+        ++rejected;
+        res.status = 400;
+        res.set_content("expected [vx, vy, omega]", "text/plain");
+        return;
+      }
+      ++commands;
+      command = v;
+      last_command_time = now_robot();
+      timed_out = false;
+      log_line("cmd %.6f %.6f %.9g %.9g %.9g\n", mono_now(), last_command_time, v(0), v(1), v(2));
+      res.set_content("{}", "application/json");
+    });
+    server.Get("/data/bumper", [this](const httplib::Request&, httplib::Response& res) {
+      std::optional<EmulatorFault> f;
+      bool pressed;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        f = take_fault("bumper");
+        pressed = condition_active("bumper", nullptr);
+      }
+      if (apply(f, res, "{}")) return;
+      res.set_content(nlohmann::json({{"value", pressed}}).dump(), "application/json");
+    });
+    server.Get("/data/distancesensorarray", [this](const httplib::Request&, httplib::Response& res) {
+      std::optional<EmulatorFault> f;
+      double near = config.free_distance;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        f = take_fault("distancesensorarray");
+        condition_active("obstacle", &near);
+      }
+      if (apply(f, res, "[0.4, 0.4]")) return;
+      nlohmann::json j = nlohmann::json::array();
+      for (int i = 0; i < 9; ++i) j.push_back(i == 0 ? near : config.free_distance);
+      if (f && f->kind == "nan") j[1] = std::nan("");
+      res.set_content(j.dump(), "application/json");
+    });
+    server.Post("/emulator/fault", [this](const httplib::Request& req, httplib::Response& res) {
+      const auto j = nlohmann::json::parse(req.body, nullptr, false);
+      try {
+        if (j.is_discarded() || !j.is_object() || !j.contains("kind") || !j["kind"].is_string())
+          throw std::invalid_argument("expected {\"kind\": ..., ...}");
+        EmulatorFault f = parse_emulator_fault(j["kind"].get<std::string>() + ":" +
+                                               j.value("endpoint", std::string("odometry")) + ":" +
+                                               std::to_string(j.value("count", 1)));
+        std::lock_guard<std::mutex> lock(mutex);
+        f.at = j.value("at", now_robot());
+        f.latency_ms = j.value("latency_ms", f.latency_ms);
+        f.duration = j.value("duration", f.duration);
+        f.value = j.value("value", f.value);
+        faults.push_back(f);
+        log_line("inject %.6f %.6f %s %s %d\n", mono_now(), now_robot(), f.kind.c_str(), f.endpoint.c_str(), f.count);
+        res.set_content("{}", "application/json");
+      } catch (const std::exception& e) {
+        res.status = 400;
+        res.set_content(e.what(), "text/plain");
+      }
+    });
+    server.Get("/emulator/state", [this](const httplib::Request&, httplib::Response& res) {
+      res.set_content(state_json(), "application/json");
+    });
+  }
+
+  std::string state_json() const {
+    std::lock_guard<std::mutex> lock(mutex);
+    nlohmann::json j;
+    j["robot_time"] = robot_time;
+    j["q"] = {state.q(0), state.q(1), state.q(2)};
+    j["q_dot"] = {state.q_dot(0), state.q_dot(1), state.q_dot(2)};
+    j["command"] = {command(0), command(1), command(2)};
+    j["commands"] = commands;
+    j["rejected"] = rejected;
+    j["timeouts"] = timeouts;
+    j["odometry_served"] = odometry_served;
+    j["faults_applied"] = faults_applied;
+    j["timed_out"] = timed_out;
+    return j.dump();
+  }
+};
+
+RobotinoEmulator::RobotinoEmulator(EmulatorConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
+RobotinoEmulator::~RobotinoEmulator() { stop(); }
+
+bool RobotinoEmulator::start(std::string* error) {
+  auto& m = *impl_;
+  if (!m.config.command_log.empty()) {
+    m.log = std::fopen(m.config.command_log.c_str(), "w");
+    if (!m.log) {
+      if (error) *error = "cannot write the command log " + m.config.command_log;
+      return false;
+    }
+  }
+  m.faults = m.config.faults;
+  m.routes();
+  m.server.set_keep_alive_max_count(1000000);
+  m.server.set_tcp_nodelay(true);
+  if (m.config.port == 0) {
+    m.bound_port = m.server.bind_to_any_port(m.config.host);
+  } else {
+    m.bound_port = m.server.bind_to_port(m.config.host, m.config.port) ? m.config.port : -1;
+  }
+  if (m.bound_port <= 0) {
+    if (error) *error = "cannot listen on " + m.config.host + ":" + std::to_string(m.config.port);
+    return false;
+  }
+  m.start_wall = Clock::now();
+  m.running = true;
+  m.physics_thread = std::thread([&m] { m.physics_loop(); });
+  m.server_thread = std::thread([&m] { m.server.listen_after_bind(); });
+  while (!m.server.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  return true;
+}
+
+void RobotinoEmulator::stop() {
+  auto& m = *impl_;
+  if (!m.running) return;
+  m.running = false;
+  m.server.stop();
+  if (m.server_thread.joinable()) m.server_thread.join();
+  if (m.physics_thread.joinable()) m.physics_thread.join();
+  if (m.log) std::fclose(m.log);
+  m.log = nullptr;
+}
+
+int RobotinoEmulator::port() const { return impl_->bound_port; }
+
+void RobotinoEmulator::inject(const EmulatorFault& fault) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->faults.push_back(fault);
+}
+
+std::string RobotinoEmulator::state_json() const { return impl_->state_json(); }
+
+std::string RobotinoEmulator::summary() const {
+  auto& m = *impl_;
+  std::lock_guard<std::mutex> lock(m.mutex);
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "robotino-emulator: %.2f s robot time, %llu commands, %llu rejected, %llu timeout stops, "
+                "%llu odometry samples, %llu faults injected",
+                m.robot_time, (unsigned long long)m.commands, (unsigned long long)m.rejected,
+                (unsigned long long)m.timeouts, (unsigned long long)m.odometry_served,
+                (unsigned long long)m.faults_applied);
+  return buf;
+}
+
+}  // namespace omni::hardware

@@ -1,0 +1,86 @@
+# The paper's experiment on a real Festo Robotino (Sec. 4.2 and the authors' robot code,
+# ../shared/reference-data/README.md): control period 0.2 s (5 Hz), the sliding-mode
+# observer on odometry, wheel speed set points (rpm = K tau, clamp +-3600 rpm, 16:1
+# gearbox). Used by bringup/robot_realtime.yaml (the `hardware` section: the bridge to the
+# robot) and bringup/sim_realtime.yaml (the `plant` section: the wheel-speed simulator).
+/**:
+  ros__parameters:
+    control_rate: 5.0         # Hz: the robot's 0.2 s control period
+    duration: 60.0            # s
+    time_mode: realtime       # the robot runs on the wall clock
+    robot:
+      mass: 11.2
+      wheel_distance: 0.294
+      beta_deg: 60.0
+      wheel_radius: 0.051
+      body_radius: 0.27
+
+trajectory:
+  ros__parameters:
+    type: circle
+    circle:
+      radius: 0.5
+      angular_rate: 0.20943951023931953   # pi/15 rad/s: 0.105 m/s, 0.21 rad/s
+      center: [0.0, 0.0]
+      heading_offset: 1.5707963267948966
+
+# The simulator standing in for the robot (sim_realtime.yaml).
+plant:
+  ros__parameters:
+    model: wheel_speed
+    rate: 400.0
+    wheel_speed:
+      gear_ratio: 16.0
+      motor_time_constant: 0.1
+      max_motor_rpm: 3600.0
+      load_friction: [0.5, 0.4, 1.2]
+    initial_state: on_reference
+
+# The bridge to the robot (robot_realtime.yaml): components/bridges/src/hardware_component.cpp.
+hardware:
+  ros__parameters:
+    type: robotino_rest
+    initial_pose: on_reference    # the robot's pose at start is taken as the circle's start
+    command_timeout_periods: 1.5  # no fresh wheel command for 0.3 s -> zero velocity
+    robotino:
+      address: 127.0.0.1          # the robot's address (its REST API on port 80)
+      port: 80
+      resend_rate: 20.0           # Hz: the robot stops by itself after 200 ms without a command
+      poll_rate: 20.0             # Hz: odometry, bumper, distance sensors
+      connect_timeout_ms: 100.0
+      request_timeout_ms: 100.0
+      max_consecutive_failures: 3
+      use_bumper: true
+      use_distance_sensors: true
+      min_distance: 0.05          # m
+      gear_ratio: 16.0
+      max_motor_rpm: 3600.0
+    limits:                       # conservative: the circle needs 0.105 m/s and 0.21 rad/s
+      max_linear_speed: 0.3
+      max_angular_speed: 1.0
+      max_linear_accel: 0.5
+      max_angular_accel: 2.0
+
+observer:
+  ros__parameters:
+    type: sliding_mode
+    sliding_mode:
+      mu: 5.0
+      xi: 0.5
+      filter_gain: 1.0
+      substeps: 1
+
+controller:
+  ros__parameters:
+    type: intelligent
+    inertia_scale: 1.1
+    lambda: [1.0, 1.0, 1.0]
+    rbf:
+      gamma: [0.5, 0.5, 3.0]
+      eta: [5.0, 5.0, 5.0]      # the study's 30-35 diverge with one Euler step of Eq. 24 per 0.2 s (README)
+      weight_bound: [10.0, 10.0, 10.0]
+      projection: true
+    torque_to_speed:
+      mode: gain
+      gain: 1760.1
+      clamp_rpm: 3600.0
