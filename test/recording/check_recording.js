@@ -153,9 +153,14 @@ async function launchRecord() {
       check(stamps.size === count, `/clock: ${stamps.size} distinct stamps, expected ${count}`);
       continue;
     }
+    // Every seq from 0 on, no gap: the controller's outputs exactly one per logged step; the
+    // other components may also answer the final step (N), which the controller does not log.
     const seqs = firstBySeq(list);
-    for (let k = 0; k < count; ++k) check(seqs.has(k), `${topic}: seq ${k} missing (of ${count})`);
-    check(seqs.size === count, `${topic}: ${seqs.size} distinct seqs, expected ${count}`);
+    for (let k = 0; k < seqs.size; ++k) check(seqs.has(k), `${topic}: seq ${k} missing (of ${seqs.size})`);
+    if (topic === '/omni/controller_status' || topic === '/omni/wheel_command')
+      check(seqs.size === count, `${topic}: ${seqs.size} distinct seqs, expected ${count}`);
+    else
+      check(seqs.size === n || seqs.size === n + 1, `${topic}: ${seqs.size} distinct seqs, expected ${n} or ${n + 1}`);
   }
   for (const m of messages) check(m.logTime > 0n && m.publishTime > 0n && m.publishTime <= m.logTime + 1000000000n,
                                   `${m.topic}: implausible log/publish time ${m.logTime}/${m.publishTime}`);
