@@ -46,3 +46,9 @@ add_executable(omni_mcap_tests test_mcap.cpp "${PROJECT_SOURCE_DIR}/bringup/src/
 target_include_directories(omni_mcap_tests PRIVATE "${PROJECT_SOURCE_DIR}/bringup/include")
 target_link_libraries(omni_mcap_tests PRIVATE GTest::gtest_main)
 gtest_discover_tests(omni_mcap_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS recording)
+
+# Raw (CDR) endpoints of the middleware: typed <-> raw across two participants.
+add_executable(omni_raw_transport_tests test_raw_transport.cpp)
+target_link_libraries(omni_raw_transport_tests PRIVATE omni_middleware GTest::gtest_main)
+gtest_discover_tests(omni_raw_transport_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS recording ENVIRONMENT "OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
