@@ -24,6 +24,11 @@ find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No fused multiply-add contraction anywhere: GCC contracts a*b+c by default even in C++17
+# mode whenever the target has FMA (the AVX-512 clone of the RBF layer does), which would
+# make results depend on the CPU. With it off, every CPU gives the same bits.
+add_compile_options(-ffp-contract=off)
+include(cmake/Sanitizers.cmake)
 
 # --- Layer 1: algorithms (pure C++17 + Eigen; no DDS, no YAML, no threads) ---
 add_library(omni_algo STATIC
@@ -48,6 +53,7 @@ add_library(omni_params STATIC
   bringup/src/direct_runner.cpp
   bringup/src/report.cpp
   bringup/src/timing.cpp
+  bringup/src/checkpoint.cpp
 )
 target_include_directories(omni_params PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/components/core/include
