@@ -46,7 +46,7 @@ cmake --install "$scratch/builtin_interfaces" >/dev/null
 step omni_msgs "$src/idl/omni_msgs" "$scratch/omni_msgs"
 cmake --install "$scratch/omni_msgs" >/dev/null
 # The package must have produced the C and C++ headers for every type.
-for t in reference measured_pose state_estimate wheel_command controller_status ground_truth; do
+for t in reference measured_pose state_estimate wheel_command controller_status ground_truth trigger; do
   for ext in h hpp; do
     f="$prefix/include/omni_msgs/omni_msgs/msg/$t.$ext"
     [ -f "$f" ] || { echo "ERROR: rosidl did not generate $f"; exit 1; }
