@@ -18,6 +18,7 @@ add_executable(omni_unit_tests
   unit/test_report.cpp
   unit/test_timing.cpp
   unit/test_study_algorithms.cpp
+  unit/test_checkpoint.cpp
 )
 target_link_libraries(omni_unit_tests PRIVATE omni_params GTest::gtest_main)
 target_compile_definitions(omni_unit_tests PRIVATE ${OMNI_TEST_DEFS})
