@@ -38,7 +38,7 @@ constexpr const char* kHelp =
     "Runs until SIGINT/SIGTERM or --duration, then closes the file (summary, footer). While\n"
     "it runs the file is FILE.mcap.active; a leftover *.active is a recording that did not\n"
     "finish (chunks are flushed every second; read it with `omni report`/`mcap recover`).\n"
-    "--ready-fd: write one byte to FD once every reader exists (used by omni launch --record).\n";
+    "--ready-fd: write the number of readers to FD once they exist (used by omni launch --record).\n";
 
 int record(const std::vector<std::string>& argv) {
   Args args("record", argv);
@@ -81,16 +81,12 @@ int record(const std::vector<std::string>& argv) {
   } catch (const std::invalid_argument& e) {
     args.usage_error(e.what());
   }
-  // Each topic once; the clocks last: the lockstep simulator waits for a reader on its
-  // clock before step 0, and Fast DDS announces a participant's readers in creation
-  // order, so when the clock reader is matched every other reader of ours is too.
+  // Each topic once.
   {
     std::vector<bringup::RecordedTopic> unique;
     for (const auto& t : topics)
       if (std::none_of(unique.begin(), unique.end(), [&](const auto& u) { return u.ros_name == t.ros_name; }))
         unique.push_back(t);
-    std::stable_partition(unique.begin(), unique.end(),
-                          [](const auto& t) { return t.ros_type != "rosgraph_msgs/msg/Clock"; });
     topics = std::move(unique);
   }
 
@@ -121,7 +117,7 @@ int record(const std::vector<std::string>& argv) {
   if (best_effort) qos.reliability = core::QosProfile::Reliability::BestEffort;
 
   std::vector<std::shared_ptr<core::RawSubscription>> subs;
-  for (size_t i = 0; i < topics.size(); ++i) {
+  const auto subscribe = [&](size_t i) {
     const auto& t = topics[i];
     subs.push_back(context.create_raw_subscription(
         "rt" + t.ros_name, t.ros_type,
@@ -145,15 +141,17 @@ int record(const std::vector<std::string>& argv) {
           writer.write(static_cast<uint16_t>(ch.id), ch.sequence++, recv, sent, cdr.data(), cdr.size());
         },
         qos));
-  }
+  };
+  for (size_t i = 0; i < topics.size(); ++i) subscribe(i);
   if (!quiet)
     std::fprintf(stderr, "omni record: recording %zu topics into %s\n", topics.size(), files[0].c_str());
   if (ready_fd >= 0) {
-    const char byte = 'r';
-    if (::write(ready_fd, &byte, 1) != 1) std::perror("omni record: --ready-fd");
+    // "<readers>\n": omni launch --record makes the graph wait until it knows them all.
+    const std::string ready = std::to_string(subs.size()) + "\n";
+    if (::write(ready_fd, ready.data(), ready.size()) != static_cast<ssize_t>(ready.size()))
+      std::perror("omni record: --ready-fd");
     ::close(ready_fd);
   }
-
   const auto start = std::chrono::steady_clock::now();
   int exit_code = kExitOk;
   for (;;) {

@@ -43,15 +43,21 @@ double number(Args& args, const std::string& name, double fallback) {
   }
 }
 
-// A log, or a recording ("x.mcap" / "x.mcap:/ns") decoded into log rows.
+// A log, or a recording ("x.mcap", "x.mcap:/ns", or a crashed recorder's "x.mcap.active")
+// decoded into log rows.
 std::vector<bringup::LogRow> load_rows(const std::string& spec) {
-  const auto pos = spec.find(".mcap");
-  const bool recording = pos != std::string::npos &&
-                         (pos + 5 == spec.size() || spec[pos + 5] == ':');
-  if (!recording) return bringup::read_log(spec);
+  size_t end = std::string::npos;
+  for (const std::string suffix : {".mcap.active", ".mcap"}) {
+    const auto pos = spec.rfind(suffix);
+    if (pos != std::string::npos && (pos + suffix.size() == spec.size() || spec[pos + suffix.size()] == ':')) {
+      end = pos + suffix.size();
+      break;
+    }
+  }
+  if (end == std::string::npos) return bringup::read_log(spec);
 #ifdef OMNI_WITH_RECORDINGS
-  const std::string path = spec.substr(0, pos + 5);
-  const std::string ns = pos + 5 < spec.size() ? spec.substr(pos + 6) : "";
+  const std::string path = spec.substr(0, end);
+  const std::string ns = end < spec.size() ? spec.substr(end + 1) : "";
   const auto rec = bringup::mcap::read(path);
   if (!rec.complete)
     std::fprintf(stderr, "omni report: warning: %s: %s; using the messages it holds\n", path.c_str(),

@@ -307,8 +307,9 @@ pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& orig
 
 namespace {
 // --record: starts `omni record FILE --ns <every namespace>` and waits (up to 10 s) until it
-// has created its readers (one byte on a pipe). Returns its pid.
-pid_t start_recorder(const LaunchDescription& d, const LaunchOptions& o, const sigset_t& original_mask) {
+// has created its readers (it writes their number on a pipe). Returns its pid.
+pid_t start_recorder(const LaunchDescription& d, const LaunchOptions& o, const sigset_t& original_mask,
+                     size_t& readers) {
   std::vector<std::string> cmd = {o.self_exe, "record", o.record, "--quiet"};
   std::set<std::string> namespaces;
   for (const auto& p : d.processes) namespaces.insert(p.options.ns);
@@ -335,8 +336,9 @@ pid_t start_recorder(const LaunchDescription& d, const LaunchOptions& o, const s
   ::setpgid(pid, pid);
   ::close(fds[1]);
   pollfd pfd{fds[0], POLLIN, 0};
-  char byte = 0;
-  const bool ready = ::poll(&pfd, 1, 10000) == 1 && ::read(fds[0], &byte, 1) == 1;
+  char buf[32] = {0};
+  const bool ready = ::poll(&pfd, 1, 10000) == 1 && ::read(fds[0], buf, sizeof buf - 1) > 0 &&
+                     (readers = std::strtoul(buf, nullptr, 10)) > 0;
   ::close(fds[0]);
   if (!ready) {
     ::kill(pid, SIGKILL);
@@ -346,20 +348,12 @@ pid_t start_recorder(const LaunchDescription& d, const LaunchOptions& o, const s
   return pid;
 }
 
-// The lockstep simulator starts step 0 once its clock has min_clock_subscribers readers;
-// one more (the recorder's) makes the graph wait until the recorder is matched, so the
-// recording starts with the graph's first message.
-void wait_for_recorder(LaunchDescription& d) {
-  for (auto& p : d.processes) {
-    for (const auto& c : p.options.components) {
-      if (c.plugin != "plant") continue;
-      const std::string key = (c.node_name.empty() ? c.plugin : c.node_name) + ".lockstep.min_clock_subscribers";
-      int readers = 1;
-      for (const auto& ov : p.options.overrides)
-        if (ov.rfind(key + "=", 0) == 0) readers = std::atoi(ov.c_str() + key.size() + 1);
-      p.options.overrides.push_back(key + "=" + std::to_string(readers + 1));
-    }
-  }
+// Every process of the graph creates its DDS writers only once it has discovered the
+// recorder's readers (OMNI_WAIT_FOR_READERS, components/core/src/raw_transport.cpp): each
+// writer is then matched with the recorder as it is created, and the recording holds the
+// graph from its first message, whichever process a component runs in.
+void wait_for_recorder(LaunchDescription& d, size_t readers) {
+  for (auto& p : d.processes) p.env["OMNI_WAIT_FOR_READERS"] = "omni_record:" + std::to_string(readers);
 }
 }  // namespace
 
@@ -376,13 +370,14 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
   pid_t recorder = -1;
   int recorder_status = 0;
   if (!o.record.empty()) {
+    size_t readers = 0;
     try {
-      recorder = start_recorder(d, o, original);
+      recorder = start_recorder(d, o, original, readers);
     } catch (...) {
       ::sigprocmask(SIG_SETMASK, &original, nullptr);
       throw;
     }
-    wait_for_recorder(d);
+    wait_for_recorder(d, readers);
     if (o.verbose) std::fprintf(stderr, "omni launch: recording into %s (pid %d)\n", o.record.c_str(), recorder);
   }
 

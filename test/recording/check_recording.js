@@ -124,8 +124,15 @@ function sameArray(a, log, col, what) {
 // --- tests ------------------------------------------------------------------------
 const launchFile = path.join(opt.source, 'bringup/paper_container.yaml');
 
+// Both layouts: one container process, and one process per component (where a writer in
+// another process must also be matched with the recorder before its first sample).
 async function launchRecord() {
-  const dir = path.join(opt.work, 'launch_record');
+  for (const file of ['paper_container.yaml', 'paper_processes.yaml']) await launchRecordOne(file);
+}
+
+async function launchRecordOne(launchName) {
+  const launchFile = path.join(opt.source, 'bringup', launchName);
+  const dir = path.join(opt.work, 'launch_record', launchName);
   fs.rmSync(dir, { recursive: true, force: true });
   fs.mkdirSync(dir, { recursive: true });
   const file = path.join(dir, 'run.mcap');
@@ -185,7 +192,7 @@ async function launchRecord() {
   await run(['report', file, file, '--out', out], 'omni report on the recording');
   check(fs.readFileSync(path.join(out, 'intelligent.log')).equals(fs.readFileSync(path.join(dir, 'omni.log'))),
         'omni report: the log decoded from the recording differs from the controller\'s log');
-  console.log(`ok: ${messages.length} messages on ${Object.keys(expect).length} topics, ${n} steps equal to the log`);
+  console.log(`ok: ${launchName}: ${messages.length} messages on ${Object.keys(expect).length} topics, ${n} steps equal to the log`);
 }
 
 function pngSize(file) {

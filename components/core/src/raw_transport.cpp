@@ -2,7 +2,11 @@
 // bytes, for recorders and replayers. The TopicDataType below copies bytes instead of
 // (de)serialising a struct; it carries the generated type's DDS name and size bound, so
 // its endpoints match the typed endpoints of other participants.
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include "transport_impl.hpp"
 
@@ -42,6 +46,79 @@ class RawPubSubType : public dds::TopicDataType {
   void deleteData(void* data) override { delete static_cast<RawSample*>(data); }
   bool getKey(void*, rtps::InstanceHandle_t*, bool) override { return false; }
 };
+
+
+// --- OMNI_WAIT_FOR_READERS: a Context that starts only once a recorder is known ---------
+//
+// `omni launch --record` sets OMNI_WAIT_FOR_READERS=omni_record:N in the graph's processes.
+// Their Context constructor then waits (at most 10 s) until the participant named
+// omni_record with at least N readers has been discovered, before any writer exists. A
+// writer created after that is matched with the recorder's readers inside
+// create_datawriter(), so not even a component's first sample can miss the recording
+// (after the graph has started, a writer in another process may match a new reader only
+// many steps later).
+class ReaderGate : public dds::DomainParticipantListener {
+ public:
+  ReaderGate(std::string name, size_t readers) : name_(std::move(name)), readers_(readers) {}
+  void on_participant_discovery(dds::DomainParticipant*, rtps::ParticipantDiscoveryInfo&& info) override {
+    if (info.status != rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) return;
+    if (std::string(info.info.m_participantName.c_str()) != name_) return;
+    std::lock_guard<std::mutex> lk(mutex_);
+    named_.insert(info.info.m_guid.guidPrefix);
+    cv_.notify_all();
+  }
+  void on_subscriber_discovery(dds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) override {
+    if (info.status != rtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
+    std::lock_guard<std::mutex> lk(mutex_);
+    ++readers_of_[info.info.guid().guidPrefix];
+    cv_.notify_all();
+  }
+  bool wait(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lk(mutex_);
+    return cv_.wait_for(lk, timeout, [&] {
+      for (const auto& p : named_) {
+        auto it = readers_of_.find(p);
+        if (it != readers_of_.end() && it->second >= readers_) return true;
+      }
+      return false;
+    });
+  }
+  const std::string& name() const { return name_; }
+  size_t readers() const { return readers_; }
+
+ private:
+  const std::string name_;
+  const size_t readers_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::set<rtps::GuidPrefix_t> named_;
+  std::map<rtps::GuidPrefix_t, size_t> readers_of_;
+};
+
+dds::DomainParticipantListener* reader_gate_from_env() {
+  const char* env = std::getenv("OMNI_WAIT_FOR_READERS");
+  if (env == nullptr || *env == '\0') return nullptr;
+  const std::string v = env;
+  const auto colon = v.rfind(':');
+  char* end = nullptr;
+  const long n = colon == std::string::npos ? -1 : std::strtol(v.c_str() + colon + 1, &end, 10);
+  if (colon == 0 || n < 1 || end == nullptr || *end != '\0')
+    throw std::invalid_argument("OMNI_WAIT_FOR_READERS='" + v + "' is not PARTICIPANT_NAME:READER_COUNT");
+  // Kept for the life of the process: the participant may call it from a Fast DDS
+  // thread until it is deleted, and set_listener(nullptr) does not wait for that.
+  static std::mutex m;
+  static std::vector<std::unique_ptr<ReaderGate>> gates;
+  std::lock_guard<std::mutex> lk(m);
+  gates.push_back(std::make_unique<ReaderGate>(v.substr(0, colon), static_cast<size_t>(n)));
+  return gates.back().get();
+}
+
+void await_reader_gate(dds::DomainParticipantListener* listener) {
+  auto* gate = static_cast<ReaderGate*>(listener);
+  if (!gate->wait(std::chrono::seconds(10)))
+    std::fprintf(stderr, "omni: %s with %zu readers not discovered within 10 s (OMNI_WAIT_FOR_READERS); starting anyway\n",
+                 gate->name().c_str(), gate->readers());
+}
 
 namespace {
 const WireType& require_type(const std::string& ros_type) {

@@ -9,6 +9,7 @@
 #include <typeinfo>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
 #include "transport_impl.hpp"
@@ -271,6 +272,10 @@ void load_profile_file(dds::DomainParticipantFactory* factory, const std::string
 
 }  // namespace
 
+// raw_transport.cpp
+dds::DomainParticipantListener* reader_gate_from_env();
+void await_reader_gate(dds::DomainParticipantListener* gate);
+
 ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.intra_process) {
   domain_id = resolve_domain_id(options.domain_id);
   auto* factory = dds::DomainParticipantFactory::get_instance();
@@ -295,7 +300,10 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
   pqos.name(options.participant_name);
   pqos.user_data().data_vec(std::vector<rtps::octet>(options.user_data.begin(), options.user_data.end()));
 
-  participant = factory->create_participant(static_cast<dds::DomainId_t>(domain_id), pqos);
+  // OMNI_WAIT_FOR_READERS (raw_transport.cpp): a listener that sees discovery from the start.
+  dds::DomainParticipantListener* reader_gate = reader_gate_from_env();
+  participant = factory->create_participant(static_cast<dds::DomainId_t>(domain_id), pqos, reader_gate,
+                                            dds::StatusMask::none());
   if (participant == nullptr) {
     throw std::runtime_error("omni::core: cannot create DomainParticipant on domain " + std::to_string(domain_id));
   }
@@ -306,6 +314,7 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
     teardown();
     throw std::runtime_error("omni::core: cannot create DDS publisher/subscriber");
   }
+  if (reader_gate != nullptr) await_reader_gate(reader_gate);  // before any writer exists
 }
 
 ContextCore::~ContextCore() { teardown(); }
