@@ -189,6 +189,12 @@ class Subscription {
 //     thread and a slow executor never backs up the DDS history;
 //   * one Context cannot use a type both raw and typed (std::invalid_argument): the
 //     participant registers one TopicDataType per type name.
+//
+// Recording from the first message: a Context whose environment has
+// OMNI_WAIT_FOR_READERS=NAME:N waits in its constructor (at most 10 s) until it has
+// discovered the participant NAME with at least N readers, so that the writers it creates
+// afterwards are matched with them at creation. `omni launch --record` sets it to the
+// recorder ("omni_record:<readers>") in every process of the graph.
 
 struct WireType {
   std::string ros_name;   // "omni_msgs/msg/Reference"
