@@ -14,3 +14,5 @@ target_link_libraries(omni_components PUBLIC omni_params omni_middleware Threads
 add_subdirectory(bridges)
 target_sources(omni_components PRIVATE bridges/src/hardware_component.cpp)
 target_link_libraries(omni_components PUBLIC omni_bridges)
+# ROS 2 interop (components/ros): standard ROS 2 messages (odom, /tf, path).
+target_sources(omni_components PRIVATE ros/src/ros_adapter_component.cpp)

@@ -33,6 +33,47 @@ omni_generate_idl(
     omni_msgs/msg/GroundTruth.idl
     omni_msgs/msg/Trigger.idl)
 
+# Standard ROS 2 types (idl/std_msgs, geometry_msgs, nav_msgs, tf2_msgs; exactly
+# as ROS 2 defines them) for the ros_adapter. fastddsgen 2.3 applies IDL's
+# case-insensitive collision rule between a member and a type of the same
+# module ("Pose pose;" in geometry_msgs), which rosidl does not; so it gets
+# copies, made at configure time, in which exactly those members are written
+# as IDL escaped identifiers ("_pose" is the identifier "pose"): same names,
+# same wire, and the generated C++ accessors are still pose(). Those copies
+# also get include guards (see below).
+set(_omni_ros_idls
+  std_msgs/msg/Header.idl
+  geometry_msgs/msg/Point.idl
+  geometry_msgs/msg/Quaternion.idl
+  geometry_msgs/msg/Vector3.idl
+  geometry_msgs/msg/Pose.idl
+  geometry_msgs/msg/PoseWithCovariance.idl
+  geometry_msgs/msg/PoseStamped.idl
+  geometry_msgs/msg/Twist.idl
+  geometry_msgs/msg/TwistWithCovariance.idl
+  geometry_msgs/msg/Transform.idl
+  geometry_msgs/msg/TransformStamped.idl
+  nav_msgs/msg/Odometry.idl
+  nav_msgs/msg/Path.idl
+  tf2_msgs/msg/TFMessage.idl)
+set(_omni_ros_idl_root "${CMAKE_CURRENT_BINARY_DIR}/ros_idl")
+foreach(_rel IN LISTS _omni_ros_idls ITEMS builtin_interfaces/msg/Time.idl)
+  file(READ "${_omni_root}/idl/${_rel}" _text)
+  string(REGEX REPLACE "(::msg::Pose|::msg::Twist|::msg::Transform) (pose|twist|transform);" "\\1 _\\2;" _text "${_text}")
+  # Include guards too: Path includes Header directly and through PoseStamped,
+  # and fastddsgen rejects the repeated definition (rosidl does not).
+  string(MAKE_C_IDENTIFIER "OMNI_ROS_IDL_${_rel}" _guard)
+  string(TOUPPER "${_guard}" _guard)
+  file(CONFIGURE OUTPUT "${_omni_ros_idl_root}/${_rel}"
+       CONTENT "#ifndef ${_guard}\n#define ${_guard}\n${_text}#endif\n" @ONLY)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_omni_root}/idl/${_rel}")
+endforeach()
+omni_generate_idl(
+  TARGET omni_ros_msgs_cpp
+  IDL_ROOT "${_omni_ros_idl_root}"
+  IDLS ${_omni_ros_idls})
+target_link_libraries(omni_ros_msgs_cpp PUBLIC omni_msgs_cpp)
+
 add_library(omni_middleware STATIC
   src/transport.cpp
   src/message_types.cpp
@@ -45,6 +86,7 @@ target_include_directories(omni_middleware
   PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 # omni_msgs_cpp is PUBLIC: the public headers expose the message structs.
 # fastrtps is linked through it (the generated TypeSupport code needs it).
+target_link_libraries(omni_middleware PUBLIC omni_ros_msgs_cpp)
 target_link_libraries(omni_middleware PUBLIC omni_msgs_cpp Threads::Threads PRIVATE fastrtps fastcdr)
 
 set(OMNI_FASTDDS_LOOPBACK_PROFILE "${_omni_root}/config/fastdds_loopback.xml"

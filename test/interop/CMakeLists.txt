@@ -124,3 +124,58 @@ foreach(distro humble jazzy)
   set_tests_properties(interop.ros_discovery_info_${distro} PROPERTIES TIMEOUT 120
     ENVIRONMENT "ROS_DOMAIN_ID=${_domain};OMNI_ROS_DISTRO=${distro};CYCLONEDDS_URI=${OMNI_CYCLONE_LOOPBACK_URI};OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
 endforeach()
+
+# --- ros_adapter: standard ROS 2 messages (nav_msgs, tf2_msgs, geometry_msgs) --
+#   interop.ros_adapter: Odometry on rt/omni/odom, TFMessage on rt/tf, Path on
+#   rt/omni/reference_path, decoded by Cyclone, equal the controller's log.
+set(_std_idls
+  builtin_interfaces/msg/Time.idl
+  rosgraph_msgs/msg/Clock.idl
+  std_msgs/msg/Header.idl
+  geometry_msgs/msg/Point.idl
+  geometry_msgs/msg/Quaternion.idl
+  geometry_msgs/msg/Vector3.idl
+  geometry_msgs/msg/Pose.idl
+  geometry_msgs/msg/PoseWithCovariance.idl
+  geometry_msgs/msg/PoseStamped.idl
+  geometry_msgs/msg/Twist.idl
+  geometry_msgs/msg/TwistWithCovariance.idl
+  geometry_msgs/msg/Transform.idl
+  geometry_msgs/msg/TransformStamped.idl
+  nav_msgs/msg/Odometry.idl
+  nav_msgs/msg/Path.idl
+  tf2_msgs/msg/TFMessage.idl)
+set(_std_wrap ${CMAKE_CURRENT_BINARY_DIR}/dds_idl_std)
+set(_std_gen ${CMAKE_CURRENT_BINARY_DIR}/cyclone_gen_std)
+set(_wrapped "")
+set(_srcs "")
+set(_cs "")
+foreach(rel IN LISTS _std_idls)
+  list(APPEND _wrapped ${_std_wrap}/${rel})
+  list(APPEND _srcs ${_idl_root}/${rel})
+endforeach()
+add_custom_command(OUTPUT ${_wrapped}
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_dds_idl.py ${_idl_root} ${_std_wrap} ${_std_idls}
+  DEPENDS ${_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_dds_idl.py
+  COMMENT "standard ROS 2 IDL in ROS 2 dds_ naming for Cyclone DDS")
+foreach(rel IN LISTS _std_idls)
+  get_filename_component(_dir ${rel} DIRECTORY)
+  get_filename_component(_name ${rel} NAME_WE)
+  add_custom_command(OUTPUT ${_std_gen}/${_dir}/${_name}.c ${_std_gen}/${_dir}/${_name}.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_std_gen}/${_dir}
+    COMMAND ${OMNI_CYCLONE_IDLC} -l c -I ${_std_wrap} -o ${_std_gen}/${_dir} ${_std_wrap}/${rel}
+    DEPENDS ${_wrapped}
+    COMMENT "idlc ${rel} (standard)")
+  list(APPEND _cs ${_std_gen}/${_dir}/${_name}.c)
+endforeach()
+add_executable(cyclone_ros_adapter cyclone_ros_adapter.cpp ${_cs})
+target_include_directories(cyclone_ros_adapter PRIVATE ${_std_gen})
+target_link_libraries(cyclone_ros_adapter PRIVATE CycloneDDS::ddsc)
+set_source_files_properties(${_cs} PROPERTIES COMPILE_OPTIONS -w)
+add_test(NAME interop.ros_adapter
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_with_graph.sh
+          ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/omni ${CMAKE_CURRENT_SOURCE_DIR}/interop_ros_graph.yaml 2
+          ${CMAKE_CURRENT_BINARY_DIR}/ros_adapter
+          -- $<TARGET_FILE:cyclone_ros_adapter> /omni @LOG@ @READY@)
+set_tests_properties(interop.ros_adapter PROPERTIES TIMEOUT 120
+  ENVIRONMENT "ROS_DOMAIN_ID=76;CYCLONEDDS_URI=${OMNI_CYCLONE_LOOPBACK_URI};OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")

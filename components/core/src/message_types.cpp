@@ -10,6 +10,10 @@
 #include "omni_msgs/msg/TriggerPubSubTypes.h"
 #include "omni_msgs/msg/WheelCommandPubSubTypes.h"
 #include "rosgraph_msgs/msg/ClockPubSubTypes.h"
+#include "geometry_msgs/msg/TwistPubSubTypes.h"
+#include "nav_msgs/msg/OdometryPubSubTypes.h"
+#include "nav_msgs/msg/PathPubSubTypes.h"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "transport_impl.hpp"
 
 #include <cstring>

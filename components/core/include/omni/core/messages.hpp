@@ -20,6 +20,10 @@
 #include "omni_msgs/msg/Trigger.h"
 #include "omni_msgs/msg/WheelCommand.h"
 #include "rosgraph_msgs/msg/Clock.h"
+#include "geometry_msgs/msg/Twist.h"
+#include "nav_msgs/msg/Odometry.h"
+#include "nav_msgs/msg/Path.h"
+#include "tf2_msgs/msg/TFMessage.h"
 
 // X(package, Type): the C++ type is package::msg::Type and its fastddsgen
 // TopicDataType is package::msg::TypePubSubType.
@@ -32,6 +36,10 @@
   X(omni_msgs, GroundTruth)          \
   X(omni_msgs, Trigger)              \
   X(rosgraph_msgs, Clock)            \
+  X(nav_msgs, Odometry)              \
+  X(nav_msgs, Path)                  \
+  X(tf2_msgs, TFMessage)             \
+  X(geometry_msgs, Twist)            \
   X(builtin_interfaces, Time)
 
 namespace omni::core {
