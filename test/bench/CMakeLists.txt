@@ -2,3 +2,14 @@ find_package(benchmark REQUIRED)
 add_executable(omni_bench_algorithms bench_algorithms.cpp)
 target_link_libraries(omni_bench_algorithms PRIVATE omni_params benchmark::benchmark)
 target_compile_definitions(omni_bench_algorithms PRIVATE OMNI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# One-way hop latency (ours next to raw Fast DDS, in a container and between
+# processes under the three loopback profiles) and the paper scenario's wall time.
+if(TARGET omni_middleware AND TARGET omni)
+  add_executable(omni_bench_latency bench_latency.cpp)
+  target_include_directories(omni_bench_latency PRIVATE ${PROJECT_SOURCE_DIR}/test/middleware)
+  target_link_libraries(omni_bench_latency PRIVATE omni_middleware fastrtps fastcdr)
+  target_compile_definitions(omni_bench_latency PRIVATE OMNI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    OMNI_CLI="$<TARGET_FILE:omni>")
+  add_dependencies(omni_bench_latency omni)
+endif()

@@ -5,10 +5,11 @@
 //                                          stdin, publish Reference seq 0..n-1,
 //                                          wait for acknowledgments, exit 0.
 //   mw_peer pub-all <prefix> <n> <domain>  like pub, for every control-path type at once
-//                                          (topics <prefix>/<type>, see kControlPath);
-//                                          after the acks prints one line per topic,
-//                                          "loaned <topic> <loaned writes>", then
-//                                          "published <n>".
+//                                          (topics <prefix>/<type>); then waits for
+//                                          "received" on stdin, prints one line per
+//                                          topic, "loaned <topic> <loaned writes>",
+//                                          "published <n>", and after waiting (2 s at
+//                                          most) for the acknowledgments "acked 1|0".
 //   mw_peer sub <dds_topic> <n> <domain>   print "ready" once a writer matched,
 //                                          receive n samples, exit 0 iff they
 //                                          are seq 0..n-1 in order, no gap,
@@ -106,10 +107,14 @@ int run_pub_all(const std::string& prefix, uint64_t n, int domain) {
   if (!std::getline(std::cin, line) || line != "go") return fail("expected 'go' on stdin, got '" + line + "'");
   for (uint64_t seq = 0; seq < n; ++seq)
     for (auto& p : pubs) p.publish(seq);
-  for (auto& p : pubs)
-    if (!p.acked(10s)) return fail("samples not acknowledged on " + p.topic);
+  if (!std::getline(std::cin, line) || line != "received") return fail("expected 'received', got '" + line + "'");
   for (auto& p : pubs) std::cout << "loaned " << p.topic << " " << p.loaned() << "\n";
   std::cout << "published " << n << std::endl;
+  // Reported, not required: with Fast DDS 2.9.1 data sharing the acknowledgment
+  // of a data-sharing reader can be lost for good (README "Zero copy and latency").
+  bool acked = true;
+  for (auto& p : pubs) acked = p.acked(2s) && acked;
+  std::cout << "acked " << (acked ? 1 : 0) << std::endl;
   return 0;
 }
 

@@ -35,6 +35,14 @@ inline omni::core::ContextOptions test_options(const std::string& name, int doma
   return o;
 }
 
+// True when the run uses a profile with Fast DDS data sharing on
+// (config/fastdds_datasharing.xml), where acknowledgments from data-sharing
+// readers are not reliable with Fast DDS 2.9.1 (README "Zero copy and latency").
+inline bool data_sharing_profile() {
+  const char* env = std::getenv("OMNI_FASTDDS_PROFILE");
+  return env != nullptr && std::string(env).find("datasharing") != std::string::npos;
+}
+
 // Unique DDS topic per test process and test, so stale peers never match.
 inline std::string unique_topic(const std::string& base) {
   return "rt/omni_test_" + std::to_string(::getpid()) + "/" + base;

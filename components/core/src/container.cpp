@@ -4,7 +4,10 @@
 #include <signal.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <ctime>
 #include <set>
 #include <thread>
@@ -94,6 +97,7 @@ struct Loaded {
 }  // namespace
 
 int run_container(const ContainerOptions& options) {
+  const auto t_entry = std::chrono::steady_clock::now();  // OMNI_DEBUG_COUNTERS timing
   check_container(options);  // refuse bad input before any DDS entity exists
   SignalWatcher signals;
   ContextOptions co;
@@ -131,12 +135,35 @@ int run_container(const ContainerOptions& options) {
       }
     });
   }
+  const auto t_spin = std::chrono::steady_clock::now();
   context.spin();
+  const auto t_spin_end = std::chrono::steady_clock::now();
   timers.stop();
   for (auto& l : loaded) {
     if (l.node->state() == LifecycleState::Active) l.component->on_deactivate();
     l.component->on_shutdown();
     l.node->set_state(LifecycleState::Finalized);
+  }
+  // OMNI_DEBUG_COUNTERS=1: what the middleware did with every published sample
+  // (loaned DDS writes, serialisations, intra-process only), for zero-copy checks.
+  if (const char* dbg = std::getenv("OMNI_DEBUG_COUNTERS"); dbg != nullptr && std::string(dbg) == "1") {
+    std::fprintf(stderr, "%s", debug::format_counters().c_str());
+    // Where the wall time goes: entry -> spin (Context + components), spin ->
+    // first publish (discovery / matching wait), first -> last publish (the
+    // run), last publish -> spin end (acknowledgment waits), spin end -> here.
+    const auto ms = [](std::chrono::steady_clock::time_point a, int64_t b_ns) {
+      return b_ns == 0 ? -1.0 : (static_cast<double>(b_ns) - static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(a.time_since_epoch()).count())) / 1e6;
+    };
+    const auto ns_of = [](std::chrono::steady_clock::time_point t) {
+      return static_cast<int64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count());
+    };
+    const int64_t first = debug::first_publish_steady_ns(), last = debug::last_publish_steady_ns();
+    std::fprintf(stderr,
+                 "omni-timing %s setup_ms=%.1f wait_first_publish_ms=%.1f run_ms=%.1f after_last_publish_ms=%.1f "
+                 "shutdown_ms=%.1f\n",
+                 options.name.c_str(), ms(t_entry, ns_of(t_spin)), ms(t_spin, first), first ? (last - first) / 1e6 : -1.0,
+                 ms(std::chrono::steady_clock::time_point(std::chrono::nanoseconds(last)), ns_of(t_spin_end)),
+                 ms(t_spin_end, ns_of(std::chrono::steady_clock::now())));
   }
   const int sig = signals.signal.load();
   if (sig != 0) {

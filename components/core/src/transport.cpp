@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 #include <typeinfo>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -104,6 +105,8 @@ namespace detail {
 std::atomic<uint64_t> g_serialize_calls{0};
 std::atomic<uint64_t> g_deserialize_calls{0};
 std::atomic<uint64_t> g_loaned_writes{0};
+std::atomic<int64_t> g_first_publish_ns{0};
+std::atomic<int64_t> g_last_publish_ns{0};
 
 namespace {
 std::mutex g_topic_counters_mutex;
@@ -122,6 +125,9 @@ std::shared_ptr<TopicCounters> topic_counters(const std::string& topic) {
 }  // namespace detail
 
 namespace debug {
+int64_t first_publish_steady_ns() { return detail::g_first_publish_ns.load(); }
+int64_t last_publish_steady_ns() { return detail::g_last_publish_ns.load(); }
+
 std::vector<TopicWriteCounters> topic_write_counters() {
   std::lock_guard<std::mutex> lk(detail::g_topic_counters_mutex);
   std::vector<TopicWriteCounters> out;
@@ -249,6 +255,22 @@ int resolve_domain_id(int requested) {
   return 0;
 }
 
+// How long an idle executor polls before it blocks (ContextOptions::executor_spin_us).
+constexpr int kDefaultExecutorSpinUs = 0;
+
+int resolve_spin_us(int requested) {
+  if (requested >= 0) return requested;
+  if (const char* env = std::getenv("OMNI_EXECUTOR_SPIN_US"); env != nullptr && *env != '\0') {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end == nullptr || *end != '\0' || v < 0 || v > 1000000) {
+      throw std::invalid_argument(std::string("OMNI_EXECUTOR_SPIN_US='") + env + "' is not a number of microseconds in [0, 1000000]");
+    }
+    return static_cast<int>(v);
+  }
+  return kDefaultExecutorSpinUs;
+}
+
 // Profile files are loaded once per process: the factory is a singleton and
 // reloading would only re-register the same profiles.
 std::mutex g_profile_mutex;
@@ -278,6 +300,7 @@ void await_reader_gate(dds::DomainParticipantListener* gate);
 
 ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.intra_process) {
   domain_id = resolve_domain_id(options.domain_id);
+  spin_us = resolve_spin_us(options.executor_spin_us);
   auto* factory = dds::DomainParticipantFactory::get_instance();
 
   std::string profile_file = options.profile_file;
@@ -443,6 +466,7 @@ void ContextCore::post(std::function<void()> task) {
   std::lock_guard<std::mutex> q(queue_mutex);
   if (is_shutdown) return;
   queue.push_back(QueueItem{std::move(task), {}});
+  queue_size.store(queue.size(), std::memory_order_release);
   queue_cv.notify_one();
 }
 
@@ -450,12 +474,33 @@ void ContextCore::shutdown() {
   {
     std::lock_guard<std::mutex> q(queue_mutex);
     is_shutdown = true;
+    shutdown_flag.store(true, std::memory_order_release);
   }
   queue_cv.notify_all();
 }
 
 // Runs one item. Returns false on timeout or shutdown.
+void ContextCore::poll_for_work(std::chrono::steady_clock::time_point deadline, bool forever) {
+  if (spin_us <= 0 || queue_size.load(std::memory_order_acquire) > 0) return;
+  auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(spin_us);
+  if (!forever && deadline < until) until = deadline;
+  for (unsigned i = 0;; ++i) {
+    if (queue_size.load(std::memory_order_acquire) > 0 || shutdown_flag.load(std::memory_order_acquire)) return;
+    if ((i & 15u) == 15u) {
+      if (std::chrono::steady_clock::now() >= until) return;
+      // Let Fast DDS's receive thread (or another process) have this core: on
+      // a 2-core machine a pure busy loop would delay the very sample we wait for.
+      std::this_thread::yield();
+    } else {
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    }
+  }
+}
+
 bool ContextCore::run_one(std::chrono::steady_clock::time_point deadline, bool forever) {
+  poll_for_work(deadline, forever);
   std::unique_lock<std::mutex> lock(queue_mutex);
   for (;;) {
     auto ready = [&] { return is_shutdown || !queue.empty(); };
@@ -467,6 +512,7 @@ bool ContextCore::run_one(std::chrono::steady_clock::time_point deadline, bool f
     if (is_shutdown) return false;
     QueueItem item = std::move(queue.front());
     queue.pop_front();
+    queue_size.store(queue.size(), std::memory_order_release);
     if (item.task) {
       lock.unlock();
       item.task();

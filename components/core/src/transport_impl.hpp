@@ -2,6 +2,8 @@
 // (with transport.cpp / message_types.cpp) that sees Fast DDS.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstring>
@@ -46,6 +48,16 @@ using Duration_t = eprosima::fastrtps::Duration_t;  // seconds + nanosec (DDS du
 extern std::atomic<uint64_t> g_serialize_calls;
 extern std::atomic<uint64_t> g_deserialize_calls;
 extern std::atomic<uint64_t> g_loaned_writes;
+extern std::atomic<int64_t> g_first_publish_ns;
+extern std::atomic<int64_t> g_last_publish_ns;
+inline void note_publish_time() {
+  const int64_t t =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  int64_t zero = 0;
+  if (g_first_publish_ns.load(std::memory_order_relaxed) == 0)
+    g_first_publish_ns.compare_exchange_strong(zero, t, std::memory_order_relaxed);
+  g_last_publish_ns.store(t, std::memory_order_relaxed);
+}
 
 // Per-topic write counters (debug::topic_write_counters); one entry per DDS
 // topic name for the life of the process, shared by its publishers.
@@ -297,11 +309,19 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   std::deque<QueueItem> queue;
   bool is_shutdown = false;
   std::atomic<bool> spinning{false};
+  // Lock-free view of `queue.size()` and `is_shutdown` for the executor's
+  // poll before it blocks (ContextOptions::executor_spin_us).
+  std::atomic<size_t> queue_size{0};
+  std::atomic<bool> shutdown_flag{false};
+  int spin_us = 0;
   // Called with queue_mutex held by subscriptions after adding a pending message.
   void push_token_locked(std::weak_ptr<SubscriptionBase> sub) {
     queue.push_back(QueueItem{nullptr, std::move(sub)});
+    queue_size.store(queue.size(), std::memory_order_release);
     queue_cv.notify_one();
   }
+  // Polls until work is queued, shutdown, `spin_us` elapsed or `deadline`.
+  void poll_for_work(std::chrono::steady_clock::time_point deadline, bool forever);
   void post(std::function<void()> task);
   bool run_one(std::chrono::steady_clock::time_point deadline, bool forever);
   void shutdown();
@@ -595,6 +615,7 @@ void PublisherImpl<T>::publish(const T& msg) {
   if (detached_.load()) return;  // Context (or this publisher) torn down
   published_.fetch_add(1, std::memory_order_relaxed);
   counters_->published.fetch_add(1, std::memory_order_relaxed);
+  note_publish_time();
   if (core_->intra_process) {
     auto subs = core_->local_subscriptions(topic_);
     if (subs && !subs->empty()) {

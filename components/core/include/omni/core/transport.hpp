@@ -94,6 +94,13 @@ struct ContextOptions {
   std::string profile_name;              // participant profile in that file; "" -> its default profile
   bool intra_process = true;             // co-located publishers hand messages to local subscriptions without serialisation
   std::string user_data = "enclave=/;";  // participant USER_DATA; ROS 2 (rmw_fastrtps) announces its enclave this way
+  // Executor: before blocking for work, poll the queue for up to this many
+  // microseconds (yielding the CPU to other runnable threads meanwhile). A
+  // sample from another process then reaches the callback without a second
+  // thread wake-up (Fast DDS's receive thread -> this thread), which costs as
+  // much as the hop itself on a small machine. -1: env OMNI_EXECUTOR_SPIN_US,
+  // else the default (kDefaultExecutorSpinUs); 0: always block.
+  int executor_spin_us = -1;
   // ROS 2 graph presence (ros_discovery_info, see Context::add_ros_node): which
   // distribution's rmw_dds_common layout to publish. "humble" (24-byte Gid;
   // also foxy, galactic), "jazzy" (16-byte Gid; also iron, kilted, rolling), "off".
@@ -337,9 +344,14 @@ struct TopicWriteCounters {
   uint64_t published = 0;      // publish() calls
   uint64_t dds_loaned = 0;     // written to DDS from a loaned sample (no serialisation)
   uint64_t dds_serialized = 0; // written to DDS through TopicDataType::serialize
-  uint64_t intra_only = 0;     // handed to local subscriptions only, never reached DDS
+  uint64_t intra_only = 0;     // not written to DDS: no reader outside this participant (local ones got it intra-process)
 };
 std::vector<TopicWriteCounters> topic_write_counters();
+// steady_clock (ns since its epoch) of this process's first and latest
+// Publisher::publish() call; 0 before the first one. For start-up/run/teardown
+// breakdowns (OMNI_DEBUG_COUNTERS=1 in omni container).
+int64_t first_publish_steady_ns();
+int64_t last_publish_steady_ns();
 // One line per topic plus the process totals, for OMNI_DEBUG_COUNTERS=1 prints:
 //   "omni-counters topic=rt/omni/reference published=24001 loaned=24001 serialized=0 intra_only=0"
 //   "omni-counters total serialize=0 deserialize=48002 loaned=24001"
