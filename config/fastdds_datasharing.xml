@@ -16,11 +16,20 @@
   * Transports: SHM first, then UDPv4 on 127.0.0.1 (discovery, and every
     reader the SHM transport cannot reach). No multicast; unicast initial
     peers on loopback (see fastdds_loopback.xml).
-  * Fast DDS 2.9.1 caveat, see README "Zero copy and latency": a RELIABLE
-    writer's acknowledgments from data-sharing readers travel as ACKNACKs
-    over the transport after the writer's heartbeats; this profile keeps
-    the middleware's 50 ms heartbeat so wait_for_acknowledgments() always
-    converges.
+  * Fast DDS 2.9.1 caveat (why this is not the default profile): a RELIABLE
+    writer's wait_for_acknowledgments() to a data-sharing reader in another
+    process can time out for good although the reader received every
+    sample. Reproduced on this 2-core machine under load (load average
+    10-17): ZeroCopy.EveryControlPathTopicBetweenProcessesUsesLoanedSamples,
+    7 writers in a child process, 200 samples each, all received in order by
+    the parent, yet a 10 s wait_for_acknowledgments() failed on one of the 7
+    topics in 4 of 8 runs; never with fastdds_loopback.xml or
+    fastdds_udp_loopback.xml. Consistent with StatefulWriter in 2.9: the
+    periodic heartbeat (50 ms here) goes to transport locators only, while
+    data-sharing readers are notified through shared memory, so a lost or
+    never-sent ACKNACK is not repaired. Everything else (delivery, order,
+    loans) works; a graph run with this profile can spend up to the 2 s
+    acknowledgment wait of Node::finished() at exit.
 
   Used via OMNI_FASTDDS_PROFILE=<path> or ContextOptions::profile_file.
 -->

@@ -15,7 +15,10 @@
     when the processes are slow (reproduced under AddressSanitizer in the
     MultiProcess tests; gone with data sharing off and SHM transport on).
     Same-host traffic still avoids the network stack through the SHM
-    transport. Revisit together with loan_sample() zero copy.
+    transport. Re-checked with loan_sample() zero copy in place: still
+    reproducible without ASan under CPU load (see fastdds_datasharing.xml,
+    which turns data sharing on for zero copy through shared memory). Every
+    DDS write of the middleware uses a loaned sample in both profiles.
   * A user on a real network does not load this file (or sets
     OMNI_FASTDDS_PROFILE to another one) and gets Fast DDS defaults.
 
