@@ -46,7 +46,7 @@ hardware:
       address: 127.0.0.1          # the robot's address (its REST API on port 80)
       port: 80
       resend_rate: 20.0           # Hz: the robot stops by itself after 200 ms without a command
-      poll_rate: 20.0             # Hz: odometry, bumper, distance sensors
+      poll_rate: 50.0             # Hz: odometry, bumper, distance sensors (a pose is <= 20 ms old)
       connect_timeout_ms: 100.0
       request_timeout_ms: 100.0
       max_consecutive_failures: 3
@@ -77,7 +77,7 @@ controller:
     lambda: [1.0, 1.0, 1.0]
     rbf:
       gamma: [0.5, 0.5, 3.0]
-      eta: [5.0, 5.0, 5.0]      # the study's 30-35 diverge with one Euler step of Eq. 24 per 0.2 s (README)
+      eta: [2.0, 2.0, 2.0]      # the study's 30-35 diverge with one Euler step of Eq. 24 per 0.2 s (README)
       weight_bound: [10.0, 10.0, 10.0]
       projection: true
     torque_to_speed:

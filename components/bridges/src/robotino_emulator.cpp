@@ -354,6 +354,8 @@ void RobotinoEmulator::inject(const EmulatorFault& fault) {
 
 std::string RobotinoEmulator::state_json() const { return impl_->state_json(); }
 
+double RobotinoEmulator::robot_time() const { return impl_->now_robot(); }
+
 std::string RobotinoEmulator::summary() const {
   auto& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);

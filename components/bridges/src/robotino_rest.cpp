@@ -338,10 +338,10 @@ void RobotinoRest::write(const HardwareCommand& c) {
   m.last_write = Clock::now();
   m.have_command = true;
   m.watchdog_tripped = false;
-  if (m.stop_requested) {
-    m.urgent = true;
-    m.wake.notify_all();
-  }
+  // A new set point goes out now, not at the next re-send tick (that would add up to a
+  // quarter of the control period of dead time).
+  m.urgent = true;
+  m.wake.notify_all();
 }
 
 void RobotinoRest::raise_fault(Fault f) {

@@ -63,6 +63,7 @@ class RobotinoEmulator {
   int port() const;
   void inject(const EmulatorFault& fault);
   std::string state_json() const;
+  double robot_time() const;  // s since start()
   std::string summary() const;
 
  private:

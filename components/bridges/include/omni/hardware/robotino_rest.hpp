@@ -34,7 +34,7 @@ struct RobotinoRestConfig {
   int port = 80;
   double time_scale = 1.0;        // robot seconds per wall second (an emulator may run faster)
   double resend_rate = 20.0;      // Hz (robot time): drive commands between control updates
-  double poll_rate = 20.0;        // Hz (robot time): odometry, bumper, distance sensors
+  double poll_rate = 50.0;        // Hz (robot time): odometry, bumper, distance sensors (pose age <= 20 ms)
   double connect_timeout_ms = 100.0;  // wall clock, every request
   double request_timeout_ms = 100.0;  // wall clock, read and write of every request
   int max_consecutive_failures = 3;   // on one endpoint -> communication fault

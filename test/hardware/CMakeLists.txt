@@ -1,0 +1,16 @@
+# The hardware boundary: the Robotino REST bridge against the emulator (real HTTP on
+# 127.0.0.1), conversions and limits (omni_hardware_unit_tests), and the whole graph
+# against the emulator in separate processes (omni_hardware_graph_tests). Label: hardware.
+add_executable(omni_hardware_unit_tests test_hardware_unit.cpp)
+target_link_libraries(omni_hardware_unit_tests PRIVATE omni_bridges omni_params GTest::gtest_main)
+target_compile_definitions(omni_hardware_unit_tests PRIVATE ${OMNI_TEST_DEFS})
+gtest_discover_tests(omni_hardware_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS hardware)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_hardware_graph.cpp)
+  add_executable(omni_hardware_graph_tests test_hardware_graph.cpp)
+  target_link_libraries(omni_hardware_graph_tests PRIVATE omni_components GTest::gtest_main)
+  target_compile_definitions(omni_hardware_graph_tests PRIVATE ${OMNI_TEST_DEFS}
+    OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+  add_dependencies(omni_hardware_graph_tests omni)
+  gtest_discover_tests(omni_hardware_graph_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS hardware)
+endif()

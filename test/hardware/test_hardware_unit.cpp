@@ -1,0 +1,456 @@
+// The hardware boundary without DDS: the rpm <-> body velocity conversion against the
+// appendix, the motion limits, the parsers, the phi unwrapper, the mock, the launch files;
+// and the Robotino REST bridge against the emulator over real HTTP on 127.0.0.1, one
+// injected fault at a time, each with its documented reaction and count.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "omni/hardware/hardware_interface.hpp"
+#include "omni/hardware/robotino_emulator.hpp"
+#include "omni/hardware/robotino_kinematics.hpp"
+#include "omni/hardware/robotino_rest.hpp"
+
+using namespace omni;
+using namespace omni::hardware;
+using namespace std::chrono_literals;
+
+namespace {
+
+// T_r(phi) exactly as printed in the paper's appendix (Eqs. 29-37), written out here
+// independently of the library.
+model::Mat3 appendix_T_r(double phi) {
+  const double r = 0.051, l = 0.294, b = M_PI / 3.0;
+  const double den = std::cos(2 * b) - 1, cb1 = std::cos(b) + 1;
+  model::Mat3 t;
+  t << r * (std::sin(b - phi) + std::sin(phi)) / den, r * std::sin(phi) / cb1, r * (std::sin(phi) - std::sin(b + phi)) / den,
+      r * (std::cos(b - phi) - std::cos(phi)) / den, -r * std::cos(phi) / cb1, r * (std::cos(b + phi) - std::cos(phi)) / den,
+      r / (2 * l * cb1), r * std::cos(b) / (l * cb1), r / (2 * l * cb1);
+  return t;
+}
+
+Vec3 rotate_by(double a, const Vec3& v) {
+  return Vec3(std::cos(a) * v(0) - std::sin(a) * v(1), std::sin(a) * v(0) + std::cos(a) * v(1), v(2));
+}
+
+template <class F>
+bool eventually(F f, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (f()) return true;
+    std::this_thread::sleep_for(5ms);
+  }
+  return f();
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Cmd {
+  double mono, t;
+  Vec3 v;
+};
+std::vector<Cmd> read_commands(const std::string& path) {
+  std::vector<Cmd> out;
+  std::ifstream in(path);
+  std::string kind;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    ls >> kind;
+    if (kind != "cmd") continue;
+    Cmd c;
+    ls >> c.mono >> c.t >> c.v(0) >> c.v(1) >> c.v(2);
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ conversion
+TEST(Conversion, RpmToRobotVelocityIsEq10RotatedIntoTheRobotFrame) {
+  DriveKinematics k;
+  for (double phi : {0.0, 0.4, -1.3, 2.9, 7.0}) {
+    for (const Vec3 rpm : {Vec3(1000, 0, 0), Vec3(0, -2500, 0), Vec3(300, 1200, -3000), Vec3(-3600, 3600, 17)}) {
+      const Vec3 omega = rpm / 16.0 * (2 * M_PI / 60.0);  // through the 16:1 gearbox, rad/s
+      const Vec3 q_dot = appendix_T_r(phi) * omega;        // Eq. 10, inertial frame
+      const Vec3 expected = rotate_by(-phi, q_dot);
+      const Vec3 v = rpm_to_robot_velocity(k, rpm, phi);
+      EXPECT_LT((v - expected).norm(), 1e-12) << "phi " << phi << " rpm " << rpm.transpose();
+      // ... and back: the inverse of the appendix matrix.
+      const Vec3 back = robot_velocity_to_rpm(k, v, phi);
+      EXPECT_LT((back - rpm).norm(), 1e-8) << "phi " << phi;
+      const Vec3 direct = appendix_T_r(phi).inverse() * rotate_by(phi, v) * 16.0 * 60.0 / (2 * M_PI);
+      EXPECT_LT((back - direct).norm(), 1e-8);
+    }
+  }
+}
+
+TEST(Conversion, PhysicalSanity) {
+  DriveKinematics k;
+  // Equal wheel speeds turn the robot on the spot: phi_dot = r omega / l.
+  const Vec3 v = rpm_to_robot_velocity(k, Vec3(1600, 1600, 1600), 0.3);
+  const double omega_wheel = 100.0 * 2 * M_PI / 60.0;
+  EXPECT_NEAR(v(0), 0.0, 1e-12);
+  EXPECT_NEAR(v(1), 0.0, 1e-12);
+  EXPECT_NEAR(v(2), 0.051 * omega_wheel / 0.294, 1e-12);
+  // The robot-frame velocity does not depend on the heading (T_r(phi) = R(phi) T_r(0)).
+  const Vec3 rpm(500, -1200, 2200);
+  EXPECT_LT((rpm_to_robot_velocity(k, rpm, 0.0) - rpm_to_robot_velocity(k, rpm, 2.2)).norm(), 1e-12);
+  // Set points beyond the +-3600 rpm clamp are clamped, as on the robot.
+  EXPECT_LT((rpm_to_robot_velocity(k, Vec3(9000, -9000, 100), 0.0) -
+             rpm_to_robot_velocity(k, Vec3(3600, -3600, 100), 0.0)).norm(), 1e-12);
+}
+
+TEST(Limits, SpeedAndAccelerationAreEnforced) {
+  MotionLimits l;  // 0.3 m/s, 1 rad/s, 0.5 m/s^2, 2 rad/s^2
+  bool limited = false;
+  // Speed: the xy vector is scaled (direction kept), omega clipped.
+  Vec3 v = limit_velocity(l, Vec3(3.0, 4.0, -5.0), Vec3(3.0, 4.0, -5.0) * 0.06, 0.0, &limited);
+  EXPECT_TRUE(limited);
+  EXPECT_NEAR(std::hypot(v(0), v(1)), 0.3, 1e-12);
+  EXPECT_NEAR(v(0) / v(1), 0.75, 1e-12);
+  EXPECT_DOUBLE_EQ(v(2), -1.0);
+  // Acceleration: from rest, 0.05 s allows 0.025 m/s and 0.1 rad/s.
+  v = limit_velocity(l, Vec3(0.2, 0.0, 0.8), Vec3::Zero(), 0.05, &limited);
+  EXPECT_TRUE(limited);
+  EXPECT_NEAR(v(0), 0.025, 1e-12);
+  EXPECT_NEAR(v(2), 0.1, 1e-12);
+  // Inside every limit nothing changes.
+  v = limit_velocity(l, Vec3(0.1, 0.01, 0.2), Vec3(0.1, 0.0, 0.2), 0.05, &limited);
+  EXPECT_FALSE(limited);
+  EXPECT_DOUBLE_EQ(v(1), 0.01);
+}
+
+// ------------------------------------------------------------------ parsing, unwrap, mock
+TEST(Parsing, OdometryBumperDistances) {
+  OdometryReading o;
+  bool nf = false;
+  EXPECT_TRUE(parse_odometry("[1.5, -2, 3.1, 0.1, 0.2, 0.3, 42]", &o, &nf));
+  EXPECT_EQ(o.seq, 42u);
+  EXPECT_DOUBLE_EQ(o.y, -2.0);
+  EXPECT_FALSE(parse_odometry("[1.5, -2, 3.1, 0.1, 0.2, 0.3]", &o, &nf));  // wrong length
+  EXPECT_FALSE(nf);
+  EXPECT_FALSE(parse_odometry("[1.5, -2, 3.1, 0.1, 0.2, 0.3, 4", &o, &nf));  // malformed
+  EXPECT_FALSE(parse_odometry("{\"x\": 1}", &o, &nf));
+  EXPECT_FALSE(parse_odometry("[1, 2, \"3\", 4, 5, 6, 7]", &o, &nf));
+  EXPECT_FALSE(parse_odometry("[1, 2, 3, 4, 5, 6, 7.5]", &o, &nf));  // a counter is whole
+  EXPECT_FALSE(parse_odometry("", &o, &nf));
+  EXPECT_FALSE(parse_odometry("[null, 2, 3, 4, 5, 6, 7]", &o, &nf));  // NaN serialises as null
+  EXPECT_TRUE(nf);
+  EXPECT_FALSE(parse_odometry("[1e999, 2, 3, 4, 5, 6, 7]", &o, &nf));  // out of range: refused
+  bool pressed = true;
+  EXPECT_TRUE(parse_bumper("{\"value\": false}", &pressed));
+  EXPECT_FALSE(pressed);
+  EXPECT_FALSE(parse_bumper("{\"value\": 1}", &pressed));
+  EXPECT_FALSE(parse_bumper("[true]", &pressed));
+  std::vector<double> d;
+  EXPECT_TRUE(parse_distances("[0.1,0.2,0.3,0.4,0.41,0.41,0.41,0.41,0.05]", &d, &nf));
+  EXPECT_DOUBLE_EQ(d[8], 0.05);
+  EXPECT_FALSE(parse_distances("[0.1,0.2]", &d, &nf));
+}
+
+TEST(Unwrap, JumpsOfMoreThanPiAreWraps) {
+  AngleUnwrapper u;
+  double last = 0;
+  // A robot turning at 0.7 rad per sample through +-pi several times.
+  for (int i = 0; i < 40; ++i) {
+    const double truth = 0.2 + 0.7 * i;
+    last = u(std::remainder(truth, 2 * M_PI));
+    EXPECT_NEAR(last, truth, 1e-9) << i;
+  }
+  AngleUnwrapper down;
+  for (int i = 0; i < 40; ++i) EXPECT_NEAR(down(std::remainder(-0.5 * i, 2 * M_PI)), -0.5 * i, 1e-9);
+}
+
+TEST(Mock, ReadWriteActivateAndFaults) {
+  DriveKinematics k;
+  MockHardware mock([k](const Vec3& rpm) { return rpm_to_robot_velocity(k, rpm, 0.0); });
+  EXPECT_FALSE(mock.read(0.0).valid);  // inactive
+  mock.refuse_activation(true);
+  std::string error;
+  EXPECT_FALSE(mock.activate(&error));
+  EXPECT_FALSE(error.empty());
+  mock.refuse_activation(false);
+  ASSERT_TRUE(mock.activate(&error));
+  const Vec3 rpm = robot_velocity_to_rpm(k, Vec3(0.1, 0.0, 0.0), 0.0);
+  mock.write({rpm, Vec3::Zero(), false});
+  mock.read(0.0);
+  const PoseSample s = mock.read(2.0);
+  EXPECT_TRUE(s.valid);
+  EXPECT_NEAR(s.q(0), 0.2, 1e-9);
+  mock.raise_fault(Fault::Bumper);
+  EXPECT_EQ(mock.status().fault, Fault::Bumper);
+  mock.write({rpm, Vec3::Zero(), false});  // ignored while the fault is latched
+  EXPECT_EQ(mock.velocity().norm(), 0.0);
+  mock.reset_fault();
+  mock.write({rpm, Vec3::Zero(), false});
+  EXPECT_GT(mock.velocity().norm(), 0.0);
+  mock.fail_next_reads(1);
+  EXPECT_FALSE(mock.read(3.0).valid);
+  EXPECT_TRUE(mock.read(3.1).valid);
+}
+
+TEST(EmulatorFaults, SpecsParseAndBadOnesAreRefused) {
+  const auto f = parse_emulator_fault("status500:odometry:3@10.5");
+  EXPECT_EQ(f.kind, "status500");
+  EXPECT_EQ(f.count, 3);
+  EXPECT_DOUBLE_EQ(f.at, 10.5);
+  EXPECT_EQ(parse_emulator_fault("bumper@2").kind, "bumper");
+  for (const char* bad : {"explode", "nan:wheels", "drop:odometry:0", "drop:odometry:x", "latency@soon", "drop:a:1:2"})
+    EXPECT_THROW(parse_emulator_fault(bad), std::invalid_argument) << bad;
+}
+
+// ------------------------------------------------------------------ launch files
+TEST(LaunchFiles, RobotAndSimDifferOnlyInThePlantProcess) {
+  const YAML::Node sim = YAML::LoadFile(std::string(OMNI_SOURCE_DIR) + "/bringup/sim_realtime.yaml");
+  const YAML::Node robot = YAML::LoadFile(std::string(OMNI_SOURCE_DIR) + "/bringup/robot_realtime.yaml");
+  EXPECT_EQ(YAML::Dump(sim["arguments"]), YAML::Dump(robot["arguments"]));
+  ASSERT_EQ(sim["processes"].size(), robot["processes"].size());
+  std::vector<size_t> differing;
+  for (size_t i = 0; i < sim["processes"].size(); ++i)
+    if (YAML::Dump(sim["processes"][i]) != YAML::Dump(robot["processes"][i])) differing.push_back(i);
+  ASSERT_EQ(differing.size(), 1u);
+  const YAML::Node s = sim["processes"][differing[0]], r = robot["processes"][differing[0]];
+  EXPECT_EQ(s["plugin"].as<std::string>(), "plant");
+  EXPECT_EQ(r["plugin"].as<std::string>(), "robot_bridge");
+  for (const char* key : {"name", "type", "namespace", "parameters"})
+    EXPECT_EQ(YAML::Dump(s[key]), YAML::Dump(r[key])) << key;
+}
+
+// ------------------------------------------------------------------ the REST bridge against the emulator
+namespace {
+struct Rig {
+  explicit Rig(const std::string& name, double scale = 1.0) {
+    log = ::testing::TempDir() + "omni_hw_" + name + "_" + std::to_string(::getpid()) + ".log";
+    EmulatorConfig ec;
+    ec.time_scale = scale;
+    ec.command_log = log;
+    emulator = std::make_unique<RobotinoEmulator>(ec);
+    std::string error;
+    if (!emulator->start(&error)) ADD_FAILURE() << error;
+    RobotinoRestConfig rc;
+    rc.port = emulator->port();
+    rc.time_scale = scale;
+    rc.command_timeout = 0.3;
+    bridge = std::make_unique<RobotinoRest>(rc);
+    if (!bridge->activate(&error)) ADD_FAILURE() << error;
+  }
+  ~Rig() {
+    bridge.reset();
+    emulator.reset();
+    std::remove(log.c_str());
+  }
+  void drive(const Vec3& robot_velocity) {
+    bridge->write({robot_velocity_to_rpm(DriveKinematics{}, robot_velocity, 0.0), Vec3::Zero(), false});
+  }
+  // Keeps commanding (as the controller does every period) for `d`.
+  void keep_driving(const Vec3& v, std::chrono::milliseconds d) {
+    const auto end = std::chrono::steady_clock::now() + d;
+    while (std::chrono::steady_clock::now() < end) {
+      drive(v);
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  void inject(const std::string& spec, double latency_ms = 300.0) {
+    auto f = parse_emulator_fault(spec);
+    f.latency_ms = latency_ms;
+    emulator->inject(f);
+  }
+  std::vector<Cmd> commands() const { return read_commands(log); }
+  Vec3 last_command() const {
+    const auto c = commands();
+    return c.empty() ? Vec3::Constant(NAN) : c.back().v;
+  }
+  std::string log;
+  std::unique_ptr<RobotinoEmulator> emulator;
+  std::unique_ptr<RobotinoRest> bridge;
+};
+const Vec3 kSlow(0.1, 0.0, 0.2);
+}  // namespace
+
+TEST(RestBridge, DrivesReadsAndResendsBetweenControlUpdates) {
+  Rig rig("drive");
+  rig.drive(kSlow);  // one command only ...
+  std::this_thread::sleep_for(250ms);
+  // ... is re-sent at 20 Hz: several POSTs, the latest at the (acceleration-limited) target.
+  rig.keep_driving(kSlow, 400ms);
+  const auto c = rig.commands();
+  EXPECT_GE(c.size(), 10u);
+  EXPECT_NEAR(c.back().v(0), 0.1, 1e-9);
+  const PoseSample s = rig.bridge->read(0.0);
+  EXPECT_TRUE(s.valid);
+  EXPECT_GT(s.q(0), 0.01);  // the emulated robot moved forward
+  EXPECT_FALSE(rig.bridge->read(0.0).valid) << "the same odometry sample must not be used twice";
+  EXPECT_EQ(rig.bridge->status().fault, Fault::None);
+}
+
+TEST(RestBridge, WatchdogZeroesWithoutFreshCommands) {
+  Rig rig("watchdog");
+  rig.keep_driving(kSlow, 300ms);
+  const auto stopped_writing = std::chrono::steady_clock::now();
+  ASSERT_TRUE(eventually([&] { return rig.last_command() == Vec3::Zero(); }, 1000ms));
+  const double after = std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped_writing).count();
+  EXPECT_GE(after, 0.25);  // not before the command timeout (0.3 s) ...
+  EXPECT_LT(after, 0.6);   // ... and soon after it
+  EXPECT_EQ(rig.bridge->status().fault, Fault::None);  // the watchdog does not latch
+  rig.keep_driving(kSlow, 300ms);
+  EXPECT_GT(rig.last_command().norm(), 0.0);
+}
+
+TEST(RestBridge, LatencySpikeIsATimeoutCountedWithoutStopping) {
+  Rig rig("latency");
+  rig.keep_driving(kSlow, 200ms);
+  rig.inject("latency:odometry:1", 300.0);  // > the 100 ms request timeout
+  rig.keep_driving(kSlow, 600ms);
+  const auto st = rig.bridge->status();
+  EXPECT_EQ(st.timeouts, 1u) << st.summary();
+  EXPECT_EQ(st.fault, Fault::None);
+  EXPECT_GT(rig.last_command().norm(), 0.0);  // drive commands go on (their own thread)
+}
+
+TEST(RestBridge, DroppedReplyIsCountedAndLeavesASeqGap) {
+  Rig rig("drop");
+  rig.keep_driving(kSlow, 200ms);
+  rig.inject("drop:odometry:1", 250.0);
+  rig.keep_driving(kSlow, 600ms);
+  const auto st = rig.bridge->status();
+  EXPECT_EQ(st.timeouts, 1u) << st.summary();
+  EXPECT_EQ(st.seq_gaps, 1u) << st.summary();
+  EXPECT_EQ(st.fault, Fault::None);
+}
+
+TEST(RestBridge, BadAnswersAreCountedNeverUsed) {
+  Rig rig("bad");
+  rig.keep_driving(kSlow, 200ms);
+  rig.inject("status500:odometry:1");
+  rig.keep_driving(kSlow, 150ms);
+  rig.inject("malformed:odometry:1");
+  rig.keep_driving(kSlow, 150ms);
+  rig.inject("wrong_length:odometry:1");
+  rig.keep_driving(kSlow, 150ms);
+  rig.inject("nan:odometry:1");
+  rig.keep_driving(kSlow, 150ms);
+  rig.inject("malformed:distancesensorarray:1");
+  rig.keep_driving(kSlow, 150ms);
+  const auto st = rig.bridge->status();
+  EXPECT_EQ(st.http_errors, 1u) << st.summary();
+  EXPECT_EQ(st.malformed, 3u) << st.summary();
+  EXPECT_EQ(st.non_finite, 1u) << st.summary();
+  EXPECT_EQ(st.fault, Fault::None) << "isolated bad answers must not stop the robot";
+  // Nothing bad was used: every pose read is finite.
+  const PoseSample s = rig.bridge->read(0.0);
+  EXPECT_TRUE(s.q.allFinite());
+}
+
+TEST(RestBridge, RepeatedFailuresStopAndLatch) {
+  Rig rig("repeated");
+  rig.keep_driving(kSlow, 200ms);
+  rig.inject("status500:odometry:5");
+  ASSERT_TRUE(eventually([&] { return rig.bridge->status().fault == Fault::Communication; }, 2000ms));
+  rig.keep_driving(kSlow, 200ms);  // the controller keeps asking: ignored while latched
+  EXPECT_EQ(rig.last_command(), Vec3::Zero());
+  EXPECT_GE(rig.bridge->status().http_errors, 3u);
+  rig.bridge->reset_fault();
+  std::this_thread::sleep_for(200ms);  // the remaining 500s pass
+  rig.bridge->reset_fault();
+  rig.keep_driving(kSlow, 300ms);
+  EXPECT_GT(rig.last_command().norm(), 0.0);
+}
+
+TEST(RestBridge, BumperStopsAndLatchesUntilReset) {
+  Rig rig("bumper");
+  rig.keep_driving(kSlow, 200ms);
+  EmulatorFault bump;
+  bump.kind = "bumper";
+  bump.at = rig.emulator->robot_time();  // pressed now, for half a second
+  bump.duration = 0.5;
+  rig.emulator->inject(bump);
+  ASSERT_TRUE(eventually([&] { return rig.bridge->status().fault == Fault::Bumper; }, 1000ms));
+  std::this_thread::sleep_for(60ms);
+  EXPECT_EQ(rig.last_command(), Vec3::Zero());
+  rig.keep_driving(kSlow, 700ms);  // bumper released, still latched
+  EXPECT_EQ(rig.last_command(), Vec3::Zero());
+  EXPECT_EQ(rig.bridge->status().fault, Fault::Bumper);
+  rig.bridge->reset_fault();
+  rig.keep_driving(kSlow, 300ms);
+  EXPECT_GT(rig.last_command().norm(), 0.0);
+}
+
+TEST(RestBridge, ObstacleAndEmergencyStop) {
+  Rig rig("obstacle");
+  rig.keep_driving(kSlow, 200ms);
+  EmulatorFault near;
+  near.kind = "obstacle";
+  near.value = 0.02;  // below min_distance 0.05
+  near.duration = 1e9;
+  rig.emulator->inject(near);
+  ASSERT_TRUE(eventually([&] { return rig.bridge->status().fault == Fault::Obstacle; }, 1000ms));
+  std::this_thread::sleep_for(60ms);
+  EXPECT_EQ(rig.last_command(), Vec3::Zero());
+
+  Rig rig2("estop");
+  rig2.keep_driving(kSlow, 200ms);
+  const auto before = rig2.commands().size();
+  rig2.bridge->raise_fault(Fault::EmergencyStop);
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(eventually([&] { return rig2.last_command() == Vec3::Zero(); }, 500ms));
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 100ms) << "an emergency stop goes out at once";
+  EXPECT_GT(rig2.commands().size(), before);
+  rig2.keep_driving(kSlow, 200ms);
+  EXPECT_EQ(rig2.last_command(), Vec3::Zero());
+  // Deactivate/activate clears the latch, like reset_fault.
+  rig2.bridge->deactivate();
+  EXPECT_EQ(rig2.last_command(), Vec3::Zero());
+  std::string error;
+  ASSERT_TRUE(rig2.bridge->activate(&error)) << error;
+  EXPECT_EQ(rig2.bridge->status().fault, Fault::None);
+  rig2.keep_driving(kSlow, 300ms);
+  EXPECT_GT(rig2.last_command().norm(), 0.0);
+}
+
+TEST(RestBridge, VelocityAndAccelerationLimitsHold) {
+  Rig rig("limits");
+  // The controller asks for the clamp on every wheel in a pattern that means ~1 m/s.
+  const Vec3 greedy(3600, -3600, 0);
+  const auto end = std::chrono::steady_clock::now() + 1500ms;
+  while (std::chrono::steady_clock::now() < end) {
+    rig.bridge->write({greedy, Vec3::Zero(), false});
+    std::this_thread::sleep_for(20ms);
+  }
+  const auto c = rig.commands();
+  ASSERT_GT(c.size(), 20u);
+  const MotionLimits l;
+  double top = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    top = std::max(top, std::hypot(c[i].v(0), c[i].v(1)));
+    EXPECT_LE(std::hypot(c[i].v(0), c[i].v(1)), l.max_linear_speed + 1e-9);
+    EXPECT_LE(std::abs(c[i].v(2)), l.max_angular_speed + 1e-9);
+    if (i == 0) continue;
+    // Between two commands the change is bounded by the acceleration limit over the
+    // time between them (plus 50 ms of delivery jitter).
+    const double dt = c[i].t - c[i - 1].t + 0.05;
+    EXPECT_LE((c[i].v.head<2>() - c[i - 1].v.head<2>()).norm(), l.max_linear_accel * dt + 1e-9) << i;
+  }
+  EXPECT_NEAR(top, l.max_linear_speed, 1e-6) << "reaches the speed limit, not more";
+  EXPECT_GT(rig.bridge->status().limited, 5u);
+}
+
+TEST(RestBridge, UnreachableRobotIsAnActivationError) {
+  RobotinoRestConfig rc;
+  rc.port = 1;  // nothing listens there
+  RobotinoRest bridge(rc);
+  std::string error;
+  EXPECT_FALSE(bridge.activate(&error));
+  EXPECT_NE(error.find("no answer"), std::string::npos) << error;
+}
