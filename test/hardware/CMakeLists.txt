@@ -1,8 +1,11 @@
 # The hardware boundary: the Robotino REST bridge against the emulator (real HTTP on
 # 127.0.0.1), conversions and limits (omni_hardware_unit_tests), and the whole graph
 # against the emulator in separate processes (omni_hardware_graph_tests). Label: hardware.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OMNI_TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_executable(omni_hardware_unit_tests test_hardware_unit.cpp)
-target_link_libraries(omni_hardware_unit_tests PRIVATE omni_bridges omni_params GTest::gtest_main)
+target_link_libraries(omni_hardware_unit_tests PRIVATE omni_bridges omni_params PkgConfig::OMNI_TEST_HTTPLIB GTest::gtest_main)
+add_dependencies(omni_hardware_unit_tests omni)
 target_compile_definitions(omni_hardware_unit_tests PRIVATE ${OMNI_TEST_DEFS})
 gtest_discover_tests(omni_hardware_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS hardware)
 

@@ -454,3 +454,76 @@ TEST(RestBridge, UnreachableRobotIsAnActivationError) {
   EXPECT_FALSE(bridge.activate(&error));
   EXPECT_NE(error.find("no answer"), std::string::npos) << error;
 }
+
+// ------------------------------------------------------------------ the emulator as a process, the CLI
+#include <httplib.h>
+#include <signal.h>
+
+#include "../support/child.hpp"
+#include "../support/run_command.hpp"
+
+TEST(EmulatorProcess, CommandLineFaultsAndControlEndpoint) {
+  const std::string dir = ::testing::TempDir();
+  const std::string log = dir + "omni_hw_emuproc_" + std::to_string(::getpid()) + ".log";
+  omni::test::Child emu(std::string(OMNI_BIN) + " robotino-emulator --port 0 --time-scale 2 --odometry-noise 0.001,0.001,0.002"
+                        " --friction 0.5,0.4,1.2 --fault status500:odometry:2@0 --fault bumper@1.5 --command-log " + log,
+                        dir + "omni_hw_emuproc_" + std::to_string(::getpid()) + ".txt");
+  ASSERT_TRUE(emu.wait_for_output("listening on 127.0.0.1:", 10s)) << emu.output();
+  const std::string out = emu.output();
+  const int port = std::stoi(out.substr(out.find("127.0.0.1:") + 10));
+  RobotinoRestConfig rc;
+  rc.port = port;
+  rc.time_scale = 2;
+  RobotinoRest bridge(rc);
+  std::string error;
+  // The two injected 500s meet the activation's first contact: refused twice, then up.
+  EXPECT_FALSE(bridge.activate(&error));
+  EXPECT_NE(error.find("status 500"), std::string::npos) << error;
+  EXPECT_FALSE(bridge.activate(&error));
+  ASSERT_TRUE(bridge.activate(&error)) << error;
+  // Driving until the bumper (robot time 1.5 s) latches.
+  const DriveKinematics k;
+  const bool bumped = eventually([&] {
+    bridge.write({robot_velocity_to_rpm(k, Vec3(0.05, 0, 0), 0), Vec3::Zero(), false});
+    return bridge.status().fault == Fault::Bumper;
+  }, 3000ms);
+  EXPECT_TRUE(bumped) << bridge.status().summary();
+  // The control endpoint: a NaN in the next odometry answer, counted by the bridge.
+  httplib::Client http("127.0.0.1", port);
+  auto r = http.Post("/emulator/fault", "{\"kind\": \"nan\", \"endpoint\": \"odometry\"}", "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_TRUE(eventually([&] { return bridge.status().non_finite == 1; }, 1000ms)) << bridge.status().summary();
+  r = http.Post("/emulator/fault", "{\"kind\": \"explode\"}", "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 400);  // a bad request is refused, the emulator lives on
+  r = http.Get("/emulator/state");
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->body.find("\"faults_applied\":3"), std::string::npos) << r->body;
+  r = http.Post("/data/omnidrive", "[1, \"fast\", 2]", "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 400);
+  bridge.deactivate();
+  emu.signal(SIGTERM);
+  EXPECT_EQ(emu.wait(5s), 0);
+  EXPECT_NE(emu.output().find("1 rejected"), std::string::npos) << emu.output();
+  std::remove(log.c_str());
+}
+
+TEST(CommandLine, BadInputIsRefusedWithExitCode2) {
+  const std::string omni = OMNI_BIN, src = OMNI_SOURCE_DIR;
+  for (const std::string args : {"--port abc", "--port 70000", "--fault explode", "--fault drop:odometry:0",
+                                 "--friction 1,2", "--odometry-noise -1,0,0", "--time-scale 0", "--bogus"}) {
+    const auto r = omni::test::run_command(omni + " robotino-emulator " + args + " --duration 0.1");
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
+  }
+  // The bridge refuses lockstep time (it cannot pause a robot) and bad parameters, before
+  // anything starts.
+  auto r = omni::test::run_command(omni + " run robot_bridge --params " + src + "/config/paper_scenario.yaml");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("time_mode"), std::string::npos) << r.output;
+  r = omni::test::run_command(omni + " launch " + src + "/bringup/robot_realtime.yaml --check --arg robot_port=70000");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = omni::test::run_command(omni + " launch " + src + "/bringup/robot_realtime.yaml --check");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}

@@ -143,9 +143,11 @@ class HardwareBridge final : public core::Component {
     const std::string fqn = node_ ? node_->fully_qualified_name() : "hardware";
     if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
     if (hardware_)
-      std::fprintf(stderr, "%s hardware: %s; %llu periods without a pose, %llu estops, %llu watchdog stops\n",
+      std::fprintf(stderr,
+                   "%s hardware: %s; %llu periods without a pose, %llu estops, %llu watchdog stops, "
+                   "%llu unusable commands\n",
                    fqn.c_str(), hardware_->status().summary().c_str(), (unsigned long long)skipped_,
-                   (unsigned long long)estops_, (unsigned long long)watchdog_stops_);
+                   (unsigned long long)estops_, (unsigned long long)watchdog_stops_, (unsigned long long)bad_commands_);
   }
 
  private:
@@ -236,6 +238,13 @@ class HardwareBridge final : public core::Component {
     c.wheel_speed_rpm = wire::to_vec(cmd.wheel_speed_rpm());
     c.torque = wire::to_vec(cmd.torque());
     c.stop = cmd.mode() == 1;
+    if (!c.wheel_speed_rpm.allFinite() || !c.torque.allFinite() || cmd.mode() > 1) {
+      // Never drive on a command we cannot read: stop, count, say so once.
+      if (bad_commands_++ == 0)
+        std::fprintf(stderr, "%s: unusable wheel command (NaN/inf or unknown mode): commanding zero\n",
+                     node_->fully_qualified_name().c_str());
+      c = hardware::HardwareCommand{hardware::Vec3::Zero(), hardware::Vec3::Zero(), true};
+    }
     hardware_->write(c);
   }
 
@@ -274,7 +283,7 @@ class HardwareBridge final : public core::Component {
   bool have_command_ = false;
   long last_command_seq_ = -1;
   bool watchdog_tripped_ = false;
-  uint64_t skipped_ = 0, estops_ = 0, watchdog_stops_ = 0;
+  uint64_t skipped_ = 0, estops_ = 0, watchdog_stops_ = 0, bad_commands_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> pose_pub_;
   std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;
   std::shared_ptr<core::Subscription<omni_msgs::msg::WheelCommand>> command_sub_;
