@@ -472,7 +472,10 @@ int main(int argc, char** argv) {
     return r.count(a) && r.count(b) && r[b].p50_us > 0 ? fmt(r[a].p50_us / r[b].p50_us, "%.3f") : std::string("n/a");
   };
   auto diff = [&](const std::string& a, const std::string& b) {
-    return r.count(a) && r.count(b) ? fmt(r[a].p50_us - r[b].p50_us, "%+.2f") : std::string("n/a");
+    if (!r.count(a) || !r.count(b)) return std::string("n/a");
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%+.2f", r[a].p50_us - r[b].p50_us);  // may be negative: not fmt()
+    return std::string(buf);
   };
   std::printf("\nOne-way hop latency, omni_msgs/msg/Reference (96 B), RELIABLE KEEP_LAST 1000, %d hops per case\n", hops);
   std::printf("(our layer: Publisher::publish -> subscription callback on the executor; raw: DataWriter::write -> on_data_available)\n\n");
@@ -507,7 +510,8 @@ int main(int argc, char** argv) {
       {"four processes (paper_processes.yaml), fastdds_loopback.xml", {omni, "launch", src + "/bringup/paper_processes.yaml", "--log-dir", logdir + "/processes"}, profile_env},
       {"four processes (paper_processes.yaml), fastdds_datasharing.xml", {omni, "launch", src + "/bringup/paper_processes.yaml", "--log-dir", logdir + "/processes_ds"}, ds_env},
   };
-  std::printf("\nWall time of the 60 s lockstep paper scenario, median of %d runs, incl. process start-up, discovery and teardown\n\n", reps);
+  std::printf("\nWall time of the 60 s lockstep paper scenario, median of %d runs, incl. process start-up, discovery and teardown\n", reps);
+  std::printf("(run `OMNI_DEBUG_COUNTERS=1 omni launch ...` for the per-process breakdown: setup, wait for first publish, run, ack wait)\n\n");
   std::printf("| run | median ms | min ms | max ms | vs direct |\n|---|---|---|---|---|\n");
   double direct = -1;
   for (const auto& s : scns) {
