@@ -16,3 +16,5 @@ target_sources(omni_components PRIVATE bridges/src/hardware_component.cpp)
 target_link_libraries(omni_components PUBLIC omni_bridges)
 # ROS 2 interop (components/ros): standard ROS 2 messages (odom, /tf, path).
 target_sources(omni_components PRIVATE ros/src/ros_adapter_component.cpp)
+# Python tools' native backend (tools/native): pybind11 over the middleware.
+add_subdirectory(${PROJECT_SOURCE_DIR}/tools/native ${CMAKE_BINARY_DIR}/tools/native)

@@ -179,3 +179,16 @@ add_test(NAME interop.ros_adapter
           -- $<TARGET_FILE:cyclone_ros_adapter> /omni @LOG@ @READY@)
 set_tests_properties(interop.ros_adapter PROPERTIES TIMEOUT 120
   ENVIRONMENT "ROS_DOMAIN_ID=76;CYCLONEDDS_URI=${OMNI_CYCLONE_LOOPBACK_URI};OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+
+# --- Python tools (tools/omni_tools) through the native backend -------------
+if(TARGET omni_native)
+  add_test(NAME tools.python
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_tools_test.sh
+            ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/omni ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python_tools
+            ${Python3_EXECUTABLE})
+  set_tests_properties(tools.python PROPERTIES TIMEOUT 180
+    ENVIRONMENT "ROS_DOMAIN_ID=77;OMNI_NATIVE_PATH=${CMAKE_BINARY_DIR}/python;OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+else()
+  add_test(NAME tools.python
+    COMMAND sh -c "echo 'ERROR: omni_native not built (apt-get install pybind11-dev python3-dev)'; exit 1")
+endif()
