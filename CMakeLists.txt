@@ -53,6 +53,7 @@ add_library(omni_params STATIC
   bringup/src/direct_runner.cpp
   bringup/src/report.cpp
   bringup/src/timing.cpp
+  bringup/src/validation.cpp
   bringup/src/checkpoint.cpp
 )
 target_include_directories(omni_params PUBLIC

@@ -16,6 +16,7 @@
 #include "omni/bringup/direct_runner.hpp"
 #include "omni/bringup/lockstep.hpp"
 #include "omni/bringup/timing.hpp"
+#include "omni/bringup/validation.hpp"
 #include "omni/bringup/wire.hpp"
 #include "omni/core/component.hpp"
 
@@ -36,6 +37,7 @@ class PlantSimulator final : public core::Component {
     clock_topic_ = node.params().get_string("clock_topic", {}, bringup::kDefaultClockTopic);
     min_clock_readers_ = node.params().get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
     timing_ = bringup::load_timing(node.params());
+    limits_ = bringup::load_limits(node.params());
     if (timing_.mode == bringup::TimeMode::Realtime)
       deadlines_.emplace(node.fully_qualified_name() + " wheel_command", timing_.wall(run_.period()).count() * 1e-9);
     node.params().check_all_used();
@@ -56,6 +58,7 @@ class PlantSimulator final : public core::Component {
 
   void on_shutdown() override {
     if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
+    if (guard_.dropped() > 0) std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), guard_.summary().c_str());
   }
 
   void on_activate() override {
@@ -67,7 +70,7 @@ class PlantSimulator final : public core::Component {
       period_start_ = std::chrono::steady_clock::now();
       schedule_period_end();
     } else if (pending_) {
-      on_command(*pending_);  // a command that came while inactive
+      lockstep_command(*pending_);  // a command that came while inactive
     } else {
       publish_step();  // resume: the graph may have missed step k while we were inactive
     }
@@ -165,6 +168,13 @@ class PlantSimulator final : public core::Component {
   }
 
   void on_command(const omni_msgs::msg::WheelCommand& cmd) {
+    if (node_->is_finished()) return;
+    // Non-finite, absurd, stale or out-of-order commands never reach the plant.
+    if (guard_.check(cmd.seq(), wire::to_seconds(cmd.stamp()),
+                     {{&cmd.torque(), limits_.max_torque, limits_.max_torque},
+                      {&cmd.wheel_speed_rpm(), limits_.max_rpm, limits_.max_rpm}},
+                     limits_.max_age) != bringup::Verdict::Accept)
+      return;
     if (realtime()) {
       // The command for the current period latches until its end; a late one (for an
       // earlier period) still becomes the held command, but the period counts as missed.
@@ -179,7 +189,12 @@ class PlantSimulator final : public core::Component {
       stopped_ = false;
       return;
     }
-    if (node_->is_finished() || static_cast<long>(cmd.seq()) != k_) return;  // old or duplicate
+    lockstep_command(cmd);
+  }
+
+  // Lockstep: the command of step k advances the plant one control period.
+  void lockstep_command(const omni_msgs::msg::WheelCommand& cmd) {
+    if (node_->is_finished() || static_cast<long>(cmd.seq()) != k_) return;  // old or ahead
     if (!node_->active()) {
       pending_ = cmd;
       return;
@@ -215,6 +230,8 @@ class PlantSimulator final : public core::Component {
   long periods_without_command_ = 0;
   bool stopped_ = false;
   model::Vec3 held_torque_ = model::Vec3::Zero(), held_rpm_ = model::Vec3::Zero();
+  bringup::InputLimits limits_;
+  bringup::InputGuard guard_{"wheel_command"};
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> measured_pub_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::GroundTruth>> truth_pub_;
   std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;
@@ -225,6 +242,7 @@ void validate(const params::ParameterSet& p) {
   p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
   p.get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
   bringup::load_timing(p);
+  bringup::load_limits(p);
   const auto run = bringup::load_run(p);
   bringup::load_plant(p, run);
   p.get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0), bringup::kDefaultRetransmitMs);

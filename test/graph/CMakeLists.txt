@@ -4,12 +4,16 @@
 add_executable(graph_monitor graph_monitor.cpp)
 target_link_libraries(graph_monitor PRIVATE omni_middleware)
 
-add_executable(omni_graph_tests test_graph.cpp test_launch.cpp test_lifecycle.cpp)
+add_executable(bad_sample_injector bad_sample_injector.cpp)
+target_link_libraries(bad_sample_injector PRIVATE omni_middleware)
+
+add_executable(omni_graph_tests test_graph.cpp test_launch.cpp test_lifecycle.cpp test_bad_input.cpp)
 target_link_libraries(omni_graph_tests PRIVATE omni_components GTest::gtest_main)
 target_compile_definitions(omni_graph_tests PRIVATE ${OMNI_TEST_DEFS}
   OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}"
-  OMNI_GRAPH_MONITOR="$<TARGET_FILE:graph_monitor>")
-add_dependencies(omni_graph_tests omni graph_monitor)
+  OMNI_GRAPH_MONITOR="$<TARGET_FILE:graph_monitor>"
+  OMNI_INJECTOR="$<TARGET_FILE:bad_sample_injector>")
+add_dependencies(omni_graph_tests omni graph_monitor bad_sample_injector)
 gtest_discover_tests(omni_graph_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS graph)
 
 # Realtime runs measure wall-clock behaviour: they run alone (RUN_SERIAL), so that other

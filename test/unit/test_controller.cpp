@@ -160,3 +160,38 @@ TEST(FastExp, MatchesStdExpToAboutOneUlp) {
   EXPECT_LT(exp_non_positive(-800.0), 1e-307);
   EXPECT_GE(exp_non_positive(-800.0), 0.0);
 }
+
+TEST(ControllerFault, NonFiniteInputLatchesZeroCommandAndKeepsWeightsFinite) {
+  const Controller c{ControllerParams{}};
+  ControllerState cs;
+  trajectory::ReferencePoint ref = trajectory::evaluate(trajectory::TrajectoryParams{}, 1.0);
+  observer::Estimate est{ref.q + Vec3(0.01, 0.0, 0.02), ref.q_dot};
+  auto out = step(c, cs, ref, est, 0.1);
+  ASSERT_FALSE(out.fault);
+  const auto weights = cs.weights;
+  est.q_dot(1) = std::nan("");
+  out = step(c, cs, ref, est, 0.1);
+  EXPECT_TRUE(out.fault);
+  EXPECT_EQ(out.torque, Vec3::Zero());
+  EXPECT_EQ(out.wheel_speed_rpm, Vec3::Zero());
+  EXPECT_EQ(cs.weights, weights) << "the bad sample reached the weights";
+  est.q_dot = ref.q_dot;  // latched: a good sample does not clear the fault
+  EXPECT_TRUE(step(c, cs, ref, est, 0.1).fault);
+  for (const auto& w : cs.weights)
+    for (double x : w) EXPECT_TRUE(std::isfinite(x));
+}
+
+TEST(ControllerFault, HugeErrorsFaultAndTorqueIsBounded) {
+  ControllerParams p;
+  p.torque_limit = 0.05;
+  const Controller c(p);
+  ControllerState cs;
+  trajectory::ReferencePoint ref;
+  observer::Estimate est{Vec3(1.0, -2.0, 3.0), Vec3::Zero()};  // large but legal errors
+  const auto out = step(c, cs, ref, est, 0.1);
+  EXPECT_FALSE(out.fault);
+  EXPECT_LE(out.torque.cwiseAbs().maxCoeff(), 0.05);
+  ControllerState cs2;
+  est.q(0) = 1e9;  // beyond combined_error_limit
+  EXPECT_TRUE(step(c, cs2, ref, est, 0.1).fault);
+}

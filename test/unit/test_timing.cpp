@@ -21,3 +21,28 @@ TEST(DeadlineMonitor, LatenessIsMeasuredAgainstTheSchedulesPhase) {
   EXPECT_NE(m.summary().find("2 deadline misses"), std::string::npos) << m.summary();
   EXPECT_NE(m.summary().find("max 60.000 ms"), std::string::npos) << m.summary();
 }
+
+#include "omni/bringup/validation.hpp"
+
+TEST(InputGuard, ClassifiesEveryBadKind) {
+  InputGuard g("topic");
+  const std::array<double, 3> ok{0.1, 0.2, 0.3}, nan{0.1, std::nan(""), 0.3}, big{1e9, 0.0, 0.0};
+  auto check = [&](uint64_t seq, double stamp, const std::array<double, 3>& v) {
+    return g.check(seq, stamp, {{&v, 100.0, 100.0}}, 1.0);
+  };
+  EXPECT_EQ(check(0, 0.0, ok), Verdict::Accept);
+  EXPECT_EQ(check(1, 0.1, nan), Verdict::Drop);
+  EXPECT_EQ(check(1, 0.1, big), Verdict::Drop);
+  EXPECT_EQ(check(1, 0.1, ok), Verdict::Accept);
+  EXPECT_EQ(check(1, 0.1, ok), Verdict::Repeat);
+  EXPECT_EQ(check(0, 0.1, ok), Verdict::Drop);   // backwards
+  EXPECT_EQ(check(2, -5.0, ok), Verdict::Drop);  // stale
+  EXPECT_EQ(check(2, 0.2, ok), Verdict::Accept);
+  EXPECT_EQ(g.count(InputGuard::kNonFinite), 1u);
+  EXPECT_EQ(g.count(InputGuard::kOutOfBounds), 1u);
+  EXPECT_EQ(g.count(InputGuard::kRepeated), 1u);
+  EXPECT_EQ(g.count(InputGuard::kBackwards), 1u);
+  EXPECT_EQ(g.count(InputGuard::kStale), 1u);
+  EXPECT_EQ(g.dropped(), 4u);
+  EXPECT_EQ(g.accepted(), 3u);
+}

@@ -154,9 +154,42 @@ Vec3 torque_to_speed(const TorqueToSpeedParams& p, Vec3& filter_state, const Vec
   return rpm;
 }
 
+namespace {
+bool finite(const Vec3& v) { return std::isfinite(v(0)) && std::isfinite(v(1)) && std::isfinite(v(2)); }
+
+ControllerOutput compute(const Controller& c, ControllerState& state, const trajectory::ReferencePoint& ref,
+                         const observer::Estimate& est, double dt);
+}  // namespace
+
 ControllerOutput step(const Controller& c, ControllerState& state,
                       const trajectory::ReferencePoint& ref, const observer::Estimate& est,
                       double dt) {
+  // Trust near a robot: nothing non-finite or absurd reaches the weights or the motors.
+  // Inputs are checked before the network sees them (so the weights stay finite: with a
+  // finite, bounded s every update is finite and the clamp keeps ||w|| <= mu), results
+  // after; either failure latches the fault mode, which commands zero from then on.
+  if (!state.fault) {
+    const bool inputs_ok = finite(ref.q) && finite(ref.q_dot) && finite(ref.q_ddot) && finite(est.q) &&
+                           finite(est.q_dot) && std::isfinite(dt) && dt > 0.0;
+    if (inputs_ok) {
+      const Vec3 s = (est.q_dot - ref.q_dot) + c.params.lambda.cwiseProduct(est.q - ref.q);
+      if (finite(s) && s.cwiseAbs().maxCoeff() <= c.params.combined_error_limit) {
+        ControllerOutput out = compute(c, state, ref, est, dt);
+        if (finite(out.torque) && finite(out.wheel_speed_rpm) && finite(out.d_hat)) return out;
+      }
+    }
+    state.fault = true;
+  }
+  ControllerOutput out;
+  out.error = est.q - ref.q;
+  out.error_dot = est.q_dot - ref.q_dot;
+  out.fault = true;
+  return out;  // zero torque, zero rpm
+}
+
+namespace {
+ControllerOutput compute(const Controller& c, ControllerState& state, const trajectory::ReferencePoint& ref,
+                         const observer::Estimate& est, double dt) {
   const ControllerParams& p = c.params;
   ControllerOutput out;
   out.error = est.q - ref.q;              // q~ = q - q_d
@@ -191,6 +224,7 @@ ControllerOutput step(const Controller& c, ControllerState& state,
     if (g.feedforward) v += ref.q_ddot - f;
     out.torque = c.torque_map * model::rotate(-est.q(2), v);
     state.integral = (state.integral + dt * out.error).cwiseMax(-g.integral_limit).cwiseMin(g.integral_limit);
+    out.torque = out.torque.cwiseMax(-p.torque_limit).cwiseMin(p.torque_limit);
     out.wheel_speed_rpm = torque_to_speed(p.torque_to_speed, state.filter_output, out.torque, dt);
     return out;
   }
@@ -210,8 +244,10 @@ ControllerOutput step(const Controller& c, ControllerState& state,
                                           p.eta(i), p.weight_bound(i), dt, p.projection);  // Eq. 24
     }
   }
+  out.torque = out.torque.cwiseMax(-p.torque_limit).cwiseMin(p.torque_limit);  // safety bound
   out.wheel_speed_rpm = torque_to_speed(p.torque_to_speed, state.filter_output, out.torque, dt);
   return out;
 }
+}  // namespace
 
 }  // namespace omni::control

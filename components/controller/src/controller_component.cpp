@@ -8,6 +8,7 @@
 #include "omni/bringup/log_format.hpp"
 #include "omni/bringup/scenario.hpp"
 #include "omni/bringup/timing.hpp"
+#include "omni/bringup/validation.hpp"
 #include "omni/bringup/wire.hpp"
 #include "omni/core/component.hpp"
 
@@ -28,6 +29,7 @@ class ControllerComponent final : public core::Component {
     run_ = bringup::load_run(node.params());
     controller_.emplace(bringup::load_controller(node.params()));
     timing_ = bringup::load_timing(node.params());
+    limits_ = bringup::load_limits(node.params());
     node.params().check_all_used();
     if (timing_.mode == bringup::TimeMode::Realtime)
       deadlines_.emplace(node.fully_qualified_name() + " inputs", timing_.wall(run_.period()).count() * 1e-9);
@@ -51,25 +53,45 @@ class ControllerComponent final : public core::Component {
 
   void on_shutdown() override {
     if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
+    for (const auto* g : {&reference_guard_, &estimate_guard_})
+      if (g->dropped() > 0) std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), g->summary().c_str());
     // An interrupted run leaves no half-written log behind (LogWriter removes its .tmp).
     log_.reset();
   }
 
  private:
   void on_reference(const omni_msgs::msg::Reference& r) {
-    if (static_cast<long>(r.seq()) < next_k_) return;
+    if (!node_->active()) return;  // not consumed: the lockstep retransmission brings it again
+    const bringup::Verdict v = reference_guard_.check(
+        r.seq(), wire::to_seconds(r.stamp()),
+        {{&r.q(), limits_.max_position, limits_.max_angle},
+         {&r.q_dot(), limits_.max_velocity, limits_.max_velocity},
+         {&r.q_ddot(), limits_.max_acceleration, limits_.max_acceleration}},
+        limits_.max_age);
+    if (v == bringup::Verdict::Drop) return;  // counted, never used
+    if (v == bringup::Verdict::Repeat || static_cast<long>(r.seq()) < next_k_) {
+      try_step();
+      return;
+    }
     reference_ = r;
     try_step();
   }
 
   void on_estimate(const omni_msgs::msg::StateEstimate& e) {
+    if (!node_->active()) return;
     const long k = static_cast<long>(e.seq());
-    if (k >= run_.steps()) {  // the observer passes on the end of the run
-      finish();
+    const bringup::Verdict v = estimate_guard_.check(
+        e.seq(), wire::to_seconds(e.stamp()),
+        {{&e.q(), limits_.max_position, limits_.max_angle}, {&e.q_dot(), limits_.max_velocity, limits_.max_velocity}},
+        limits_.max_age);
+    if (v == bringup::Verdict::Drop) return;  // counted, never used
+    if (v == bringup::Verdict::Repeat) {
+      if (k == next_k_ - 1 && last_command_) command_pub_->publish(*last_command_);  // retransmission
+      else try_step();
       return;
     }
-    if (k == next_k_ - 1 && last_command_) {  // a retransmission: the same command again
-      command_pub_->publish(*last_command_);
+    if (k >= run_.steps()) {  // the observer passes on the end of the run
+      finish();
       return;
     }
     if (k < next_k_) return;
@@ -109,8 +131,14 @@ class ControllerComponent final : public core::Component {
     status.d_hat(wire::to_array(out.d_hat));
     status.weight_norm(wire::to_array(out.weight_norm));
     status.mode(controller_->params.kind == control::ControllerKind::Intelligent ? 1 : 0);
-    status.fault(0);
+    status.fault(out.fault ? 2 : 0);  // 2: non-finite or out-of-range value, commanding zero
     status.deadline_misses(deadlines_ ? static_cast<uint32_t>(deadlines_->misses()) : 0);
+    status.dropped_samples(static_cast<uint32_t>(reference_guard_.dropped() + estimate_guard_.dropped()));
+    if (out.fault && !fault_reported_) {
+      fault_reported_ = true;
+      std::fprintf(stderr, "%s: FAULT at step %ld: non-finite or out-of-range value; commanding zero\n",
+                   node_->fully_qualified_name().c_str(), k);
+    }
     if (log_) log_->add(bringup::make_row(t, est, ref, out));
     status_pub_->publish(status);
     command_pub_->publish(cmd);
@@ -155,6 +183,9 @@ class ControllerComponent final : public core::Component {
   std::optional<omni_msgs::msg::WheelCommand> last_command_;
   std::unique_ptr<bringup::LogWriter> log_;
   bringup::TimingParams timing_;
+  bringup::InputLimits limits_;
+  bringup::InputGuard reference_guard_{"reference"}, estimate_guard_{"state_estimate"};
+  bool fault_reported_ = false;
   std::optional<bringup::DeadlineMonitor> deadlines_;
   std::chrono::steady_clock::time_point last_input_;
   bool stopped_ = false;
@@ -168,6 +199,7 @@ void validate(const params::ParameterSet& p) {
   bringup::load_run(p);
   bringup::load_controller(p);
   bringup::load_timing(p);
+  bringup::load_limits(p);
   p.check_all_used();
 }
 

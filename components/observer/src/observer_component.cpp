@@ -1,7 +1,10 @@
 // Observer component: measured pose (sliding mode) or ground truth (ideal) -> state estimate.
 #include <optional>
 
+#include <cstdio>
+
 #include "omni/bringup/direct_runner.hpp"
+#include "omni/bringup/validation.hpp"
 #include "omni/bringup/wire.hpp"
 #include "omni/core/component.hpp"
 
@@ -14,9 +17,11 @@ class Observer final : public core::Component {
     node_ = &node;
     run_ = bringup::load_run(node.params());
     config_ = bringup::load_observer(node.params());
+    limits_ = bringup::load_limits(node.params());
     node.params().check_all_used();
     stepper_.emplace(config_, run_);
     estimate_pub_ = node.create_publisher<omni_msgs::msg::StateEstimate>("state_estimate");
+    guard_.emplace(node.resolve(stepper_->needs_truth() ? "ground_truth" : "measured_pose"));
     if (stepper_->needs_truth()) {
       // Ideal observer (the paper's simulation): the truth, from the simulator.
       truth_sub_ = node.create_subscription<omni_msgs::msg::GroundTruth>(
@@ -35,6 +40,17 @@ class Observer final : public core::Component {
   void on_input(uint64_t seq, const builtin_interfaces::msg::Time& stamp, const model::Vec3& q,
                 const model::Vec3& q_dot) {
     const long k = static_cast<long>(seq);
+    if (!node_->active()) return;
+    const auto q_arr = wire::to_array(q), q_dot_arr = wire::to_array(q_dot);
+    const bringup::Verdict verdict =
+        guard_->check(seq, wire::to_seconds(stamp),
+                      {{&q_arr, limits_.max_position, limits_.max_angle}, {&q_dot_arr, limits_.max_velocity, limits_.max_velocity}},
+                      limits_.max_age);
+    if (verdict == bringup::Verdict::Drop) return;  // counted, never used
+    if (verdict == bringup::Verdict::Repeat) {      // a retransmission of a step already estimated
+      if (k == last_k_) estimate_pub_->publish(last_);
+      return;
+    }
     if (k >= run_.steps()) {
       // The end of the run: pass the final step on so that the controller learns it too
       // (in realtime it may have missed the last step it would otherwise finish on).
@@ -47,11 +63,6 @@ class Observer final : public core::Component {
       node_->finished();
       return;
     }
-    if (k == last_k_) {  // retransmission of a step already estimated
-      estimate_pub_->publish(last_);
-      return;
-    }
-    if (k < last_k_ || !node_->active()) return;
     const observer::Estimate est = stepper_->step(q, q_dot);
     omni_msgs::msg::StateEstimate msg;
     msg.stamp(stamp);
@@ -72,11 +83,19 @@ class Observer final : public core::Component {
   std::shared_ptr<core::Subscription<omni_msgs::msg::MeasuredPose>> pose_sub_;
   omni_msgs::msg::StateEstimate last_;
   long last_k_ = -1;
+  bringup::InputLimits limits_;
+  std::optional<bringup::InputGuard> guard_;
+
+ public:
+  void on_shutdown() override {
+    if (guard_ && guard_->dropped() > 0) std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), guard_->summary().c_str());
+  }
 };
 
 void validate(const params::ParameterSet& p) {
   bringup::load_run(p);
   bringup::load_observer(p);
+  bringup::load_limits(p);
   p.check_all_used();
 }
 

@@ -112,6 +112,11 @@ struct ControllerParams {
   PidParams pid;
   SlidingModeControlParams smc;
   TorqueToSpeedParams torque_to_speed;
+  // Safety bounds (trust near a robot): every wheel torque is clamped to +-torque_limit
+  // (N m; the paper's scenario peaks at 0.24), and a combined error beyond
+  // combined_error_limit, or any non-finite input or result, latches the fault mode.
+  double torque_limit = 10.0;
+  double combined_error_limit = 1e6;
 };
 
 // n neurons with centres evenly spaced over [-1/2, 1/2] (times gamma, the paper's span) and
@@ -137,6 +142,7 @@ struct ControllerState {
   std::array<std::array<double, kMaxNeurons>, 3> weights{};  // w_i, start at zero (Sec. 4.1)
   Vec3 filter_output = Vec3::Zero();                         // torque-to-speed filter state
   Vec3 integral = Vec3::Zero();                              // PID: integral of e
+  bool fault = false;  // latched: a non-finite or out-of-range value was met; commands zero
 };
 
 struct ControllerOutput {
@@ -147,6 +153,7 @@ struct ControllerOutput {
   Vec3 torque = Vec3::Zero();       // Eq. 18
   Vec3 wheel_speed_rpm = Vec3::Zero();  // motor set points after the torque-to-speed stage
   Vec3 weight_norm = Vec3::Zero();  // ||w_i|| after the update
+  bool fault = false;               // the controller is in fault mode: torque and rpm are zero
 };
 
 // One control period: law with the current weights, then the weight update for the next.

@@ -1,0 +1,52 @@
+// Bad samples on every control-path topic are dropped, counted and never used: the run
+// under injection gives the clean run's log byte for byte.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "../support/child.hpp"
+#include "../support/run_command.hpp"
+#include "graph_env.hpp"
+
+using omni::test::Child;
+using omni::test::graph_env;
+using omni::test::run_command;
+
+TEST(BadInput, EveryBadSampleKindIsDroppedCountedAndNeverUsed) {
+  const std::string kOmni = OMNI_BIN;
+  const std::string kPaper = std::string(OMNI_SOURCE_DIR) + "/config/paper_scenario.yaml";
+  const std::string dir = ::testing::TempDir() + "omni_bad_input_" + std::to_string(::getpid());
+  run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  for (const char* observer : {"ideal", "sliding_mode"}) {
+    const std::string env = graph_env();
+    Child injector(env + std::string(OMNI_INJECTOR) + " /omni 60", dir + "/injector_" + observer + ".txt");
+    ASSERT_TRUE(injector.wait_for_output("ready", std::chrono::seconds(10)));
+    const auto run = run_command(env + kOmni + " container --params " + kPaper + " --set observer.type=" + observer +
+                                 " --set plant.lockstep.min_clock_subscribers=2 --component trajectory --component plant"
+                                 " --component observer --component controller --log-dir " + dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    ASSERT_EQ(injector.wait(std::chrono::seconds(20)), 0) << injector.output();
+    const auto direct = run_command(kOmni + " simulate --quiet --scenario " + kPaper + " --set observer.type=" + observer +
+                                    " --log " + dir + "/direct.log");
+    ASSERT_EQ(direct.exit_code, 0);
+    EXPECT_EQ(run_command("cmp " + dir + "/direct.log " + dir + "/omni.log").exit_code, 0)
+        << "a bad sample was used (" << observer << ")";
+    // Counted per topic and per reason.
+    const std::string& out = run.output;
+    for (const char* topic : {"wheel_command", "reference", "state_estimate"}) {
+      for (const char* reason : {"non_finite", "out_of_bounds", "stale", "backward_seq"}) {
+        const std::regex re(std::string(topic) + ": [0-9]+ accepted.*" + reason + " [1-9]");
+        EXPECT_TRUE(std::regex_search(out, re)) << topic << " " << reason << "\n" << out;
+      }
+    }
+    const std::string input_topic = std::string(observer) == "ideal" ? "ground_truth" : "measured_pose";
+    EXPECT_NE(out.find("/omni/" + input_topic + ": "), std::string::npos) << out;
+    // The controller reports its drops in controller_status.
+    std::smatch m;
+    const std::string inj = injector.output();
+    ASSERT_TRUE(std::regex_search(inj, m, std::regex("controller dropped_samples ([0-9]+)"))) << inj;
+    EXPECT_GT(std::stoi(m[1]), 100) << inj;
+  }
+}
