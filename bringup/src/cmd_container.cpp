@@ -12,14 +12,14 @@ namespace {
 constexpr const char* kContainerHelp =
     "usage: omni container --component PLUGIN[:NODE] [--component ...] --params FILE [--params FILE2 ...]\n"
     "                      [--ns /omni] [--name NAME] [--set node.key=value ...] [--log-dir DIR]\n"
-    "                      [--profile FASTDDS.xml]\n\n"
+    "                      [--profile FASTDDS.xml] [--resume]\n\n"
     "Loads components into one process (one DDS participant; co-located components talk\n"
     "without serialisation), configures and activates them, and runs until they finish or\n"
     "SIGINT/SIGTERM. Components: %s\n";
 
 constexpr const char* kRunHelp =
     "usage: omni run PLUGIN [--node NODE] --params FILE [...] [--ns /omni] [--set node.key=value ...]\n"
-    "                [--log-dir DIR] [--profile FASTDDS.xml]\n\n"
+    "                [--log-dir DIR] [--profile FASTDDS.xml] [--resume]\n\n"
     "Runs one component in its own process. Components: %s\n";
 
 std::string known_components() {
@@ -38,6 +38,8 @@ core::ContainerOptions common_options(Args& args) {
   if (!name.empty()) o.name = name;
   o.log_dir = args.value("log-dir");
   o.profile_file = args.value("profile");
+  // --resume: a restarted controller loads its last checkpoint (checkpoint.file).
+  if (args.flag("resume")) o.overrides.push_back("*.checkpoint.resume=true");
   if (o.param_files.empty()) args.usage_error("--params FILE is required");
   if (!o.log_dir.empty()) {
     struct stat st;

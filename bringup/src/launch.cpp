@@ -183,7 +183,8 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     const YAML::Node p = procs[i];
     const std::string where = "processes[" + std::to_string(i) + "]";
     if (!p.IsMap()) fail(file, where, "expected a map");
-    only_keys(p, {"name", "type", "namespace", "parameters", "overrides", "env", "on_exit", "components", "plugin", "node"},
+    only_keys(p, {"name", "type", "namespace", "parameters", "overrides", "env", "on_exit", "respawn", "respawn_delay",
+                  "respawn_limit", "components", "plugin", "node"},
               file, where);
     LaunchProcess lp;
     if (!p["name"]) fail(file, where + ".name", "missing");
@@ -208,6 +209,32 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
       const std::string e = scalar(p["on_exit"], file, where + ".on_exit");
       if (e != "shutdown" && e != "continue") fail(file, where + ".on_exit", "'" + e + "' is not shutdown|continue");
       lp.on_exit = e == "shutdown" ? OnExit::Shutdown : OnExit::Continue;
+    }
+    if (p["respawn"]) {
+      const std::string r = scalar(p["respawn"], file, where + ".respawn");
+      if (r != "never" && r != "on_failure") fail(file, where + ".respawn", "'" + r + "' is not never|on_failure");
+      lp.respawn = r == "on_failure";
+    }
+    if (p["respawn_delay"]) {
+      const std::string key = where + ".respawn_delay";
+      try {
+        lp.respawn_delay = std::stod(scalar(p["respawn_delay"], file, key));
+      } catch (const std::exception&) {
+        fail(file, key, "expected a number of seconds in [0, 60]");
+      }
+      if (!(lp.respawn_delay >= 0.0 && lp.respawn_delay <= 60.0)) fail(file, key, "expected a number of seconds in [0, 60]");
+    }
+    if (p["respawn_limit"]) {
+      const std::string key = where + ".respawn_limit";
+      try {
+        size_t used = 0;
+        const std::string v = scalar(p["respawn_limit"], file, key);
+        lp.respawn_limit = std::stoi(v, &used);
+        if (used != v.size()) throw std::invalid_argument(v);
+      } catch (const std::exception&) {
+        fail(file, key, "expected an integer in [1, 1000]");
+      }
+      if (lp.respawn_limit < 1 || lp.respawn_limit > 1000) fail(file, key, "expected an integer in [1, 1000]");
     }
     if (lp.container) {
       if (p["plugin"] || p["node"]) fail(file, where + ".plugin", "a container lists 'components'; 'plugin' is for type: component");
@@ -256,7 +283,7 @@ void check_launch(const LaunchDescription& d) {
   }
 }
 
-std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOptions& o) {
+std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOptions& o, bool respawned) {
   std::vector<std::string> cmd = {o.self_exe, "container", "--name", p.name, "--ns", p.options.ns};
   for (const auto& f : p.options.param_files) { cmd.push_back("--params"); cmd.push_back(f); }
   for (const auto& s : p.options.overrides) { cmd.push_back("--set"); cmd.push_back(s); }
@@ -266,6 +293,7 @@ std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOpt
   }
   if (!o.log_dir.empty()) { cmd.push_back("--log-dir"); cmd.push_back(o.log_dir); }
   if (!o.profile_file.empty()) { cmd.push_back("--profile"); cmd.push_back(o.profile_file); }
+  if (respawned) cmd.push_back("--resume");
   return cmd;
 }
 
@@ -275,6 +303,9 @@ struct Child {
   pid_t pid = -1;
   bool running = false;
   int status = 0;
+  int respawns = 0;
+  bool respawn_pending = false;
+  std::chrono::steady_clock::time_point respawn_at;
 };
 
 std::string describe_status(int status) {
@@ -283,8 +314,8 @@ std::string describe_status(int status) {
   return "ended";
 }
 
-pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& original_mask) {
-  const auto cmd = process_command(p, o);
+pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& original_mask, bool respawned = false) {
+  const auto cmd = process_command(p, o, respawned);
   pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) {
@@ -399,7 +430,7 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
   std::chrono::steady_clock::time_point kill_deadline;
   auto running = [&] {
     for (const auto& c : children)
-      if (c.running) return true;
+      if (c.running || (c.respawn_pending && !stopping)) return true;
     return false;
   };
   while (running()) {
@@ -427,7 +458,14 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
         if (!ok || o.verbose || stopping)
           std::fprintf(stderr, "omni launch: process '%s' (pid %d) %s\n", c.process->name.c_str(), pid,
                        describe_status(status).c_str());
-        if (!ok && !stopping) {
+        if (!ok && !stopping && c.process->respawn && c.respawns < c.process->respawn_limit) {
+          // Supervision: restart it after a back-off; the others go on.
+          const double delay = std::min(8.0, c.process->respawn_delay * (1 << std::min(c.respawns, 10)));
+          c.respawn_pending = true;
+          c.respawn_at = std::chrono::steady_clock::now() + std::chrono::microseconds(static_cast<long>(delay * 1e6));
+          std::fprintf(stderr, "omni launch: respawning '%s' in %.3g s (%d of at most %d)\n", c.process->name.c_str(),
+                       delay, c.respawns + 1, c.process->respawn_limit);
+        } else if (!ok && !stopping) {
           exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
           if (c.process->on_exit == OnExit::Shutdown) {
             std::fprintf(stderr, "omni launch: stopping the launch (on_exit: shutdown)\n");
@@ -437,6 +475,14 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
           }
         }
       }
+    }
+    for (auto& c : children) {
+      if (!c.respawn_pending || stopping || std::chrono::steady_clock::now() < c.respawn_at) continue;
+      c.respawn_pending = false;
+      ++c.respawns;
+      c.pid = spawn(*c.process, o, original, true);
+      c.running = true;
+      std::fprintf(stderr, "omni launch: respawned '%s' (pid %d) with --resume\n", c.process->name.c_str(), c.pid);
     }
     if (!running()) break;
     if (stopping && std::chrono::steady_clock::now() > kill_deadline) {

@@ -6,6 +6,7 @@
 
 #include <fstream>
 #include <thread>
+#include <regex>
 #include <sstream>
 
 #include "../support/child.hpp"
@@ -85,4 +86,55 @@ TEST(Realtime, PlantStopsTheRobotWhenTheControllerDies) {
   traj.signal(SIGTERM);
   obs.signal(SIGTERM);
   EXPECT_NE(plant.wait(std::chrono::seconds(10)), -1);
+}
+
+TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint) {
+  const std::string dir = ::testing::TempDir() + "omni_respawn_" + std::to_string(::getpid());
+  run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  std::ifstream in(kSrc + "/config/paper_scenario.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  text.replace(text.find("duration: 60.0"), 14, "duration: 14.0");
+  std::ofstream(dir + "/params.yaml") << text;
+  const std::string rt = "\"*.time_mode=realtime\"";  // default watchdog: 2 periods (0.2-0.3 s at 10 Hz)
+  std::string launch = "processes:\n";
+  for (const char* c : {"trajectory", "plant", "observer"})
+    launch += std::string("  - {name: ") + c + ", type: component, plugin: " + c + ", namespace: /omni, parameters: [" +
+              dir + "/params.yaml], overrides: [" + rt + "]}\n";
+  launch += "  - {name: controller, type: component, plugin: controller, namespace: /omni, parameters: [" + dir +
+            "/params.yaml], respawn: on_failure, respawn_delay: 0.2, respawn_limit: 3, overrides: [" + rt +
+            ", \"controller.checkpoint.file=" + dir + "/weights.ckpt\", \"controller.checkpoint.every=5\"]}\n";
+  std::ofstream(dir + "/launch.yaml") << launch;
+  Child graph(graph_env() + kOmni + " launch " + dir + "/launch.yaml --verbose --log-dir " + dir, dir + "/launch.txt");
+  ASSERT_TRUE(graph.wait_for_output("started 'controller'", std::chrono::seconds(10))) << graph.output();
+  std::this_thread::sleep_for(std::chrono::seconds(5));  // learning for 5 s of the 14 s run
+  std::smatch m;
+  const std::string started = graph.output();
+  ASSERT_TRUE(std::regex_search(started, m, std::regex("started 'controller' \\(pid ([0-9]+)\\)"))) << started;
+  const int controller_pid = std::stoi(m[1]);
+  ::kill(controller_pid, SIGKILL);
+  const auto killed = std::chrono::steady_clock::now();
+  ASSERT_TRUE(graph.wait_for_output("/omni/plant: no wheel command", std::chrono::seconds(2))) << graph.output();
+  const double to_zero = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  EXPECT_LT(to_zero, 0.3 + 0.03) << "the plant was commanded zero " << to_zero << " s after the kill";  // 10 ms polling
+  EXPECT_TRUE(graph.wait_for_output("respawned 'controller'", std::chrono::seconds(3))) << graph.output();
+  EXPECT_TRUE(graph.wait_for_output("resumed from " + dir + "/weights.ckpt", std::chrono::seconds(5))) << graph.output();
+  EXPECT_EQ(graph.wait(std::chrono::seconds(30)), 0) << graph.output();
+  // The respawned controller's log: tracking again within 2 s of its restart (it resumed
+  // its learnt weights), well under computed torque's steady error (0.28 m on x/y and
+  // 2.2 rad on phi), despite the ~0.5 s the robot stood still.
+  const auto rows = bringup::read_log(dir + "/omni.log");
+  ASSERT_GT(rows.size(), 30u);
+  const double restart = rows.front()[0];
+  double worst_phi = 0, worst_xy = 0;
+  for (const auto& r : rows) {
+    if (r[0] < restart + 2.0) continue;
+    worst_phi = std::max(worst_phi, std::fabs(r[bringup::col::error + 2]));
+    worst_xy = std::max({worst_xy, std::fabs(r[bringup::col::error]), std::fabs(r[bringup::col::error + 1])});
+  }
+  EXPECT_LT(worst_phi, 0.3) << "restart at t = " << restart;
+  EXPECT_LT(worst_xy, 0.1) << "restart at t = " << restart;
+  std::printf("zero command %.3f s after SIGKILL; controller restarted at t = %.1f s; afterwards max |e_phi| %.4f, max |e_xy| %.4f\n",
+              to_zero, restart, worst_phi, worst_xy);
 }

@@ -1,10 +1,13 @@
 // Controller component: reference + state estimate of a step -> wheel command and status
 // (Eqs. 18-24 via the algorithm layer); owns the run log (34 columns, as omni simulate).
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <optional>
 
+#include "omni/bringup/checkpoint.hpp"
 #include "omni/bringup/log_format.hpp"
 #include "omni/bringup/scenario.hpp"
 #include "omni/bringup/timing.hpp"
@@ -30,7 +33,32 @@ class ControllerComponent final : public core::Component {
     controller_.emplace(bringup::load_controller(node.params()));
     timing_ = bringup::load_timing(node.params());
     limits_ = bringup::load_limits(node.params());
+    checkpoint_file_ = node.params().get_string("checkpoint.file", {}, "");
+    checkpoint_every_ = node.params().get_int("checkpoint.every", params::Range::closed(1, 1000000), 50);
+    const bool resume = node.params().get_bool("checkpoint.resume", false);
     node.params().check_all_used();
+    if (resume) {
+      // A respawned controller continues with what it had learnt; a fresh run starts from
+      // zero weights unless asked (--resume), so reproductions stay reproductions.
+      if (checkpoint_file_.empty())
+        throw params::ConfigError(node.params().origin("checkpoint.resume"), node.name() + ".checkpoint.resume",
+                                  "resuming needs checkpoint.file");
+      try {
+        if (::access(checkpoint_file_.c_str(), F_OK) != 0) {
+          // Killed before its first checkpoint: nothing learnt to resume.
+          std::fprintf(stderr, "%s: no checkpoint %s yet: starting from zero weights\n",
+                       node.fully_qualified_name().c_str(), checkpoint_file_.c_str());
+          throw std::logic_error("none");
+        }
+        const auto k = bringup::checkpoint::load_controller(checkpoint_file_, *controller_, state_);
+        std::fprintf(stderr, "%s: resumed from %s (saved at step %llu)\n", node.fully_qualified_name().c_str(),
+                     checkpoint_file_.c_str(), static_cast<unsigned long long>(k));
+      } catch (const bringup::checkpoint::CheckpointError& e) {
+        throw params::ConfigError(checkpoint_file_, node.name() + ".checkpoint.resume",
+                                  std::string("cannot resume: ") + e.what());
+      } catch (const std::logic_error&) {
+      }
+    }
     if (timing_.mode == bringup::TimeMode::Realtime)
       deadlines_.emplace(node.fully_qualified_name() + " inputs", timing_.wall(run_.period()).count() * 1e-9);
     command_pub_ = node.create_publisher<omni_msgs::msg::WheelCommand>("wheel_command");
@@ -52,6 +80,7 @@ class ControllerComponent final : public core::Component {
   }
 
   void on_shutdown() override {
+    save_checkpoint();
     if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
     for (const auto* g : {&reference_guard_, &estimate_guard_})
       if (g->dropped() > 0) std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), g->summary().c_str());
@@ -144,6 +173,17 @@ class ControllerComponent final : public core::Component {
     command_pub_->publish(cmd);
     last_command_ = cmd;
     next_k_ = k + 1;
+    if (!checkpoint_file_.empty() && next_k_ % checkpoint_every_ == 0) save_checkpoint();
+  }
+
+  // The weights periodically and at shutdown, atomically (bringup/checkpoint.hpp).
+  void save_checkpoint() {
+    if (checkpoint_file_.empty() || next_k_ == 0) return;
+    try {
+      bringup::checkpoint::save_controller(checkpoint_file_, *controller_, state_, static_cast<uint64_t>(next_k_));
+    } catch (const bringup::checkpoint::CheckpointError& e) {
+      std::fprintf(stderr, "%s: checkpoint not saved: %s\n", node_->fully_qualified_name().c_str(), e.what());
+    }
   }
 
   void finish() {
@@ -186,6 +226,8 @@ class ControllerComponent final : public core::Component {
   bringup::InputLimits limits_;
   bringup::InputGuard reference_guard_{"reference"}, estimate_guard_{"state_estimate"};
   bool fault_reported_ = false;
+  std::string checkpoint_file_;
+  int checkpoint_every_ = 50;
   std::optional<bringup::DeadlineMonitor> deadlines_;
   std::chrono::steady_clock::time_point last_input_;
   bool stopped_ = false;
@@ -200,6 +242,9 @@ void validate(const params::ParameterSet& p) {
   bringup::load_controller(p);
   bringup::load_timing(p);
   bringup::load_limits(p);
+  p.get_string("checkpoint.file", {}, "");
+  p.get_int("checkpoint.every", params::Range::closed(1, 1000000), 50);
+  p.get_bool("checkpoint.resume", false);
   p.check_all_used();
 }
 

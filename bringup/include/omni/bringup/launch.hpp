@@ -11,6 +11,10 @@
 //       overrides: ["controller.type=$(arg controller)"]
 //       env: {OMNI_EXAMPLE: "1"}
 //       on_exit: shutdown             # shutdown (default): the launch stops when it exits | continue
+//       respawn: on_failure           # never (default) | on_failure: restart it when it fails,
+//       respawn_delay: 0.5            #   after this many seconds, doubling each time (max 8 s),
+//       respawn_limit: 5              #   at most this many times; a respawned process gets
+//                                     #   --resume (its controller loads its last checkpoint)
 //       components:
 //         - plugin: trajectory        # node: optional node name (default: the plugin's)
 //         - plugin: plant
@@ -47,6 +51,9 @@ struct LaunchProcess {
   core::ContainerOptions options;
   std::map<std::string, std::string> env;
   OnExit on_exit = OnExit::Shutdown;
+  bool respawn = false;        // restart on failure (ROS 2 launch's respawn)
+  double respawn_delay = 0.5;  // s before the first restart; doubles each time, up to 8 s
+  int respawn_limit = 5;
 };
 
 struct LaunchDescription {
@@ -80,6 +87,7 @@ struct LaunchOptions {
 int run_launch(const LaunchDescription& launch, const LaunchOptions& options);
 
 // The command line a process of the launch runs ("omni container ...").
-std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOptions& options);
+// A respawned process also gets --resume.
+std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOptions& options, bool respawned = false);
 
 }  // namespace omni::bringup

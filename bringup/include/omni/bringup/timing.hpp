@@ -23,7 +23,9 @@ enum class TimeMode { Lockstep, Realtime };
 struct TimingParams {
   TimeMode mode = TimeMode::Lockstep;
   double time_scale = 1.0;       // sim seconds per wall second (realtime)
-  double watchdog_periods = 3.0;  // realtime: no fresh input for this many periods -> stop
+  // Realtime: no fresh input for this many periods -> stop. 2 periods: a dead controller is
+  // noticed 0.2-0.3 s after it died at 10 Hz.
+  double watchdog_periods = 2.0;
   // Wall-clock length of a sim-time interval.
   std::chrono::nanoseconds wall(double sim_seconds) const {
     return std::chrono::nanoseconds(static_cast<int64_t>(sim_seconds / time_scale * 1e9));
