@@ -20,5 +20,6 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
 fi
 
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=/usr/bin/python3 >&2
+# OMNI_CMAKE_ARGS: extra configure arguments (word-split), e.g. -DOMNI_SANITIZE=address (.ci/run).
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=/usr/bin/python3 ${OMNI_CMAKE_ARGS:-} >&2
 cmake --build "$build" -j "$(nproc)" >&2

@@ -92,7 +92,8 @@ std::vector<std::string> string_list(const YAML::Node& n, const std::string& fil
 void only_keys(const YAML::Node& n, const std::set<std::string>& allowed, const std::string& file,
                const std::string& where) {
   for (const auto& kv : n) {
-    const std::string k = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) fail(file, where, "a key must be plain text, not a list or map");
+    const std::string k = kv.first.Scalar();
     if (!allowed.count(k)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -122,7 +123,7 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     if (!root["arguments"].IsMap()) fail(file, "arguments", "expected a map of argument names");
     for (const auto& kv : root["arguments"]) {
       LaunchArgument a;
-      a.name = kv.first.as<std::string>();
+      a.name = scalar(kv.first, file, "arguments");
       const std::string key = "arguments." + a.name;
       const YAML::Node spec = kv.second;
       if (spec.IsMap()) {
@@ -203,7 +204,7 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     if (p["env"]) {
       if (!p["env"].IsMap()) fail(file, where + ".env", "expected a map NAME: value");
       for (const auto& kv : p["env"])
-        lp.env[kv.first.as<std::string>()] = res.resolve(scalar(kv.second, file, where + ".env"), where + ".env");
+        lp.env[scalar(kv.first, file, where + ".env")] = res.resolve(scalar(kv.second, file, where + ".env"), where + ".env");
     }
     if (p["on_exit"]) {
       const std::string e = scalar(p["on_exit"], file, where + ".on_exit");

@@ -23,11 +23,20 @@ std::string node_to_text(const YAML::Node& n) {
   return e.c_str();
 }
 
+// A map key as text; a list or map used as a key ("? [a, b]: 1") is a mistake in the file.
+std::string key_text(const YAML::Node& key, const std::string& file, const std::string& where) {
+  if (key.IsNull()) return "null";  // what yaml-cpp's as<std::string>() gave before
+  if (!key.IsScalar())
+    throw ConfigError(file, where, "a name must be plain text, not a list or map (line " +
+                                       std::to_string(key.Mark().line + 1) + ")");
+  return key.Scalar();
+}
+
 void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::string, YAML::Node>& out,
              const std::string& file) {
   if (node.IsMap()) {
     for (const auto& kv : node) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = key_text(kv.first, file, prefix);
       if (key.empty()) throw ConfigError(file, prefix, "empty parameter name");
       flatten(kv.second, prefix.empty() ? key : prefix + "." + key, out, file);
     }
@@ -79,7 +88,7 @@ ParameterSet ParameterSet::load(const std::vector<std::string>& files, const std
     // Wildcard first, so that a node's own section overrides it within a file.
     for (int pass = 0; pass < 2; ++pass) {
       for (const auto& kv : root) {
-        const std::string key = kv.first.as<std::string>();
+        const std::string key = key_text(kv.first, file, "");
         const bool wildcard = key == "/**";
         const bool mine = key == node_name || key == full || key == "/" + node_name ||
                           (!ns.empty() && key == full.substr(1));
