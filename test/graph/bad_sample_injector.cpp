@@ -23,10 +23,10 @@ enum Kind { kNaN, kInf, kOutOfBounds, kStale, kRepeated, kBackward, kKinds };
 const char* kNames[kKinds] = {"nan", "inf", "out_of_bounds", "stale", "repeated", "backward"};
 
 builtin_interfaces::msg::Time time_of(double t) {
-  builtin_interfaces::msg::Time s;
-  if (t < 0) t = 0;
-  s.sec(static_cast<int32_t>(t));
-  s.nanosec(static_cast<uint32_t>((t - std::floor(t)) * 1e9));
+  builtin_interfaces::msg::Time s;  // negative times are representable: sec is signed
+  const double sec = std::floor(t);
+  s.sec(static_cast<int32_t>(sec));
+  s.nanosec(static_cast<uint32_t>((t - sec) * 1e9));
   return s;
 }
 
@@ -76,12 +76,9 @@ int main(int argc, char** argv) {
   std::printf("ready\n");
   std::fflush(stdout);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  // Wait until our writers reach the graph's readers before the clock lets it start.
-  // (measured_pose has a reader with the sliding-mode observer, ground_truth with the ideal one.)
-  while ((ref->matched_subscriptions() == 0 || est->matched_subscriptions() == 0 || cmd->matched_subscriptions() == 0 ||
-          (pose->matched_subscriptions() == 0 && truth->matched_subscriptions() == 0)) &&
-         std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  // No wait for our writers to match: the simulator waits for our clock reader
+  // (lockstep.min_clock_subscribers: 2), and we start injecting at step 20, by when every
+  // writer of ours has matched its readers.
   long ticks = 0;
   bool ended = false;
   auto clock = ctx.create_subscription<rosgraph_msgs::msg::Clock>("rt/clock", [&](const rosgraph_msgs::msg::Clock& c, const MessageInfo&) {
@@ -91,9 +88,9 @@ int main(int argc, char** argv) {
       ended = true;
       return;
     }
-    // From 2 s on, so that a stale stamp (t - 100 s, clamped at 0) is really older than the
-    // newest by more than max_age (1 s). A well-formed sample with the current seq would be
-    // indistinguishable from the real one: keeping such publishers out is DDS Security's job.
+    // From 2 s on, once every reader has its newest sample. (A well-formed sample with the
+    // current seq would be indistinguishable from the real one: keeping such publishers out
+    // is DDS Security's job.)
     if (k < 20) return;
     const Kind kind = static_cast<Kind>(ticks++ % kKinds);
     ++sent[kind];

@@ -14,6 +14,9 @@ using omni::test::Child;
 using omni::test::graph_env;
 using omni::test::run_command;
 
+// The injector answers clock ticks and may lag the lockstep graph by a few seconds of sim
+// time on a loaded machine; max_age = 20 s keeps its repeated and backward samples from
+// being classed as stale, while its stale ones (100 s old) still are.
 TEST(BadInput, EveryBadSampleKindIsDroppedCountedAndNeverUsed) {
   const std::string kOmni = OMNI_BIN;
   const std::string kPaper = std::string(OMNI_SOURCE_DIR) + "/config/paper_scenario.yaml";
@@ -24,7 +27,8 @@ TEST(BadInput, EveryBadSampleKindIsDroppedCountedAndNeverUsed) {
     Child injector(env + std::string(OMNI_INJECTOR) + " /omni 60", dir + "/injector_" + observer + ".txt");
     ASSERT_TRUE(injector.wait_for_output("ready", std::chrono::seconds(10)));
     const auto run = run_command(env + kOmni + " container --params " + kPaper + " --set observer.type=" + observer +
-                                 " --set plant.lockstep.min_clock_subscribers=2 --component trajectory --component plant"
+                                 " --set plant.lockstep.min_clock_subscribers=2 --set '*.limits.max_age=20'"
+                                 " --component trajectory --component plant"
                                  " --component observer --component controller --log-dir " + dir);
     ASSERT_EQ(run.exit_code, 0) << run.output;
     ASSERT_EQ(injector.wait(std::chrono::seconds(20)), 0) << injector.output();

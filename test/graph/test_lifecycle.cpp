@@ -8,6 +8,7 @@
 #include <future>
 #include <thread>
 
+#include "../support/domain.hpp"
 #include "../support/run_command.hpp"
 #include "omni/core/container.hpp"
 
@@ -37,7 +38,7 @@ TEST(Lifecycle, InactivePublishesNothingAndDeactivateActivateResumes) {
   const std::string dir = ::testing::TempDir() + "omni_lifecycle_" + std::to_string(::getpid());
   omni::test::run_command("rm -rf " + dir + " && mkdir -p " + dir);
   core::ContextOptions co;
-  co.domain_id = 5 + ::getpid() % 90;
+  co.domain_id = omni::test::claim_domain();
   co.profile_file = OMNI_LOOPBACK_PROFILE;
   core::Context ctx(co);
   core::TimerService timers(ctx);
@@ -92,6 +93,11 @@ TEST(Lifecycle, InactivePublishesNothingAndDeactivateActivateResumes) {
   transition("plant", true);
   ASSERT_TRUE(eventually([&] { return statuses.load() >= 200; }, 10s));
   transition("plant", false);
+  // Deliveries of poses published before the deactivation may still be queued behind it:
+  // let the executor drain them, then nothing more may come.
+  std::promise<void> drained;
+  ctx.post([&] { drained.set_value(); });
+  drained.get_future().wait();
   const long frozen = poses.load();
   std::this_thread::sleep_for(400ms);  // longer than the retransmission timeout (200 ms)
   EXPECT_EQ(poses.load(), frozen) << "a deactivated simulator kept publishing";

@@ -42,7 +42,7 @@ TEST(Realtime, PaperScenarioAcrossProcessesTracksLikeLockstep) {
   // Both controllers at once, each graph in its own DDS domain: 40 s of robot time in 20 s.
   Child conv(graph_env() + kOmni + " launch " + kSrc + "/bringup/paper_realtime.yaml --arg controller=conventional"
              " --arg time_scale=2 --arg params=" + params + " --log-dir " + dir + "/conventional", dir + "/conv.txt");
-  Child intel(graph_env() + kOmni + " launch " + kSrc + "/bringup/paper_realtime.yaml --arg controller=intelligent"
+  Child intel(graph_env(1) + kOmni + " launch " + kSrc + "/bringup/paper_realtime.yaml --arg controller=intelligent"
               " --arg time_scale=2 --arg params=" + params + " --log-dir " + dir + "/intelligent", dir + "/intel.txt");
   ASSERT_EQ(conv.wait(std::chrono::seconds(60)), 0) << conv.output();
   ASSERT_EQ(intel.wait(std::chrono::seconds(60)), 0) << intel.output();

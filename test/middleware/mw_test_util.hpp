@@ -13,14 +13,15 @@
 
 #include "omni/core/transport.hpp"
 
+#include "../support/domain.hpp"
+
 namespace omni::test {
 
 // Every test process uses its own DDS domain (derived from its pid) so that
 // concurrent test runs and other engineers' graphs on this machine can
 // never cross-talk. The child process is given the parent's domain.
 inline int test_domain_id() {
-  if (const char* env = std::getenv("OMNI_TEST_DOMAIN_ID")) return std::atoi(env);
-  return 10 + static_cast<int>(::getpid() % 200);  // [10, 210) fits the UDP port mapping (<= 232)
+  return claim_domain();  // test/support/domain.hpp: a lock-claimed domain in [100, 230]
 }
 
 inline omni::core::ContextOptions test_options(const std::string& name, int domain = test_domain_id()) {

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "../support/domain.hpp"
+
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -20,7 +22,7 @@ namespace {
 
 core::ContextOptions options(const std::string& name) {
   core::ContextOptions o;
-  o.domain_id = 10 + static_cast<int>(::getpid() % 200);  // own domain: no cross-talk with other runs
+  o.domain_id = omni::test::claim_domain();  // own domain: no cross-talk with other runs
   o.participant_name = name;
   const char* env = std::getenv("OMNI_FASTDDS_PROFILE");
   if (env == nullptr || *env == '\0') throw std::runtime_error("OMNI_FASTDDS_PROFILE must be set (loopback)");
