@@ -50,11 +50,18 @@ core::ContainerOptions common_options(Args& args) {
 }
 
 int run_checked(Args& args, const core::ContainerOptions& o) {
+  int code = kExitFailure;
   try {
-    return core::run_container(o);
+    code = core::run_container(o);
   } catch (const std::invalid_argument& e) {
     args.usage_error(e.what());
   }
+  // Everything of the run is done (logs committed, every DDS entity deleted, readers'
+  // acknowledgements awaited): skip the static teardown of Fast DDS's factory, which
+  // sleeps about 100 ms on its way out.
+  std::fflush(stdout);
+  std::fflush(stderr);
+  std::_Exit(code);
 }
 
 int container(const std::vector<std::string>& argv) {

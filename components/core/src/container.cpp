@@ -72,7 +72,8 @@ struct SignalWatcher {
   }
   void start(Context& ctx) {
     thread = std::thread([this, &ctx] {
-      const timespec timeout{0, 50 * 1000 * 1000};
+      // Short, so that joining this thread at the end of a run costs at most 5 ms.
+      const timespec timeout{0, 5 * 1000 * 1000};
       while (!stop) {
         const int s = sigtimedwait(&set, nullptr, &timeout);
         if (s == SIGINT || s == SIGTERM) {
