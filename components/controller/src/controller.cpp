@@ -76,7 +76,8 @@ inline double exp_kernel(double x) {
   // 2^k from its bits: k in [-1022, 0] here. (The integer is formed from kd's own bits:
   // kd + kRound holds k in its low mantissa bits.)
   double shifted = kd + kRound;
-  int64_t bits;
+  // Unsigned: the shift discards the high bits on purpose (a signed shift that overflows is UB).
+  uint64_t bits;
   std::memcpy(&bits, &shifted, sizeof bits);
   bits = (bits + 1023) << 52;
   double scale;
