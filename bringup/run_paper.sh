@@ -2,7 +2,8 @@
 # The main job: the paper's numerical study (Sec. 4.1) through the DDS component graph in
 # lockstep, both controllers side by side (/conventional and /intelligent, one container
 # each), then Table 1 for the run and for the authors' published robot logs.
-# Logs go to out/paper/ (override with OMNI_OUT).
+# Logs go to out/paper/ (override with OMNI_OUT); the Fig. 5 panels and report.md of the
+# simulation to out/paper/report/, the experiment's Fig. 7 to out/paper/experiment/.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${OMNI_BUILD_DIR:-$root/build}"
@@ -14,10 +15,10 @@ mkdir -p "$out"
 rm -f "$out"/conventional.log "$out"/intelligent.log
 "$omni" launch "$root/bringup/paper_both.yaml" --log-dir "$out"
 echo "== Simulation (paper Sec. 4.1) through the DDS graph: $out/conventional.log vs $out/intelligent.log"
-"$omni" report "$out/conventional.log" "$out/intelligent.log" --from 30 --to 60
+"$omni" report "$out/conventional.log" "$out/intelligent.log" --from 30 --to 60 --out "$out/report"
 ref="$root/../shared/reference-data"
 if [[ -f "$ref/robotino_conventional.txt" ]]; then
   echo
   echo "== The authors' robot experiment (reference-data): the paper's Table 1"
-  "$omni" report "$ref/robotino_conventional.txt" "$ref/robotino_intelligent.txt" --from 30 --to 60
+  "$omni" report "$ref/robotino_conventional.txt" "$ref/robotino_intelligent.txt" --from 30 --to 60 --out "$out/experiment"
 fi
