@@ -158,8 +158,9 @@ Vec3 torque_to_speed(const TorqueToSpeedParams& p, Vec3& filter_state, const Vec
 namespace {
 bool finite(const Vec3& v) { return std::isfinite(v(0)) && std::isfinite(v(1)) && std::isfinite(v(2)); }
 
-ControllerOutput compute(const Controller& c, ControllerState& state, const trajectory::ReferencePoint& ref,
-                         const observer::Estimate& est, double dt);
+// The law and the update, given `out` with error, error_dot and combined_error filled in.
+void compute(const Controller& c, ControllerState& state, const trajectory::ReferencePoint& ref,
+             const observer::Estimate& est, double dt, ControllerOutput& out);
 }  // namespace
 
 ControllerOutput step(const Controller& c, ControllerState& state,
@@ -169,33 +170,33 @@ ControllerOutput step(const Controller& c, ControllerState& state,
   // Inputs are checked before the network sees them (so the weights stay finite: with a
   // finite, bounded s every update is finite and the clamp keeps ||w|| <= mu), results
   // after; either failure latches the fault mode, which commands zero from then on.
+  ControllerOutput out;
+  out.error = est.q - ref.q;  // q~ = q - q_d
+  out.error_dot = est.q_dot - ref.q_dot;
   if (!state.fault) {
     const bool inputs_ok = finite(ref.q) && finite(ref.q_dot) && finite(ref.q_ddot) && finite(est.q) &&
                            finite(est.q_dot) && std::isfinite(dt) && dt > 0.0;
     if (inputs_ok) {
-      const Vec3 s = (est.q_dot - ref.q_dot) + c.params.lambda.cwiseProduct(est.q - ref.q);
+      out.combined_error = out.error_dot + c.params.lambda.cwiseProduct(out.error);  // Eq. 20
+      const Vec3& s = out.combined_error;
       if (finite(s) && s.cwiseAbs().maxCoeff() <= c.params.combined_error_limit) {
-        ControllerOutput out = compute(c, state, ref, est, dt);
+        compute(c, state, ref, est, dt, out);
         if (finite(out.torque) && finite(out.wheel_speed_rpm) && finite(out.d_hat)) return out;
       }
     }
     state.fault = true;
   }
-  ControllerOutput out;
-  out.error = est.q - ref.q;
-  out.error_dot = est.q_dot - ref.q_dot;
-  out.fault = true;
-  return out;  // zero torque, zero rpm
+  ControllerOutput fault;
+  fault.error = out.error;
+  fault.error_dot = out.error_dot;
+  fault.fault = true;
+  return fault;  // zero torque, zero rpm
 }
 
 namespace {
-ControllerOutput compute(const Controller& c, ControllerState& state, const trajectory::ReferencePoint& ref,
-                         const observer::Estimate& est, double dt) {
+void compute(const Controller& c, ControllerState& state, const trajectory::ReferencePoint& ref,
+             const observer::Estimate& est, double dt, ControllerOutput& out) {
   const ControllerParams& p = c.params;
-  ControllerOutput out;
-  out.error = est.q - ref.q;              // q~ = q - q_d
-  out.error_dot = est.q_dot - ref.q_dot;
-  out.combined_error = out.error_dot + p.lambda.cwiseProduct(out.error);  // Eq. 20
 
   // psi_i(s_i) of all three networks in one vectorised pass (Fig. 3, Sec. 4.1).
   std::array<double, 3 * kMaxNeurons> psi;
@@ -227,7 +228,7 @@ ControllerOutput compute(const Controller& c, ControllerState& state, const traj
     state.integral = (state.integral + dt * out.error).cwiseMax(-g.integral_limit).cwiseMin(g.integral_limit);
     out.torque = out.torque.cwiseMax(-p.torque_limit).cwiseMin(p.torque_limit);
     out.wheel_speed_rpm = torque_to_speed(p.torque_to_speed, state.filter_output, out.torque, dt);
-    return out;
+    return;
   }
   if (p.kind == ControllerKind::SlidingMode) {
     // d_hat = K sat(s / phi): the boundary-layer switching term in place of Eq. 22.
@@ -247,7 +248,6 @@ ControllerOutput compute(const Controller& c, ControllerState& state, const traj
   }
   out.torque = out.torque.cwiseMax(-p.torque_limit).cwiseMin(p.torque_limit);  // safety bound
   out.wheel_speed_rpm = torque_to_speed(p.torque_to_speed, state.filter_output, out.torque, dt);
-  return out;
 }
 }  // namespace
 
