@@ -102,12 +102,6 @@ void TimerService::stop() {
   if (impl_->thread.joinable()) impl_->thread.join();
 }
 
-bool Node::all_endpoints_matched() const {
-  for (const auto& check : match_checks_)
-    if (!check()) return false;
-  return true;
-}
-
 void Node::finished() {
   if (finished_) return;
   finished_ = true;

@@ -106,7 +106,6 @@ class Node {
     auto pub = context_.create_publisher<T>(dds_topic_name(ns_, topic), qos);
     context_.add_ros_node_endpoint(ns_, name_, pub->gid(), /*is_writer=*/true);  // ros2 node info
     raw_publishers_.push_back([p = pub.get()](std::chrono::milliseconds t) { return p->wait_for_acknowledgments(t); });
-    match_checks_.push_back([p = pub.get()] { return p->matched_subscriptions() > 0; });
     return std::make_shared<LifecyclePublisher<T>>(std::move(pub), &state_);
   }
 
@@ -116,7 +115,6 @@ class Node {
     auto sub = context_.create_subscription<T>(
         dds_topic_name(ns_, topic), [cb = std::move(callback)](const T& msg, const MessageInfo&) { cb(msg); }, qos);
     context_.add_ros_node_endpoint(ns_, name_, sub->gid(), /*is_writer=*/false);
-    match_checks_.push_back([s = sub.get()] { return s->matched_publishers() > 0; });
     return sub;
   }
 
@@ -125,9 +123,6 @@ class Node {
   void post_after(std::chrono::nanoseconds delay, std::function<void()> task);
   void post_at(std::chrono::steady_clock::time_point when, std::function<void()> task);
   void post(std::function<void()> task) { context_.post(std::move(task)); }
-
-  // True when every publisher and subscription created so far is matched at least once.
-  bool all_endpoints_matched() const;
 
   // The component's run is complete (lockstep: the last step is done): wait until the
   // remote readers acknowledged what was published, then tell the container.
@@ -149,7 +144,6 @@ class Node {
   NodeOptions options_;
   std::atomic<LifecycleState> state_{LifecycleState::Unconfigured};
   std::vector<std::function<bool(std::chrono::milliseconds)>> raw_publishers_;
-  std::vector<std::function<bool()>> match_checks_;
   bool finished_ = false;
   std::function<void()> on_finished_;
 };
