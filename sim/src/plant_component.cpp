@@ -2,7 +2,9 @@
 // each control step. Torque-driven or wheel-speed-driven plant.
 //
 // Lockstep (lockstep.hpp): owns time; advances one control period (RK4 at the plant rate)
-// when that step's wheel command has arrived.
+// when that step's wheel command has arrived; lockstep.max_speed (sim seconds per wall
+// second, 0 = unbounded) caps how fast, as Gazebo's real-time factor does, so that a live
+// monitor or a slow process on the domain can keep up with a lockstep run.
 // Realtime (timing.hpp): paced by the wall clock (scaled by time_scale). At the end of each
 // control period on the wall clock it integrates that period at the plant rate with the
 // command that arrived in time for it (zero-order hold from the period's start, as a motor
@@ -36,8 +38,10 @@ class PlantSimulator final : public core::Component {
                                           bringup::kDefaultRetransmitMs)));
     clock_topic_ = node.params().get_string("clock_topic", {}, bringup::kDefaultClockTopic);
     min_clock_readers_ = node.params().get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
+    max_speed_ = node.params().get_double("lockstep.max_speed", Range::closed(0.0, 1e6), 0.0);
     timing_ = bringup::load_timing(node.params());
     limits_ = bringup::load_limits(node.params());
+    guard_ = bringup::InputGuard(node.resolve("wheel_command"));
     if (timing_.mode == bringup::TimeMode::Realtime)
       deadlines_.emplace(node.fully_qualified_name() + " wheel_command", timing_.wall(run_.period()).count() * 1e-9);
     node.params().check_all_used();
@@ -202,6 +206,18 @@ class PlantSimulator final : public core::Component {
     pending_.reset();
     stepper_->advance(state_, wire::to_vec(cmd.torque()), wire::to_vec(cmd.wheel_speed_rpm()));
     ++k_;
+    if (max_speed_ > 0.0) {
+      // Paced lockstep: step k+1 no sooner than period / max_speed after step k.
+      const auto earliest =
+          published_at_ + std::chrono::nanoseconds(static_cast<int64_t>(run_.period() / max_speed_ * 1e9));
+      if (std::chrono::steady_clock::now() < earliest) {
+        const long step = k_;
+        node_->post_at(earliest, [this, step] {
+          if (node_->active() && k_ == step && !node_->is_finished()) publish_step();
+        });
+        return;
+      }
+    }
     publish_step();
   }
 
@@ -211,6 +227,7 @@ class PlantSimulator final : public core::Component {
   // recorder that must see the run from its first message (it subscribes to the clock
   // last, once its other subscriptions are matched).
   int min_clock_readers_ = 1;
+  double max_speed_ = 0.0;  // lockstep.max_speed; 0: as fast as the graph answers
   bringup::RunParams run_;
   bringup::PlantConfig config_;
   std::optional<bringup::PlantStepper> stepper_;
@@ -241,6 +258,7 @@ class PlantSimulator final : public core::Component {
 void validate(const params::ParameterSet& p) {
   p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
   p.get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
+  p.get_double("lockstep.max_speed", Range::closed(0.0, 1e6), 0.0);
   bringup::load_timing(p);
   bringup::load_limits(p);
   const auto run = bringup::load_run(p);

@@ -40,7 +40,7 @@ void spoil(M& m, Kind kind, long k, double t, std::array<double, 3>& values) {
     case kNaN: values[1] = std::numeric_limits<double>::quiet_NaN(); break;
     case kInf: values[2] = -std::numeric_limits<double>::infinity(); break;
     case kOutOfBounds: values[0] = 1e7; break;
-    case kStale: stamp = t - 100.0; break;  // and a current seq
+    case kStale: stamp = t - 10000.0; break;  // and a current seq
     case kRepeated: seq = k - 1; break;
     case kBackward: seq = k - 5; break;
     default: break;

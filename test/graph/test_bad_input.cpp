@@ -14,9 +14,11 @@ using omni::test::Child;
 using omni::test::graph_env;
 using omni::test::run_command;
 
-// The injector answers clock ticks and may lag the lockstep graph by a few seconds of sim
-// time on a loaded machine; max_age = 20 s keeps its repeated and backward samples from
-// being classed as stale, while its stale ones (100 s old) still are.
+// The injector answers clock ticks and may lag the lockstep graph on a loaded machine (in CI
+// it once lagged by more than 20 s of sim time, and the lockstep graph ended before it had
+// sent much). So the run is paced (lockstep.max_speed = 30: 2 s of wall time, results
+// unchanged) and max_age = 1000 s keeps its late repeated and backward samples from being
+// classed as stale, while its stale ones (10,000 s old) still are.
 TEST(BadInput, EveryBadSampleKindIsDroppedCountedAndNeverUsed) {
   const std::string kOmni = OMNI_BIN;
   const std::string kPaper = std::string(OMNI_SOURCE_DIR) + "/config/paper_scenario.yaml";
@@ -27,7 +29,7 @@ TEST(BadInput, EveryBadSampleKindIsDroppedCountedAndNeverUsed) {
     Child injector(env + std::string(OMNI_INJECTOR) + " /omni 60", dir + "/injector_" + observer + ".txt");
     ASSERT_TRUE(injector.wait_for_output("ready", std::chrono::seconds(10)));
     const auto run = run_command(env + kOmni + " container --params " + kPaper + " --set observer.type=" + observer +
-                                 " --set plant.lockstep.min_clock_subscribers=2 --set '*.limits.max_age=20'"
+                                 " --set plant.lockstep.min_clock_subscribers=2 --set '*.limits.max_age=1000' --set plant.lockstep.max_speed=30"
                                  " --component trajectory --component plant"
                                  " --component observer --component controller --log-dir " + dir);
     ASSERT_EQ(run.exit_code, 0) << run.output;

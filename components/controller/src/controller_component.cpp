@@ -33,6 +33,8 @@ class ControllerComponent final : public core::Component {
     controller_.emplace(bringup::load_controller(node.params()));
     timing_ = bringup::load_timing(node.params());
     limits_ = bringup::load_limits(node.params());
+    reference_guard_ = bringup::InputGuard(node.resolve("reference"));
+    estimate_guard_ = bringup::InputGuard(node.resolve("state_estimate"));
     checkpoint_file_ = node.params().get_string("checkpoint.file", {}, "");
     checkpoint_every_ = node.params().get_int("checkpoint.every", params::Range::closed(1, 1000000), 50);
     const bool resume = node.params().get_bool("checkpoint.resume", false);
