@@ -34,6 +34,7 @@ include(cmake/Sanitizers.cmake)
 add_library(omni_algo STATIC
   sim/src/robot_model.cpp
   sim/src/plant.cpp
+  sim/src/teleop.cpp
   components/trajectory/src/trajectory.cpp
   components/observer/src/observer.cpp
   components/controller/src/controller.cpp

@@ -19,6 +19,7 @@ add_executable(omni_unit_tests
   unit/test_timing.cpp
   unit/test_study_algorithms.cpp
   unit/test_checkpoint.cpp
+  unit/test_teleop.cpp
 )
 target_link_libraries(omni_unit_tests PRIVATE omni_params GTest::gtest_main)
 target_compile_definitions(omni_unit_tests PRIVATE ${OMNI_TEST_DEFS})
@@ -58,3 +59,4 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
+add_subdirectory(security)

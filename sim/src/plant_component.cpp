@@ -11,21 +11,46 @@
 // driver latches its set points at the control tick), then publishes the next step. A
 // command that misses its period is a deadline miss: the previous command is held; after
 // watchdog_periods without a fresh command the robot is stopped (zero command).
+// Teleoperation (teleop.enabled, realtime only): the robot follows geometry_msgs/Twist on
+// /<ns>/cmd_vel instead of wheel_command (sim/teleop.hpp), and stops when no Twist has come
+// for teleop.timeout.
 #include <chrono>
 #include <cstdio>
 #include <optional>
 
+#include "omni/bringup/diagnostics.hpp"
 #include "omni/bringup/direct_runner.hpp"
 #include "omni/bringup/lockstep.hpp"
 #include "omni/bringup/timing.hpp"
 #include "omni/bringup/validation.hpp"
 #include "omni/bringup/wire.hpp"
 #include "omni/core/component.hpp"
+#include "omni/sim/teleop.hpp"
 
 namespace omni::components {
 namespace {
 
 using params::Range;
+
+struct TeleopConfig {
+  bool enabled = false;
+  sim::TeleopLimits limits;
+  double timeout = 0.5;  // s (sim time) without a Twist before the robot is stopped
+  double gain = 5.0;     // 1/s: the torque plant's velocity servo
+};
+
+TeleopConfig load_teleop(const params::ParameterSet& p, const bringup::TimingParams& timing) {
+  TeleopConfig t;
+  t.enabled = p.get_bool("teleop.enabled", false);
+  t.timeout = p.get_double("teleop.timeout", Range::open_closed(0.0, 60.0), t.timeout);
+  t.gain = p.get_double("teleop.gain", Range::open_closed(0.0, 100.0), t.gain);
+  t.limits.max_linear_speed = p.get_double("teleop.max_linear_speed", Range::open_closed(0.0, 5.0), t.limits.max_linear_speed);
+  t.limits.max_angular_speed = p.get_double("teleop.max_angular_speed", Range::open_closed(0.0, 20.0), t.limits.max_angular_speed);
+  if (t.enabled && timing.mode != bringup::TimeMode::Realtime)
+    throw params::ConfigError(p.origin("teleop.enabled"), "teleop.enabled",
+                              "teleoperation needs time_mode: realtime (a lockstep plant advances only on wheel commands)");
+  return t;
+}
 
 class PlantSimulator final : public core::Component {
  public:
@@ -42,7 +67,8 @@ class PlantSimulator final : public core::Component {
     timing_ = bringup::load_timing(node.params());
     limits_ = bringup::load_limits(node.params());
     guard_ = bringup::InputGuard(node.resolve("wheel_command"));
-    if (timing_.mode == bringup::TimeMode::Realtime)
+    teleop_ = load_teleop(node.params(), timing_);
+    if (timing_.mode == bringup::TimeMode::Realtime && !teleop_.enabled)
       deadlines_.emplace(node.fully_qualified_name() + " wheel_command", timing_.wall(run_.period()).count() * 1e-9);
     node.params().check_all_used();
     trajectory::TrajectoryParams traj;
@@ -56,16 +82,43 @@ class PlantSimulator final : public core::Component {
     measured_pub_ = node.create_publisher<omni_msgs::msg::MeasuredPose>("measured_pose");
     truth_pub_ = node.create_publisher<omni_msgs::msg::GroundTruth>("ground_truth");
     clock_pub_ = node.create_publisher<rosgraph_msgs::msg::Clock>(clock_topic_);
+    // Realtime: DDS DEADLINE and LIVELINESS on wheel_command. The reader requests the
+    // controller's lease (0.1 s), so Fast DDS declares a writer not alive 0.1 s after its last
+    // assertion, and only writers that assert liveliness at least that often can command the
+    // robot. Lockstep: no wall-clock QoS (time is the simulator's steps).
+    core::QosProfile command_qos = core::control_path_qos();
+    core::SubscriptionEvents command_events;
+    if (deadlines_) {
+      command_qos = core::realtime_qos(bringup::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease);
+      command_events.liveliness_changed = [this](const core::LivelinessChangedStatus& st) { on_command_liveliness(st); };
+    }
     command_sub_ = node.create_subscription<omni_msgs::msg::WheelCommand>(
-        "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); });
+        "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); }, command_qos, command_events);
+    diagnostics_.configure(node, [this](bringup::DiagnosticStatus& s) { fill_diagnostics(s); });
+    if (teleop_.enabled) {
+      teleop_torque_plant_.emplace(config_.torque);
+      teleop_wheel_plant_.emplace(config_.wheel_speed);
+      cmd_vel_sub_ = node.create_subscription<geometry_msgs::msg::Twist>(
+          "cmd_vel", [this](const geometry_msgs::msg::Twist& t) { on_twist(t); });
+      std::fprintf(stderr, "%s: teleoperation: following %s (limits %.2f m/s, %.2f rad/s; stop after %.2f s without one)\n",
+                   node.fully_qualified_name().c_str(), node.resolve("cmd_vel").c_str(), teleop_.limits.max_linear_speed,
+                   teleop_.limits.max_angular_speed, teleop_.timeout);
+    }
   }
 
   void on_shutdown() override {
+    diagnostics_.shutdown();
     if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
     if (guard_.dropped() > 0) std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), guard_.summary().c_str());
+    if (teleop_.enabled)
+      std::fprintf(stderr, "%s input %s: %llu accepted, non_finite %llu, limited %llu; wheel commands ignored %llu; stopped %llu times\n",
+                   node_->fully_qualified_name().c_str(), node_->resolve("cmd_vel").c_str(), (unsigned long long)twists_,
+                   (unsigned long long)twists_dropped_, (unsigned long long)twists_limited_,
+                   (unsigned long long)commands_ignored_, (unsigned long long)teleop_stops_);
   }
 
   void on_activate() override {
+    diagnostics_.start();
     if (!started_) {
       startup_deadline_ = std::chrono::steady_clock::now() + bringup::kStartupMatchTimeout;
       wait_for_graph();
@@ -85,6 +138,8 @@ class PlantSimulator final : public core::Component {
   // us, a clock reader (trajectory) and a pose or ground-truth reader (observer) — so that
   // step 0 is not lost to discovery; retransmission covers the links this cannot see.
   bool graph_present() const {
+    if (teleop_.enabled)  // a teleoperator may come at any time: wait only for a pose reader
+      return measured_pub_->raw().matched_subscriptions() > 0 || truth_pub_->raw().matched_subscriptions() > 0;
     return command_sub_->matched_publishers() > 0 &&
            clock_pub_->raw().matched_subscriptions() >= static_cast<size_t>(min_clock_readers_) &&
            (measured_pub_->raw().matched_subscriptions() > 0 || truth_pub_->raw().matched_subscriptions() > 0);
@@ -151,11 +206,13 @@ class PlantSimulator final : public core::Component {
 
   // Realtime: the control period k has elapsed on the wall clock.
   void end_realtime_period(std::chrono::steady_clock::time_point end) {
-    if (!command_for_period_) {
+    if (teleop_.enabled) {
+      teleop_command(end);
+    } else if (!command_for_period_) {
       deadlines_->missed();
       ++periods_without_command_;
     }
-    if (periods_without_command_ >= timing_.watchdog_periods) {
+    if (!teleop_.enabled && periods_without_command_ >= timing_.watchdog_periods) {
       // Watchdog: the controller has gone quiet; stop the robot.
       if (!stopped_) std::fprintf(stderr, "%s: no wheel command for %ld periods: commanding zero\n",
                                   node_->fully_qualified_name().c_str(), periods_without_command_);
@@ -171,8 +228,79 @@ class PlantSimulator final : public core::Component {
     if (!node_->is_finished()) schedule_period_end();
   }
 
+  // Teleoperation: the command held over the period that starts now, from the newest Twist.
+  void teleop_command(std::chrono::steady_clock::time_point now) {
+    const bool fresh = have_twist_ && now - twist_at_ <= timing_.wall(teleop_.timeout);
+    if (!fresh) {
+      if (!stopped_ && have_twist_) ++teleop_stops_;
+      stopped_ = true;
+      held_torque_.setZero();
+      held_rpm_.setZero();
+      // The torque plant brakes actively (a velocity servo to zero), as a robot's drive does.
+      if (config_.kind == bringup::PlantKind::Torque)
+        held_torque_ = sim::teleop_torque(*teleop_torque_plant_, state_, model::Vec3::Zero(), teleop_.gain);
+      return;
+    }
+    stopped_ = false;
+    held_torque_ = sim::teleop_torque(*teleop_torque_plant_, state_, twist_, teleop_.gain);
+    held_rpm_ = sim::teleop_motor_rpm(*teleop_wheel_plant_, twist_);
+  }
+
+  void on_twist(const geometry_msgs::msg::Twist& t) {
+    const model::Vec3 v(t.linear().x(), t.linear().y(), t.angular().z());
+    if (!v.allFinite() || !std::isfinite(t.linear().z()) || !std::isfinite(t.angular().x()) ||
+        !std::isfinite(t.angular().y())) {
+      ++twists_dropped_;  // counted, never used
+      return;
+    }
+    bool limited = false;
+    twist_ = sim::limit_twist(teleop_.limits, v, &limited);
+    if (limited) ++twists_limited_;
+    ++twists_;
+    have_twist_ = true;
+    twist_at_ = std::chrono::steady_clock::now();
+  }
+
+  // Realtime: a wheel_command writer lost its liveliness (its process died or hung: no
+  // assertion for the 0.1 s lease) or the last one left: stop the robot at once, without
+  // waiting for the watchdog (which stays as the second line). The next fresh command, from
+  // the same controller or a respawned one, resumes (on_command).
+  void on_command_liveliness(const core::LivelinessChangedStatus& st) {
+    command_writers_alive_ = st.alive_count;
+    if (node_->is_finished()) return;
+    if (st.not_alive_count_change > 0 || (st.alive_count == 0 && st.alive_count_change < 0)) {
+      ++liveliness_stops_;
+      std::fprintf(stderr, "%s: wheel_command writer lost liveliness (alive %d, not alive %d): commanding zero\n",
+                   node_->fully_qualified_name().c_str(), st.alive_count, st.not_alive_count);
+      stopped_ = true;
+      held_torque_.setZero();
+      held_rpm_.setZero();
+    } else if (st.alive_count_change > 0 && liveliness_stops_ > 0) {
+      std::fprintf(stderr, "%s: wheel_command writer alive (alive %d)\n", node_->fully_qualified_name().c_str(),
+                   st.alive_count);
+    }
+  }
+
+  void fill_diagnostics(bringup::DiagnosticStatus& s) {
+    bringup::add_guard(s, guard_);
+    bringup::add_value(s, "step", static_cast<uint64_t>(k_));
+    if (deadlines_) {
+      bringup::add_value(s, "deadline_misses", deadlines_->misses());
+      bringup::add_value(s, "wheel_command dds_deadline_misses", command_sub_->deadline_misses());
+      bringup::add_value(s, "wheel_command writers_alive", std::to_string(command_writers_alive_));
+      bringup::add_value(s, "liveliness_stops", liveliness_stops_);
+      bringup::add_value(s, "stopped", stopped_ ? "true" : "false");
+      if (deadlines_->misses() > 0) bringup::raise_level(s, bringup::diagnostic_level::WARN, "deadlines missed");
+      if (stopped_) bringup::raise_level(s, bringup::diagnostic_level::ERROR, "robot stopped: no live wheel command");
+    }
+  }
+
   void on_command(const omni_msgs::msg::WheelCommand& cmd) {
     if (node_->is_finished()) return;
+    if (teleop_.enabled) {
+      ++commands_ignored_;  // teleoperated: the controller's commands do not drive the robot
+      return;
+    }
     // Non-finite, absurd, stale or out-of-order commands never reach the plant.
     if (guard_.check(cmd.seq(), wire::to_seconds(cmd.stamp()),
                      {{&cmd.torque(), limits_.max_torque, limits_.max_torque},
@@ -190,6 +318,9 @@ class PlantSimulator final : public core::Component {
       held_torque_ = wire::to_vec(cmd.torque());
       held_rpm_ = wire::to_vec(cmd.wheel_speed_rpm());
       periods_without_command_ = 0;
+      if (stopped_)
+        std::fprintf(stderr, "%s: wheel_command again (seq %llu): resuming\n", node_->fully_qualified_name().c_str(),
+                     static_cast<unsigned long long>(cmd.seq()));
       stopped_ = false;
       return;
     }
@@ -249,6 +380,18 @@ class PlantSimulator final : public core::Component {
   model::Vec3 held_torque_ = model::Vec3::Zero(), held_rpm_ = model::Vec3::Zero();
   bringup::InputLimits limits_;
   bringup::InputGuard guard_{"wheel_command"};
+  int command_writers_alive_ = 0;
+  uint64_t liveliness_stops_ = 0;
+  bringup::DiagnosticsPublisher diagnostics_;
+  // Teleoperation.
+  TeleopConfig teleop_;
+  std::optional<sim::TorquePlant> teleop_torque_plant_;
+  std::optional<sim::WheelSpeedPlant> teleop_wheel_plant_;
+  model::Vec3 twist_ = model::Vec3::Zero();
+  bool have_twist_ = false;
+  std::chrono::steady_clock::time_point twist_at_;
+  uint64_t twists_ = 0, twists_dropped_ = 0, twists_limited_ = 0, commands_ignored_ = 0, teleop_stops_ = 0;
+  std::shared_ptr<core::Subscription<geometry_msgs::msg::Twist>> cmd_vel_sub_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> measured_pub_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::GroundTruth>> truth_pub_;
   std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;
@@ -259,7 +402,7 @@ void validate(const params::ParameterSet& p) {
   p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
   p.get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
   p.get_double("lockstep.max_speed", Range::closed(0.0, 1e6), 0.0);
-  bringup::load_timing(p);
+  load_teleop(p, bringup::load_timing(p));
   bringup::load_limits(p);
   const auto run = bringup::load_run(p);
   bringup::load_plant(p, run);
