@@ -78,7 +78,8 @@ add_library(omni_middleware STATIC
   src/transport.cpp
   src/message_types.cpp
   src/raw_transport.cpp
-  src/ros_graph.cpp)
+  src/ros_graph.cpp
+  src/security.cpp)
 set_target_properties(omni_middleware PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_features(omni_middleware PUBLIC cxx_std_17)
 target_include_directories(omni_middleware
@@ -88,6 +89,9 @@ target_include_directories(omni_middleware
 # fastrtps is linked through it (the generated TypeSupport code needs it).
 target_link_libraries(omni_middleware PUBLIC omni_ros_msgs_cpp)
 target_link_libraries(omni_middleware PUBLIC omni_msgs_cpp Threads::Threads PRIVATE fastrtps fastcdr)
+# DDS Security: the enclave's files are checked with OpenSSL before Fast DDS sees them.
+find_package(OpenSSL REQUIRED)
+target_link_libraries(omni_middleware PRIVATE OpenSSL::Crypto)
 
 set(OMNI_FASTDDS_LOOPBACK_PROFILE "${_omni_root}/config/fastdds_loopback.xml"
     CACHE INTERNAL "Fast DDS profile keeping all traffic on this host (UDP lo + SHM)")

@@ -1,4 +1,5 @@
 #include "omni/core/container.hpp"
+#include "omni/core/security.hpp"
 
 #include <pthread.h>
 #include <signal.h>
@@ -104,6 +105,13 @@ int run_container(const ContainerOptions& options) {
   ContextOptions co;
   co.participant_name = options.name;
   co.profile_file = options.profile_file;
+  {
+    // DDS Security: the enclave this process uses unless ROS_SECURITY_ENCLAVE_OVERRIDE
+    // names one (omni launch --secure always does): security::default_enclave().
+    std::vector<std::string> nodes;
+    for (const auto& spec : options.components) nodes.push_back(node_name_of(spec, *find_component(spec.plugin)));
+    co.security_enclave = security::default_enclave(options.ns, options.name, nodes);
+  }
   Context context(co);
   TimerService timers(context);
   signals.start(context);

@@ -139,7 +139,7 @@ class RawPublisherImpl : public EndpointBase, public dds::DataWriterListener {
                                                  dds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
       core_->release_topic_locked(topic_);
-      throw std::runtime_error("omni::core: cannot create DataWriter on " + topic_);
+      throw std::runtime_error("omni::core: cannot create DataWriter on " + topic_ + core_->security_note);
     }
     core_->endpoints.insert(this);
     core_->notify_graph_change();
@@ -211,7 +211,7 @@ class RawSubscriptionImpl : public EndpointBase, public dds::DataReaderListener 
         dds::StatusMask::data_available() << dds::StatusMask::subscription_matched());
     if (reader_ == nullptr) {
       core_->release_topic_locked(topic_);
-      throw std::runtime_error("omni::core: cannot create DataReader on " + topic_);
+      throw std::runtime_error("omni::core: cannot create DataReader on " + topic_ + core_->security_note);
     }
     core_->endpoints.insert(this);
     core_->notify_graph_change();

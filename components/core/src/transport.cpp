@@ -3,6 +3,7 @@
 // instantiated per message type in message_types.cpp.
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -13,6 +14,7 @@
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
+#include "omni/core/security.hpp"
 #include "transport_impl.hpp"
 
 namespace omni::core {
@@ -321,14 +323,29 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
     factory->get_default_participant_qos(pqos);
   }
   pqos.name(options.participant_name);
-  pqos.user_data().data_vec(std::vector<rtps::octet>(options.user_data.begin(), options.user_data.end()));
+  // DDS Security (security.hpp): the enclave's files, checked before Fast DDS sees them.
+  const security::Settings sec = security::resolve(options.security_keystore, options.security_enclave);
+  if (sec.enabled && !sec.enforce && !security::exists(sec.keystore, sec.enclave)) {
+    std::fprintf(stderr, "omni::core: DDS Security: enclave %s not found in keystore %s; running UNSECURED "
+                 "(ROS_SECURITY_STRATEGY=Permissive)\n", sec.enclave.c_str(), sec.keystore.c_str());
+  } else if (sec.enabled) {
+    const security::EnclaveFiles files = security::check_enclave(sec.keystore, sec.enclave);
+    for (const auto& [name, value] : security::participant_properties(files))
+      pqos.properties().properties().emplace_back(name, value);
+    secure = true;
+    security_note = " (DDS Security: enclave " + sec.enclave + " is not permitted this topic by " + files.permissions_xml + ")";
+  }
+  const std::string user_data =
+      options.user_data == "enclave=/;" ? "enclave=" + sec.enclave + ";" : options.user_data;  // ROS 2 announces its enclave
+  pqos.user_data().data_vec(std::vector<rtps::octet>(user_data.begin(), user_data.end()));
 
   // OMNI_WAIT_FOR_READERS (raw_transport.cpp): a listener that sees discovery from the start.
   dds::DomainParticipantListener* reader_gate = reader_gate_from_env();
   participant = factory->create_participant(static_cast<dds::DomainId_t>(domain_id), pqos, reader_gate,
                                             dds::StatusMask::none());
   if (participant == nullptr) {
-    throw std::runtime_error("omni::core: cannot create DomainParticipant on domain " + std::to_string(domain_id));
+    throw std::runtime_error("omni::core: cannot create DomainParticipant on domain " + std::to_string(domain_id) +
+                             (secure ? " with DDS Security (enclave " + sec.enclave + ", keystore " + sec.keystore + ")" : ""));
   }
   own_prefix = participant->guid().guidPrefix;
   publisher = participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
@@ -336,6 +353,16 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
   if (publisher == nullptr || subscriber == nullptr) {
     teardown();
     throw std::runtime_error("omni::core: cannot create DDS publisher/subscriber");
+  }
+  if (secure) {
+    // Data sharing hands samples over in shared memory, outside the RTPS messages that
+    // the crypto plugin protects: off for every endpoint (make_*_qos start from these).
+    dds::DataWriterQos wq = publisher->get_default_datawriter_qos();
+    wq.data_sharing().off();
+    publisher->set_default_datawriter_qos(wq);
+    dds::DataReaderQos rq = subscriber->get_default_datareader_qos();
+    rq.data_sharing().off();
+    subscriber->set_default_datareader_qos(rq);
   }
   if (reader_gate != nullptr) await_reader_gate(reader_gate);  // before any writer exists
 }

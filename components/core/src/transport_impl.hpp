@@ -266,6 +266,9 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   std::mutex ros_graph_mutex;
   std::shared_ptr<RosGraph> ros_graph;
   std::string ros_distro = "humble";
+  // DDS Security is on (ContextOptions::security_*); security_note explains a refused endpoint.
+  bool secure = false;
+  std::string security_note;
 
   // Registers the type if needed and returns the topic entry (refs + 1).
   // Throws std::invalid_argument on a type clash. entity_mutex must be held.
@@ -346,7 +349,7 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
                                                  dds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
       core_->release_topic_locked(topic_);
-      throw std::runtime_error("omni::core: cannot create DataWriter on " + topic_);
+      throw std::runtime_error("omni::core: cannot create DataWriter on " + topic_ + core_->security_note);
     }
     id_ = guid_hash(writer_->guid());
     gid_ = gid_of(writer_->guid());
@@ -459,7 +462,7 @@ class SubscriptionImpl : public SubscriptionBase,
     if (reader_ == nullptr) {
       if (core_->intra_process) core_->remove_local_subscription(topic_, this);
       core_->release_topic_locked(topic_);
-      throw std::runtime_error("omni::core: cannot create DataReader on " + topic_);
+      throw std::runtime_error("omni::core: cannot create DataReader on " + topic_ + core_->security_note);
     }
     gid_ = gid_of(reader_->guid());
     core_->endpoints.insert(this);

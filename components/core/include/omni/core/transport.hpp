@@ -106,6 +106,16 @@ struct ContextOptions {
   // also foxy, galactic), "jazzy" (16-byte Gid; also iron, kilted, rolling), "off".
   // "" -> env OMNI_ROS_DISTRO, else env ROS_DISTRO if it is one of those, else "humble".
   std::string ros_distro;
+  // DDS Security (omni/core/security.hpp), as ROS 2 does it: a keystore (SROS2 layout)
+  // and the enclave whose identity and permissions this participant uses.
+  // security_keystore "" -> env ROS_SECURITY_KEYSTORE when ROS_SECURITY_ENABLE=true,
+  // else unsecured; security_enclave "" -> "/" (env ROS_SECURITY_ENCLAVE_OVERRIDE wins,
+  // as in rcl). The default user_data then announces "enclave=<enclave>;". Under
+  // security, data sharing is off for every endpoint (it would bypass encryption) and
+  // the constructor throws security::SecurityError naming a missing, expired or badly
+  // signed file before any participant exists.
+  std::string security_keystore;
+  std::string security_enclave;
 };
 
 namespace detail {
