@@ -11,6 +11,8 @@ set(OMNI_CLI_SOURCES
 list(APPEND OMNI_CLI_SOURCES src/mcap.cpp)
 if(TARGET omni_components)
   list(APPEND OMNI_CLI_SOURCES src/cmd_container.cpp src/cmd_launch.cpp src/launch.cpp)
+  # DDS Security keystores and enclaves (SROS2 layout) with openssl.
+  list(APPEND OMNI_CLI_SOURCES src/cmd_security.cpp)
   # The Robotino emulator (components/bridges): HTTP on 127.0.0.1 backed by the wheel-speed plant.
   list(APPEND OMNI_CLI_SOURCES src/cmd_robotino_emulator.cpp)
   # Recordings (MCAP): record/replay, the ros2idl schemas compiled in from idl/.

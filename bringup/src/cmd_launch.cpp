@@ -7,19 +7,25 @@
 
 #include "omni/bringup/cli.hpp"
 #include "omni/bringup/launch.hpp"
+#include "omni/core/security.hpp"
 
 namespace omni::cli {
 namespace {
 
 constexpr const char* kHelp =
     "usage: omni launch FILE [--arg name=value ...] [--check] [--log-dir DIR] [--profile FASTDDS.xml] [--verbose]\n"
-    "                   [--record FILE.mcap]\n\n"
+    "                   [--record FILE.mcap] [--secure KEYSTORE]\n\n"
     "Starts the processes of a launch file (bringup/*.yaml), supervises them and stops them\n"
     "all on Ctrl-C / SIGTERM, or when one of them fails (on_exit: shutdown). --check validates\n"
     "the launch file and everything it names (components, parameter files and values,\n"
     "arguments, unique names) without starting anything. --log-dir makes the controller of\n"
     "every namespace write its 34-column log there (<namespace>.log). --record records every\n"
-    "topic of the launch's namespaces into FILE.mcap (see omni record) from the first message.\n";
+    "topic of the launch's namespaces into FILE.mcap (see omni record) from the first message.\n"
+    "--secure runs the graph with DDS Security (see omni security): every process joins with\n"
+    "its enclave of KEYSTORE (its `enclave:` key, else /<ns>/<node> for one component,\n"
+    "/<ns>/<process name> for a container of several; /omni_record for --record), set through\n"
+    "ROS_SECURITY_ENABLE/KEYSTORE/STRATEGY=Enforce/ENCLAVE_OVERRIDE; nothing starts unless every\n"
+    "enclave exists and is valid (with --check too).\n";
 
 std::string self_exe() {
   char buf[PATH_MAX];
@@ -39,6 +45,7 @@ int launch(const std::vector<std::string>& argv) {
   o.profile_file = args.value("profile");
   o.verbose = args.flag("verbose");
   o.record = args.value("record");
+  o.secure = args.value("secure");
   const auto files = args.positionals();
   args.finish();
   if (files.size() != 1) args.usage_error("expected one launch file");
@@ -51,6 +58,17 @@ int launch(const std::vector<std::string>& argv) {
   try {
     const auto d = bringup::load_launch(files[0], launch_args);
     bringup::check_launch(d);
+    if (check && !o.secure.empty()) {
+      for (const auto& p : d.processes) {
+        const std::string enclave = bringup::process_enclave(p);
+        try {
+          core::security::check_enclave(o.secure, enclave);
+        } catch (const core::security::SecurityError& e) {
+          throw bringup::LaunchError("--secure " + o.secure + ": process '" + p.name + "' needs enclave " + enclave + ": " + e.what());
+        }
+        std::printf("%s: enclave %s ok\n", p.name.c_str(), enclave.c_str());
+      }
+    }
     if (check) {
       std::printf("%s: ok (%zu processes)\n", files[0].c_str(), d.processes.size());
       return kExitOk;

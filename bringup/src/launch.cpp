@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <climits>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +19,8 @@
 #include <thread>
 
 #include <yaml-cpp/yaml.h>
+
+#include "omni/core/security.hpp"
 
 namespace omni::bringup {
 
@@ -185,7 +188,7 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     const std::string where = "processes[" + std::to_string(i) + "]";
     if (!p.IsMap()) fail(file, where, "expected a map");
     only_keys(p, {"name", "type", "namespace", "parameters", "overrides", "env", "on_exit", "respawn", "respawn_delay",
-                  "respawn_limit", "components", "plugin", "node"},
+                  "respawn_limit", "components", "plugin", "node", "enclave"},
               file, where);
     LaunchProcess lp;
     if (!p["name"]) fail(file, where + ".name", "missing");
@@ -237,6 +240,14 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
       }
       if (lp.respawn_limit < 1 || lp.respawn_limit > 1000) fail(file, key, "expected an integer in [1, 1000]");
     }
+    if (p["enclave"]) {
+      lp.enclave = res.resolve(scalar(p["enclave"], file, where + ".enclave"), where + ".enclave");
+      try {
+        core::security::validate_enclave_name(lp.enclave);
+      } catch (const core::security::SecurityError& e) {
+        fail(file, where + ".enclave", e.what());
+      }
+    }
     if (lp.container) {
       if (p["plugin"] || p["node"]) fail(file, where + ".plugin", "a container lists 'components'; 'plugin' is for type: component");
       const YAML::Node comps = p["components"];
@@ -283,6 +294,44 @@ void check_launch(const LaunchDescription& d) {
     }
   }
 }
+
+std::string process_enclave(const LaunchProcess& p) {
+  if (!p.enclave.empty()) return p.enclave;
+  std::vector<std::string> nodes;
+  for (const auto& c : p.options.components) {
+    const auto* info = core::find_component(c.plugin);
+    nodes.push_back(!c.node_name.empty() || info == nullptr ? c.node_name : info->default_node_name);
+  }
+  return core::security::default_enclave(p.options.ns, p.name, nodes);
+}
+
+namespace {
+std::string absolute_path(const std::string& path) {
+  char buf[PATH_MAX];
+  return ::realpath(path.c_str(), buf) != nullptr ? std::string(buf) : path;
+}
+
+// --secure: every enclave the launch needs exists and passes the checks each process
+// makes (security.hpp) before anything starts; then each process gets ROS 2's variables.
+void secure_launch(LaunchDescription& d, const LaunchOptions& o) {
+  const auto need = [&o](const std::string& who, const std::string& enclave) {
+    try {
+      core::security::check_enclave(o.secure, enclave);
+    } catch (const core::security::SecurityError& e) {
+      throw LaunchError("--secure " + o.secure + ": " + who + " needs enclave " + enclave + ": " + e.what());
+    }
+  };
+  for (const auto& p : d.processes) need("process '" + p.name + "'", process_enclave(p));
+  if (!o.record.empty()) need("the recorder (--record)", kRecorderEnclave);
+  const std::string keystore = absolute_path(o.secure);
+  for (auto& p : d.processes) {
+    p.env["ROS_SECURITY_ENABLE"] = "true";
+    p.env["ROS_SECURITY_STRATEGY"] = "Enforce";
+    p.env["ROS_SECURITY_KEYSTORE"] = keystore;
+    p.env["ROS_SECURITY_ENCLAVE_OVERRIDE"] = process_enclave(p);
+  }
+}
+}  // namespace
 
 std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOptions& o, bool respawned) {
   std::vector<std::string> cmd = {o.self_exe, "container", "--name", p.name, "--ns", p.options.ns};
@@ -358,6 +407,12 @@ pid_t start_recorder(const LaunchDescription& d, const LaunchOptions& o, const s
     ::setpgid(0, 0);
     ::sigprocmask(SIG_SETMASK, &original_mask, nullptr);
     ::fcntl(fds[1], F_SETFD, 0);  // the ready pipe survives exec
+    if (!o.secure.empty()) {  // checked by secure_launch()
+      ::setenv("ROS_SECURITY_ENABLE", "true", 1);
+      ::setenv("ROS_SECURITY_STRATEGY", "Enforce", 1);
+      ::setenv("ROS_SECURITY_KEYSTORE", absolute_path(o.secure).c_str(), 1);
+      ::setenv("ROS_SECURITY_ENCLAVE_OVERRIDE", kRecorderEnclave, 1);
+    }
     std::vector<char*> argv;
     for (const auto& a : cmd) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -392,6 +447,7 @@ void wait_for_recorder(LaunchDescription& d, size_t readers) {
 int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
   check_launch(launch);  // nothing starts unless everything is valid
   LaunchDescription d = launch;
+  if (!o.secure.empty()) secure_launch(d, o);
   sigset_t stop_signals, original;
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGINT);

@@ -7,6 +7,10 @@
 #include "omni/bringup/cli.hpp"
 #include "omni/bringup/log_format.hpp"
 #include "omni/core/params.hpp"
+#if __has_include("omni/core/security.hpp")
+#include "omni/core/security.hpp"
+#define OMNI_WITH_SECURITY 1
+#endif
 
 namespace {
 void print_help() {
@@ -34,6 +38,12 @@ int main(int argc, char** argv) {
     } catch (const omni::params::ConfigError& e) {
       std::fprintf(stderr, "omni %s: configuration error: %s\n", name.c_str(), e.what());
       return omni::cli::kExitUsage;
+#ifdef OMNI_WITH_SECURITY
+    } catch (const omni::core::security::SecurityError& e) {
+      // A missing, expired or badly signed keystore file: named in the message.
+      std::fprintf(stderr, "omni %s: DDS Security: %s\n", name.c_str(), e.what());
+      return omni::cli::kExitUsage;
+#endif
     } catch (const omni::bringup::LogError& e) {
       std::fprintf(stderr, "omni %s: %s\n", name.c_str(), e.what());
       return omni::cli::kExitUsage;

@@ -15,6 +15,8 @@
 //       respawn_delay: 0.5            #   after this many seconds, doubling each time (max 8 s),
 //       respawn_limit: 5              #   at most this many times; a respawned process gets
 //                                     #   --resume (its controller loads its last checkpoint)
+//       enclave: /omni/graph          # DDS Security enclave under omni launch --secure
+//                                     #   (default: see process_enclave())
 //       components:
 //         - plugin: trajectory        # node: optional node name (default: the plugin's)
 //         - plugin: plant
@@ -54,6 +56,7 @@ struct LaunchProcess {
   bool respawn = false;        // restart on failure (ROS 2 launch's respawn)
   double respawn_delay = 0.5;  // s before the first restart; doubles each time, up to 8 s
   int respawn_limit = 5;
+  std::string enclave;         // DDS Security enclave ("" -> process_enclave()'s rule)
 };
 
 struct LaunchDescription {
@@ -80,7 +83,17 @@ struct LaunchOptions {
   // --record FILE.mcap: an `omni record` child records every namespace of the launch from
   // its first message (started and matched before the graph, stopped after it).
   std::string record;
+  // --secure DIR: DDS Security with this keystore (omni security create-keystore); every
+  // process gets its enclave (process_enclave()) through ROS 2's ROS_SECURITY_* variables.
+  std::string secure;
 };
+
+// The DDS Security enclave of a process: its `enclave:` key if given, else
+// core::security::default_enclave(): /<ns>/<node> for a process with one component,
+// /<ns>/<process name> for a container of several. The --record recorder uses
+// kRecorderEnclave.
+std::string process_enclave(const LaunchProcess& p);
+inline constexpr const char* kRecorderEnclave = "/omni_record";
 
 // Starts every process, supervises them, stops all on SIGINT/SIGTERM or (by default) when
 // one exits; returns 0 when every process ended with status 0.
