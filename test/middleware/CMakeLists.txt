@@ -23,7 +23,8 @@ add_executable(middleware_test
   remote_pubsub_test.cpp
   intra_process_test.cpp
   multiprocess_test.cpp
-  zero_copy_test.cpp)
+  zero_copy_test.cpp
+  qos_events_test.cpp)
 target_link_libraries(middleware_test PRIVATE omni_mw_test_support GTest::gtest_main)
 target_compile_definitions(middleware_test PRIVATE OMNI_TEST_MW_PEER="$<TARGET_FILE:mw_peer>")
 add_dependencies(middleware_test mw_peer)

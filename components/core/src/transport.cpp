@@ -38,6 +38,14 @@ QosProfile sensor_qos() {
   return q;
 }
 
+QosProfile realtime_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds liveliness_lease) {
+  QosProfile q = control_path_qos();
+  q.deadline = deadline;
+  q.liveliness = QosProfile::Liveliness::Automatic;
+  q.liveliness_lease = liveliness_lease;
+  return q;
+}
+
 // ---------------------------------------------------------------------------
 // Names (the rules of rcl/rmw topic name validation, minus substitutions and
 // private '~' names, which need a node name we do not have here).
@@ -184,9 +192,32 @@ uint64_t guid_hash(const rtps::GUID_t& guid) {
 
 // --- QoS mapping -------------------------------------------------------------
 
-namespace {
 void validate_qos(const QosProfile& qos) {
   if (qos.depth < 1) throw std::invalid_argument("omni::core: QoS depth must be >= 1");
+  if (qos.deadline.count() < 0) throw std::invalid_argument("omni::core: QoS deadline must be >= 0 (0: infinite)");
+  if (qos.liveliness_lease.count() < 0)
+    throw std::invalid_argument("omni::core: QoS liveliness lease must be >= 0 (0: infinite)");
+  if (qos.liveliness_lease.count() > 0 && qos.liveliness_lease < std::chrono::milliseconds(1))
+    throw std::invalid_argument("omni::core: QoS liveliness lease must be >= 1 ms");
+}
+
+namespace {
+// 0 -> infinite, else seconds + nanoseconds.
+Duration_t duration_of(std::chrono::nanoseconds d) {
+  if (d.count() == 0) return eprosima::fastrtps::c_TimeInfinite;
+  return Duration_t(static_cast<int32_t>(d.count() / 1000000000LL), static_cast<uint32_t>(d.count() % 1000000000LL));
+}
+// DEADLINE and LIVELINESS of either end (the policies are the same types).
+template <class Q>
+void set_deadline_and_liveliness(Q& q, const QosProfile& qos, bool writer) {
+  q.deadline().period = duration_of(qos.deadline);
+  q.liveliness().kind = qos.liveliness == QosProfile::Liveliness::ManualByTopic ? dds::MANUAL_BY_TOPIC_LIVELINESS_QOS
+                                                                               : dds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration_of(qos.liveliness_lease);
+  // A writer's automatic assertions (Fast DDS's WLP, participant-wide) every lease / 4:
+  // three may be lost or late before a reader declares it not alive.
+  q.liveliness().announcement_period =
+      writer && qos.liveliness_lease.count() > 0 ? duration_of(qos.liveliness_lease / 4) : eprosima::fastrtps::c_TimeInfinite;
 }
 Duration_t ms(int32_t milliseconds) {
   return Duration_t(milliseconds / 1000, static_cast<uint32_t>(milliseconds % 1000) * 1000000u);
@@ -218,6 +249,7 @@ dds::DataWriterQos make_writer_qos(dds::Publisher* publisher, const QosProfile& 
   w.reliable_writer_qos().times.nackResponseDelay = ms(0);
   w.reliable_writer_qos().times.nackSupressionDuration = ms(0);
   w.reliable_writer_qos().times.initialHeartbeatDelay = ms(0);
+  set_deadline_and_liveliness(w, qos, /*writer=*/true);
   return w;
 }
 
@@ -237,6 +269,7 @@ dds::DataReaderQos make_reader_qos(dds::Subscriber* subscriber, const QosProfile
   // Answer heartbeats promptly (default 5 ms / 70 ms) for the same reason.
   r.reliable_reader_qos().times.heartbeatResponseDelay = ms(0);
   r.reliable_reader_qos().times.initialAcknackDelay = ms(0);
+  set_deadline_and_liveliness(r, qos, /*writer=*/false);
   return r;
 }
 

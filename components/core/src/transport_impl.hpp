@@ -17,6 +17,8 @@
 #include <vector>
 
 #include <fastdds/dds/core/LoanableSequence.hpp>
+#include <fastdds/dds/core/status/DeadlineMissedStatus.hpp>
+#include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -330,6 +332,8 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   void shutdown();
 };
 
+// std::invalid_argument for a depth < 1, a negative deadline or lease, a lease under 1 ms.
+void validate_qos(const QosProfile& qos);
 dds::DataWriterQos make_writer_qos(dds::Publisher* publisher, const QosProfile& qos);
 dds::DataReaderQos make_reader_qos(dds::Subscriber* subscriber, const QosProfile& qos);
 
@@ -341,6 +345,7 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
  public:
   PublisherImpl(std::shared_ptr<ContextCore> core, std::string topic, const QosProfile& qos)
       : core_(std::move(core)), topic_(std::move(topic)), qos_(qos) {
+    validate_qos(qos_);
     std::lock_guard<std::mutex> lk(core_->entity_mutex);
     if (core_->participant == nullptr) throw std::logic_error("omni::core: Context already destroyed");
     TopicEntry& entry =
@@ -440,10 +445,11 @@ class SubscriptionImpl : public SubscriptionBase,
  public:
   using Callback = std::function<void(const T&, const MessageInfo&)>;
 
-  SubscriptionImpl(std::shared_ptr<ContextCore> core, std::string topic, Callback cb, const QosProfile& qos)
-      : core_(std::move(core)), topic_(std::move(topic)), callback_(std::move(cb)), qos_(qos) {
+  SubscriptionImpl(std::shared_ptr<ContextCore> core, std::string topic, Callback cb, const QosProfile& qos,
+                   const SubscriptionEvents& events = {})
+      : core_(std::move(core)), topic_(std::move(topic)), callback_(std::move(cb)), qos_(qos), events_(events) {
     if (!callback_) throw std::invalid_argument("omni::core: empty subscription callback for " + topic_);
-    if (qos_.depth < 1) throw std::invalid_argument("omni::core: QoS depth must be >= 1");
+    validate_qos(qos_);
   }
 
   // Second phase (needs shared_from_this): create the reader and register
@@ -456,9 +462,10 @@ class SubscriptionImpl : public SubscriptionBase,
     // Register locally before the reader exists, so no sample can arrive on
     // either path before the other is ready.
     if (core_->intra_process) core_->add_local_subscription(topic_, this->weak_from_this());
-    reader_ = core_->subscriber->create_datareader(
-        entry.topic, make_reader_qos(core_->subscriber, qos_), this,
-        dds::StatusMask::data_available() << dds::StatusMask::subscription_matched());
+    dds::StatusMask mask = dds::StatusMask::data_available() << dds::StatusMask::subscription_matched();
+    if (qos_.deadline.count() > 0) mask << dds::StatusMask::requested_deadline_missed();
+    if (events_.liveliness_changed) mask << dds::StatusMask::liveliness_changed();
+    reader_ = core_->subscriber->create_datareader(entry.topic, make_reader_qos(core_->subscriber, qos_), this, mask);
     if (reader_ == nullptr) {
       if (core_->intra_process) core_->remove_local_subscription(topic_, this);
       core_->release_topic_locked(topic_);
@@ -491,6 +498,7 @@ class SubscriptionImpl : public SubscriptionBase,
 
   // Intra-process path and DDS path both end here.
   void enqueue(std::shared_ptr<const T> msg, const MessageInfo& info) {
+    last_sample_steady_ns_.store(steady_ns(), std::memory_order_relaxed);
     std::lock_guard<std::mutex> q(core_->queue_mutex);
     if (core_->is_shutdown) return;
     if (pending_.size() >= static_cast<size_t>(qos_.depth)) {
@@ -575,6 +583,38 @@ class SubscriptionImpl : public SubscriptionBase,
     }
   }
 
+  // DDS events (Fast DDS thread, with the reader's mutex held): hand them to the executor
+  // as tasks, so they run on its thread in order with the samples.
+  void on_requested_deadline_missed(dds::DataReader*, const dds::RequestedDeadlineMissedStatus&) override {
+    // Fast DDS's timer sees only DDS samples; a co-located writer's samples come
+    // intra-process and never reach the reader's history. A miss is real only if no
+    // sample came on either path within the deadline (less 10%: Fast DDS's timer runs from
+    // its reception time, slightly before our enqueue time of the same sample).
+    const int64_t last = last_sample_steady_ns_.load(std::memory_order_relaxed);
+    if (last != 0 && steady_ns() - last < qos_.deadline.count() * 9 / 10) return;
+    DeadlineMissedStatus st;
+    st.total_count = deadline_misses_.fetch_add(1, std::memory_order_relaxed) + 1;
+    st.last_sample_steady_ns = last;
+    if (!events_.deadline_missed) return;
+    std::weak_ptr<SubscriptionImpl<T>> self = this->weak_from_this();
+    core_->post([self, st] {
+      if (auto sub = self.lock()) sub->events_.deadline_missed(st);
+    });
+  }
+  void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& status) override {
+    if (!events_.liveliness_changed) return;
+    LivelinessChangedStatus st;
+    st.alive_count = status.alive_count;
+    st.not_alive_count = status.not_alive_count;
+    st.alive_count_change = status.alive_count_change;
+    st.not_alive_count_change = status.not_alive_count_change;
+    std::weak_ptr<SubscriptionImpl<T>> self = this->weak_from_this();
+    core_->post([self, st] {
+      if (auto sub = self.lock()) sub->events_.liveliness_changed(st);
+    });
+  }
+  uint64_t deadline_misses() const { return deadline_misses_.load(); }
+
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& status) override {
     const rtps::GUID_t writer = rtps::iHandle2GUID(status.last_publication_handle);
     if (core_->intra_process && writer.guidPrefix == core_->own_prefix) return;  // counted as local
@@ -603,8 +643,15 @@ class SubscriptionImpl : public SubscriptionBase,
   const std::string topic_;
   const Callback callback_;
   const QosProfile qos_;
+  const SubscriptionEvents events_;
   Gid gid_{};
   dds::DataReader* reader_ = nullptr;
+  std::atomic<int64_t> last_sample_steady_ns_{0};
+  std::atomic<uint64_t> deadline_misses_{0};
+  static int64_t steady_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
   std::deque<Pending> pending_;  // guarded by core_->queue_mutex
   std::atomic<int> remote_writers_{0};
   std::atomic<uint64_t> received_{0};

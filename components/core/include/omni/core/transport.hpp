@@ -44,6 +44,47 @@ struct QosProfile {
   Reliability reliability = Reliability::Reliable;
   Durability durability = Durability::Volatile;
   int depth = 1000;  // KEEP_LAST depth (DDS history and the executor queue per subscription)
+
+  // DDS DEADLINE: a writer offers to write, a reader requests to receive, at least one
+  // sample every `deadline` (0: infinite, the DDS default). Requested-vs-offered is
+  // checked at matching (a reader requesting a shorter deadline than the writer offers
+  // does not match), so both ends of a topic set it. A reader that misses it gets
+  // SubscriptionEvents::deadline_missed. Wall clock: only for realtime graphs.
+  std::chrono::nanoseconds deadline{0};
+
+  // DDS LIVELINESS: how a writer shows it is alive, and how long a reader waits
+  // (`liveliness_lease`, 0: infinite) before declaring it not alive
+  // (SubscriptionEvents::liveliness_changed). Automatic: the participant asserts it
+  // for the writer (every lease / 4, on Fast DDS's liveliness thread), so it is lost when
+  // the process dies or hangs; ManualByTopic: only writing a sample asserts it, so it
+  // is lost when the writer stops publishing. A reader with a finite lease matches only
+  // writers with a lease no longer than its own.
+  enum class Liveliness { Automatic, ManualByTopic };
+  Liveliness liveliness = Liveliness::Automatic;
+  std::chrono::nanoseconds liveliness_lease{0};
+};
+
+// Events of a subscription besides its data, dispatched like data: on the executor
+// thread, one at a time, in arrival order with the samples. Fields are those of the
+// DDS statuses (RequestedDeadlineMissedStatus, LivelinessChangedStatus).
+struct DeadlineMissedStatus {
+  uint64_t total_count = 0;  // deadline misses of this subscription so far
+  // steady_clock time (ns since its epoch) of the last sample received, on either
+  // path (0: none yet).
+  int64_t last_sample_steady_ns = 0;
+};
+struct LivelinessChangedStatus {
+  int alive_count = 0;        // matched writers currently alive
+  int not_alive_count = 0;    // matched writers that lost liveliness (still matched)
+  int alive_count_change = 0;
+  int not_alive_count_change = 0;
+};
+struct SubscriptionEvents {
+  // QosProfile::deadline passed without a sample. Intra-process samples count too (a
+  // miss is reported only if none arrived on either path within the deadline).
+  std::function<void(const DeadlineMissedStatus&)> deadline_missed;
+  // A matched writer became alive or not alive, or was matched/unmatched while alive.
+  std::function<void(const LivelinessChangedStatus&)> liveliness_changed;
 };
 
 // Control-path topics: RELIABLE, VOLATILE, KEEP_LAST 1000.
@@ -59,6 +100,16 @@ QosProfile control_path_qos();
 // Sensor-style streams where only the newest samples matter: BEST_EFFORT,
 // VOLATILE, KEEP_LAST 10 (like rclcpp::SensorDataQoS).
 QosProfile sensor_qos();
+
+// Control-path QoS for a realtime graph: control_path_qos() with a DEADLINE of
+// `deadline` (both ends of a topic must use the same value) and, for the writers the
+// plant side must watch (wheel_command), AUTOMATIC liveliness with a lease of
+// `liveliness_lease` (0: infinite).
+QosProfile realtime_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds liveliness_lease = {});
+
+// Default liveliness lease of the wheel_command writer: 0.1 s (a dead controller is
+// noticed by the plant side within 0.1 s plus Fast DDS's check).
+inline constexpr std::chrono::milliseconds kCommandLivelinessLease{100};
 
 // ---------------------------------------------------------------------------
 // Names
@@ -178,6 +229,7 @@ class Subscription {
 
   uint64_t received() const;  // messages handed to the callback
   uint64_t dropped() const;   // messages discarded because `depth` were already waiting for the executor
+  uint64_t deadline_misses() const;  // SubscriptionEvents::deadline_missed reported so far
   const std::string& topic() const;
   Gid gid() const;  // the DataReader's GUID
 
@@ -297,7 +349,7 @@ class Context {
   template <class T>
   std::shared_ptr<Subscription<T>> create_subscription(
       const std::string& dds_topic, std::function<void(const T&, const MessageInfo&)> callback,
-      const QosProfile& qos = control_path_qos());
+      const QosProfile& qos = control_path_qos(), const SubscriptionEvents& events = {});
 
   // Raw endpoints (see RawPublisher/RawSubscription). `ros_type` is a WireType::ros_name;
   // std::invalid_argument if it is unknown.
