@@ -33,7 +33,7 @@ omni_generate_idl(
     omni_msgs/msg/GroundTruth.idl
     omni_msgs/msg/Trigger.idl)
 
-# Standard ROS 2 types (idl/std_msgs, geometry_msgs, nav_msgs, tf2_msgs; exactly
+# Standard ROS 2 types (idl/std_msgs, geometry_msgs, nav_msgs, tf2_msgs, diagnostic_msgs; exactly
 # as ROS 2 defines them) for the ros_adapter. fastddsgen 2.3 applies IDL's
 # case-insensitive collision rule between a member and a type of the same
 # module ("Pose pose;" in geometry_msgs), which rosidl does not; so it gets
@@ -55,7 +55,10 @@ set(_omni_ros_idls
   geometry_msgs/msg/TransformStamped.idl
   nav_msgs/msg/Odometry.idl
   nav_msgs/msg/Path.idl
-  tf2_msgs/msg/TFMessage.idl)
+  tf2_msgs/msg/TFMessage.idl
+  diagnostic_msgs/msg/KeyValue.idl
+  diagnostic_msgs/msg/DiagnosticStatus.idl
+  diagnostic_msgs/msg/DiagnosticArray.idl)
 set(_omni_ros_idl_root "${CMAKE_CURRENT_BINARY_DIR}/ros_idl")
 foreach(_rel IN LISTS _omni_ros_idls ITEMS builtin_interfaces/msg/Time.idl)
   file(READ "${_omni_root}/idl/${_rel}" _text)

@@ -5,8 +5,13 @@
 //
 //   bad_sample_injector NS TIMEOUT_S
 //
-// Prints the counts it sent and the last dropped_samples the controller reported.
+// Prints the counts it sent, the last dropped_samples the controller reported, and the last
+// /diagnostics (diagnostic_msgs/msg/DiagnosticArray) status of every node, one line each:
+//   diagnostics /omni/controller level 1 "input samples dropped": /omni/reference accepted=581; ...
+// After the run's end it waits (at most 5 s) for a status of the controller, the observer and
+// the plant published after the end (the final one at shutdown).
 #include <chrono>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -73,6 +78,23 @@ int main(int argc, char** argv) {
         dropped_reported = s.dropped_samples();
         ++statuses;
       });
+  // /diagnostics: the newest status per node; which arrived after the run's end.
+  std::map<std::string, std::string> diagnostics;
+  std::map<std::string, bool> diagnostics_after_end;
+  bool ended = false;
+  QosProfile diag_qos = control_path_qos();
+  diag_qos.depth = 4;
+  auto diag = ctx.create_subscription<diagnostic_msgs::msg::DiagnosticArray>(
+      "rt/diagnostics",
+      [&](const diagnostic_msgs::msg::DiagnosticArray& a, const MessageInfo&) {
+        for (const auto& st : a.status()) {
+          std::string line = "level " + std::to_string(st.level()) + " \"" + st.message() + "\":";
+          for (const auto& kv : st.values()) line += " " + kv.key() + "=" + kv.value() + ";";
+          diagnostics[st.name()] = line;
+          if (ended) diagnostics_after_end[st.name()] = true;
+        }
+      },
+      diag_qos);
   std::printf("ready\n");
   std::fflush(stdout);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
@@ -80,7 +102,6 @@ int main(int argc, char** argv) {
   // (lockstep.min_clock_subscribers: 2), and we start injecting at step 20, by when every
   // writer of ours has matched its readers.
   long ticks = 0;
-  bool ended = false;
   auto clock = ctx.create_subscription<rosgraph_msgs::msg::Clock>("rt/clock", [&](const rosgraph_msgs::msg::Clock& c, const MessageInfo&) {
     const double t = c.clock().sec() + 1e-9 * c.clock().nanosec();
     const long k = std::lround(t * 10.0);
@@ -124,6 +145,15 @@ int main(int argc, char** argv) {
   while (!ended && std::chrono::steady_clock::now() < deadline) ctx.spin_once(std::chrono::milliseconds(20));
   const auto drain = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
   while (std::chrono::steady_clock::now() < drain) ctx.spin_once(std::chrono::milliseconds(20));
+  const auto diag_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  const std::string nodes[] = {ns + "/controller", ns + "/observer", ns + "/plant"};
+  auto all_final = [&] {
+    for (const auto& n : nodes)
+      if (!diagnostics_after_end[n]) return false;
+    return true;
+  };
+  while (ended && !all_final() && std::chrono::steady_clock::now() < diag_deadline) ctx.spin_once(std::chrono::milliseconds(20));
+  for (const auto& [name, line] : diagnostics) std::printf("diagnostics %s %s\n", name.c_str(), line.c_str());
   for (int i = 0; i < kKinds; ++i) std::printf("sent %s %ld\n", kNames[i], sent[i]);
   std::printf("ticks %ld statuses %ld controller dropped_samples %u\n", ticks, statuses, dropped_reported);
   return ended ? 0 : 1;

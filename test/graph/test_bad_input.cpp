@@ -5,6 +5,8 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "../support/child.hpp"
 #include "../support/run_command.hpp"
@@ -54,5 +56,22 @@ TEST(BadInput, EveryBadSampleKindIsDroppedCountedAndNeverUsed) {
     const std::string inj = injector.output();
     ASSERT_TRUE(std::regex_search(inj, m, std::regex("controller dropped_samples ([0-9]+)"))) << inj;
     EXPECT_GT(std::stoi(m[1]), 100) << inj;
+    // ... and every component on /diagnostics (diagnostic_msgs/msg/DiagnosticArray): its
+    // counts per input topic and per reason, level WARN (1) for the drops.
+    const std::pair<const char*, std::vector<std::string>> diag[] = {
+        {"/omni/controller", {"/omni/reference", "/omni/state_estimate"}},
+        {"/omni/observer", {"/omni/" + input_topic}},
+        {"/omni/plant", {"/omni/wheel_command"}}};
+    for (const auto& [node, topics] : diag) {
+      const std::regex line_re(std::string("diagnostics ") + node + " level ([0-9]) [^\n]*");
+      ASSERT_TRUE(std::regex_search(inj, m, line_re)) << node << "\n" << inj;
+      const std::string line = m[0];
+      EXPECT_EQ(m[1], "1") << line;
+      for (const auto& topic : topics) {
+        EXPECT_TRUE(std::regex_search(line, std::regex(" " + topic + " accepted=[1-9][0-9]*;"))) << line;
+        for (const char* reason : {"non_finite", "out_of_bounds", "stale", "backward_seq"})
+          EXPECT_TRUE(std::regex_search(line, std::regex(" " + topic + " " + reason + "=[1-9][0-9]*;"))) << reason << ": " << line;
+      }
+    }
   }
 }

@@ -2,8 +2,12 @@
 // four processes; a monitor in another process sees every sample in order.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
+#include <chrono>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "../support/child.hpp"
 #include "../support/run_command.hpp"
@@ -66,6 +70,38 @@ TEST_P(GraphEquivalence, DirectContainerAndProcessesGiveByteIdenticalLogs) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Controllers, GraphEquivalence, ::testing::Values("intelligent", "conventional"));
+
+// Lockstep deadlines count in simulation time: a participant slowed down on the wall clock
+// (the observer process frozen with SIGSTOP for 250 ms out of every 400 ms, longer than the
+// 200 ms retransmission period, so steps are retransmitted too) changes when steps happen,
+// never what they compute. No wall-clock DDS deadline is armed in lockstep.
+TEST(LockstepTime, SlowedParticipantGivesTheIdenticalLog) {
+  const std::string dir = fresh_dir("slowed");
+  auto r = run_command(kOmni + " simulate --quiet --scenario " + kPaper + " --controller intelligent --log " + dir + "/direct.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string env = graph_env();
+  const std::string common = " --params " + kPaper + " --set controller.type=intelligent --set plant.lockstep.max_speed=30";
+  Child plant(env + kOmni + " run plant" + common, dir + "/plant.txt");
+  Child traj(env + kOmni + " run trajectory" + common, dir + "/traj.txt");
+  Child obs(env + kOmni + " run observer" + common, dir + "/obs.txt");
+  Child ctrl(env + kOmni + " run controller" + common + " --log-dir " + dir, dir + "/ctrl.txt");
+  int freezes = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (ctrl.wait(std::chrono::milliseconds(150)) == -1 && std::chrono::steady_clock::now() < deadline) {
+    obs.signal(SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    obs.signal(SIGCONT);
+    ++freezes;
+  }
+  obs.signal(SIGCONT);
+  ASSERT_EQ(ctrl.wait(std::chrono::seconds(10)), 0) << ctrl.output();
+  for (Child* c : {&plant, &traj, &obs}) EXPECT_EQ(c->wait(std::chrono::seconds(10)), 0) << c->output();
+  EXPECT_GE(freezes, 3) << "the run ended before the observer was slowed";
+  const std::string direct = slurp(dir + "/direct.log");
+  ASSERT_GT(direct.size(), 100000u);
+  EXPECT_TRUE(direct == slurp(dir + "/omni.log")) << "a slowed observer changed the lockstep log";
+  std::printf("observer frozen %d times for 250 ms: log identical\n", freezes);
+}
 
 TEST(GraphMonitor, AnotherProcessReceivesEverySampleInOrder) {
   const std::string dir = fresh_dir("monitor");

@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <fstream>
+#include <memory>
 #include <thread>
 #include <regex>
 #include <sstream>
@@ -68,23 +69,72 @@ TEST(Realtime, PaperScenarioAcrossProcessesTracksLikeLockstep) {
 }
 
 TEST(Realtime, PlantStopsTheRobotWhenTheControllerDies) {
-  // SIGKILL the controller process mid-run: the simulator's watchdog commands zero.
+  // SIGKILL the controller process mid-run: the simulator commands zero when the
+  // wheel_command writer loses its DDS liveliness (lease 0.1 s), within 0.3 s. The
+  // watchdog is set to 100 periods (2.5 s at 4x), so only liveliness can explain the stop.
+  // A controller started again resumes the graph; nothing else is restarted.
   const std::string dir = ::testing::TempDir() + "omni_watchdog_" + std::to_string(::getpid());
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
   const std::string params = scenario_40s(dir);
   const std::string env = graph_env();
-  const std::string common = " --params " + params + " --set '*.time_mode=realtime' --set '*.time_scale=4'";
+  const std::string common =
+      " --params " + params + " --set '*.time_mode=realtime' --set '*.time_scale=4' --set '*.watchdog_periods=100'";
+  Child plant(env + kOmni + " run plant" + common, dir + "/plant.txt");
+  Child traj(env + kOmni + " run trajectory" + common, dir + "/traj.txt");
+  Child obs(env + kOmni + " run observer" + common, dir + "/obs.txt");
+  auto ctrl = std::make_unique<Child>(env + kOmni + " run controller" + common, dir + "/ctrl.txt");
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  ASSERT_EQ(ctrl->wait(std::chrono::milliseconds(1)), -1) << "controller ended early: " << ctrl->output();
+  ::kill(ctrl->pid(), SIGKILL);
+  const auto killed = std::chrono::steady_clock::now();
+  ASSERT_TRUE(plant.wait_for_output("wheel_command writer lost liveliness", std::chrono::seconds(2))) << plant.output();
+  const double to_zero = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  EXPECT_LT(to_zero, 0.3) << "zero " << to_zero << " s after the kill";
+  EXPECT_EQ(plant.output().find("no wheel command for"), std::string::npos) << "the watchdog, not liveliness\n" << plant.output();
+  ctrl->wait(std::chrono::seconds(1));
+  ctrl.reset();
+  // The controller comes back (a new process, no --resume): the plant follows its commands
+  // again, the trajectory and the observer never stopped.
+  Child ctrl2(env + kOmni + " run controller" + common, dir + "/ctrl2.txt");
+  EXPECT_TRUE(plant.wait_for_output("wheel_command writer alive", std::chrono::seconds(10))) << plant.output();
+  EXPECT_TRUE(plant.wait_for_output("wheel_command again", std::chrono::seconds(5))) << plant.output();
+  std::printf("SIGKILL of the controller -> plant commands zero via liveliness after %.3f s\n", to_zero);
+  for (Child* c : {&plant, &traj, &obs, &ctrl2}) c->signal(SIGTERM);
+  EXPECT_NE(plant.wait(std::chrono::seconds(10)), -1);
+  EXPECT_EQ(traj.wait(std::chrono::seconds(10)), 128 + SIGTERM) << traj.output();
+  EXPECT_EQ(obs.wait(std::chrono::seconds(10)), 128 + SIGTERM) << obs.output();
+}
+
+TEST(Realtime, ControllerCommandsZeroWhenTheStateEstimateMissesItsDeadline) {
+  // Freeze the observer (SIGSTOP): the state_estimate DDS deadline (1.5 periods = 150 ms at
+  // 10 Hz, time_scale 1) is missed and the controller commands zero with fault 3 within one
+  // period past it; watchdogs at 100 periods cannot explain it. SIGCONT: control resumes.
+  const std::string dir = ::testing::TempDir() + "omni_deadline_" + std::to_string(::getpid());
+  run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  const std::string params = scenario_40s(dir);
+  const std::string env = graph_env();
+  const std::string common =
+      " --params " + params + " --set '*.time_mode=realtime' --set '*.time_scale=1' --set '*.watchdog_periods=100'";
   Child plant(env + kOmni + " run plant" + common, dir + "/plant.txt");
   Child traj(env + kOmni + " run trajectory" + common, dir + "/traj.txt");
   Child obs(env + kOmni + " run observer" + common, dir + "/obs.txt");
   Child ctrl(env + kOmni + " run controller" + common, dir + "/ctrl.txt");
   std::this_thread::sleep_for(std::chrono::seconds(3));
   ASSERT_EQ(ctrl.wait(std::chrono::milliseconds(1)), -1) << "controller ended early: " << ctrl.output();
-  ::kill(ctrl.pid(), SIGKILL);
-  EXPECT_TRUE(plant.wait_for_output("commanding zero", std::chrono::seconds(5))) << plant.output();
-  plant.signal(SIGTERM);
-  traj.signal(SIGTERM);
-  obs.signal(SIGTERM);
+  ASSERT_EQ(ctrl.output().find("deadline missed"), std::string::npos) << ctrl.output();
+  obs.signal(SIGSTOP);
+  const auto stopped = std::chrono::steady_clock::now();
+  ASSERT_TRUE(ctrl.wait_for_output("state_estimate deadline missed", std::chrono::seconds(2))) << ctrl.output();
+  const double to_zero = std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped).count();
+  // The last estimate came up to one period before the stop: deadline 1.5 periods after it,
+  // plus one period, plus 10 ms output polling.
+  EXPECT_LT(to_zero, 0.15 + 0.1 + 0.01) << "zero " << to_zero << " s after the observer froze";
+  EXPECT_EQ(ctrl.output().find("no fresh input"), std::string::npos) << ctrl.output();
+  obs.signal(SIGCONT);
+  EXPECT_TRUE(ctrl.wait_for_output("state_estimate back", std::chrono::seconds(3))) << ctrl.output();
+  std::printf("observer frozen -> controller commands zero (fault 3) after %.3f s\n", to_zero);
+  for (Child* c : {&plant, &traj, &obs, &ctrl}) c->signal(SIGTERM);
+  EXPECT_EQ(ctrl.wait(std::chrono::seconds(10)), 128 + SIGTERM) << ctrl.output();
   EXPECT_NE(plant.wait(std::chrono::seconds(10)), -1);
 }
 
@@ -97,7 +147,8 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
   std::string text = ss.str();
   text.replace(text.find("duration: 60.0"), 14, "duration: 14.0");
   std::ofstream(dir + "/params.yaml") << text;
-  const std::string rt = "\"*.time_mode=realtime\"";  // default watchdog: 2 periods (0.2-0.3 s at 10 Hz)
+  // Watchdogs at 100 periods (10 s): only the wheel_command writer's liveliness can stop the robot in time.
+  const std::string rt = "\"*.time_mode=realtime\", \"*.watchdog_periods=100\"";
   std::string launch = "processes:\n";
   for (const char* c : {"trajectory", "plant", "observer"})
     launch += std::string("  - {name: ") + c + ", type: component, plugin: " + c + ", namespace: /omni, parameters: [" +
@@ -115,11 +166,14 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
   const int controller_pid = std::stoi(m[1]);
   ::kill(controller_pid, SIGKILL);
   const auto killed = std::chrono::steady_clock::now();
-  ASSERT_TRUE(graph.wait_for_output("/omni/plant: no wheel command", std::chrono::seconds(2))) << graph.output();
+  ASSERT_TRUE(graph.wait_for_output("/omni/plant: wheel_command writer lost liveliness", std::chrono::seconds(2)))
+      << graph.output();
   const double to_zero = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
-  EXPECT_LT(to_zero, 0.3 + 0.03) << "the plant was commanded zero " << to_zero << " s after the kill";  // 10 ms polling
+  EXPECT_LT(to_zero, 0.3) << "the plant was commanded zero " << to_zero << " s after the kill";
   EXPECT_TRUE(graph.wait_for_output("respawned 'controller'", std::chrono::seconds(3))) << graph.output();
   EXPECT_TRUE(graph.wait_for_output("resumed from " + dir + "/weights.ckpt", std::chrono::seconds(5))) << graph.output();
+  EXPECT_TRUE(graph.wait_for_output("/omni/plant: wheel_command again", std::chrono::seconds(5))) << graph.output();
+  EXPECT_EQ(graph.output().find("no wheel command for"), std::string::npos) << graph.output();
   EXPECT_EQ(graph.wait(std::chrono::seconds(30)), 0) << graph.output();
   // The respawned controller's log: tracking again within 2 s of its restart (it resumed
   // its learnt weights), well under computed torque's steady error (0.28 m on x/y and

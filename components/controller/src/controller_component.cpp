@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "omni/bringup/checkpoint.hpp"
+#include "omni/bringup/diagnostics.hpp"
 #include "omni/bringup/log_format.hpp"
 #include "omni/bringup/scenario.hpp"
 #include "omni/bringup/timing.hpp"
@@ -63,18 +64,32 @@ class ControllerComponent final : public core::Component {
     }
     if (timing_.mode == bringup::TimeMode::Realtime)
       deadlines_.emplace(node.fully_qualified_name() + " inputs", timing_.wall(run_.period()).count() * 1e-9);
-    command_pub_ = node.create_publisher<omni_msgs::msg::WheelCommand>("wheel_command");
+    // Realtime: DDS DEADLINE on state_estimate (bringup::input_deadline: 1.5 periods of wall
+    // clock), and the wheel_command writer's liveliness lease that the plant side watches.
+    // Lockstep arms no wall-clock deadline: there, time is the simulator's steps.
+    core::QosProfile command_qos = core::control_path_qos(), estimate_qos = core::control_path_qos();
+    command_qos.liveliness_lease = core::kCommandLivelinessLease;
+    core::SubscriptionEvents estimate_events;
+    if (timing_.mode == bringup::TimeMode::Realtime) {
+      command_qos = core::realtime_qos(bringup::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease);
+      estimate_qos = core::realtime_qos(bringup::input_deadline(timing_, run_.period()));
+      estimate_events.deadline_missed = [this](const core::DeadlineMissedStatus& st) { on_estimate_deadline(st); };
+    }
+    command_pub_ = node.create_publisher<omni_msgs::msg::WheelCommand>("wheel_command", command_qos);
     status_pub_ = node.create_publisher<omni_msgs::msg::ControllerStatus>("controller_status");
     reference_sub_ = node.create_subscription<omni_msgs::msg::Reference>(
         "reference", [this](const omni_msgs::msg::Reference& r) { on_reference(r); });
     estimate_sub_ = node.create_subscription<omni_msgs::msg::StateEstimate>(
-        "state_estimate", [this](const omni_msgs::msg::StateEstimate& e) { on_estimate(e); });
+        "state_estimate", [this](const omni_msgs::msg::StateEstimate& e) { on_estimate(e); }, estimate_qos,
+        estimate_events);
+    diagnostics_.configure(node, [this](bringup::DiagnosticStatus& s) { fill_diagnostics(s); });
     if (!node.options().log_dir.empty()) {
       log_ = std::make_unique<bringup::LogWriter>(node.options().log_dir + "/" + log_name_for(node.ns()));
     }
   }
 
   void on_activate() override {
+    diagnostics_.start();
     if (deadlines_) {
       last_input_ = std::chrono::steady_clock::now();
       watchdog();
@@ -82,6 +97,7 @@ class ControllerComponent final : public core::Component {
   }
 
   void on_shutdown() override {
+    diagnostics_.shutdown();
     save_checkpoint();
     if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
     for (const auto* g : {&reference_guard_, &estimate_guard_})
@@ -138,7 +154,10 @@ class ControllerComponent final : public core::Component {
     if (deadlines_) {
       last_input_ = std::chrono::steady_clock::now();
       deadlines_->arrived(k, last_input_);
+      if (deadline_stop_)
+        std::fprintf(stderr, "%s: state_estimate back (step %ld): resuming\n", node_->fully_qualified_name().c_str(), k);
       stopped_ = false;
+      deadline_stop_ = false;
     }
     const double t = run_.time_of(k);
     trajectory::ReferencePoint ref{wire::to_vec(reference_->q()), wire::to_vec(reference_->q_dot()),
@@ -194,12 +213,62 @@ class ControllerComponent final : public core::Component {
     node_->finished();
   }
 
+  // Realtime, DDS DEADLINE: no state estimate for input_deadline (1.5 periods, i.e. half a
+  // period past the one that was due): command zero at once and report fault 3 in
+  // controller_status; the next estimate resumes control (try_step). The watchdog below
+  // (watchdog_periods, on both inputs) stays as the second line.
+  void on_estimate_deadline(const core::DeadlineMissedStatus& st) {
+    ++estimate_deadline_misses_;
+    if (node_->is_finished() || !node_->active() || next_k_ == 0 || stopped_) return;
+    stopped_ = true;
+    deadline_stop_ = true;
+    const double since_ms =
+        st.last_sample_steady_ns == 0
+            ? 0.0
+            : (std::chrono::steady_clock::now().time_since_epoch().count() - st.last_sample_steady_ns) * 1e-6;
+    std::fprintf(stderr, "%s: FAULT: state_estimate deadline missed (none for %.1f ms): commanding zero\n",
+                 node_->fully_qualified_name().c_str(), since_ms);
+    publish_stop(3);  // 3: state_estimate deadline missed
+  }
+
+  void publish_stop(uint8_t fault) {
+    omni_msgs::msg::WheelCommand zero;
+    // The newest estimate's stamp: a zero stamp would be dropped as stale by the plant side.
+    if (estimate_) zero.stamp(estimate_->stamp());
+    zero.seq(static_cast<uint64_t>(next_k_));
+    zero.mode(1);  // stop
+    command_pub_->publish(zero);
+    omni_msgs::msg::ControllerStatus status;
+    if (estimate_) status.stamp(estimate_->stamp());
+    status.seq(static_cast<uint64_t>(next_k_));
+    status.fault(fault);
+    status.deadline_misses(deadlines_ ? static_cast<uint32_t>(deadlines_->misses()) : 0);
+    status.dropped_samples(static_cast<uint32_t>(reference_guard_.dropped() + estimate_guard_.dropped()));
+    status_pub_->publish(status);
+    last_fault_ = fault;
+  }
+
+  void fill_diagnostics(bringup::DiagnosticStatus& s) {
+    bringup::add_guard(s, reference_guard_);
+    bringup::add_guard(s, estimate_guard_);
+    bringup::add_value(s, "deadline_misses", deadlines_ ? deadlines_->misses() : 0);
+    bringup::add_value(s, "state_estimate dds_deadline_misses", estimate_deadline_misses_);
+    const uint8_t fault = fault_reported_ ? 2 : stopped_ ? last_fault_ : 0;
+    bringup::add_value(s, "fault", fault);
+    bringup::add_value(s, "steps", static_cast<uint64_t>(next_k_));
+    if (deadlines_ && deadlines_->misses() > 0) bringup::raise_level(s, bringup::diagnostic_level::WARN, "deadlines missed");
+    if (fault == 1) bringup::raise_level(s, bringup::diagnostic_level::ERROR, "inputs stale: commanding zero");
+    if (fault == 2) bringup::raise_level(s, bringup::diagnostic_level::ERROR, "fault: non-finite or out-of-range value, commanding zero");
+    if (fault == 3) bringup::raise_level(s, bringup::diagnostic_level::ERROR, "state_estimate deadline missed: commanding zero");
+  }
+
   // Realtime: when inputs stop coming for watchdog_periods, command zero and say so.
   void watchdog() {
     if (node_->is_finished() || !node_->active()) return;
     const auto now = std::chrono::steady_clock::now();
     if (!stopped_ && next_k_ > 0 && now - last_input_ > timing_.wall(timing_.watchdog_periods * run_.period())) {
       stopped_ = true;
+      last_fault_ = 1;
       std::fprintf(stderr, "%s: no fresh input for %.3g periods: commanding zero\n", node_->fully_qualified_name().c_str(),
                    timing_.watchdog_periods);
       omni_msgs::msg::WheelCommand zero;
@@ -233,6 +302,10 @@ class ControllerComponent final : public core::Component {
   std::optional<bringup::DeadlineMonitor> deadlines_;
   std::chrono::steady_clock::time_point last_input_;
   bool stopped_ = false;
+  bool deadline_stop_ = false;             // stopped by the state_estimate DDS deadline
+  uint8_t last_fault_ = 0;                 // fault code of the latest stop
+  uint64_t estimate_deadline_misses_ = 0;  // DDS deadline misses on state_estimate
+  bringup::DiagnosticsPublisher diagnostics_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::WheelCommand>> command_pub_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::ControllerStatus>> status_pub_;
   std::shared_ptr<core::Subscription<omni_msgs::msg::Reference>> reference_sub_;

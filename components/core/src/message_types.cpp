@@ -14,6 +14,7 @@
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "nav_msgs/msg/PathPubSubTypes.h"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
+#include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
 #include "transport_impl.hpp"
 
 #include <cstring>
@@ -62,6 +63,8 @@ uint64_t Subscription<T>::received() const { return impl_->received(); }
 template <class T>
 uint64_t Subscription<T>::dropped() const { return impl_->dropped(); }
 template <class T>
+uint64_t Subscription<T>::deadline_misses() const { return impl_->deadline_misses(); }
+template <class T>
 const std::string& Subscription<T>::topic() const { return impl_->topic(); }
 
 template <class T>
@@ -73,8 +76,8 @@ std::shared_ptr<Publisher<T>> Context::create_publisher(const std::string& dds_t
 template <class T>
 std::shared_ptr<Subscription<T>> Context::create_subscription(const std::string& dds_topic,
                                                               std::function<void(const T&, const MessageInfo&)> cb,
-                                                              const QosProfile& qos) {
-  auto impl = std::make_shared<detail::SubscriptionImpl<T>>(core_, dds_topic, std::move(cb), qos);
+                                                              const QosProfile& qos, const SubscriptionEvents& events) {
+  auto impl = std::make_shared<detail::SubscriptionImpl<T>>(core_, dds_topic, std::move(cb), qos, events);
   impl->start();
   return std::shared_ptr<Subscription<T>>(new Subscription<T>(std::move(impl)));
 }
@@ -95,7 +98,8 @@ std::shared_ptr<Subscription<T>> Context::create_subscription(const std::string&
   template std::shared_ptr<Publisher<pkg::msg::Type>> Context::create_publisher<pkg::msg::Type>(  \
       const std::string&, const QosProfile&);                                                      \
   template std::shared_ptr<Subscription<pkg::msg::Type>> Context::create_subscription<pkg::msg::Type>( \
-      const std::string&, std::function<void(const pkg::msg::Type&, const MessageInfo&)>, const QosProfile&);
+      const std::string&, std::function<void(const pkg::msg::Type&, const MessageInfo&)>, const QosProfile&, \
+      const SubscriptionEvents&);
 
 OMNI_CORE_MESSAGE_TYPES(OMNI_CORE_INSTANTIATE)
 #undef OMNI_CORE_INSTANTIATE

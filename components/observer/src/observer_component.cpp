@@ -3,7 +3,9 @@
 
 #include <cstdio>
 
+#include "omni/bringup/diagnostics.hpp"
 #include "omni/bringup/direct_runner.hpp"
+#include "omni/bringup/timing.hpp"
 #include "omni/bringup/validation.hpp"
 #include "omni/bringup/wire.hpp"
 #include "omni/core/component.hpp"
@@ -18,9 +20,17 @@ class Observer final : public core::Component {
     run_ = bringup::load_run(node.params());
     config_ = bringup::load_observer(node.params());
     limits_ = bringup::load_limits(node.params());
+    const bringup::TimingParams timing = bringup::load_timing(node.params());
     node.params().check_all_used();
     stepper_.emplace(config_, run_);
-    estimate_pub_ = node.create_publisher<omni_msgs::msg::StateEstimate>("state_estimate");
+    // Realtime: the DDS DEADLINE the controller's reader requests must be offered here too.
+    estimate_pub_ = node.create_publisher<omni_msgs::msg::StateEstimate>(
+        "state_estimate", timing.mode == bringup::TimeMode::Realtime
+                              ? core::realtime_qos(bringup::input_deadline(timing, run_.period()))
+                              : core::control_path_qos());
+    diagnostics_.configure(node, [this](bringup::DiagnosticStatus& s) {
+      if (guard_) bringup::add_guard(s, *guard_);
+    });
     guard_.emplace(node.resolve(stepper_->needs_truth() ? "ground_truth" : "measured_pose"));
     if (stepper_->needs_truth()) {
       // Ideal observer (the paper's simulation): the truth, from the simulator.
@@ -85,9 +95,12 @@ class Observer final : public core::Component {
   long last_k_ = -1;
   bringup::InputLimits limits_;
   std::optional<bringup::InputGuard> guard_;
+  bringup::DiagnosticsPublisher diagnostics_;
 
  public:
+  void on_activate() override { diagnostics_.start(); }
   void on_shutdown() override {
+    diagnostics_.shutdown();
     if (guard_ && guard_->dropped() > 0) std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), guard_->summary().c_str());
   }
 };
@@ -96,6 +109,7 @@ void validate(const params::ParameterSet& p) {
   bringup::load_run(p);
   bringup::load_observer(p);
   bringup::load_limits(p);
+  bringup::load_timing(p);
   p.check_all_used();
 }
 

@@ -34,6 +34,13 @@ struct TimingParams {
 
 TimingParams load_timing(const params::ParameterSet& p);
 
+// Realtime: the DDS DEADLINE of a control-path stream (state_estimate, wheel_command), in
+// wall-clock time: 1.5 control periods, i.e. the next sample more than half a period late,
+// which is also what DeadlineMonitor counts as a miss. Both ends of a topic use it (DDS
+// matches a reader only with writers offering a deadline at least as short). Lockstep arms
+// no DDS deadline: there deadlines count in simulation time (steps), never wall time.
+inline std::chrono::nanoseconds input_deadline(const TimingParams& t, double period_s) { return t.wall(1.5 * period_s); }
+
 // Deadline accounting of one component's input or output stream in realtime mode: the
 // lateness of each period's sample against the ideal periodic schedule (phase = the earliest
 // arrival offset seen), misses (later than half a period, or a skipped period), summarised

@@ -111,9 +111,11 @@ class Node {
 
   template <class T>
   std::shared_ptr<Subscription<T>> create_subscription(const std::string& topic, std::function<void(const T&)> callback,
-                                                       const QosProfile& qos = control_path_qos()) {
+                                                       const QosProfile& qos = control_path_qos(),
+                                                       const SubscriptionEvents& events = {}) {
     auto sub = context_.create_subscription<T>(
-        dds_topic_name(ns_, topic), [cb = std::move(callback)](const T& msg, const MessageInfo&) { cb(msg); }, qos);
+        dds_topic_name(ns_, topic), [cb = std::move(callback)](const T& msg, const MessageInfo&) { cb(msg); }, qos,
+        events);
     context_.add_ros_node_endpoint(ns_, name_, sub->gid(), /*is_writer=*/false);
     return sub;
   }

@@ -24,6 +24,7 @@
 #include "nav_msgs/msg/Odometry.h"
 #include "nav_msgs/msg/Path.h"
 #include "tf2_msgs/msg/TFMessage.h"
+#include "diagnostic_msgs/msg/DiagnosticArray.h"
 
 // X(package, Type): the C++ type is package::msg::Type and its fastddsgen
 // TopicDataType is package::msg::TypePubSubType.
@@ -39,6 +40,7 @@
   X(nav_msgs, Odometry)              \
   X(nav_msgs, Path)                  \
   X(tf2_msgs, TFMessage)             \
+  X(diagnostic_msgs, DiagnosticArray) \
   X(geometry_msgs, Twist)            \
   X(builtin_interfaces, Time)
 

@@ -1,0 +1,117 @@
+// /diagnostics: each component's health as diagnostic_msgs/msg/DiagnosticArray, ROS 2's own
+// type (idl/diagnostic_msgs), so `ros2 topic echo /diagnostics`, rqt_robot_monitor and the
+// diagnostic_aggregator read it as they read any ROS 2 node's.
+//
+// One DiagnosticStatus per component (name = the node's fully qualified name), published on
+// the absolute topic /diagnostics (DDS rt/diagnostics) once per second of wall clock, in
+// lockstep and realtime alike, and once more at shutdown with the final counts. Values
+// (KeyValue, strings as ROS 2 has them):
+//   "<topic> accepted"           samples of an input topic accepted
+//   "<topic> <reason>"           samples dropped per reason (InputGuard::reason_name: non_finite,
+//                                out_of_bounds, stale, repeated_seq, backward_seq), every reason listed
+//   component-specific ones      deadline misses, fault state, liveliness of command writers
+// Level: OK; WARN when samples were dropped or deadlines missed; ERROR on a fault or a stop.
+//
+// Header-only; the publish runs on the component's executor thread (a Node timer), so the
+// filler reads the component's state without locks. Not on the control path: the type is
+// unbounded (strings, sequences) and the stamps are wall clock, never sim time.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "omni/bringup/validation.hpp"
+#include "omni/core/component.hpp"
+
+namespace omni::bringup {
+
+using diagnostic_msgs::msg::DiagnosticStatus;
+namespace diagnostic_level = diagnostic_msgs::msg::DiagnosticStatus_Constants;
+
+inline void add_value(DiagnosticStatus& s, const std::string& key, const std::string& value) {
+  diagnostic_msgs::msg::KeyValue kv;
+  kv.key(key);
+  kv.value(value);
+  s.values().push_back(std::move(kv));
+}
+inline void add_value(DiagnosticStatus& s, const std::string& key, uint64_t value) {
+  add_value(s, key, std::to_string(value));
+}
+// Raises the level (never lowers it) and sets the message if it got worse.
+inline void raise_level(DiagnosticStatus& s, uint8_t level, const std::string& message) {
+  if (level > s.level()) {
+    s.level(level);
+    s.message(message);
+  }
+}
+
+// An input topic's counts: accepted and dropped per reason (all reasons, zeros too, so a
+// monitor sees the full table from the first message).
+inline void add_guard(DiagnosticStatus& s, const InputGuard& g) {
+  add_value(s, g.topic() + " accepted", g.accepted());
+  for (int r = 0; r < InputGuard::kReasons; ++r) add_value(s, g.topic() + " " + InputGuard::reason_name(r), g.count(r));
+  if (g.dropped() > 0) raise_level(s, diagnostic_level::WARN, "input samples dropped");
+}
+
+class DiagnosticsPublisher {
+ public:
+  // Fills the component's status (level starts OK, message "ok", values empty).
+  using Fill = std::function<void(DiagnosticStatus&)>;
+  static constexpr std::chrono::milliseconds kPeriod{1000};
+
+  // In on_configure: creates the publisher; publishing starts with start().
+  void configure(core::Node& node, Fill fill) {
+    node_ = &node;
+    fill_ = std::move(fill);
+    core::QosProfile qos = core::control_path_qos();
+    qos.depth = 4;  // unbounded type: its history preallocates generously per sample
+    pub_ = node.create_publisher<diagnostic_msgs::msg::DiagnosticArray>("/diagnostics", qos);
+  }
+  // In on_activate (executor thread): every kPeriod from now on, until shutdown.
+  void start() {
+    if (!node_ || started_) return;
+    started_ = true;
+    node_->post_after(kPeriod, [this] { tick(); });
+  }
+  // In on_shutdown: the final counts, acknowledged by the readers (at most 0.5 s).
+  void shutdown() {
+    if (!node_ || stopped_) return;
+    stopped_ = true;
+    publish();
+    pub_->raw().wait_for_acknowledgments(std::chrono::milliseconds(500));
+  }
+  void publish() {
+    diagnostic_msgs::msg::DiagnosticArray array;
+    const auto now = std::chrono::system_clock::now().time_since_epoch();
+    const int64_t ns = std::chrono::duration_cast<std::chrono::nanoseconds>(now).count();
+    array.header().stamp().sec(static_cast<int32_t>(ns / 1000000000LL));
+    array.header().stamp().nanosec(static_cast<uint32_t>(ns % 1000000000LL));
+    DiagnosticStatus s;
+    s.level(diagnostic_level::OK);
+    s.name(node_->fully_qualified_name());
+    s.message("ok");
+    s.hardware_id("omni-rbf");
+    if (fill_) fill_(s);
+    array.status().push_back(std::move(s));
+    pub_->raw().publish(array);  // in every lifecycle state: health is reported while inactive too
+    ++published_;
+  }
+  uint64_t published() const { return published_; }
+
+ private:
+  void tick() {
+    if (stopped_) return;
+    publish();
+    node_->post_after(kPeriod, [this] { tick(); });
+  }
+  core::Node* node_ = nullptr;
+  Fill fill_;
+  std::shared_ptr<core::LifecyclePublisher<diagnostic_msgs::msg::DiagnosticArray>> pub_;
+  bool started_ = false, stopped_ = false;
+  uint64_t published_ = 0;
+};
+
+}  // namespace omni::bringup
