@@ -60,3 +60,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
 add_subdirectory(security)
+
+# Nothing on the control path allocates after activation (global operator new counted).
+add_executable(omni_alloc_tests alloc/test_no_allocation.cpp)
+target_link_libraries(omni_alloc_tests PRIVATE omni_params GTest::gtest_main)
+target_compile_definitions(omni_alloc_tests PRIVATE ${OMNI_TEST_DEFS})
+gtest_discover_tests(omni_alloc_tests DISCOVERY_TIMEOUT 60)
