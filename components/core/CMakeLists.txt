@@ -31,7 +31,9 @@ omni_generate_idl(
     omni_msgs/msg/WheelCommand.idl
     omni_msgs/msg/ControllerStatus.idl
     omni_msgs/msg/GroundTruth.idl
-    omni_msgs/msg/Trigger.idl)
+    omni_msgs/msg/Trigger.idl
+    omni_msgs/msg/HardwareStatus.idl
+    lifecycle_msgs/msg/Transition.idl)
 
 # Standard ROS 2 types (idl/std_msgs, geometry_msgs, nav_msgs, tf2_msgs, diagnostic_msgs; exactly
 # as ROS 2 defines them) for the ros_adapter. fastddsgen 2.3 applies IDL's

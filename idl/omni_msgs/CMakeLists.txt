@@ -22,6 +22,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ControllerStatus.idl"
   "msg/GroundTruth.idl"
   "msg/Trigger.idl"
+  "msg/HardwareStatus.idl"
   DEPENDENCIES builtin_interfaces)
 
 ament_export_dependencies(rosidl_default_runtime)

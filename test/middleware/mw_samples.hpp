@@ -117,6 +117,8 @@ struct Sample<omni_msgs::msg::ControllerStatus> {
     m.fault(static_cast<uint8_t>(200 + seq % 50));
     m.deadline_misses(static_cast<uint32_t>(0xFFFFFFF0u + seq % 15));
     m.dropped_samples(static_cast<uint32_t>(seq * 3 + 1));
+    m.hardware_fault(static_cast<uint8_t>(1 + seq % 5));
+    m.hardware_errors(static_cast<uint32_t>(0xFFFFFF00u + seq % 200));
     return m;
   }
   static uint64_t seq(const T& m) { return m.seq(); }
@@ -133,6 +135,8 @@ struct Sample<omni_msgs::msg::ControllerStatus> {
     EXPECT_EQ(a.fault(), b.fault());
     EXPECT_EQ(a.deadline_misses(), b.deadline_misses());
     EXPECT_EQ(a.dropped_samples(), b.dropped_samples());
+    EXPECT_EQ(a.hardware_fault(), b.hardware_fault());
+    EXPECT_EQ(a.hardware_errors(), b.hardware_errors());
   }
 };
 

@@ -81,6 +81,8 @@ py::dict to_py(const omni_msgs::msg::ControllerStatus& m) {
   d["fault"] = m.fault();
   d["deadline_misses"] = m.deadline_misses();
   d["dropped_samples"] = m.dropped_samples();
+  d["hardware_fault"] = m.hardware_fault();
+  d["hardware_errors"] = m.hardware_errors();
   return d;
 }
 py::dict to_py(const omni_msgs::msg::GroundTruth& m) {

@@ -10,7 +10,7 @@ _FIELDS = {
     "StateEstimate": ["q", "q_dot"],
     "WheelCommand": ["torque", "wheel_speed_rpm", "mode"],
     "ControllerStatus": ["t", "q_err", "q_err_dot", "s", "d_hat", "weight_norm", "mode", "fault",
-                         "deadline_misses", "dropped_samples"],
+                         "deadline_misses", "dropped_samples", "hardware_fault", "hardware_errors"],
     "GroundTruth": ["q", "q_dot", "disturbance"],
 }
 _LEAF_TYPE = {"reference": "Reference", "measured_pose": "MeasuredPose", "state_estimate": "StateEstimate",

@@ -83,6 +83,12 @@ class ControllerComponent final : public core::Component {
         "state_estimate", [this](const omni_msgs::msg::StateEstimate& e) { on_estimate(e); }, estimate_qos,
         estimate_events);
     diagnostics_.configure(node, [this](bringup::DiagnosticStatus& s) { fill_diagnostics(s); });
+    // Optional: a hardware bridge's latched fault and error count, folded into every status.
+    hardware_sub_ = node.create_subscription<omni_msgs::msg::HardwareStatus>(
+        "hardware_status", [this](const omni_msgs::msg::HardwareStatus& h) {
+          hardware_fault_ = h.fault();
+          hardware_errors_ = h.timeouts() + h.http_errors() + h.connection_errors() + h.malformed() + h.non_finite();
+        });
     if (!node.options().log_dir.empty()) {
       log_ = std::make_unique<bringup::LogWriter>(node.options().log_dir + "/" + log_name_for(node.ns()));
     }
@@ -184,6 +190,8 @@ class ControllerComponent final : public core::Component {
     status.fault(out.fault ? 2 : 0);  // 2: non-finite or out-of-range value, commanding zero
     status.deadline_misses(deadlines_ ? static_cast<uint32_t>(deadlines_->misses()) : 0);
     status.dropped_samples(static_cast<uint32_t>(reference_guard_.dropped() + estimate_guard_.dropped()));
+    status.hardware_fault(hardware_fault_);
+    status.hardware_errors(hardware_errors_);
     if (out.fault && !fault_reported_) {
       fault_reported_ = true;
       std::fprintf(stderr, "%s: FAULT at step %ld: non-finite or out-of-range value; commanding zero\n",
@@ -242,6 +250,8 @@ class ControllerComponent final : public core::Component {
     if (estimate_) status.stamp(estimate_->stamp());
     status.seq(static_cast<uint64_t>(next_k_));
     status.fault(fault);
+    status.hardware_fault(hardware_fault_);
+    status.hardware_errors(hardware_errors_);
     status.deadline_misses(deadlines_ ? static_cast<uint32_t>(deadlines_->misses()) : 0);
     status.dropped_samples(static_cast<uint32_t>(reference_guard_.dropped() + estimate_guard_.dropped()));
     status_pub_->publish(status);
@@ -278,6 +288,8 @@ class ControllerComponent final : public core::Component {
       omni_msgs::msg::ControllerStatus status;
       status.seq(static_cast<uint64_t>(next_k_));
       status.fault(1);  // inputs stale
+      status.hardware_fault(hardware_fault_);
+      status.hardware_errors(hardware_errors_);
       status.deadline_misses(static_cast<uint32_t>(deadlines_->misses()));
       status_pub_->publish(status);
     }
@@ -310,6 +322,9 @@ class ControllerComponent final : public core::Component {
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::ControllerStatus>> status_pub_;
   std::shared_ptr<core::Subscription<omni_msgs::msg::Reference>> reference_sub_;
   std::shared_ptr<core::Subscription<omni_msgs::msg::StateEstimate>> estimate_sub_;
+  std::shared_ptr<core::Subscription<omni_msgs::msg::HardwareStatus>> hardware_sub_;
+  uint8_t hardware_fault_ = 0;
+  uint32_t hardware_errors_ = 0;
 };
 
 void validate(const params::ParameterSet& p) {

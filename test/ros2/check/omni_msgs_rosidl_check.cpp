@@ -75,6 +75,8 @@ int main() {
   SAME(st.fault, uint8_t);
   SAME(st.deadline_misses, uint32_t);
   SAME(st.dropped_samples, uint32_t);
+  SAME(st.hardware_fault, uint8_t);
+  SAME(st.hardware_errors, uint32_t);
   m::GroundTruth gt;
   SAME(gt.q, A3);
   SAME(gt.q_dot, A3);

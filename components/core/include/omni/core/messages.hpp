@@ -14,12 +14,14 @@
 #include "builtin_interfaces/msg/Time.h"
 #include "omni_msgs/msg/ControllerStatus.h"
 #include "omni_msgs/msg/GroundTruth.h"
+#include "omni_msgs/msg/HardwareStatus.h"
 #include "omni_msgs/msg/MeasuredPose.h"
 #include "omni_msgs/msg/Reference.h"
 #include "omni_msgs/msg/StateEstimate.h"
 #include "omni_msgs/msg/Trigger.h"
 #include "omni_msgs/msg/WheelCommand.h"
 #include "rosgraph_msgs/msg/Clock.h"
+#include "lifecycle_msgs/msg/Transition.h"
 #include "geometry_msgs/msg/Twist.h"
 #include "nav_msgs/msg/Odometry.h"
 #include "nav_msgs/msg/Path.h"
@@ -36,6 +38,8 @@
   X(omni_msgs, ControllerStatus)     \
   X(omni_msgs, GroundTruth)          \
   X(omni_msgs, Trigger)              \
+  X(omni_msgs, HardwareStatus)       \
+  X(lifecycle_msgs, Transition)      \
   X(rosgraph_msgs, Clock)            \
   X(nav_msgs, Odometry)              \
   X(nav_msgs, Path)                  \
