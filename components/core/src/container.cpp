@@ -57,6 +57,29 @@ void check_container(const ContainerOptions& options) {
   for (const auto& f : options.param_files) params::ParameterSet::load({f}, "_check_", options.ns);
 }
 
+bool apply_transition(Node& node, Component& component, uint8_t id, std::string* error) {
+  constexpr uint8_t kActivate = 3, kDeactivate = 4;  // lifecycle_msgs/msg/Transition ids
+  const LifecycleState state = node.state();
+  const auto refuse = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (node.is_finished()) return refuse("its run is finished");
+  if (id == kActivate) {
+    if (state != LifecycleState::Inactive) return refuse(std::string("activate needs inactive, it is ") + state_name(state));
+    node.set_state(LifecycleState::Active);
+    component.on_activate();
+    return true;
+  }
+  if (id == kDeactivate) {
+    if (state != LifecycleState::Active) return refuse(std::string("deactivate needs active, it is ") + state_name(state));
+    node.set_state(LifecycleState::Inactive);
+    component.on_deactivate();
+    return true;
+  }
+  return refuse("transition " + std::to_string(id) + " is not taken at run time (3 activate, 4 deactivate)");
+}
+
 namespace {
 struct SignalWatcher {
   // SIGINT/SIGTERM are blocked in every thread (so Fast DDS's threads inherit the mask)
@@ -134,6 +157,21 @@ int run_container(const ContainerOptions& options) {
   for (auto& l : loaded) {
     l.component->on_configure(*l.node);
     l.node->set_state(LifecycleState::Inactive);
+  }
+  // Lifecycle transitions over DDS: /<ns>/<node>/lifecycle (apply_transition).
+  std::vector<std::shared_ptr<Subscription<lifecycle_msgs::msg::Transition>>> lifecycle_subs;
+  for (auto& l : loaded) {
+    Loaded* target = &l;  // `loaded` does not change size from here on
+    lifecycle_subs.push_back(l.node->create_subscription<lifecycle_msgs::msg::Transition>(
+        l.node->name() + "/lifecycle", [target](const lifecycle_msgs::msg::Transition& t) {
+          std::string error;
+          const std::string who = target->node->fully_qualified_name();
+          if (apply_transition(*target->node, *target->component, t.id(), &error))
+            std::fprintf(stderr, "%s: lifecycle transition %u: now %s\n", who.c_str(), unsigned(t.id()),
+                         state_name(target->node->state()));
+          else
+            std::fprintf(stderr, "%s: lifecycle transition %u refused: %s\n", who.c_str(), unsigned(t.id()), error.c_str());
+        }));
   }
   if (options.autostart) {
     // Activation runs on the executor so that it is ordered with the callbacks.

@@ -34,6 +34,14 @@ params::ParameterSet node_parameters(const ContainerOptions& options, const std:
 // std::invalid_argument with a message naming what is wrong.
 void check_container(const ContainerOptions& options);
 
+// A lifecycle transition requested at run time, by lifecycle_msgs/msg/Transition id:
+// 3 activate (inactive -> active), 4 deactivate (active -> inactive). Every container
+// takes them on /<ns>/<node>/lifecycle (one topic per component, type
+// lifecycle_msgs/msg/Transition), on its executor, so in order with the callbacks.
+// Returns false and says why (*error) when the transition is not valid from the node's
+// state or not one of those (configure and shutdown are the container's own).
+bool apply_transition(Node& node, Component& component, uint8_t transition_id, std::string* error);
+
 // Runs the container; returns the process exit code (0: every component finished;
 // 128 + signal: interrupted; 2: configuration error).
 int run_container(const ContainerOptions& options);
