@@ -10,8 +10,11 @@
 //       publishes WheelCommand samples with a NaN torque on rt/omni/wheel_command (and
 //       the marker in wheel_speed_rpm, so that a listener counts them apart)
 //
-// Last line: "received=N matched=M marker=K" (listen) or "published=N matched=M".
+// Each runs until --duration S or SIGINT/SIGTERM. Last line: "received=N matched=M
+// marker=K" (listen) or "published=N matched=M".
 // Exit 3 with "security_probe: error: ..." when the Context or an endpoint is refused.
+#include <signal.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -30,6 +33,9 @@
 using namespace omni::core;
 
 namespace {
+std::atomic<bool> g_stop{false};  // SIGINT/SIGTERM: print the counts and exit 0
+extern "C" void on_signal(int) { g_stop = true; }
+
 int usage() {
   std::fprintf(stderr, "usage: security_probe listen|talk|inject [--keystore KS] [--enclave E] [--profile P] "
                        "[--topic DDS:TYPE ...] [--expect N] [--count N] [--rate HZ] --duration S\n");
@@ -63,6 +69,9 @@ int main(int argc, char** argv) {
     }
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration);
+  ::signal(SIGINT, on_signal);
+  ::signal(SIGTERM, on_signal);
+  const auto running = [&deadline] { return !g_stop && std::chrono::steady_clock::now() < deadline; };
   try {
     Context ctx(o);
     if (mode == "listen") {
@@ -76,7 +85,7 @@ int main(int argc, char** argv) {
       }
       std::printf("ready\n");
       std::fflush(stdout);
-      while (std::chrono::steady_clock::now() < deadline && (expect < 0 || marked.load() < expect))
+      while (running() && (expect < 0 || marked.load() < expect))
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       size_t matched = 0;
       for (const auto& s : subs) matched += s->matched_publishers();
@@ -87,7 +96,7 @@ int main(int argc, char** argv) {
       auto pub = ctx.create_publisher<omni_msgs::msg::Reference>("rt/omni/reference");
       std::printf("ready\n");
       std::fflush(stdout);
-      while (pub->matched_subscriptions() == 0 && std::chrono::steady_clock::now() < deadline)
+      while (pub->matched_subscriptions() == 0 && running())
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       const size_t matched = pub->matched_subscriptions();
       if (matched > 0) {
@@ -117,7 +126,7 @@ int main(int argc, char** argv) {
       m.torque()[0] = std::numeric_limits<double>::quiet_NaN();  // dropped (and counted) by any plant it reaches
       for (int i = 0; i < 3; ++i) m.wheel_speed_rpm()[i] = omni::test::kMarker;  // a listener can tell them apart
       uint64_t seq = 0;
-      while (std::chrono::steady_clock::now() < deadline) {
+      while (running()) {
         m.seq(seq++);
         pub->publish(m);
         matched = std::max(matched, pub->matched_subscriptions());

@@ -71,13 +71,16 @@ std::string env(const std::string& profile = OMNI_LOOPBACK_PROFILE) {
 }
 
 // The paper's four processes; the plant optionally capped in speed (lockstep.max_speed)
-// so that a run lasts long enough for outside participants to try their luck, and the
-// controller optionally given another enclave.
+// so that a run lasts long enough for outside participants to try their luck, and
+// waiting for one more /clock reader than the trajectory (lockstep.min_clock_subscribers)
+// so that it starts only once an outside reader is there; the controller optionally
+// given another enclave.
 std::string write_launch(const std::string& dir, double max_speed, const std::string& controller_enclave = "") {
   std::string y = "processes:\n";
   for (const char* c : {"trajectory", "plant", "observer", "controller"}) {
     y += std::string("  - {name: ") + c + ", type: component, plugin: " + c + ", namespace: /omni, parameters: [" + kPaper + "]";
-    if (std::string(c) == "plant" && max_speed > 0) y += ", overrides: [\"plant.lockstep.max_speed=" + std::to_string(max_speed) + "\"]";
+    if (std::string(c) == "plant" && max_speed > 0)
+      y += ", overrides: [\"plant.lockstep.max_speed=" + std::to_string(max_speed) + "\", \"plant.lockstep.min_clock_subscribers=2\"]";
     if (std::string(c) == "controller" && !controller_enclave.empty()) y += ", enclave: " + controller_enclave;
     y += "}\n";
   }
@@ -189,21 +192,24 @@ TEST(Security, ParticipantWithoutIdentitySeesNoDataAndCannotInject) {
   const std::string dir = fresh_dir("no_identity");
   const std::string ks = make_keystore(dir);
   const std::string direct = direct_log(dir);
-  const std::string launch = write_launch(dir, 20.0);  // 60 s of lockstep in about 3 s
+  // 60 s of lockstep in about 3 s, started once a second /clock reader is there: unsecured,
+  // the listener without identity; secured, the monitor (the listener cannot match).
+  const std::string launch = write_launch(dir, 20.0);
   for (const bool secure : {false, true}) {
     SCOPED_TRACE(secure ? "secured graph" : "unsecured graph");
     const std::string out = dir + (secure ? "/secure" : "/plain");
     run_command("mkdir -p " + out);
-    Child listener(env() + kProbe + " listen --duration 5" + kAllTopics, out + "/listener.txt");
-    Child injector(env() + kProbe + " inject --duration 5 --rate 200", out + "/injector.txt");
+    Child listener(env() + kProbe + " listen --duration 60" + kAllTopics, out + "/listener.txt");
+    Child injector(env() + kProbe + " inject --duration 60 --rate 200", out + "/injector.txt");
     // With an identity (the monitor's), the same data is there to be seen.
-    Child monitor(env() + kProbe + " listen --duration 5 --keystore " + ks + " --enclave /omni/monitor" + kAllTopics,
+    Child monitor(env() + kProbe + " listen --duration 60 --keystore " + ks + " --enclave /omni/monitor" + kAllTopics,
                   out + "/monitor.txt");
     ASSERT_TRUE(listener.wait_for_output("ready", std::chrono::seconds(10))) << listener.output();
     ASSERT_TRUE(injector.wait_for_output("ready", std::chrono::seconds(10))) << injector.output();
     ASSERT_TRUE(monitor.wait_for_output("ready", std::chrono::seconds(10))) << monitor.output();
     const auto r = run_command(env() + kOmni + " launch " + launch + (secure ? " --secure " + ks : "") + " --log-dir " + out);
     ASSERT_EQ(r.exit_code, 0) << r.output;
+    for (Child* c : {&listener, &injector, &monitor}) c->signal(SIGINT);  // they print their counts
     ASSERT_EQ(listener.wait(std::chrono::seconds(15)), 0) << listener.output();
     ASSERT_EQ(injector.wait(std::chrono::seconds(15)), 0) << injector.output();
     ASSERT_EQ(monitor.wait(std::chrono::seconds(15)), 0) << monitor.output();
@@ -353,6 +359,8 @@ TEST(Security, UdpCaptureHoldsNoPlaintextPayloadUnderSecurity) {
     // ...but the wire carries it in clear only without security.
     if (secure) EXPECT_EQ(capture.markers(), 0u);
     else EXPECT_GE(capture.markers(), 50u);
+    // Participant announcements stay in clear, secured too, and name the enclave (USER_DATA).
+    EXPECT_GT(capture.count(secure ? "enclave=/probe/talker;" : "enclave=/;"), 0u);
   }
 }
 

@@ -369,7 +369,7 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
     security_note = " (DDS Security: enclave " + sec.enclave + " is not permitted this topic by " + files.permissions_xml + ")";
   }
   const std::string user_data =
-      options.user_data == "enclave=/;" ? "enclave=" + sec.enclave + ";" : options.user_data;  // ROS 2 announces its enclave
+      secure && options.user_data == "enclave=/;" ? "enclave=" + sec.enclave + ";" : options.user_data;  // as rmw_fastrtps
   pqos.user_data().data_vec(std::vector<rtps::octet>(user_data.begin(), user_data.end()));
 
   // OMNI_WAIT_FOR_READERS (raw_transport.cpp): a listener that sees discovery from the start.

@@ -161,7 +161,7 @@ struct ContextOptions {
   // and the enclave whose identity and permissions this participant uses.
   // security_keystore "" -> env ROS_SECURITY_KEYSTORE when ROS_SECURITY_ENABLE=true,
   // else unsecured; security_enclave "" -> "/" (env ROS_SECURITY_ENCLAVE_OVERRIDE wins,
-  // as in rcl). The default user_data then announces "enclave=<enclave>;". Under
+  // as in rcl). Secured, the default user_data announces "enclave=<enclave>;". Under
   // security, data sharing is off for every endpoint (it would bypass encryption) and
   // the constructor throws security::SecurityError naming a missing, expired or badly
   // signed file before any participant exists.
