@@ -12,6 +12,9 @@
 //   datasharing  config/fastdds_datasharing.xml  (data sharing + SHM + UDP)
 //   shm          config/fastdds_loopback.xml     (SHM transport, data sharing off)
 //   udp          config/fastdds_udp_loopback.xml (UDP on 127.0.0.1 only)
+// Layer "omnisec" is ours under DDS Security (PKI-DH, Access-Permissions, AES-GCM):
+// the orchestrator makes a keystore with `omni security` (enclave /bench/node, every
+// rt/omni_bench_* topic) and hands it to the cases in OMNI_BENCH_KEYSTORE.
 //
 // Hop latency:
 //   * inside a container (our intra-process path) and Fast DDS's own
@@ -217,11 +220,18 @@ struct RawNode {
 
 // --- cases ---------------------------------------------------------------------
 
-omni::core::ContextOptions omni_options(const std::string& name, int domain, const std::string& profile) {
+omni::core::ContextOptions omni_options(const std::string& name, int domain, const std::string& profile,
+                                        bool secure = false) {
   omni::core::ContextOptions o;
   o.domain_id = domain;
   o.participant_name = name;
   o.profile_file = profile;
+  if (secure) {
+    const char* ks = std::getenv("OMNI_BENCH_KEYSTORE");
+    if (ks == nullptr) throw std::runtime_error("omnisec cases need OMNI_BENCH_KEYSTORE (set by the orchestrator)");
+    o.security_keystore = ks;
+    o.security_enclave = "/bench/node";
+  }
   return o;
 }
 
@@ -285,8 +295,8 @@ Stats case_remote(const std::string& layer, const std::string& profile, int roun
   omni::test::ChildProcess echo({g_self, "--echo", layer, profile, std::to_string(domain), prefix});
   std::vector<int64_t> lat;
   const int warmup = 500;
-  if (layer == "omni") {
-    omni::core::Context ctx(omni_options("bench_ping", domain, profile_path(profile)));
+  if (layer == "omni" || layer == "omnisec") {
+    omni::core::Context ctx(omni_options("bench_ping", domain, profile_path(profile), layer == "omnisec"));
     std::atomic<uint64_t> got{UINT64_MAX};
     int64_t t_recv = 0;
     auto sub = ctx.create_subscription<Reference>(prefix + "/pong", [&](const Reference& m, const omni::core::MessageInfo&) {
@@ -333,8 +343,8 @@ Stats case_remote(const std::string& layer, const std::string& profile, int roun
 }
 
 int run_echo(const std::string& layer, const std::string& profile, int domain, const std::string& prefix) {
-  if (layer == "omni") {
-    omni::core::Context ctx(omni_options("bench_echo", domain, profile_path(profile)));
+  if (layer == "omni" || layer == "omnisec") {
+    omni::core::Context ctx(omni_options("bench_echo", domain, profile_path(profile), layer == "omnisec"));
     std::shared_ptr<omni::core::Publisher<Reference>> pong = ctx.create_publisher<Reference>(prefix + "/pong");
     auto sub = ctx.create_subscription<Reference>(prefix + "/ping", [&](const Reference& m, const omni::core::MessageInfo&) {
       pong->publish(m);
@@ -458,9 +468,26 @@ int main(int argc, char** argv) {
   }
 
   // --- orchestrator ---
+  const std::string omni = opt("--omni", OMNI_CLI);
+  // A keystore for the secured cases and scenario runs (made here, never committed).
+  const std::string keystore = "/tmp/omni_bench_keystore_" + std::to_string(::getpid());
+  {
+    const double a = timed_run({omni, "security", "create-keystore", keystore});
+    const double b = timed_run({omni, "security", "create-enclave", keystore, "/bench/node", "--publish", "rt/omni_bench_*",
+                                "--subscribe", "rt/omni_bench_*"});
+    const double c = timed_run({omni, "security", "create-enclave", keystore, "--launch",
+                                std::string(OMNI_SOURCE_DIR) + "/bringup/paper_processes.yaml"});
+    if (a < 0 || b < 0 || c < 0) std::fprintf(stderr, "cannot create the keystore %s: the secured cases fail\n", keystore.c_str());
+    ::setenv("OMNI_BENCH_KEYSTORE", keystore.c_str(), 1);
+  }
+  struct RemoveAtExit {
+    std::string dir;
+    ~RemoveAtExit() { timed_run({"/bin/rm", "-rf", dir}); }
+  } remove_keystore{keystore};
   std::map<std::string, Stats> r;
   const std::vector<std::string> cases = {"omni_intra",       "raw_intra",  "omni_datasharing", "raw_datasharing",
-                                          "omni_shm",         "raw_shm",    "omni_udp",         "raw_udp"};
+                                          "omni_shm",         "raw_shm",    "omni_udp",         "raw_udp",
+                                          "omnisec_shm",      "omnisec_udp"};
   for (const auto& c : cases) {
     std::fprintf(stderr, "running %s ...\n", c.c_str());
     if (auto s = run_case(c, hops)) r[c] = *s;
@@ -487,6 +514,8 @@ int main(int argc, char** argv) {
       {"between processes, data sharing (fastdds_datasharing.xml), RTT/2", "omni_datasharing", "raw_datasharing"},
       {"between processes, shared memory transport (fastdds_loopback.xml), RTT/2", "omni_shm", "raw_shm"},
       {"between processes, UDP on 127.0.0.1 (fastdds_udp_loopback.xml), RTT/2", "omni_udp", "raw_udp"},
+      {"DDS Security (ours secured vs ours plain), shared memory transport, RTT/2", "omnisec_shm", "omni_shm"},
+      {"DDS Security (ours secured vs ours plain), UDP on 127.0.0.1, RTT/2", "omnisec_udp", "omni_udp"},
   };
   for (const auto& row : rows) {
     std::printf("| %s | %s | %s | %s | %s | %s | %s |\n", row.label, cell(row.ours, false).c_str(), cell(row.ours, true).c_str(),
@@ -497,7 +526,6 @@ int main(int argc, char** argv) {
 
   if (has("--skip-scenario")) return 0;
   const int reps = std::atoi(opt("--reps", "5").c_str());
-  const std::string omni = opt("--omni", OMNI_CLI);
   const std::string src = OMNI_SOURCE_DIR;
   const std::string logdir = "/tmp/omni_bench_latency_" + std::to_string(::getpid());
   const std::vector<std::string> profile_env = {"OMNI_FASTDDS_PROFILE=" + profile_path("shm")};
@@ -509,6 +537,7 @@ int main(int argc, char** argv) {
       {"one container (paper_container.yaml), fastdds_loopback.xml", {omni, "launch", src + "/bringup/paper_container.yaml", "--log-dir", logdir + "/container"}, profile_env},
       {"four processes (paper_processes.yaml), fastdds_loopback.xml", {omni, "launch", src + "/bringup/paper_processes.yaml", "--log-dir", logdir + "/processes"}, profile_env},
       {"four processes (paper_processes.yaml), fastdds_datasharing.xml", {omni, "launch", src + "/bringup/paper_processes.yaml", "--log-dir", logdir + "/processes_ds"}, ds_env},
+      {"four processes (paper_processes.yaml), fastdds_loopback.xml, --secure", {omni, "launch", src + "/bringup/paper_processes.yaml", "--secure", keystore, "--log-dir", logdir + "/processes_sec"}, profile_env},
   };
   std::printf("\nWall time of the 60 s lockstep paper scenario, median of %d runs, incl. process start-up, discovery and teardown\n", reps);
   std::printf("(run `OMNI_DEBUG_COUNTERS=1 omni launch ...` for the per-process breakdown: setup, wait for first publish, run, ack wait)\n\n");
