@@ -1,6 +1,8 @@
 # The paper's experiment on a real Robotino: the graph of bringup/sim_realtime.yaml with the
 # hardware bridge (plugin robot_bridge, Robotino REST API) in place of the simulator; the
-# two files differ only in the plant process (a test checks that).
+# two files differ only in the plant process (a test checks that). Before the trajectory's
+# clock starts, the bridge drives the robot slowly from where it stands onto the reference's
+# start (move_to_start, parameters in the params file's hardware section).
 #   omni launch bringup/robot_realtime.yaml --arg robot=192.168.0.10 --arg controller=intelligent --log-dir out
 # Against the emulator (omni robotino-emulator --port 8080 --time-scale 4):
 #   omni launch bringup/robot_realtime.yaml --arg robot_port=8080 --arg time_scale=4 --log-dir out
@@ -25,6 +27,7 @@ processes:
     namespace: $(arg namespace)
     parameters: [$(arg params)]
     overrides: ["hardware.robotino.address=$(arg robot)", "hardware.robotino.port=$(arg robot_port)",
+                "hardware.move_to_start.enabled=true", "hardware.initial_pose=odometry",
                 "*.time_mode=realtime", "*.time_scale=$(arg time_scale)"]
   - name: observer
     type: component

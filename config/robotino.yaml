@@ -41,6 +41,17 @@ hardware:
   ros__parameters:
     type: robotino_rest
     initial_pose: on_reference    # the robot's pose at start is taken as the circle's start
+                                  # (robot_realtime.yaml: odometry, with move_to_start)
+    move_to_start:                # before step 0: drive onto the reference's start (odometry frame)
+      enabled: false              # robot_realtime.yaml turns it on
+      max_speed: 0.1              # m/s, every command (<= limits.max_linear_speed)
+      max_rate: 0.3               # rad/s, every command (<= limits.max_angular_speed)
+      max_accel: 0.2              # m/s^2, peak of the planned minimum-jerk path
+      max_angular_accel: 0.6      # rad/s^2
+      gain: 2.0                   # 1/s, proportional correction on odometry
+      tolerance: 0.01             # m: step 0 starts once within this ...
+      angle_tolerance: 0.02       # rad: ... and this of the reference's start
+      timeout: 120.0              # s: not there by then -> stop, latch fault move_to_start
     command_timeout_periods: 1.5  # no fresh wheel command for 0.3 s -> zero velocity
     robotino:
       address: 127.0.0.1          # the robot's address (its REST API on port 80)

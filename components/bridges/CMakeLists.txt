@@ -7,6 +7,7 @@ pkg_check_modules(OMNI_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(nlohmann_json 3 REQUIRED)
 add_library(omni_bridges STATIC
   src/robotino_kinematics.cpp
+  src/move_to_start.cpp
   src/robotino_rest.cpp
   src/robotino_emulator.cpp)
 target_include_directories(omni_bridges PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

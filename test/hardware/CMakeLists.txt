@@ -11,7 +11,7 @@ gtest_discover_tests(omni_hardware_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TI
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_hardware_graph.cpp)
   add_executable(omni_hardware_graph_tests test_hardware_graph.cpp)
-  target_link_libraries(omni_hardware_graph_tests PRIVATE omni_components GTest::gtest_main)
+  target_link_libraries(omni_hardware_graph_tests PRIVATE omni_components PkgConfig::OMNI_TEST_HTTPLIB GTest::gtest_main)
   target_compile_definitions(omni_hardware_graph_tests PRIVATE ${OMNI_TEST_DEFS}
     OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}")
   add_dependencies(omni_hardware_graph_tests omni)

@@ -2,7 +2,10 @@
 // loopback in a domain of its own, HTTP on 127.0.0.1, time_scale 4: the controller dies
 // (the bridge's watchdog zeroes), the bridge dies (the robot's own 200 ms timeout stops
 // it), an estop message latches until reset_fault, SIGTERM zeroes, and the paper's circle
-// at 0.2 s through the graph (intelligent vs computed torque, Table 1 of the run).
+// at 0.2 s through the graph (intelligent vs computed torque, Table 1 of the run), each run
+// after a move-to-start from wherever the emulated robot stands; bumper, estop and HTTP 500
+// faults reach /omni/controller_status (latched until reset_fault); a lifecycle
+// deactivate/activate sent over DDS clears a latched estop.
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -11,14 +14,21 @@
 #include <atomic>
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <mutex>
+#include <regex>
 #include <sstream>
 #include <thread>
 
 #include "../support/child.hpp"
+#include "../support/domain.hpp"
 #include "../support/run_command.hpp"
 #include "omni/bringup/report.hpp"
 #include "omni/core/messages.hpp"
 #include "omni/core/transport.hpp"
+
+// Last: it pulls in <resolv.h>, whose _res macro breaks Eigen's headers.
+#include <httplib.h>
 
 using namespace omni;
 using omni::test::Child;
@@ -29,9 +39,11 @@ namespace {
 const std::string kOmni = OMNI_BIN;
 const std::string kSrc = OMNI_SOURCE_DIR;
 
+// A lock-claimed domain of this test process's own (test/support/domain.hpp); each call a
+// fresh one, for graphs that run one after the other.
 int next_domain() {
-  static std::atomic<int> counter{0};
-  return 100 + (static_cast<int>(::getpid()) * 7 + 13 + counter++) % 120;
+  static int slot = 0;
+  return omni::test::claim_domain(slot++);
 }
 std::string env_for(int domain) {
   return "OMNI_FASTDDS_PROFILE='" + std::string(OMNI_LOOPBACK_PROFILE) + "' ROS_DOMAIN_ID=" + std::to_string(domain) + " ";
@@ -59,8 +71,10 @@ std::vector<Line> read_log(const std::string& path) {
 }
 
 struct Emulator {
-  Emulator(const std::string& dir, const std::string& name) : log(dir + "/" + name + "_cmd.log"),
-      child(kOmni + " robotino-emulator --port 0 --time-scale 4 --command-log " + log, dir + "/" + name + "_emu.txt") {
+  Emulator(const std::string& dir, const std::string& name, const std::string& extra = "")
+      : log(dir + "/" + name + "_cmd.log"),
+        child(kOmni + " robotino-emulator --port 0 --time-scale 4 --command-log " + log + " " + extra,
+              dir + "/" + name + "_emu.txt") {
     if (!child.wait_for_output("listening on 127.0.0.1:", 10s)) {
       ADD_FAILURE() << "emulator did not start: " << child.output();
       return;
@@ -75,11 +89,11 @@ struct Emulator {
 
 // The four components as separate `omni run` processes against an emulator.
 struct Graph {
-  Graph(const std::string& dir, int port, int domain) {
+  Graph(const std::string& dir, int port, int domain, const std::string& bridge_extra = "") {
     const std::string common = " --params " + kSrc + "/config/robotino.yaml --set '*.time_scale=4'";
     const std::string env = env_for(domain);
-    bridge = std::make_unique<Child>(env + kOmni + " run robot_bridge" + common +
-                                         " --set hardware.robotino.port=" + std::to_string(port), dir + "/bridge.txt");
+    bridge = std::make_unique<Child>(env + kOmni + " run robot_bridge" + common + " --set hardware.robotino.port=" +
+                                         std::to_string(port) + " " + bridge_extra, dir + "/bridge.txt");
     traj = std::make_unique<Child>(env + kOmni + " run trajectory" + common, dir + "/traj.txt");
     obs = std::make_unique<Child>(env + kOmni + " run observer" + common, dir + "/obs.txt");
     ctrl = std::make_unique<Child>(env + kOmni + " run controller" + common, dir + "/ctrl.txt");
@@ -124,6 +138,165 @@ bool first_zero_after(const std::string& log, double since, Line* out, std::chro
   return false;
 }
 
+// The test's own view of the graph over DDS: the controller's and the bridge's status, and
+// the estop / reset_fault / lifecycle topics.
+struct Observer {
+  explicit Observer(int domain) {
+    core::ContextOptions co;
+    co.domain_id = domain;
+    co.profile_file = OMNI_LOOPBACK_PROFILE;
+    co.participant_name = "hw_test_observer";
+    ctx = std::make_unique<core::Context>(co);
+    status_sub = ctx->create_subscription<omni_msgs::msg::ControllerStatus>(
+        core::dds_topic_name("/omni", "controller_status"),
+        [this](const omni_msgs::msg::ControllerStatus& s, const core::MessageInfo&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          statuses.push_back(s);
+        });
+    hw_sub = ctx->create_subscription<omni_msgs::msg::HardwareStatus>(
+        core::dds_topic_name("/omni", "hardware_status"),
+        [this](const omni_msgs::msg::HardwareStatus& s, const core::MessageInfo&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          hardware.push_back(s);
+        });
+    estop = ctx->create_publisher<omni_msgs::msg::Trigger>(core::dds_topic_name("/omni", "estop"));
+    reset = ctx->create_publisher<omni_msgs::msg::Trigger>(core::dds_topic_name("/omni", "reset_fault"));
+    lifecycle = ctx->create_publisher<lifecycle_msgs::msg::Transition>(core::dds_topic_name("/omni", "hardware/lifecycle"));
+    spinner = std::thread([this] { ctx->spin(); });
+  }
+  ~Observer() {
+    ctx->shutdown();
+    spinner.join();
+  }
+  void trigger(core::Publisher<omni_msgs::msg::Trigger>& pub) {
+    ASSERT_TRUE(pub.wait_for_subscriptions(1, 10s)) << "no subscriber";
+    omni_msgs::msg::Trigger t;
+    t.seq(++trigger_seq);
+    pub.publish(t);
+    pub.wait_for_acknowledgments(2000ms);
+  }
+  void transition(uint8_t id) {
+    ASSERT_TRUE(lifecycle->wait_for_subscriptions(1, 10s)) << "no lifecycle subscriber";
+    lifecycle_msgs::msg::Transition t;
+    t.id(id);
+    t.label(id == 3 ? "activate" : "deactivate");
+    lifecycle->publish(t);
+    lifecycle->wait_for_acknowledgments(2000ms);
+  }
+  // Waits for a controller status received after index `from` that satisfies `pred`.
+  bool wait_status(size_t from, const std::function<bool(const omni_msgs::msg::ControllerStatus&)>& pred,
+                   std::chrono::milliseconds timeout, omni_msgs::msg::ControllerStatus* out = nullptr) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (size_t i = from; i < statuses.size(); ++i)
+          if (pred(statuses[i])) {
+            if (out) *out = statuses[i];
+            return true;
+          }
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    return false;
+  }
+  size_t status_count() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return statuses.size();
+  }
+  omni_msgs::msg::HardwareStatus last_hardware() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return hardware.empty() ? omni_msgs::msg::HardwareStatus{} : hardware.back();
+  }
+  std::unique_ptr<core::Context> ctx;
+  std::shared_ptr<core::Subscription<omni_msgs::msg::ControllerStatus>> status_sub;
+  std::shared_ptr<core::Subscription<omni_msgs::msg::HardwareStatus>> hw_sub;
+  std::shared_ptr<core::Publisher<omni_msgs::msg::Trigger>> estop, reset;
+  std::shared_ptr<core::Publisher<lifecycle_msgs::msg::Transition>> lifecycle;
+  std::thread spinner;
+  std::mutex mutex;
+  std::vector<omni_msgs::msg::ControllerStatus> statuses;
+  std::vector<omni_msgs::msg::HardwareStatus> hardware;
+  uint64_t trigger_seq = 0;
+};
+
+// POST /emulator/fault (the emulator's run-time fault injection).
+void inject(int port, const std::string& json) {
+  httplib::Client c("127.0.0.1", port);
+  auto r = c.Post("/emulator/fault", json, "application/json");
+  ASSERT_TRUE(r && r->status == 200) << "inject " << json << ": " << (r ? r->body : httplib::to_string(r.error()));
+}
+
+// Whether non-zero commands arrived after `since` (mono), waiting up to `timeout`.
+bool moving_after(const std::string& log, double since, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    int moving = 0;
+    for (const auto& l : read_log(log)) moving += l.kind == "cmd" && l.mono > since && !l.zero();
+    if (moving > 5) return true;
+    std::this_thread::sleep_for(20ms);
+  }
+  return false;
+}
+
+// The bridge's move-to-start summary line (hardware_component.cpp), parsed.
+struct MoveSummary {
+  bool found = false;
+  double seconds = 0, distance = 0, angle = 0, max_speed = 0, max_rate = 0, error_mm = 0, error_rad = 0, mono = 0;
+};
+MoveSummary move_summary(const std::string& output) {
+  static const std::regex re(
+      "move_to_start: arrived in ([0-9.]+) s robot time \\(([0-9.]+) m, ([0-9.]+) rad from [^)]*\\)\\); max commanded "
+      "([0-9.]+) m/s, ([0-9.]+) rad/s \\([^)]*\\); final error ([0-9.]+) mm, ([0-9.]+) rad; steady clock ([0-9.]+)");
+  std::smatch m;
+  MoveSummary s;
+  if (!std::regex_search(output, m, re)) return s;
+  s.found = true;
+  s.seconds = std::stod(m[1]);
+  s.distance = std::stod(m[2]);
+  s.angle = std::stod(m[3]);
+  s.max_speed = std::stod(m[4]);
+  s.max_rate = std::stod(m[5]);
+  s.error_mm = std::stod(m[6]);
+  s.error_rad = std::stod(m[7]);
+  s.mono = std::stod(m[8]);
+  return s;
+}
+
+// What the emulator received before `until` (mono): the fastest command, robot frame.
+void max_received(const std::string& log, double until, double* speed, double* rate, int* count) {
+  *speed = *rate = 0;
+  *count = 0;
+  for (const auto& l : read_log(log))
+    if (l.kind == "cmd" && l.mono <= until) {
+      *speed = std::max(*speed, std::hypot(l.v[0], l.v[1]));
+      *rate = std::max(*rate, std::abs(l.v[2]));
+      ++*count;
+    }
+}
+
+// Checks one move-to-start against its limits (config/robotino.yaml: 0.1 m/s, 0.3 rad/s,
+// 10 mm, 0.02 rad) in the bridge's summary and in what the emulator really received.
+void expect_move_to_start(const std::string& output, const std::string& emulator_log, const char* what,
+                          int min_commands) {
+  const MoveSummary s = move_summary(output);
+  ASSERT_TRUE(s.found) << what << ": no move_to_start summary:\n" << output;
+  EXPECT_LE(s.max_speed, 0.1 + 1e-9) << what;
+  EXPECT_LE(s.max_rate, 0.3 + 1e-9) << what;
+  EXPECT_LT(s.error_mm, 10.0) << what;
+  EXPECT_LT(s.error_rad, 0.02) << what;
+  double speed = 0, rate = 0;
+  int count = 0;
+  max_received(emulator_log, s.mono, &speed, &rate, &count);
+  EXPECT_GE(count, min_commands) << what;
+  EXPECT_LE(speed, 0.1 + 1e-9) << what << ": the emulator received a faster command";
+  EXPECT_LE(rate, 0.3 + 1e-9) << what;
+  std::printf("%s: move_to_start %.3f m, %.3f rad in %.2f s robot time (%.2f s wall), max commanded %.4f m/s %.4f rad/s, "
+              "received %.4f m/s %.4f rad/s (%d commands), final error %.2f mm %.4f rad\n",
+              what, s.distance, s.angle, s.seconds, s.seconds / 4, s.max_speed, s.max_rate, speed, rate, count,
+              s.error_mm, s.error_rad);
+}
+
 void publish_trigger(int domain, const std::string& topic) {
   core::ContextOptions co;
   co.domain_id = domain;
@@ -157,7 +330,9 @@ TEST(HardwareGraph, ControllerKilledEmulatorGetsZeroWithin300ms) {
   EXPECT_TRUE(g.bridge->wait_for_output("no fresh wheel command", 2s)) << g.bridge->output();
   std::this_thread::sleep_for(500ms);
   for (const auto& l : read_log(emu.log))  // and it stays stopped
-    if (l.kind == "cmd" && l.mono > zero.mono) EXPECT_TRUE(l.zero()) << "moving again at " << l.t;
+    if (l.kind == "cmd" && l.mono > zero.mono) {
+      EXPECT_TRUE(l.zero()) << "moving again at " << l.t;
+    }
   g.stop_all();
 }
 
@@ -205,7 +380,9 @@ TEST(HardwareGraph, EstopLatchesUntilResetAndSigtermStops) {
   std::this_thread::sleep_for(800ms);  // the controller keeps commanding: the latch holds
   const double t_check = mono_now();
   for (const auto& l : read_log(emu.log))
-    if (l.kind == "cmd" && l.mono > zero.mono) EXPECT_TRUE(l.zero()) << "moved while latched at " << l.t;
+    if (l.kind == "cmd" && l.mono > zero.mono) {
+      EXPECT_TRUE(l.zero()) << "moved while latched at " << l.t;
+    }
   publish_trigger(domain, "reset_fault");
   bool resumed = false;
   const auto deadline = std::chrono::steady_clock::now() + 3s;
@@ -233,7 +410,9 @@ TEST(HardwareGraph, EstopLatchesUntilResetAndSigtermStops) {
 TEST(HardwareGraph, PaperCircleAt5HzAgainstTheEmulator) {
   const std::string dir = fresh_dir("circle");
   run_command("mkdir -p " + dir + "/conventional " + dir + "/intelligent");
-  Emulator emu_c(dir, "conv"), emu_i(dir, "intel");
+  // robot_realtime.yaml moves to the start (0.5, 0, -pi/2) first: the first robot already
+  // stands there (nothing to do), the second is off by 0.53 m and 0.97 rad.
+  Emulator emu_c(dir, "conv", "--initial-pose 0.5,0,-1.5707963267948966"), emu_i(dir, "intel", "--initial-pose 0.9,0.35,-0.6");
   ASSERT_GT(emu_c.port, 0);
   ASSERT_GT(emu_i.port, 0);
   // 60 s of robot time at 4x: 15 s each, one after the other (on two cores, two graphs
@@ -245,8 +424,20 @@ TEST(HardwareGraph, PaperCircleAt5HzAgainstTheEmulator) {
   Child intel(env_for(next_domain()) + launch + " --arg controller=intelligent --arg robot_port=" +
                   std::to_string(emu_i.port) + " --log-dir " + dir + "/intelligent", dir + "/intel.txt");
   ASSERT_EQ(intel.wait(90s), 0) << intel.output();
-  const auto c = bringup::compute_metrics(bringup::read_log(dir + "/conventional/omni.log"), 30, 60);
-  const auto i = bringup::compute_metrics(bringup::read_log(dir + "/intelligent/omni.log"), 30, 60);
+  expect_move_to_start(conv.output(), emu_c.log, "computed torque run (already there)", 0);
+  EXPECT_LT(move_summary(conv.output()).seconds, 0.2) << "already on the start: step 0 at once";
+  EXPECT_LT(move_summary(conv.output()).distance, 0.001);
+  expect_move_to_start(intel.output(), emu_i.log, "intelligent run", 100);
+  const auto log_c = bringup::read_log(dir + "/conventional/omni.log"), log_i = bringup::read_log(dir + "/intelligent/omni.log");
+  for (const auto* log : {&log_c, &log_i}) {  // step 0 found the robot on the reference's start
+    ASSERT_FALSE(log->empty());
+    const auto& row = log->front();
+    EXPECT_EQ(row[bringup::col::t], 0.0);
+    EXPECT_LT(std::hypot(row[bringup::col::q] - row[bringup::col::q_d], row[bringup::col::q + 1] - row[bringup::col::q_d + 1]), 0.012);
+    EXPECT_LT(std::abs(row[bringup::col::q + 2] - row[bringup::col::q_d + 2]), 0.025);
+  }
+  const auto c = bringup::compute_metrics(log_c, 30, 60);
+  const auto i = bringup::compute_metrics(log_i, 30, 60);
   EXPECT_GE(c.samples, 120);  // most of the 150 periods of 30..60 s were controlled
   EXPECT_GE(i.samples, 120);
   for (int k = 0; k < 3; ++k) EXPECT_LT(i.sum_abs[k], 0.2 * c.sum_abs[k]) << "coordinate " << k;
@@ -257,4 +448,139 @@ TEST(HardwareGraph, PaperCircleAt5HzAgainstTheEmulator) {
   EXPECT_NE(r.output.find("E_phi"), std::string::npos) << r.output;
   // The bridge accounted for its hardware at the end of each run.
   EXPECT_NE(intel.output().find("/omni/hardware hardware: fault none"), std::string::npos) << intel.output();
+}
+
+TEST(HardwareGraph, MoveToStartPausesOnEstopAndStartsTheClockOnlyWhenThere) {
+  const std::string dir = fresh_dir("move");
+  Emulator emu(dir, "emu", "--initial-pose -0.1,0.3,0.5");
+  ASSERT_GT(emu.port, 0);
+  const int domain = next_domain();
+  Observer obs(domain);
+  Graph g(dir, emu.port, domain, "--set hardware.move_to_start.enabled=true --set hardware.initial_pose=odometry");
+  ASSERT_TRUE(g.bridge->wait_for_output("move_to_start: from", 20s)) << g.bridge->output();
+  ASSERT_TRUE(wait_until_moving(emu.log, 10s)) << g.bridge->output();
+  // An estop during the move: zero at once, latched; no step 0 meanwhile.
+  const double t_estop = mono_now();
+  obs.trigger(*obs.estop);
+  Line zero;
+  ASSERT_TRUE(first_zero_after(emu.log, t_estop, &zero, 3s)) << g.bridge->output();
+  EXPECT_LT(zero.mono - t_estop, 0.3);
+  std::this_thread::sleep_for(500ms);
+  for (const auto& l : read_log(emu.log))
+    if (l.kind == "cmd" && l.mono > zero.mono) {
+      EXPECT_TRUE(l.zero()) << "moved while latched at " << l.t;
+    }
+  EXPECT_EQ(obs.status_count(), 0u) << "the controller ran before step 0";
+  const auto h = obs.last_hardware();
+  EXPECT_EQ(h.phase(), 1) << "moving to the start";
+  EXPECT_EQ(h.fault(), 3) << "estop latched";
+  EXPECT_TRUE(g.bridge->wait_for_output("paused by fault estop", 1s)) << g.bridge->output();
+  // Reset: planned again from where it stopped, arrives, and only then does the graph run.
+  const double t_reset = mono_now();
+  obs.trigger(*obs.reset);
+  ASSERT_TRUE(g.bridge->wait_for_output("move_to_start: arrived", 30s)) << g.bridge->output();
+  ASSERT_TRUE(obs.wait_status(0, [](const omni_msgs::msg::ControllerStatus&) { return true; }, 5s))
+      << "no controller status after the move";
+  const MoveSummary s = move_summary(g.bridge->output());
+  ASSERT_TRUE(s.found) << g.bridge->output();
+  EXPECT_GT(s.mono, t_reset);
+  expect_move_to_start(g.bridge->output(), emu.log, "move interrupted by an estop", 100);
+  const std::regex plan("move_to_start: from");
+  const std::string out = g.bridge->output();
+  EXPECT_EQ(std::distance(std::sregex_iterator(out.begin(), out.end(), plan), std::sregex_iterator()), 2) << out;
+  {
+    std::lock_guard<std::mutex> lock(obs.mutex);
+    ASSERT_FALSE(obs.statuses.empty());
+    EXPECT_EQ(obs.statuses.front().seq(), 0u);
+    EXPECT_LT(std::abs(obs.statuses.front().q_err()[0]), 0.012);
+    EXPECT_LT(std::abs(obs.statuses.front().q_err()[1]), 0.012);
+    EXPECT_LT(std::abs(obs.statuses.front().q_err()[2]), 0.025);
+  }
+  EXPECT_EQ(obs.last_hardware().phase(), 2);
+  g.stop_all();
+}
+
+TEST(HardwareGraph, BumperEstopAndHttp500ReachControllerStatusLatchedUntilReset) {
+  const std::string dir = fresh_dir("status");
+  Emulator emu(dir, "emu");
+  ASSERT_GT(emu.port, 0);
+  const int domain = next_domain();
+  Observer obs(domain);
+  Graph g(dir, emu.port, domain);
+  ASSERT_TRUE(wait_until_moving(emu.log, 20s)) << g.bridge->output();
+  ASSERT_TRUE(obs.wait_status(0, [](const omni_msgs::msg::ControllerStatus& s) { return s.hardware_fault() == 0; }, 5s));
+  // Two HTTP 500 answers on the odometry: counted and never used, below
+  // max_consecutive_failures (3), so no fault.
+  omni_msgs::msg::ControllerStatus s;
+  size_t from = obs.status_count();
+  inject(emu.port, R"({"kind": "status500", "endpoint": "odometry", "count": 2})");
+  ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus& x) { return x.hardware_errors() >= 2; },
+                              3s, &s)) << g.bridge->output();
+  EXPECT_EQ(s.hardware_fault(), 0);
+  EXPECT_GE(obs.last_hardware().http_errors(), 2u);
+  // The bumper, pressed for 0.4 s robot time: zero, and fault 1 in every status after.
+  const double t_bumper = mono_now();
+  from = obs.status_count();
+  inject(emu.port, R"({"kind": "bumper", "endpoint": "bumper", "duration": 0.4})");
+  ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus& x) { return x.hardware_fault() == 1; },
+                              3s)) << g.bridge->output();
+  Line zero;
+  ASSERT_TRUE(first_zero_after(emu.log, t_bumper, &zero, 3s));
+  std::this_thread::sleep_for(600ms);  // released after 0.1 s wall: the latch holds
+  from = obs.status_count();
+  ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus&) { return true; }, 2s, &s));
+  EXPECT_EQ(s.hardware_fault(), 1) << "bumper fault latched";
+  EXPECT_GE(s.hardware_errors(), 2u);
+  EXPECT_GE(obs.last_hardware().bumper_stops(), 1u);
+  for (const auto& l : read_log(emu.log))
+    if (l.kind == "cmd" && l.mono > zero.mono) {
+      EXPECT_TRUE(l.zero()) << "moved while latched at " << l.t;
+    }
+  // /omni/reset_fault clears it and the robot drives again.
+  double t_reset = mono_now();
+  from = obs.status_count();
+  obs.trigger(*obs.reset);
+  ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus& x) { return x.hardware_fault() == 0; }, 3s));
+  EXPECT_TRUE(moving_after(emu.log, t_reset, 3s)) << g.bridge->output();
+  // The emergency stop latches as fault 3, cleared the same way.
+  from = obs.status_count();
+  obs.trigger(*obs.estop);
+  ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus& x) { return x.hardware_fault() == 3; }, 3s));
+  EXPECT_EQ(obs.last_hardware().estops(), 1u);
+  t_reset = mono_now();
+  from = obs.status_count();
+  obs.trigger(*obs.reset);
+  ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus& x) { return x.hardware_fault() == 0; }, 3s));
+  EXPECT_TRUE(moving_after(emu.log, t_reset, 3s)) << g.bridge->output();
+  g.stop_all();
+}
+
+TEST(HardwareGraph, LifecycleDeactivateActivateOverDdsClearsALatchedEstop) {
+  const std::string dir = fresh_dir("lifecycle");
+  Emulator emu(dir, "emu");
+  ASSERT_GT(emu.port, 0);
+  const int domain = next_domain();
+  Observer obs(domain);
+  Graph g(dir, emu.port, domain);
+  ASSERT_TRUE(wait_until_moving(emu.log, 20s)) << g.bridge->output();
+  size_t from = obs.status_count();
+  obs.trigger(*obs.estop);
+  ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus& x) { return x.hardware_fault() == 3; }, 3s));
+  std::this_thread::sleep_for(400ms);
+  const double t_latched = mono_now();
+  EXPECT_FALSE(moving_after(emu.log, t_latched - 0.3, 300ms)) << "moving while latched";
+  // deactivate (4) then activate (3) on /omni/hardware/lifecycle, from this process.
+  obs.transition(4);
+  ASSERT_TRUE(g.bridge->wait_for_output("/omni/hardware: lifecycle transition 4: now inactive", 3s)) << g.bridge->output();
+  obs.transition(3);
+  ASSERT_TRUE(g.bridge->wait_for_output("/omni/hardware: lifecycle transition 3: now active", 3s)) << g.bridge->output();
+  EXPECT_TRUE(moving_after(emu.log, t_latched, 5s)) << "not moving after deactivate/activate: " << g.bridge->output();
+  from = obs.status_count();
+  ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus& x) { return x.hardware_fault() == 0; }, 3s));
+  // A transition that is not valid from the state is refused and changes nothing.
+  obs.transition(3);
+  EXPECT_TRUE(g.bridge->wait_for_output("lifecycle transition 3 refused: activate needs inactive, it is active", 3s))
+      << g.bridge->output();
+  EXPECT_TRUE(moving_after(emu.log, mono_now(), 3s));
+  g.stop_all();
 }

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "omni/hardware/hardware_interface.hpp"
+#include "omni/hardware/move_to_start.hpp"
 #include "omni/hardware/robotino_emulator.hpp"
 #include "omni/hardware/robotino_kinematics.hpp"
 #include "omni/hardware/robotino_rest.hpp"
@@ -209,6 +210,70 @@ TEST(EmulatorFaults, SpecsParseAndBadOnesAreRefused) {
   EXPECT_EQ(parse_emulator_fault("bumper@2").kind, "bumper");
   for (const char* bad : {"explode", "nan:wheels", "drop:odometry:0", "drop:odometry:x", "latency@soon", "drop:a:1:2"})
     EXPECT_THROW(parse_emulator_fault(bad), std::invalid_argument) << bad;
+}
+
+// ------------------------------------------------------------------ move-to-start
+TEST(MoveToStart, PlannedPathIsMinimumJerkWithinItsLimits) {
+  MoveToStartParams p;  // 0.1 m/s, 0.3 rad/s, 0.2 m/s^2, 0.6 rad/s^2
+  const Vec3 from(0.2, -0.3, 0.4), to(0.5, 0.0, M_PI / 2);
+  const MoveToStart m(p, from, to);
+  ASSERT_GT(m.duration(), 0.0);
+  EXPECT_EQ(m.pose(0.0), from);
+  EXPECT_EQ(m.pose(m.duration()), to);
+  EXPECT_EQ(m.velocity(0.0), Vec3::Zero());
+  EXPECT_EQ(m.velocity(m.duration()), Vec3::Zero());
+  // The velocity is the derivative of the pose; peaks below the limits; at mid-way the
+  // minimum-jerk speed is 1.875 D / T.
+  double peak_speed = 0, peak_rate = 0, peak_accel = 0;
+  const double h = 1e-4;
+  for (double t = h; t < m.duration() - h; t += m.duration() / 500) {
+    const Vec3 numeric = (m.pose(t + h) - m.pose(t - h)) / (2 * h);
+    EXPECT_NEAR((numeric - m.velocity(t)).norm(), 0.0, 1e-6) << t;
+    peak_speed = std::max(peak_speed, std::hypot(m.velocity(t)(0), m.velocity(t)(1)));
+    peak_rate = std::max(peak_rate, std::abs(m.velocity(t)(2)));
+    const Vec3 a = (m.velocity(t + h) - m.velocity(t - h)) / (2 * h);
+    peak_accel = std::max(peak_accel, std::hypot(a(0), a(1)));
+  }
+  EXPECT_LE(peak_speed, p.max_speed);
+  EXPECT_LE(peak_rate, p.max_rate);
+  EXPECT_LE(peak_accel, p.max_accel * 1.001);
+  const Vec3 mid = m.velocity(m.duration() / 2);
+  EXPECT_NEAR(std::hypot(mid(0), mid(1)), 1.875 * std::hypot(0.3, 0.3) / m.duration(), 1e-12);
+  // One limit is the binding one: the plan is not slower than it needs to be (0.8 margin).
+  EXPECT_NEAR(std::max(peak_speed / p.max_speed, peak_rate / p.max_rate), 0.8, 0.01);
+  // Already there: nothing to do.
+  EXPECT_EQ(MoveToStart(p, to, to).duration(), 0.0);
+  EXPECT_TRUE(MoveToStart(p, to, to).arrived(to));
+}
+
+TEST(MoveToStart, ClosedLoopArrivesWithinToleranceUnderTheLimits) {
+  // A robot that realises each command with a first-order lag (0.1 s) and 20 % less speed
+  // than asked (friction), sampled at 20 Hz: the correction makes up for it.
+  MoveToStartParams p;
+  const Vec3 from(0.9, 0.35, 2.3), to(0.5, 0.0, M_PI / 2);
+  const MoveToStart m(p, from, to);
+  Vec3 q = from, v = Vec3::Zero();
+  double t = 0, max_speed = 0, max_rate = 0;
+  const double dt = 0.05;
+  while (t < 60 && !(t >= m.duration() && m.arrived(q))) {
+    const Vec3 cmd = m.command(t, q);
+    max_speed = std::max(max_speed, std::hypot(cmd(0), cmd(1)));
+    max_rate = std::max(max_rate, std::abs(cmd(2)));
+    for (int i = 0; i < 50; ++i) {
+      v += (0.8 * cmd - v) * (dt / 50 / 0.1);
+      q += v * (dt / 50);
+    }
+    t += dt;
+  }
+  EXPECT_TRUE(m.arrived(q)) << q.transpose();
+  EXPECT_LT(t, m.duration() + 5.0);
+  EXPECT_LE(max_speed, p.max_speed + 1e-12);
+  EXPECT_LE(max_rate, p.max_rate + 1e-12);
+  EXPECT_LT(std::hypot(q(0) - to(0), q(1) - to(1)), p.tolerance);
+  // Far off the path (pushed away), the command is still clamped.
+  const Vec3 c = m.command(1.0, Vec3(5.0, 5.0, -3.0));
+  EXPECT_NEAR(std::hypot(c(0), c(1)), p.max_speed, 1e-12);
+  EXPECT_NEAR(std::abs(c(2)), p.max_rate, 1e-12);
 }
 
 // ------------------------------------------------------------------ launch files
@@ -526,4 +591,13 @@ TEST(CommandLine, BadInputIsRefusedWithExitCode2) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   r = omni::test::run_command(omni + " launch " + src + "/bringup/robot_realtime.yaml --check");
   EXPECT_EQ(r.exit_code, 0) << r.output;
+  // Move-to-start: its speed limits must lie within the bridge's, and it needs the odometry frame.
+  r = omni::test::run_command(omni + " run robot_bridge --params " + src + "/config/robotino.yaml" +
+                              " --set hardware.move_to_start.max_speed=0.5");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("move_to_start.max_speed"), std::string::npos) << r.output;
+  r = omni::test::run_command(omni + " run robot_bridge --params " + src + "/config/robotino.yaml" +
+                              " --set hardware.move_to_start.enabled=true");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("initial_pose"), std::string::npos) << r.output;
 }

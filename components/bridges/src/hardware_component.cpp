@@ -11,7 +11,20 @@
 // /<ns>/estop -> zero at once and a latched fault; /<ns>/reset_fault (or deactivate and
 // activate) clears it; deactivation (and SIGINT/SIGTERM through the container) -> zero.
 // A period whose sample is missing or bad publishes no pose (counted), never a guess.
+// /<ns>/hardware_status (omni_msgs/msg/HardwareStatus) carries the latched fault and the
+// counters every control period and at once when a fault latches or clears; the
+// controller folds it into /<ns>/controller_status.
+//
+// Move-to-start (move_to_start.enabled): once the graph is up, and before step 0 (so before
+// the trajectory's clock starts), the bridge drives the robot itself from its odometry pose
+// onto the reference's start q_d(0) along a minimum-jerk path at low speed, closing the
+// loop on odometry (move_to_start.hpp); step 0 is published only when the robot is within
+// tolerance. The graph frame is then the odometry frame (initial_pose: odometry). A fault
+// meanwhile (estop, bumper, obstacle, communication) stops the robot as always; the move
+// is planned again from where the robot stands once the fault is reset.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -21,7 +34,9 @@
 #include "omni/bringup/timing.hpp"
 #include "omni/bringup/wire.hpp"
 #include "omni/core/component.hpp"
+#include "omni/core/messages.hpp"
 #include "omni/hardware/hardware_interface.hpp"
+#include "omni/hardware/move_to_start.hpp"
 #include "omni/hardware/robotino_kinematics.hpp"
 #include "omni/hardware/robotino_rest.hpp"
 #include "omni/trajectory/trajectory.hpp"
@@ -36,6 +51,7 @@ struct BridgeConfig {
   hardware::RobotinoRestConfig rest;
   double command_timeout_periods = 1.5;
   bool start_on_reference = true;
+  hardware::MoveToStartParams move;
   std::string clock_topic = bringup::kDefaultClockTopic;
 };
 
@@ -65,7 +81,24 @@ BridgeConfig load_bridge(const params::ParameterSet& p, const bringup::RunParams
   r.limits.max_linear_accel = p.get_double("limits.max_linear_accel", Range::open_closed(0.0, 50.0), r.limits.max_linear_accel);
   r.limits.max_angular_accel = p.get_double("limits.max_angular_accel", Range::open_closed(0.0, 200.0), r.limits.max_angular_accel);
   c.command_timeout_periods = p.get_double("command_timeout_periods", Range::closed(0.5, 100.0), 1.5);
-  c.start_on_reference = p.get_string("initial_pose", {"on_reference", "odometry"}, "on_reference") == "on_reference";
+  auto& m = c.move;
+  m.enabled = p.get_bool("move_to_start.enabled", false);
+  m.max_speed = p.get_double("move_to_start.max_speed", Range::open_closed(0.0, r.limits.max_linear_speed), m.max_speed);
+  m.max_rate = p.get_double("move_to_start.max_rate", Range::open_closed(0.0, r.limits.max_angular_speed), m.max_rate);
+  m.max_accel = p.get_double("move_to_start.max_accel", Range::open_closed(0.0, r.limits.max_linear_accel), m.max_accel);
+  m.max_angular_accel = p.get_double("move_to_start.max_angular_accel",
+                                     Range::open_closed(0.0, r.limits.max_angular_accel), m.max_angular_accel);
+  m.gain = p.get_double("move_to_start.gain", Range::open_closed(0.0, 20.0), m.gain);
+  m.tolerance = p.get_double("move_to_start.tolerance", Range::open_closed(0.0, 1.0), m.tolerance);
+  m.angle_tolerance = p.get_double("move_to_start.angle_tolerance", Range::open_closed(0.0, 1.0), m.angle_tolerance);
+  m.timeout = p.get_double("move_to_start.timeout", Range::open_closed(0.0, 3600.0), m.timeout);
+  // Moving onto the reference means the reference is in the odometry frame.
+  const std::string initial = p.get_string("initial_pose", {"on_reference", "odometry"}, m.enabled ? "odometry" : "on_reference");
+  if (m.enabled && initial == "on_reference")
+    throw params::ConfigError(p.origin("initial_pose"), "initial_pose",
+                              "move_to_start drives the robot onto the reference in the odometry frame: "
+                              "initial_pose must be odometry (or unset) when move_to_start.enabled is true");
+  c.start_on_reference = initial == "on_reference";
   c.clock_topic = p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
   r.time_scale = timing.time_scale;
   r.command_timeout = c.command_timeout_periods * run.period();
@@ -80,7 +113,7 @@ class HardwareBridge final : public core::Component {
     timing_ = bringup::load_timing(node.params());
     config_ = load_bridge(node.params(), run_, timing_);
     node.params().check_all_used();
-    if (config_.start_on_reference) {
+    if (config_.start_on_reference || config_.move.enabled) {
       const auto traj = bringup::load_trajectory(node.options().sibling_params("trajectory"));
       reference_start_ = trajectory::evaluate(traj, 0.0).q;
     }
@@ -93,6 +126,7 @@ class HardwareBridge final : public core::Component {
     }
     deadlines_.emplace(node.fully_qualified_name() + " wheel_command", timing_.wall(run_.period()).count() * 1e-9);
     pose_pub_ = node.create_publisher<omni_msgs::msg::MeasuredPose>("measured_pose");
+    status_pub_ = node.create_publisher<omni_msgs::msg::HardwareStatus>("hardware_status");
     clock_pub_ = node.create_publisher<rosgraph_msgs::msg::Clock>(config_.clock_topic);
     command_sub_ = node.create_subscription<omni_msgs::msg::WheelCommand>(
         "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); });
@@ -100,10 +134,12 @@ class HardwareBridge final : public core::Component {
       std::fprintf(stderr, "%s: emergency stop\n", node_->fully_qualified_name().c_str());
       ++estops_;
       hardware_->raise_fault(hardware::Fault::EmergencyStop);
+      publish_status();
     });
     reset_sub_ = node.create_subscription<omni_msgs::msg::Trigger>("reset_fault", [this](const omni_msgs::msg::Trigger&) {
       std::fprintf(stderr, "%s: reset_fault\n", node_->fully_qualified_name().c_str());
       hardware_->reset_fault();
+      publish_status();
     });
   }
 
@@ -119,20 +155,30 @@ class HardwareBridge final : public core::Component {
       return;
     }
     hardware_active_ = true;
+    if (!clock_started_) {
+      clock_started_ = true;
+      clock_origin_ = std::chrono::steady_clock::now();
+    }
     last_command_ = std::chrono::steady_clock::now();
     watchdog_tripped_ = false;
     if (!started_) {
       startup_deadline_ = std::chrono::steady_clock::now() + bringup::kStartupMatchTimeout;
-      wait_for_graph();
+      if (phase_ == Phase::MovingToStart) {
+        begin_move_to_start();  // interrupted by a deactivation: plan again from here
+      } else {
+        wait_for_graph();
+      }
     } else {
       period_start_ = std::chrono::steady_clock::now();
       schedule_period_end();
     }
     watchdog();
+    status_tick(++status_generation_);
   }
 
   void on_deactivate() override {
     ++generation_;
+    ++status_generation_;
     if (hardware_active_) hardware_->deactivate();  // zero velocity before returning
     hardware_active_ = false;
   }
@@ -142,6 +188,7 @@ class HardwareBridge final : public core::Component {
     hardware_active_ = false;
     const std::string fqn = node_ ? node_->fully_qualified_name() : "hardware";
     if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
+    if (move_.moves > 0) std::fprintf(stderr, "%s move_to_start: %s\n", fqn.c_str(), move_.summary.c_str());
     if (hardware_)
       std::fprintf(stderr,
                    "%s hardware: %s; %llu periods without a pose, %llu estops, %llu watchdog stops, "
@@ -159,13 +206,163 @@ class HardwareBridge final : public core::Component {
   void wait_for_graph() {
     if (!node_->active()) return;
     if (graph_present() || std::chrono::steady_clock::now() > startup_deadline_) {
-      started_ = true;
-      period_start_ = std::chrono::steady_clock::now();
-      publish_step();
-      schedule_period_end();
+      if (config_.move.enabled && phase_ == Phase::WaitingForGraph) {
+        begin_move_to_start();
+        return;
+      }
+      start_run();
       return;
     }
     node_->post_after(std::chrono::milliseconds(5), [this] { wait_for_graph(); });
+  }
+
+  // Step 0: the trajectory's clock starts here.
+  void start_run() {
+    started_ = true;
+    phase_ = Phase::Running;
+    run_offset_ = hardware_time();
+    period_start_ = std::chrono::steady_clock::now();
+    publish_step();
+    publish_status();
+    schedule_period_end();
+  }
+
+  // Robot seconds since the first activation (monotonic across the move and the run).
+  double hardware_time() const {
+    if (!clock_started_) return 0.0;
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_origin_).count() * timing_.time_scale;
+  }
+
+  // ---------------------------------------------------------------- move-to-start
+  void begin_move_to_start() {
+    phase_ = Phase::MovingToStart;
+    move_.planned = false;
+    move_.paused = false;
+    publish_status();
+    const uint64_t generation = ++generation_;
+    move_tick(generation);
+  }
+
+  void write_robot_velocity(const hardware::Vec3& robot_velocity, double phi) {
+    hardware::HardwareCommand c;
+    c.wheel_speed_rpm = hardware::robot_velocity_to_rpm(config_.rest.kinematics, robot_velocity, phi);
+    hardware_->write(c);
+  }
+
+  // One step of the move, every 50 ms of robot time, on the executor.
+  void move_tick(uint64_t generation) {
+    if (generation != generation_ || !node_->active() || node_->is_finished() || !hardware_active_) return;
+    const auto fqn = node_->fully_qualified_name();
+    const double now = hardware_time();
+    const hardware::PoseSample sample = hardware_->read(now);
+    if (sample.valid) {
+      last_pose_ = to_graph_frame(sample.q);
+      move_.have_pose = true;
+    }
+    const auto fault = hardware_->status().fault;
+    const auto again = [this, generation] {
+      node_->post_after(timing_.wall(kMoveTick), [this, generation] { move_tick(generation); });
+    };
+    if (fault != hardware::Fault::None) {
+      // Stopped by the latch (the hardware sends zero); plan again once it is reset.
+      if (!move_.paused)
+        std::fprintf(stderr, "%s: move_to_start: paused by fault %s (reset_fault resumes)\n", fqn.c_str(),
+                     hardware::fault_name(fault));
+      move_.paused = true;
+      move_.planned = false;
+      again();
+      return;
+    }
+    if (!move_.have_pose) {
+      again();
+      return;
+    }
+    if (!move_.planned) {
+      move_.plan = hardware::MoveToStart(config_.move, last_pose_, reference_start_);
+      move_.t0 = now;
+      move_.planned = true;
+      move_.paused = false;
+      if (move_.moves++ == 0) {
+        move_.start_pose = last_pose_;
+        move_.first_t0 = now;
+      }
+      const hardware::Vec3 d = reference_start_ - last_pose_;
+      std::fprintf(stderr,
+                   "%s: move_to_start: from (%.3f, %.3f, %.3f) to the reference start (%.3f, %.3f, %.3f): %.3f m, "
+                   "%.3f rad, planned %.2f s (limits %.3g m/s, %.3g rad/s)\n",
+                   fqn.c_str(), last_pose_(0), last_pose_(1), last_pose_(2), reference_start_(0), reference_start_(1),
+                   reference_start_(2), std::hypot(d(0), d(1)), std::abs(d(2)), move_.plan.duration(),
+                   config_.move.max_speed, config_.move.max_rate);
+    }
+    const double t = now - move_.t0;
+    move_.error = last_pose_ - reference_start_;
+    if (sample.valid && t >= move_.plan.duration() && move_.plan.arrived(last_pose_)) {
+      write_robot_velocity(hardware::Vec3::Zero(), last_pose_(2));  // hold still for step 0
+      char buf[512];
+      const hardware::Vec3 d = reference_start_ - move_.start_pose;
+      std::snprintf(buf, sizeof buf,
+                    "arrived in %.2f s robot time (%.3f m, %.3f rad from (%.3f, %.3f, %.3f)); max commanded %.4f m/s, "
+                    "%.4f rad/s (limits %.3g, %.3g); final error %.1f mm, %.4f rad; steady clock %.6f",
+                    now - move_.first_t0, std::hypot(d(0), d(1)), std::abs(d(2)), move_.start_pose(0),
+                    move_.start_pose(1), move_.start_pose(2), move_.max_speed, move_.max_rate, config_.move.max_speed,
+                    config_.move.max_rate, 1e3 * std::hypot(move_.error(0), move_.error(1)), std::abs(move_.error(2)),
+                    std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count());
+      move_.summary = buf;
+      std::fprintf(stderr, "%s: move_to_start: %s\n", fqn.c_str(), buf);
+      pose_from_move_ = true;
+      start_run();
+      return;
+    }
+    if (t > config_.move.timeout) {
+      std::fprintf(stderr, "%s: move_to_start: not within tolerance after %.3g s (error %.1f mm, %.4f rad): stopping\n",
+                   fqn.c_str(), config_.move.timeout, 1e3 * std::hypot(move_.error(0), move_.error(1)),
+                   std::abs(move_.error(2)));
+      hardware_->raise_fault(hardware::Fault::MoveToStart);
+      publish_status();
+      again();
+      return;
+    }
+    if (sample.valid) {
+      const hardware::Vec3 v = model::rotate(-last_pose_(2), move_.plan.command(t, last_pose_));  // robot frame
+      move_.max_speed = std::max(move_.max_speed, std::hypot(v(0), v(1)));
+      move_.max_rate = std::max(move_.max_rate, std::abs(v(2)));
+      write_robot_velocity(v, last_pose_(2));
+    }
+    again();
+  }
+
+  // ---------------------------------------------------------------- /<ns>/hardware_status
+  void status_tick(uint64_t generation) {
+    if (generation != status_generation_ || !node_->active() || node_->is_finished()) return;
+    publish_status();
+    node_->post_after(timing_.wall(run_.period()), [this, generation] { status_tick(generation); });
+  }
+
+  void publish_status() {
+    if (!hardware_ || !node_->active()) return;
+    const hardware::HardwareStatus h = hardware_->status();
+    const auto u32 = [](uint64_t v) { return static_cast<uint32_t>(std::min<uint64_t>(v, 0xFFFFFFFFu)); };
+    omni_msgs::msg::HardwareStatus m;
+    m.stamp(wire::to_time(started_ ? run_.time_of(k_) : 0.0));
+    m.seq(status_seq_++);
+    m.fault(static_cast<uint8_t>(h.fault));
+    m.phase(node_->is_finished() ? 3 : static_cast<uint8_t>(phase_));
+    m.watchdog_stop(watchdog_tripped_);
+    m.timeouts(u32(h.timeouts));
+    m.http_errors(u32(h.http_errors));
+    m.connection_errors(u32(h.connection_errors));
+    m.malformed(u32(h.malformed));
+    m.non_finite(u32(h.non_finite));
+    m.seq_gaps(u32(h.seq_gaps));
+    m.stale_reads(u32(h.stale_reads));
+    m.limited(u32(h.limited));
+    m.estops(u32(estops_));
+    m.bumper_stops(u32(h.bumper_stops));
+    m.obstacle_stops(u32(h.obstacle_stops));
+    m.communication_stops(u32(h.communication_stops));
+    m.watchdog_stops(u32(watchdog_stops_));
+    m.move_to_start_error(wire::to_array(move_.error));
+    status_pub_->publish(m);
   }
 
   void schedule_period_end() {
@@ -200,10 +397,19 @@ class HardwareBridge final : public core::Component {
   void publish_step() {
     const double t = run_.time_of(k_);
     const auto stamp = wire::to_time(t);
-    const hardware::PoseSample sample = hardware_->read(t);
     const bool last = k_ >= run_.steps();
-    if (sample.valid) last_pose_ = to_graph_frame(sample.q);
-    if (sample.valid || (last && have_origin_)) {
+    bool fresh = false;
+    if (pose_from_move_) {
+      // Step 0 right after the move: its last odometry sample, read a moment ago (a read
+      // now would find nothing newer).
+      pose_from_move_ = false;
+      fresh = true;
+    } else {
+      const hardware::PoseSample sample = hardware_->read(run_offset_ + t);
+      if (sample.valid) last_pose_ = to_graph_frame(sample.q);
+      fresh = sample.valid;
+    }
+    if (fresh || (last && have_origin_)) {
       omni_msgs::msg::MeasuredPose pose;
       pose.stamp(stamp);
       pose.seq(static_cast<uint64_t>(k_));
@@ -217,12 +423,14 @@ class HardwareBridge final : public core::Component {
     clock_pub_->publish(clock);
     if (last) {
       hardware_->write(hardware::HardwareCommand{hardware::Vec3::Zero(), hardware::Vec3::Zero(), true});
+      publish_status();
       node_->finished();
     }
   }
 
   void on_command(const omni_msgs::msg::WheelCommand& cmd) {
     if (!node_->active() || !hardware_active_ || node_->is_finished()) return;
+    if (phase_ != Phase::Running) return;  // before step 0 (moving to the start) the bridge drives
     const long seq = static_cast<long>(cmd.seq());
     if (have_command_ && seq < last_command_seq_) return;  // older than one already applied
     if (seq == k_) {
@@ -259,11 +467,32 @@ class HardwareBridge final : public core::Component {
       std::fprintf(stderr, "%s: no fresh wheel command for %.3g periods: commanding zero\n",
                    node_->fully_qualified_name().c_str(), config_.command_timeout_periods);
       hardware_->write(hardware::HardwareCommand{hardware::Vec3::Zero(), hardware::Vec3::Zero(), true});
+      publish_status();
     }
     node_->post_after(timing_.wall(0.25 * run_.period()), [this] { watchdog(); });
   }
 
+  enum class Phase : uint8_t { WaitingForGraph = 0, MovingToStart = 1, Running = 2 };
+  static constexpr double kMoveTick = 0.05;  // robot s between move-to-start commands
+  struct Move {
+    hardware::MoveToStart plan;
+    bool planned = false, paused = false, have_pose = false;
+    double t0 = 0.0, first_t0 = 0.0;
+    uint64_t moves = 0;  // plans made (1 + replans after faults)
+    hardware::Vec3 start_pose = hardware::Vec3::Zero(), error = hardware::Vec3::Zero();
+    double max_speed = 0.0, max_rate = 0.0;  // commanded, robot frame
+    std::string summary = "not arrived";
+  };
+
   core::Node* node_ = nullptr;
+  Phase phase_ = Phase::WaitingForGraph;
+  Move move_;
+  bool clock_started_ = false;
+  std::chrono::steady_clock::time_point clock_origin_;
+  double run_offset_ = 0.0;
+  bool pose_from_move_ = false;
+  uint64_t status_generation_ = 0, status_seq_ = 0;
+  std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::HardwareStatus>> status_pub_;
   bringup::RunParams run_;
   bringup::TimingParams timing_;
   BridgeConfig config_;

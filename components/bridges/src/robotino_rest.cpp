@@ -112,6 +112,10 @@ struct RobotinoRest::Impl {
   void latch(Fault f, const char* why) {
     if (fault == Fault::None) {
       fault = f;
+      ++status.faults_latched;
+      if (f == Fault::Bumper) ++status.bumper_stops;
+      if (f == Fault::Obstacle) ++status.obstacle_stops;
+      if (f == Fault::Communication) ++status.communication_stops;
       std::fprintf(stderr, "robotino_rest: fault %s (%s): stopping the robot\n", fault_name(f), why);
     }
     urgent = true;

@@ -36,9 +36,11 @@ struct HardwareCommand {
 };
 
 // Why the hardware is stopped, latched until reset_fault() (or deactivate/activate).
-enum class Fault : uint8_t { None = 0, Bumper = 1, Obstacle = 2, EmergencyStop = 3, Communication = 4 };
+// The codes are those of omni_msgs/msg/HardwareStatus.fault and ControllerStatus.hardware_fault.
+enum class Fault : uint8_t { None = 0, Bumper = 1, Obstacle = 2, EmergencyStop = 3, Communication = 4, MoveToStart = 5 };
 inline const char* fault_name(Fault f) {
   switch (f) {
+    case Fault::MoveToStart: return "move_to_start";
     case Fault::None: return "none";
     case Fault::Bumper: return "bumper";
     case Fault::Obstacle: return "obstacle";
@@ -61,6 +63,10 @@ struct HardwareStatus {
   uint64_t stale_reads = 0;       // read() found no sample newer than the last one
   uint64_t limited = 0;           // commands cut by the velocity or acceleration limits
   uint64_t zero_commands = 0;     // times the hardware was brought to rest (watchdog, stop, fault)
+  uint64_t faults_latched = 0;    // faults latched (any kind), cumulative
+  uint64_t bumper_stops = 0;      // of which: bumper pressed
+  uint64_t obstacle_stops = 0;    //           distance sensor below min_distance
+  uint64_t communication_stops = 0;  //        repeated failed calls
   std::string summary() const;
 };
 
@@ -156,6 +162,7 @@ class MockHardware final : public HardwareInterface {
   }
   void raise_fault(Fault f) override {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (fault_ == Fault::None) ++status_.faults_latched;
     fault_ = f;
     velocity_.setZero();
     ++status_.zero_commands;
