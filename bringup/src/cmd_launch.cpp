@@ -14,7 +14,7 @@ namespace {
 
 constexpr const char* kHelp =
     "usage: omni launch FILE [--arg name=value ...] [--check] [--log-dir DIR] [--profile FASTDDS.xml] [--verbose]\n"
-    "                   [--record FILE.mcap] [--secure KEYSTORE]\n\n"
+    "                   [--record FILE.mcap] [--secure KEYSTORE] [--host NAME]\n\n"
     "Starts the processes of a launch file (bringup/*.yaml), supervises them and stops them\n"
     "all on Ctrl-C / SIGTERM, or when one of them fails (on_exit: shutdown). --check validates\n"
     "the launch file and everything it names (components, parameter files and values,\n"
@@ -25,7 +25,12 @@ constexpr const char* kHelp =
     "its enclave of KEYSTORE (its `enclave:` key, else /<ns>/<node> for one component,\n"
     "/<ns>/<process name> for a container of several; /omni_record for --record), set through\n"
     "ROS_SECURITY_ENABLE/KEYSTORE/STRATEGY=Enforce/ENCLAVE_OVERRIDE; nothing starts unless every\n"
-    "enclave exists and is valid (with --check too).\n";
+    "enclave exists and is valid (with --check too).\n"
+    "A launch over several hosts declares `hosts:` (NAME: {netns: NAMESPACE, env: {...}}) and\n"
+    "gives processes `host: NAME`: each process runs in its host's Linux network namespace\n"
+    "(`ip netns` name or absolute path; entered with setns(2)) with its host's env added (e.g.\n"
+    "ROS_DISCOVERY_SERVER). --host NAME starts only the processes of host NAME: one\n"
+    "`omni launch --host NAME` per machine of a real deployment.\n";
 
 std::string self_exe() {
   char buf[PATH_MAX];
@@ -46,6 +51,7 @@ int launch(const std::vector<std::string>& argv) {
   o.verbose = args.flag("verbose");
   o.record = args.value("record");
   o.secure = args.value("secure");
+  const std::string host = args.value("host");
   const auto files = args.positionals();
   args.finish();
   if (files.size() != 1) args.usage_error("expected one launch file");
@@ -56,8 +62,9 @@ int launch(const std::vector<std::string>& argv) {
   }
   o.self_exe = self_exe();
   try {
-    const auto d = bringup::load_launch(files[0], launch_args);
-    bringup::check_launch(d);
+    auto d = bringup::load_launch(files[0], launch_args);
+    bringup::check_launch(d);  // the whole file, whichever host runs here
+    if (!host.empty()) d = bringup::select_host(d, host);
     if (check && !o.secure.empty()) {
       for (const auto& p : d.processes) {
         const std::string enclave = bringup::process_enclave(p);
@@ -70,6 +77,14 @@ int launch(const std::vector<std::string>& argv) {
       }
     }
     if (check) {
+      for (const auto& [name, h] : d.hosts) {
+        std::string procs;
+        for (const auto& p : d.processes)
+          if (p.host == name) procs += (procs.empty() ? "" : ", ") + p.name;
+        if (!procs.empty())
+          std::printf("host %s (%s): %s\n", name.c_str(), h.netns.empty() ? "this network namespace" : ("netns " + h.netns).c_str(),
+                      procs.c_str());
+      }
       std::printf("%s: ok (%zu processes)\n", files[0].c_str(), d.processes.size());
       return kExitOk;
     }

@@ -2,12 +2,14 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <climits>
 #include <chrono>
@@ -105,7 +107,25 @@ void only_keys(const YAML::Node& n, const std::set<std::string>& allowed, const 
   }
 }
 
+// A host name or an `ip netns` name: letters, digits, '_', '-', '.' (not "." or "..").
+bool plain_name(const std::string& s) {
+  if (s.empty() || s == "." || s == "..") return false;
+  for (const char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
+  return true;
+}
+
+std::string host_list(const std::map<std::string, LaunchHost>& hosts) {
+  std::string list;
+  for (const auto& [name, h] : hosts) list += (list.empty() ? "" : ", ") + name;
+  return list.empty() ? std::string("none: the file has no 'hosts:'") : list;
+}
+
 }  // namespace
+
+std::string netns_path(const std::string& netns) {
+  return !netns.empty() && netns[0] == '/' ? netns : "/run/netns/" + netns;
+}
 
 LaunchDescription load_launch(const std::string& file, const std::vector<std::string>& arguments) {
   YAML::Node root;
@@ -117,7 +137,7 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     fail(file, "", std::string("not valid YAML: ") + e.what());
   }
   if (!root.IsMap()) fail(file, "", "a launch file is a map with 'arguments' and 'processes'");
-  only_keys(root, {"arguments", "processes"}, file, "");
+  only_keys(root, {"arguments", "hosts", "processes"}, file, "");
   LaunchDescription d;
   d.file = file;
 
@@ -180,6 +200,36 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
   }
   const Resolver res{file, d.argument_values};
 
+  // Hosts: which machine (here: network namespace) runs a process, and what it adds to its
+  // environment (e.g. ROS_DISCOVERY_SERVER).
+  if (const YAML::Node hosts = root["hosts"]) {
+    if (!hosts.IsMap() || hosts.size() == 0)
+      fail(file, "hosts", "expected a map of host names, each {netns: NAME, env: {NAME: value}}");
+    for (const auto& kv : hosts) {
+      LaunchHost h;
+      h.name = scalar(kv.first, file, "hosts");
+      const std::string key = "hosts." + h.name;
+      if (!plain_name(h.name)) fail(file, key, "a host name is letters, digits, '_', '-' and '.'");
+      const YAML::Node spec = kv.second;
+      if (!spec.IsNull() && !spec.IsMap()) fail(file, key, "expected {netns: NAME, env: {NAME: value}} or nothing");
+      if (spec.IsMap()) {
+        only_keys(spec, {"netns", "env"}, file, key);
+        if (spec["netns"]) {
+          h.netns = res.resolve(scalar(spec["netns"], file, key + ".netns"), key + ".netns");
+          if (!h.netns.empty() && !(h.netns.size() > 1 && h.netns[0] == '/') && !plain_name(h.netns))
+            fail(file, key + ".netns", "'" + h.netns + "' is neither an `ip netns` name (letters, digits, '_', '-', '.') "
+                 "nor an absolute path such as /proc/PID/ns/net");
+        }
+        if (spec["env"]) {
+          if (!spec["env"].IsMap()) fail(file, key + ".env", "expected a map NAME: value");
+          for (const auto& e : spec["env"])
+            h.env[scalar(e.first, file, key + ".env")] = res.resolve(scalar(e.second, file, key + ".env"), key + ".env");
+        }
+      }
+      d.hosts[h.name] = h;
+    }
+  }
+
   const YAML::Node procs = root["processes"];
   if (!procs || !procs.IsSequence() || procs.size() == 0) fail(file, "processes", "expected a non-empty list of processes");
   std::set<std::string> process_names;
@@ -188,7 +238,7 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     const std::string where = "processes[" + std::to_string(i) + "]";
     if (!p.IsMap()) fail(file, where, "expected a map");
     only_keys(p, {"name", "type", "namespace", "parameters", "overrides", "env", "on_exit", "respawn", "respawn_delay",
-                  "respawn_limit", "components", "plugin", "node", "enclave"},
+                  "respawn_limit", "components", "plugin", "node", "enclave", "host"},
               file, where);
     LaunchProcess lp;
     if (!p["name"]) fail(file, where + ".name", "missing");
@@ -208,6 +258,14 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
       if (!p["env"].IsMap()) fail(file, where + ".env", "expected a map NAME: value");
       for (const auto& kv : p["env"])
         lp.env[scalar(kv.first, file, where + ".env")] = res.resolve(scalar(kv.second, file, where + ".env"), where + ".env");
+    }
+    if (p["host"]) {
+      lp.host = res.resolve(scalar(p["host"], file, where + ".host"), where + ".host");
+      const auto h = d.hosts.find(lp.host);
+      if (h == d.hosts.end())
+        fail(file, where + ".host", "'" + lp.host + "' is not a host of this file (hosts: " + host_list(d.hosts) + ")");
+      lp.netns = h->second.netns;
+      for (const auto& [k, v] : h->second.env) lp.env.emplace(k, v);  // the process's own env wins
     }
     if (p["on_exit"]) {
       const std::string e = scalar(p["on_exit"], file, where + ".on_exit");
@@ -295,6 +353,19 @@ void check_launch(const LaunchDescription& d) {
   }
 }
 
+LaunchDescription select_host(const LaunchDescription& launch, const std::string& host) {
+  if (launch.hosts.count(host) == 0)
+    throw LaunchError(launch.file + ": key 'hosts': --host " + host + " is not a host of this file (hosts: " +
+                      host_list(launch.hosts) + ")");
+  LaunchDescription d = launch;
+  d.processes.clear();
+  for (const auto& p : launch.processes)
+    if (p.host == host) d.processes.push_back(p);
+  if (d.processes.empty())
+    throw LaunchError(launch.file + ": key 'hosts': --host " + host + ": no process has 'host: " + host + "'");
+  return d;
+}
+
 std::string process_enclave(const LaunchProcess& p) {
   if (!p.enclave.empty()) return p.enclave;
   std::vector<std::string> nodes;
@@ -373,6 +444,15 @@ pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& orig
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     ::setpgid(0, 0);
     ::sigprocmask(SIG_SETMASK, &original_mask, nullptr);
+    if (!p.netns.empty()) {  // its host's network namespace (as `ip netns exec`, network only)
+      const int fd = ::open(netns_path(p.netns).c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd < 0 || ::setns(fd, CLONE_NEWNET) != 0) {
+        std::fprintf(stderr, "omni launch: process '%s' cannot enter network namespace %s of host '%s': %s\n",
+                     p.name.c_str(), netns_path(p.netns).c_str(), p.host.c_str(), std::strerror(errno));
+        ::_exit(127);
+      }
+      ::close(fd);
+    }
     for (const auto& [k, v] : p.env) ::setenv(k.c_str(), v.c_str(), 1);
     std::vector<char*> argv;
     for (const auto& a : cmd) argv.push_back(const_cast<char*>(a.c_str()));
@@ -446,6 +526,18 @@ void wait_for_recorder(LaunchDescription& d, size_t readers) {
 
 int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
   check_launch(launch);  // nothing starts unless everything is valid
+  for (const auto& p : launch.processes) {  // ... and every host's network namespace exists
+    if (p.netns.empty()) continue;
+    if (!o.record.empty())  // the recorder would sit in the launcher's namespace and wait for nobody
+      throw LaunchError(launch.file + ": key 'hosts." + p.host + ".netns': --record records in the launcher's network "
+                        "namespace, and process '" + p.name + "' runs in " + p.netns + " (run omni record on that host)");
+    const int fd = ::open(netns_path(p.netns).c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+      throw LaunchError(launch.file + ": key 'hosts." + p.host + ".netns': process '" + p.name + "': cannot open network namespace " +
+                        netns_path(p.netns) + ": " + std::strerror(errno) +
+                        (p.netns[0] == '/' ? std::string() : " (create it with: ip netns add " + p.netns + ")"));
+    ::close(fd);
+  }
   LaunchDescription d = launch;
   if (!o.secure.empty()) secure_launch(d, o);
   sigset_t stop_signals, original;
@@ -474,7 +566,9 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
     Child c{&p};
     c.pid = spawn(p, o, original);
     c.running = true;
-    if (o.verbose) std::fprintf(stderr, "omni launch: started '%s' (pid %d)\n", p.name.c_str(), c.pid);
+    if (o.verbose)
+      std::fprintf(stderr, "omni launch: started '%s' (pid %d)%s\n", p.name.c_str(), c.pid,
+                   p.host.empty() ? "" : (" on host " + p.host + (p.netns.empty() ? "" : " (netns " + p.netns + ")")).c_str());
     children.push_back(c);
   }
 

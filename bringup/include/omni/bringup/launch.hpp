@@ -3,8 +3,16 @@
 //
 //   arguments:                        # launch arguments: --arg name=value
 //     controller: {default: intelligent, choices: [intelligent, conventional]}
+//   hosts:                            # optional: the machines of a launch spread over several hosts
+//     robot: {netns: $(arg ns_robot), env: {ROS_DISCOVERY_SERVER: "10.77.0.1:11811"}}
+//     laptop: {}                      # netns: run its processes in this Linux network namespace
+//                                     #   (a name of `ip netns`, or an absolute path such as
+//                                     #   /proc/PID/ns/net; empty: the launcher's); env: added
+//                                     #   to each of its processes (their own env wins)
 //   processes:
 //     - name: graph                   # unique
+//       host: robot                   # one of `hosts:` (default: no host, the launcher's machine);
+//                                     #   omni launch --host NAME starts only NAME's processes
 //       type: container               # container (several components) | component (one)
 //       namespace: /omni
 //       parameters: [../config/paper_scenario.yaml]   # relative to this file
@@ -57,6 +65,15 @@ struct LaunchProcess {
   double respawn_delay = 0.5;  // s before the first restart; doubles each time, up to 8 s
   int respawn_limit = 5;
   std::string enclave;         // DDS Security enclave ("" -> process_enclave()'s rule)
+  std::string host;            // a key of LaunchDescription::hosts, or "" (no host)
+  std::string netns;           // its host's network namespace ("" -> the launcher's)
+};
+
+// A host of a launch spread over several machines (or network namespaces standing for them).
+struct LaunchHost {
+  std::string name;
+  std::string netns;  // network namespace its processes enter (ip netns name or absolute path); "": the launcher's
+  std::map<std::string, std::string> env;  // added to each of its processes (a process's own env wins)
 };
 
 struct LaunchDescription {
@@ -64,6 +81,7 @@ struct LaunchDescription {
   std::vector<LaunchArgument> arguments;
   std::map<std::string, std::string> argument_values;  // resolved
   std::vector<LaunchProcess> processes;
+  std::map<std::string, LaunchHost> hosts;
 };
 
 // Parses and resolves a launch file with "name=value" arguments. Throws LaunchError naming
@@ -74,6 +92,14 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
 // exist, node names are unique per namespace across the launch, parameter files load and
 // validate. Throws LaunchError.
 void check_launch(const LaunchDescription& launch);
+
+// --host NAME: the launch with only the processes of host NAME (a real multi-host deployment
+// runs one `omni launch --host NAME` per machine). Throws LaunchError for a host the file does
+// not declare, or one that runs no process.
+LaunchDescription select_host(const LaunchDescription& launch, const std::string& host);
+
+// The path of a host's network namespace: /run/netns/NAME for an `ip netns` name.
+std::string netns_path(const std::string& netns);
 
 struct LaunchOptions {
   std::string log_dir;
