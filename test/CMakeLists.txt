@@ -60,6 +60,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
 add_subdirectory(security)
+add_subdirectory(hosts)
 
 # Nothing on the control path allocates after activation (global operator new counted).
 add_executable(omni_alloc_tests alloc/test_no_allocation.cpp)
