@@ -15,5 +15,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_hardware_graph.cpp)
   target_compile_definitions(omni_hardware_graph_tests PRIVATE ${OMNI_TEST_DEFS}
     OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}")
   add_dependencies(omni_hardware_graph_tests omni)
-  gtest_discover_tests(omni_hardware_graph_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS hardware)
+  # The circle's accuracy is wall-clock behaviour: it runs alone (RUN_SERIAL, as the realtime
+  # tests), since other tests' processes on the two cores starve the emulator and the graph.
+  gtest_discover_tests(omni_hardware_graph_tests TEST_FILTER "-HardwareGraph.PaperCircle*"
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS hardware)
+  gtest_discover_tests(omni_hardware_graph_tests TEST_FILTER "HardwareGraph.PaperCircle*"
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE LABELS hardware)
 endif()

@@ -168,12 +168,15 @@ struct Observer {
     ctx->shutdown();
     spinner.join();
   }
-  void trigger(core::Publisher<omni_msgs::msg::Trigger>& pub) {
-    ASSERT_TRUE(pub.wait_for_subscriptions(1, 10s)) << "no subscriber";
+  // Publishes once matched; returns the time (mono) of the publish.
+  double trigger(core::Publisher<omni_msgs::msg::Trigger>& pub) {
+    if (!pub.wait_for_subscriptions(1, 10s)) ADD_FAILURE() << "no subscriber";
     omni_msgs::msg::Trigger t;
     t.seq(++trigger_seq);
+    const double sent = mono_now();
     pub.publish(t);
     pub.wait_for_acknowledgments(2000ms);
+    return sent;
   }
   void transition(uint8_t id) {
     ASSERT_TRUE(lifecycle->wait_for_subscriptions(1, 10s)) << "no lifecycle subscriber";
@@ -458,10 +461,10 @@ TEST(HardwareGraph, MoveToStartPausesOnEstopAndStartsTheClockOnlyWhenThere) {
   Observer obs(domain);
   Graph g(dir, emu.port, domain, "--set hardware.move_to_start.enabled=true --set hardware.initial_pose=odometry");
   ASSERT_TRUE(g.bridge->wait_for_output("move_to_start: from", 20s)) << g.bridge->output();
+  ASSERT_TRUE(obs.estop->wait_for_subscriptions(1, 10s));  // the move lasts 4 s of wall clock
   ASSERT_TRUE(wait_until_moving(emu.log, 10s)) << g.bridge->output();
   // An estop during the move: zero at once, latched; no step 0 meanwhile.
-  const double t_estop = mono_now();
-  obs.trigger(*obs.estop);
+  const double t_estop = obs.trigger(*obs.estop);
   Line zero;
   ASSERT_TRUE(first_zero_after(emu.log, t_estop, &zero, 3s)) << g.bridge->output();
   EXPECT_LT(zero.mono - t_estop, 0.3);
@@ -582,5 +585,33 @@ TEST(HardwareGraph, LifecycleDeactivateActivateOverDdsClearsALatchedEstop) {
   EXPECT_TRUE(g.bridge->wait_for_output("lifecycle transition 3 refused: activate needs inactive, it is active", 3s))
       << g.bridge->output();
   EXPECT_TRUE(moving_after(emu.log, mono_now(), 3s));
+  g.stop_all();
+}
+
+TEST(HardwareGraph, MoveToStartNotThereInTimeStopsAndLatches) {
+  // 0.5 m to go and a budget of 1 s: the move cannot make it, so the bridge stops the robot,
+  // latches fault 5 (move_to_start) and never starts the clock.
+  const std::string dir = fresh_dir("move_timeout");
+  Emulator emu(dir, "emu");
+  ASSERT_GT(emu.port, 0);
+  const int domain = next_domain();
+  Observer obs(domain);
+  Graph g(dir, emu.port, domain,
+          "--set hardware.move_to_start.enabled=true --set hardware.initial_pose=odometry "
+          "--set hardware.move_to_start.timeout=1.0");
+  ASSERT_TRUE(g.bridge->wait_for_output("move_to_start: not within tolerance after 1 s", 20s)) << g.bridge->output();
+  const double t_fault = mono_now();
+  Line zero;
+  ASSERT_TRUE(first_zero_after(emu.log, t_fault - 0.05, &zero, 3s)) << g.bridge->output();
+  std::this_thread::sleep_for(500ms);
+  for (const auto& l : read_log(emu.log))
+    if (l.kind == "cmd" && l.mono > zero.mono) {
+      EXPECT_TRUE(l.zero()) << "moved after the timeout at " << l.t;
+    }
+  const auto h = obs.last_hardware();
+  EXPECT_EQ(h.fault(), 5);
+  EXPECT_EQ(h.phase(), 1);
+  EXPECT_GT(std::hypot(h.move_to_start_error()[0], h.move_to_start_error()[1]), 0.3);
+  EXPECT_EQ(obs.status_count(), 0u) << "the controller ran without step 0";
   g.stop_all();
 }

@@ -346,7 +346,7 @@ class HardwareBridge final : public core::Component {
     m.stamp(wire::to_time(started_ ? run_.time_of(k_) : 0.0));
     m.seq(status_seq_++);
     m.fault(static_cast<uint8_t>(h.fault));
-    m.phase(node_->is_finished() ? 3 : static_cast<uint8_t>(phase_));
+    m.phase(static_cast<uint8_t>(phase_));
     m.watchdog_stop(watchdog_tripped_);
     m.timeouts(u32(h.timeouts));
     m.http_errors(u32(h.http_errors));
@@ -423,6 +423,7 @@ class HardwareBridge final : public core::Component {
     clock_pub_->publish(clock);
     if (last) {
       hardware_->write(hardware::HardwareCommand{hardware::Vec3::Zero(), hardware::Vec3::Zero(), true});
+      phase_ = Phase::Finished;
       publish_status();
       node_->finished();
     }
@@ -430,7 +431,7 @@ class HardwareBridge final : public core::Component {
 
   void on_command(const omni_msgs::msg::WheelCommand& cmd) {
     if (!node_->active() || !hardware_active_ || node_->is_finished()) return;
-    if (phase_ != Phase::Running) return;  // before step 0 (moving to the start) the bridge drives
+    if (phase_ == Phase::WaitingForGraph || phase_ == Phase::MovingToStart) return;  // before step 0 the bridge drives
     const long seq = static_cast<long>(cmd.seq());
     if (have_command_ && seq < last_command_seq_) return;  // older than one already applied
     if (seq == k_) {
@@ -472,7 +473,7 @@ class HardwareBridge final : public core::Component {
     node_->post_after(timing_.wall(0.25 * run_.period()), [this] { watchdog(); });
   }
 
-  enum class Phase : uint8_t { WaitingForGraph = 0, MovingToStart = 1, Running = 2 };
+  enum class Phase : uint8_t { WaitingForGraph = 0, MovingToStart = 1, Running = 2, Finished = 3 };
   static constexpr double kMoveTick = 0.05;  // robot s between move-to-start commands
   struct Move {
     hardware::MoveToStart plan;
