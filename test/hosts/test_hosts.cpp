@@ -263,8 +263,9 @@ class BridgeCapture {
     if (self >= 0) ::close(self);
     if (target >= 0) ::close(target);
     if (fd_ < 0) return;
-    int size = 16 << 20;
-    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &size, sizeof size);
+    int size = 16 << 20;  // past net.core.rmem_max (we are root): no frame dropped under load
+    if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &size, sizeof size) != 0)
+      ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &size, sizeof size);
     thread_ = std::thread([this] { run(); });
   }
   BridgeCapture(const BridgeCapture&) = delete;
@@ -371,12 +372,15 @@ TEST_F(SeveralHosts, PaperScenarioOverThreeHostsSurvivesThePrimaryDiscoveryServe
   //    other hosts by multicast over these links -- so they would carry it.
   {
     const long m0 = capture_->multicast_rtps(), u0 = capture_->udp();
+    const auto t0 = Clock::now();
     auto launch = start_launch("multicast", 0.0, "");
     ASSERT_EQ(launch->wait(std::chrono::seconds(40)), 0) << launch->output();
+    const double took = seconds_since(t0);
     expect_same_log(direct, "multicast");
     const long m = capture_->multicast_rtps() - m0;
-    std::printf("multicast control (no ROS_DISCOVERY_SERVER): %ld UDP datagrams into the bridge, %ld of them RTPS to a multicast group\n",
-                capture_->udp() - u0, m);
+    std::printf("multicast control (no ROS_DISCOVERY_SERVER): the run took %.2f s; %ld UDP datagrams into the bridge, "
+                "%ld of them RTPS to a multicast group\n",
+                took, capture_->udp() - u0, m);
     EXPECT_GT(m, 0) << "SIMPLE discovery sent no multicast: the control shows nothing";
   }
 
@@ -460,12 +464,13 @@ TEST_F(SeveralHosts, PaperScenarioOverThreeHostsSurvivesThePrimaryDiscoveryServe
       std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the servers of run 2 are gone
     ASSERT_FALSE(net_.listening("s1", 11811) || net_.listening("s2", 11812));
     auto s2 = start_server("s2", 1, "10.77.0.2", 11812);
-    const long m0 = capture_->multicast_rtps();
+    const long m0 = capture_->multicast_rtps(), u0 = capture_->udp();
     const auto t0 = Clock::now();
     auto launch = start_launch("second_only", 0.0);
     const int code = launch->wait(std::chrono::seconds(40));
     ASSERT_EQ(code, 0) << launch->output();
-    std::printf("second server only: the run took %.2f s\n", seconds_since(t0));
+    std::printf("second server only: the run took %.2f s; %ld UDP datagrams into the bridge\n", seconds_since(t0),
+                capture_->udp() - u0);
     expect_same_log(direct, "second_only");
     EXPECT_EQ(capture_->multicast_rtps() - m0, 0) << "RTPS multicast was sent with ROS_DISCOVERY_SERVER set";
   }
