@@ -43,8 +43,12 @@ constexpr const char* kHelp =
     "(one row per run, matrix order), DIR/summary.md and plots (tools/study_plots.py).\n"
     "--fresh discards an existing journal. Default DIR: out/study/<name>.\n";
 
-volatile std::sig_atomic_t g_stop = 0;
-void on_sigint(int) { g_stop = 1; }
+// Set by the SIGINT handler on the main thread, read by the worker threads: a lock-free
+// atomic (signal-safe), not a volatile sig_atomic_t, which is safe against the handler only
+// on the thread it interrupts (ThreadSanitizer: data race with the workers).
+std::atomic<int> g_stop{0};
+static_assert(std::atomic<int>::is_always_lock_free, "g_stop must be usable from a signal handler");
+void on_sigint(int) { g_stop.store(1); }
 
 bool mkdirs(const std::string& path) {
   std::string cur;

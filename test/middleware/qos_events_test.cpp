@@ -4,6 +4,7 @@
 // samples and liveliness go through DDS.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -43,8 +44,13 @@ TEST(QosEvents, DeadlineMissedArrivesOnTheExecutorThreadOnlyAfterSamplesStop) {
   // 40 samples 10 ms apart: never 200 ms without one.
   std::atomic<bool> writing{true};
   std::chrono::steady_clock::time_point stopped;
+  std::chrono::steady_clock::duration longest_gap{};  // between two publishes (a starved writer misses for real)
   std::thread writer([&] {
+    auto last = std::chrono::steady_clock::now();
     for (uint64_t i = 0; i < 40; ++i) {
+      const auto now = std::chrono::steady_clock::now();
+      if (i > 0) longest_gap = std::max(longest_gap, now - last);
+      last = now;
       pub->publish(Sample<Msg>::make(i));
       std::this_thread::sleep_for(10ms);
     }
@@ -55,7 +61,8 @@ TEST(QosEvents, DeadlineMissedArrivesOnTheExecutorThreadOnlyAfterSamplesStop) {
   writer.join();
   EXPECT_EQ(received, 40u);
   ASSERT_FALSE(misses.empty());
-  EXPECT_GE(misses.front(), stopped) << "deadline reported while samples were still coming";
+  if (longest_gap < 150ms)  // else the writer itself was descheduled past the deadline (seen under TSan)
+    EXPECT_GE(misses.front(), stopped) << "deadline reported while samples were still coming";
   EXPECT_EQ(threads.front(), std::this_thread::get_id()) << "not dispatched on the executor thread";
   EXPECT_EQ(last_total, misses.size());
   EXPECT_EQ(sub->deadline_misses(), misses.size());

@@ -88,9 +88,18 @@ inline double exp_kernel(double x) {
 // All neurons of the three networks in one fixed-length loop, so that it vectorises
 // (AVX2 clone where the CPU has it; the same operations in the same order, so every
 // clone gives bit-identical results: no FMA contraction under -std=c++17).
+//
+// Not under ThreadSanitizer: it instruments the ifunc resolver target_clones generates, and
+// the dynamic loader runs that resolver during relocation, before TSan is initialised (every
+// binary linking the controller crashed at start). The default clone does the same
+// operations, so the results are the same bits.
+#if defined(__SANITIZE_THREAD__)
+#define OMNI_EXP_LANES_CLONES
+#else
+#define OMNI_EXP_LANES_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
 template <int kLanes>
-__attribute__((target_clones("avx512f", "avx2", "default"))) void exp_lanes(const double* __restrict x,
-                                                                double* __restrict out) {
+OMNI_EXP_LANES_CLONES void exp_lanes(const double* __restrict x, double* __restrict out) {
   for (int j = 0; j < kLanes; ++j) out[j] = exp_kernel(x[j]);
 }
 

@@ -282,6 +282,7 @@ class ControllerComponent final : public core::Component {
       std::fprintf(stderr, "%s: no fresh input for %.3g periods: commanding zero\n", node_->fully_qualified_name().c_str(),
                    timing_.watchdog_periods);
       omni_msgs::msg::WheelCommand zero;
+      if (estimate_) zero.stamp(estimate_->stamp());  // a zero stamp is dropped as stale by the plant side
       zero.seq(static_cast<uint64_t>(next_k_));
       zero.mode(1);  // stop
       command_pub_->publish(zero);

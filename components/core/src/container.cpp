@@ -108,10 +108,15 @@ struct SignalWatcher {
       }
     });
   }
-  ~SignalWatcher() {
+  // Joins the thread: after this no ctx.shutdown() call can still be running. The Context
+  // is destroyed before this watcher (declared first), so run_container() joins it once the
+  // executor returns (ThreadSanitizer: the watcher's shutdown() was still notifying the
+  // executor's condition variable while the main thread destroyed it).
+  void join() {
     stop = true;
     if (thread.joinable()) thread.join();
   }
+  ~SignalWatcher() { join(); }
 };
 
 struct Loaded {
@@ -184,6 +189,7 @@ int run_container(const ContainerOptions& options) {
   }
   const auto t_spin = std::chrono::steady_clock::now();
   context.spin();
+  signals.join();
   const auto t_spin_end = std::chrono::steady_clock::now();
   timers.stop();
   for (auto& l : loaded) {
