@@ -315,11 +315,15 @@ void publish_trigger(int domain, const std::string& topic) {
 }
 }  // namespace
 
-TEST(HardwareGraph, ControllerKilledEmulatorGetsZeroWithin300ms) {
-  const std::string dir = fresh_dir("ctrl_kill");
+// SIGKILL the controller mid-run: the bridge commands zero within 0.3 s. By default the
+// first of its two lines of defence wins (at 4x the command watchdog's 1.5 periods are
+// 75 ms of wall time, the wheel_command liveliness lease 100 ms); with the watchdog pushed
+// out to 100 periods (5 s) only DDS liveliness can explain a stop in time.
+void controller_killed(const std::string& name, const std::string& bridge_extra, const std::string& expected) {
+  const std::string dir = fresh_dir(name);
   Emulator emu(dir, "emu");
   ASSERT_GT(emu.port, 0);
-  Graph g(dir, emu.port, next_domain());
+  Graph g(dir, emu.port, next_domain(), bridge_extra);
   ASSERT_TRUE(wait_until_moving(emu.log, 20s)) << g.bridge->output();
   ASSERT_EQ(g.ctrl->wait(1ms), -1) << "controller ended early: " << g.ctrl->output();
   const double t_kill = mono_now();
@@ -327,16 +331,25 @@ TEST(HardwareGraph, ControllerKilledEmulatorGetsZeroWithin300ms) {
   Line zero;
   ASSERT_TRUE(first_zero_after(emu.log, t_kill, &zero, 3s)) << g.bridge->output();
   const double latency = zero.mono - t_kill;
-  std::printf("controller SIGKILL -> zero velocity at the emulator after %.1f ms wall (%.1f ms robot time)\n",
-              latency * 1e3, latency * 4e3);
+  std::printf("%s: controller SIGKILL -> zero velocity at the emulator after %.1f ms wall (%.1f ms robot time)\n",
+              name.c_str(), latency * 1e3, latency * 4e3);
   EXPECT_LT(latency, 0.3);
-  EXPECT_TRUE(g.bridge->wait_for_output("no fresh wheel command", 2s)) << g.bridge->output();
+  EXPECT_TRUE(g.bridge->wait_for_output(expected, 2s)) << g.bridge->output();
   std::this_thread::sleep_for(500ms);
   for (const auto& l : read_log(emu.log))  // and it stays stopped
     if (l.kind == "cmd" && l.mono > zero.mono) {
       EXPECT_TRUE(l.zero()) << "moving again at " << l.t;
     }
   g.stop_all();
+}
+
+TEST(HardwareGraph, ControllerKilledEmulatorGetsZeroWithin300ms) {
+  controller_killed("ctrl_kill", "", ": commanding zero");
+}
+
+TEST(HardwareGraph, ControllerKilledIsNoticedByLivelinessAlone) {
+  controller_killed("ctrl_kill_liveliness", "--set hardware.command_timeout_periods=100",
+                    "wheel_command writer lost liveliness");
 }
 
 TEST(HardwareGraph, BridgeKilledRobotStopsByItsOwnTimeout) {

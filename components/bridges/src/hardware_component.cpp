@@ -128,8 +128,15 @@ class HardwareBridge final : public core::Component {
     pose_pub_ = node.create_publisher<omni_msgs::msg::MeasuredPose>("measured_pose");
     status_pub_ = node.create_publisher<omni_msgs::msg::HardwareStatus>("hardware_status");
     clock_pub_ = node.create_publisher<rosgraph_msgs::msg::Clock>(config_.clock_topic);
+    // DDS DEADLINE and LIVELINESS on wheel_command, as the simulator in realtime mode: the
+    // reader requests the controller's 0.1 s lease, so a killed or hung controller is noticed
+    // 0.1 s after its last assertion and the robot is stopped at once; the command watchdog
+    // stays as the second line.
+    core::SubscriptionEvents command_events;
+    command_events.liveliness_changed = [this](const core::LivelinessChangedStatus& st) { on_command_liveliness(st); };
     command_sub_ = node.create_subscription<omni_msgs::msg::WheelCommand>(
-        "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); });
+        "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); },
+        core::realtime_qos(bringup::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease), command_events);
     estop_sub_ = node.create_subscription<omni_msgs::msg::Trigger>("estop", [this](const omni_msgs::msg::Trigger&) {
       std::fprintf(stderr, "%s: emergency stop\n", node_->fully_qualified_name().c_str());
       ++estops_;
@@ -457,6 +464,21 @@ class HardwareBridge final : public core::Component {
     hardware_->write(c);
   }
 
+  // A wheel_command writer lost its liveliness (its process died or hung), or the last one
+  // left: zero at once; the next fresh command (this controller's or a respawned one's)
+  // resumes, as after the watchdog.
+  void on_command_liveliness(const core::LivelinessChangedStatus& st) {
+    if (!node_->active() || node_->is_finished() || !hardware_active_) return;
+    if (st.not_alive_count_change > 0 || (st.alive_count == 0 && st.alive_count_change < 0)) {
+      ++liveliness_stops_;
+      std::fprintf(stderr, "%s: wheel_command writer lost liveliness (alive %d, not alive %d): commanding zero\n",
+                   node_->fully_qualified_name().c_str(), st.alive_count, st.not_alive_count);
+      watchdog_tripped_ = true;
+      hardware_->write(hardware::HardwareCommand{hardware::Vec3::Zero(), hardware::Vec3::Zero(), true});
+      publish_status();
+    }
+  }
+
   // No fresh wheel command for command_timeout_periods: zero (and say so once).
   void watchdog() {
     if (!node_->active() || node_->is_finished() || !hardware_active_) return;
@@ -513,7 +535,7 @@ class HardwareBridge final : public core::Component {
   bool have_command_ = false;
   long last_command_seq_ = -1;
   bool watchdog_tripped_ = false;
-  uint64_t skipped_ = 0, estops_ = 0, watchdog_stops_ = 0, bad_commands_ = 0;
+  uint64_t skipped_ = 0, estops_ = 0, watchdog_stops_ = 0, bad_commands_ = 0, liveliness_stops_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> pose_pub_;
   std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;
   std::shared_ptr<core::Subscription<omni_msgs::msg::WheelCommand>> command_sub_;
