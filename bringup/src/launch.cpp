@@ -420,7 +420,7 @@ std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOpt
 
 namespace {
 struct Child {
-  const LaunchProcess* process;
+  const LaunchProcess* process = nullptr;
   pid_t pid = -1;
   bool running = false;
   int status = 0;
@@ -563,7 +563,8 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
 
   std::vector<Child> children;
   for (const auto& p : d.processes) {
-    Child c{&p};
+    Child c;
+    c.process = &p;
     c.pid = spawn(p, o, original);
     c.running = true;
     if (o.verbose)

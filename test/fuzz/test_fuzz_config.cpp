@@ -382,7 +382,9 @@ TEST(FuzzConfig, ParameterFilesLayeredOverThePaper) {
   });
   print_tally("layered parameter files", t, since(t0));
   EXPECT_EQ(t.failures, 0);
-  if (only_seed() < 0) EXPECT_GT(t.accepted, 0);
+  if (only_seed() < 0) {
+    EXPECT_GT(t.accepted, 0);
+  }
 }
 
 #ifdef OMNI_FUZZ_LAUNCH

@@ -61,8 +61,9 @@ TEST(QosEvents, DeadlineMissedArrivesOnTheExecutorThreadOnlyAfterSamplesStop) {
   writer.join();
   EXPECT_EQ(received, 40u);
   ASSERT_FALSE(misses.empty());
-  if (longest_gap < 150ms)  // else the writer itself was descheduled past the deadline (seen under TSan)
+  if (longest_gap < 150ms) {  // else the writer itself was descheduled past the deadline (seen under TSan)
     EXPECT_GE(misses.front(), stopped) << "deadline reported while samples were still coming";
+  }
   EXPECT_EQ(threads.front(), std::this_thread::get_id()) << "not dispatched on the executor thread";
   EXPECT_EQ(last_total, misses.size());
   EXPECT_EQ(sub->deadline_misses(), misses.size());

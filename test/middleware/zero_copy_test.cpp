@@ -156,7 +156,9 @@ TEST(ZeroCopy, LocalHopDoesNotSerialiseWhileOtherProcessGetsEverySample) {
   ASSERT_TRUE(omni::test::spin_until(ctx, [&] {
     return seq_a1.size() >= kCount && addr_a2.size() >= kCount && seq_b.size() >= kCount;
   }));
-  if (!omni::test::data_sharing_profile()) EXPECT_TRUE(pub_a->wait_for_acknowledgments(10s));
+  if (!omni::test::data_sharing_profile()) {
+    EXPECT_TRUE(pub_a->wait_for_acknowledgments(10s));
+  }
   EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("ok " + std::to_string(kCount)));
   EXPECT_EQ(peer.wait_exit(10s), std::optional<int>(0));
   omni::test::spin_for(ctx, 100ms);
@@ -252,7 +254,9 @@ TEST(ZeroCopy, EveryControlPathTopicBetweenProcessesUsesLoanedSamples) {
   // Over the SHM and UDP transports every reliable sample is acknowledged. With
   // data sharing, Fast DDS 2.9.1 can lose a data-sharing reader's
   // acknowledgment for good (README "Zero copy and latency"): not asserted.
-  if (!omni::test::data_sharing_profile()) EXPECT_EQ(acked, std::optional<std::string>("acked 1"));
+  if (!omni::test::data_sharing_profile()) {
+    EXPECT_EQ(acked, std::optional<std::string>("acked 1"));
+  }
   EXPECT_EQ(peer.wait_exit(10s), std::optional<int>(0));
   omni::test::spin_for(ctx, 100ms);
   for (auto& [topic, v] : seqs) {
