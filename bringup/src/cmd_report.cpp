@@ -19,7 +19,8 @@ namespace omni::cli {
 namespace {
 
 constexpr const char* kHelp =
-    "usage: omni report CONVENTIONAL INTELLIGENT [--from 30] [--to 60] [--json] [--out DIR]\n\n"
+    "usage: omni report CONVENTIONAL INTELLIGENT [--from 30] [--to 60] [--json] [--out DIR]\n"
+    "       omni report --fleet LOG... [--from 30] [--to 60] [--json]\n\n"
     "Prints Table 1 of the paper: per coordinate the sum of |q - q_d| over the logged samples\n"
     "with FROM <= t <= TO, the reduction in percent (from the sums rounded to two decimals,\n"
     "as the paper computes it; the unrounded figures are printed too), RMS and maximum\n"
@@ -28,7 +29,10 @@ constexpr const char* kHelp =
     "FILE.mcap:/NAMESPACE when it holds several robots), decoded back into log rows.\n"
     "--out DIR (created if missing) also writes the paper's Fig. 5 panels (fig5a..d_*.png,\n"
     "fig5.png with all four; needs /usr/bin/python3 with matplotlib), the two logs\n"
-    "(conventional.log, intelligent.log) and report.md with the table and the figures.\n";
+    "(conventional.log, intelligent.log) and report.md with the table and the figures.\n"
+    "--fleet: one row per robot (log or recording, e.g. out/robot_3.log or run.mcap:/robot_3)\n"
+    "with its sums, RMS and maximum error over the window, then the fleet's total, mean and\n"
+    "worst robot per coordinate.\n";
 
 double number(Args& args, const std::string& name, double fallback) {
   const std::string v = args.value(name);
@@ -129,9 +133,76 @@ std::string markdown(const bringup::Comparison& c) {
   return s;
 }
 
+// --fleet: per robot metrics and the fleet's summary.
+int fleet_report(const std::vector<std::string>& logs, double from, double to, bool json) {
+  std::vector<bringup::LogMetrics> m;
+  for (const auto& l : logs) {
+    m.push_back(bringup::compute_metrics(load_rows(l), from, to));
+    if (m.back().samples == 0)
+      throw std::runtime_error("no samples of " + l + " lie in the window " + std::to_string(from) + " <= t <= " +
+                               std::to_string(to));
+  }
+  std::array<double, 3> total{}, worst_sum{};
+  std::array<size_t, 3> worst{};
+  for (size_t r = 0; r < m.size(); ++r)
+    for (int i = 0; i < 3; ++i) {
+      total[i] += m[r].sum_abs[i];
+      if (m[r].sum_abs[i] > worst_sum[i]) worst_sum[i] = m[r].sum_abs[i], worst[i] = r;
+    }
+  const double n = static_cast<double>(m.size());
+  char buf[512];
+  std::string out;
+  if (json) {
+    out = "{\"from\": " + std::to_string(from) + ", \"to\": " + std::to_string(to) + ", \"robots\": [";
+    for (size_t r = 0; r < m.size(); ++r) {
+      std::snprintf(buf, sizeof buf,
+                    "%s{\"log\": \"%s\", \"samples\": %d, \"sum_abs\": [%.17g, %.17g, %.17g], \"rms\": [%.17g, %.17g, "
+                    "%.17g], \"max_abs\": [%.17g, %.17g, %.17g]}",
+                    r ? ", " : "", logs[r].c_str(), m[r].samples, m[r].sum_abs[0], m[r].sum_abs[1], m[r].sum_abs[2],
+                    m[r].rms[0], m[r].rms[1], m[r].rms[2], m[r].max_abs[0], m[r].max_abs[1], m[r].max_abs[2]);
+      out += buf;
+    }
+    std::snprintf(buf, sizeof buf,
+                  "], \"total_sum_abs\": [%.17g, %.17g, %.17g], \"mean_sum_abs\": [%.17g, %.17g, %.17g], "
+                  "\"worst\": [%zu, %zu, %zu]}\n",
+                  total[0], total[1], total[2], total[0] / n, total[1] / n, total[2] / n, worst[0], worst[1], worst[2]);
+    out += buf;
+  } else {
+    std::snprintf(buf, sizeof buf, "Fleet report: %zu robots, sum of |q - q_d| over %g <= t <= %g s\n\n", m.size(),
+                  from, to);
+    out += buf;
+    std::snprintf(buf, sizeof buf, "%-4s %-34s %8s %10s %10s %10s %10s %10s %10s\n", "#", "log", "samples", "E_x", "E_y",
+                  "E_phi", "RMS x", "RMS y", "RMS phi");
+    out += buf;
+    for (size_t r = 0; r < m.size(); ++r) {
+      std::string name = logs[r];
+      if (name.size() > 34) name = "..." + name.substr(name.size() - 31);
+      std::snprintf(buf, sizeof buf, "%-4zu %-34s %8d %10.2f %10.2f %10.2f %10.6f %10.6f %10.6f\n", r, name.c_str(),
+                    m[r].samples, m[r].sum_abs[0], m[r].sum_abs[1], m[r].sum_abs[2], m[r].rms[0], m[r].rms[1],
+                    m[r].rms[2]);
+      out += buf;
+    }
+    std::snprintf(buf, sizeof buf, "\n%-48s %10.2f %10.2f %10.2f\n%-48s %10.2f %10.2f %10.2f\n%-48s %10zu %10zu %10zu\n",
+                  "fleet total", total[0], total[1], total[2], "fleet mean per robot", total[0] / n, total[1] / n,
+                  total[2] / n, "worst robot (#)", worst[0], worst[1], worst[2]);
+    out += buf;
+  }
+  std::fputs(out.c_str(), stdout);
+  return kExitOk;
+}
+
 int report(const std::vector<std::string>& argv) {
   Args args("report", argv);
   if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
+  if (args.flag("fleet")) {
+    const double from = number(args, "from", 30.0), to = number(args, "to", 60.0);
+    const bool json = args.flag("json");
+    const auto logs = args.positionals();
+    args.finish();
+    if (logs.empty()) args.usage_error("--fleet needs at least one log");
+    if (!(to > from)) args.usage_error("--to must be greater than --from");
+    return fleet_report(logs, from, to, json);
+  }
   bringup::Comparison c;
   c.from = number(args, "from", 30.0);
   c.to = number(args, "to", 60.0);

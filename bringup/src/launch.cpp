@@ -42,6 +42,7 @@ std::string dirname_of(const std::string& path) {
 struct Resolver {
   const std::string& file;
   const std::map<std::string, std::string>& args;
+  long index = -1;  // the copy of a process with `repeat:`; -1: none
   std::string resolve(const std::string& text, const std::string& key) const {
     std::string out;
     size_t i = 0;
@@ -67,8 +68,26 @@ struct Resolver {
         out += v ? v : "";
       } else if (verb == "dirname" && name.empty()) {
         out += dirname_of(file);
+      } else if (verb == "index") {
+        if (index < 0) fail(file, key, "$(index) is only defined in a process with repeat:");
+        if (name.empty()) {
+          out += std::to_string(index);
+        } else {  // $(index SCALE): the index times SCALE, e.g. an offset per robot
+          double scale = 0.0;
+          try {
+            size_t used = 0;
+            scale = std::stod(name, &used);
+            if (used != name.size()) throw std::invalid_argument(name);
+          } catch (const std::exception&) {
+            fail(file, key, "$(index SCALE) needs a number, not '" + name + "'");
+          }
+          char buf[64];
+          std::snprintf(buf, sizeof buf, "%.17g", static_cast<double>(index) * scale);
+          out += buf;
+        }
       } else {
-        fail(file, key, "unknown substitution $(" + inner + ") (known: $(arg NAME), $(env NAME), $(dirname))");
+        fail(file, key,
+             "unknown substitution $(" + inner + ") (known: $(arg NAME), $(env NAME), $(dirname), $(index), $(index SCALE))");
       }
       i = end + 1;
     }
@@ -233,16 +252,36 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
   const YAML::Node procs = root["processes"];
   if (!procs || !procs.IsSequence() || procs.size() == 0) fail(file, "processes", "expected a non-empty list of processes");
   std::set<std::string> process_names;
+  const Resolver& file_resolver = res;
   for (size_t i = 0; i < procs.size(); ++i) {
     const YAML::Node p = procs[i];
     const std::string where = "processes[" + std::to_string(i) + "]";
     if (!p.IsMap()) fail(file, where, "expected a map");
     only_keys(p, {"name", "type", "namespace", "parameters", "overrides", "env", "on_exit", "respawn", "respawn_delay",
-                  "respawn_limit", "components", "plugin", "node", "enclave", "host"},
+                  "respawn_limit", "components", "plugin", "node", "enclave", "host", "repeat"},
               file, where);
+    // repeat: N makes N copies of the process (a fleet: one per robot), numbered by $(index).
+    long copies = 1;
+    const bool repeated = static_cast<bool>(p["repeat"]);
+    if (repeated) {
+      const std::string key = where + ".repeat";
+      const std::string v = file_resolver.resolve(scalar(p["repeat"], file, key), key);
+      try {
+        size_t used = 0;
+        copies = std::stol(v, &used);
+        if (used != v.size()) throw std::invalid_argument(v);
+      } catch (const std::exception&) {
+        fail(file, key, "expected an integer in [1, 10000], not '" + v + "'");
+      }
+      if (copies < 1 || copies > 10000) fail(file, key, "expected an integer in [1, 10000], not '" + v + "'");
+    }
+    for (long copy = 0; copy < copies; ++copy) {
+    const Resolver res{file, d.argument_values, repeated ? copy : -1};
     LaunchProcess lp;
     if (!p["name"]) fail(file, where + ".name", "missing");
-    lp.name = res.resolve(scalar(p["name"], file, where + ".name"), where + ".name");
+    const std::string raw_name = scalar(p["name"], file, where + ".name");
+    lp.name = res.resolve(raw_name, where + ".name");
+    if (repeated && raw_name.find("$(index") == std::string::npos) lp.name += "_" + std::to_string(copy);
     if (!process_names.insert(lp.name).second) fail(file, where + ".name", "duplicate process name '" + lp.name + "'");
     const std::string type = p["type"] ? scalar(p["type"], file, where + ".type") : "container";
     if (type != "container" && type != "component") fail(file, where + ".type", "'" + type + "' is not container|component");
@@ -329,6 +368,7 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
       lp.options.components.push_back(spec);
     }
     d.processes.push_back(lp);
+    }  // copies
   }
   return d;
 }

@@ -31,6 +31,9 @@
 //
 // A `component` process names one plugin with `plugin:` (and optional `node:`) instead
 // of `components:`. Substitutions: $(arg NAME), $(env NAME), $(dirname) (this file's folder).
+// `repeat: N` (N may be an argument) makes N copies of a process, a fleet: in copy i,
+// $(index) is i and $(index SCALE) is i * SCALE (e.g. a per-robot offset); a name without
+// $(index) gets _<i> appended. bringup/fleet.yaml is an example.
 #pragma once
 
 #include <map>
