@@ -39,6 +39,13 @@ TimingParams load_timing(const params::ParameterSet& p);
 // which is also what DeadlineMonitor counts as a miss. Both ends of a topic use it (DDS
 // matches a reader only with writers offering a deadline at least as short). Lockstep arms
 // no DDS deadline: there deadlines count in simulation time (steps), never wall time.
+// Realtime never retransmits, so step 0 must not go out before the whole graph can carry
+// it. A time owner (simulator, bridge) sees only its own links matched; the links between
+// the others (observer -> controller, trajectory -> controller) are discovered at about
+// the same moment. Once its own are there it waits this long more (wall clock) before
+// step 0. (Seen without it: the first one to three control periods were lost.)
+inline constexpr std::chrono::milliseconds kRealtimeStartSettle{300};
+
 inline std::chrono::nanoseconds input_deadline(const TimingParams& t, double period_s) { return t.wall(1.5 * period_s); }
 
 // Deadline accounting of one component's input or output stream in realtime mode: the
