@@ -7,6 +7,8 @@ arguments:
   robots: {default: "10", description: how many robots}
   controller: {default: intelligent, choices: [intelligent, conventional], description: every robot's controller}
   params: {default: ../config/paper_scenario.yaml, description: scenario parameter file}
+  time_mode: {default: lockstep, choices: [lockstep, realtime], description: lockstep or the wall clock}
+  duration: {default: "60", description: seconds of robot time}
 processes:
   - name: robot_$(index)
     repeat: $(arg robots)
@@ -14,7 +16,7 @@ processes:
     namespace: /robot_$(index)
     parameters: [$(arg params)]
     overrides: ["controller.type=$(arg controller)", "plant.clock_topic=clock", "trajectory.clock_topic=clock",
-                "trajectory.circle.center=[$(index 1.5), 0.0]"]
+                "trajectory.circle.center=[$(index 1.5), 0.0]", "*.time_mode=$(arg time_mode)", "*.duration=$(arg duration)"]
     components:
       - plugin: trajectory
       - plugin: plant

@@ -1,0 +1,237 @@
+#!/usr/bin/python3
+"""The scaling study (issue "Scale"): one table, side by side in one run, of what the graph
+costs and how the cost grows.
+
+    /usr/bin/python3 tools/omni_bench.py [--build build] [--out out/bench] [--quick]
+
+Sections (each measured here, now, on this machine):
+  steps      controller / observer / plant step (omni_bench_algorithms, Google Benchmark)
+  hops       one-way hop p50 / p99: in a container, across processes with data sharing,
+             shared memory, UDP (omni_bench_latency)
+  lockstep   the paper's 60 s scenario: direct runner, one container, four processes
+             (median wall time of 3)
+  realtime   deadline misses at 100, 500 and 1000 Hz control (plant at 4x the rate),
+             four processes, wall clock
+  fleet      lockstep fleet (bringup/fleet.yaml, one container per robot) for N = 1, 10,
+             100: wall time and robot-seconds simulated per second; realtime fleet (10 Hz
+             control, 400 Hz plant) for growing N: the largest N under 0.1 % misses
+Writes OUT/bench.md (the table) and OUT/fleet_cost.png (cost versus N).
+"""
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def run(cmd, env=None, timeout=900):
+    t0 = time.monotonic()
+    p = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=timeout)
+    wall = time.monotonic() - t0
+    if p.returncode != 0:
+        sys.exit("omni_bench: %s failed (exit %d):\n%s" % (" ".join(cmd), p.returncode, p.stdout[-3000:]))
+    return p.stdout, wall
+
+
+def dds_env(domain):
+    env = dict(os.environ)
+    env["OMNI_FASTDDS_PROFILE"] = os.path.join(ROOT, "config", "fastdds_loopback.xml")
+    env["ROS_DOMAIN_ID"] = str(domain)
+    return env
+
+
+def steps(build, quick):
+    out, _ = run([os.path.join(build, "bin", "omni_bench_algorithms"), "--benchmark_format=json",
+                  "--benchmark_min_time=%s" % ("0.05" if quick else "0.3")])
+    rows = []
+    for b in json.loads(out[out.index("{"):])["benchmarks"]:
+        unit = {"ns": 1.0, "us": 1e3, "ms": 1e6}[b["time_unit"]]
+        rows.append((b["name"], b["real_time"] * unit))
+    return rows
+
+
+def hops(build):
+    out, _ = run([os.path.join(build, "bin", "omni_bench_latency")], env=dds_env(91), timeout=1800)
+    rows = []
+    for line in out.splitlines():
+        if line.startswith("| inside") or line.startswith("| between"):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            rows.append((cells[0], float(cells[1]), float(cells[2]), float(cells[3]), float(cells[4])))
+    return rows
+
+
+def lockstep(build, tmp):
+    omni = os.path.join(build, "bin", "omni")
+    params = os.path.join(ROOT, "config", "paper_scenario.yaml")
+    cases = {
+        "direct runner (no DDS)": [omni, "simulate", "--quiet", "--scenario", params, "--log", tmp + "/direct.log"],
+        "one container (4 components)": [omni, "container", "--params", params, "--component", "trajectory",
+                                         "--component", "plant", "--component", "observer", "--component",
+                                         "controller", "--log-dir", tmp],
+        "four processes (omni launch)": [omni, "launch", os.path.join(ROOT, "bringup", "paper_processes.yaml"),
+                                         "--log-dir", tmp],
+    }
+    rows = []
+    for name, cmd in cases.items():
+        walls = [run(cmd, env=dds_env(92))[1] for _ in range(3)]
+        rows.append((name, statistics.median(walls)))
+    return rows
+
+
+MISSES = re.compile(r"^(\S+) (?:wheel_command|inputs): (\d+) periods, .* (\d+) deadline misses", re.M)
+
+
+def misses_of(text, who="plant"):
+    periods = missed = 0
+    for m in MISSES.finditer(text):
+        if m.group(1).endswith("/" + who):
+            periods += int(m.group(2))
+            missed += int(m.group(3))
+    return periods, missed
+
+
+def realtime(build, tmp, quick):
+    omni = os.path.join(build, "bin", "omni")
+    params = os.path.join(ROOT, "config", "paper_scenario.yaml")
+    rows = []
+    duration = 5 if quick else 20
+    for rate in (100, 500, 1000):
+        common = ["--params", params, "--set", "*.time_mode=realtime", "--set", "*.control_rate=%d" % rate,
+                  "--set", "plant.rate=%d" % (4 * rate), "--set", "*.duration=%d" % duration]
+        env = dds_env(93)
+        procs = [subprocess.Popen([omni, "run", n] + common + (["--log-dir", tmp] if n == "controller" else []),
+                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                 for n in ("plant", "trajectory", "observer", "controller")]
+        outs = [p.communicate(timeout=duration * 4 + 60)[0] for p in procs]
+        text = "\n".join(outs)
+        pp, pm = misses_of(text, "plant")
+        cp, cm = misses_of(text, "controller")
+        rows.append((rate, duration, rate * duration, pp, pm, cp, cm))
+    return rows
+
+
+def fleet_lockstep(build, tmp, quick):
+    omni = os.path.join(build, "bin", "omni")
+    rows = []
+    for n in ((1, 10) if quick else (1, 10, 100)):
+        d = os.path.join(tmp, "fleet_%d" % n)
+        os.makedirs(d, exist_ok=True)
+        _, wall = run([omni, "launch", os.path.join(ROOT, "bringup", "fleet.yaml"), "--arg", "robots=%d" % n,
+                       "--log-dir", d], env=dds_env(94), timeout=1800)
+        logs = [f for f in os.listdir(d) if f.endswith(".log")]
+        if len(logs) != n:
+            sys.exit("omni_bench: fleet of %d wrote %d logs" % (n, len(logs)))
+        rows.append((n, wall, n * 60.0 / wall))
+    return rows
+
+
+def fleet_realtime(build, tmp, quick):
+    omni = os.path.join(build, "bin", "omni")
+    rows = []
+    duration = 10 if quick else 20
+    for n in ((1, 10, 25) if quick else (1, 10, 25, 50, 100)):
+        d = os.path.join(tmp, "rtfleet_%d" % n)
+        os.makedirs(d, exist_ok=True)
+        out, wall = run([omni, "launch", os.path.join(ROOT, "bringup", "fleet.yaml"), "--arg", "robots=%d" % n,
+                         "--arg", "time_mode=realtime", "--arg", "duration=%d" % duration, "--log-dir", d],
+                        env=dds_env(95), timeout=1800)
+        periods, missed = misses_of(out, "plant")
+        rows.append((n, duration, periods, missed, wall))
+        if periods and missed / periods > 0.01:
+            break  # far past the limit: larger fleets only take longer to fail
+    return rows
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench"))
+    ap.add_argument("--quick", action="store_true", help="shorter runs, fewer fleet sizes (a smoke run)")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    tmp = tempfile.mkdtemp(prefix="omni_bench_")
+    md = []
+    cpu = subprocess.run(["sh", "-c", "lscpu | sed -n 's/^Model name: *//p'"], stdout=subprocess.PIPE,
+                         text=True).stdout.strip()
+    md.append("# omni bench (%s, %d cores, %s)\n" % (cpu, os.cpu_count(), time.strftime("%Y-%m-%d %H:%M UTC",
+                                                                                        time.gmtime())))
+    md.append("load average at the start: %.2f\n" % os.getloadavg()[0])
+    print("omni_bench: steps ...", file=sys.stderr)
+    md.append("\n## Steps (Google Benchmark, wall time per call)\n\n| benchmark | time |\n|---|---:|")
+    for name, ns in steps(a.build, a.quick):
+        md.append("| %s | %s |" % (name, "%.1f ns" % ns if ns < 1e4 else "%.3f ms" % (ns / 1e6)))
+    print("omni_bench: hops ...", file=sys.stderr)
+    md.append("\n## One-way hop (omni_msgs/Reference, RELIABLE)\n\n| hop | ours p50 us | ours p99 us | raw Fast DDS p50 us"
+              " | raw p99 us |\n|---|---:|---:|---:|---:|")
+    for r in hops(a.build):
+        md.append("| %s | %.2f | %.2f | %.2f | %.2f |" % r)
+    print("omni_bench: lockstep ...", file=sys.stderr)
+    ls = lockstep(a.build, tmp)
+    md.append("\n## The paper's 60 s scenario in lockstep (median of 3, whole command)\n\n| mode | wall s | vs direct |"
+              "\n|---|---:|---:|")
+    for name, wall in ls:
+        md.append("| %s | %.3f | %.0fx |" % (name, wall, wall / ls[0][1]))
+    print("omni_bench: realtime ...", file=sys.stderr)
+    md.append("\n## Realtime deadline misses (four processes, plant at 4x the control rate)\n\n| control rate |"
+              " run s | periods | plant misses | controller misses | miss rate |\n|---:|---:|---:|---:|---:|---:|")
+    for rate, dur, expected, pp, pm, cp, cm in realtime(a.build, tmp, a.quick):
+        md.append("| %d Hz | %d | %d | %d of %d | %d of %d | %.2f %% |" % (rate, dur, expected, pm, pp, cm, cp,
+                                                                          100.0 * pm / max(pp, 1)))
+    print("omni_bench: lockstep fleet ...", file=sys.stderr)
+    fl = fleet_lockstep(a.build, tmp, a.quick)
+    md.append("\n## Lockstep fleet (bringup/fleet.yaml: one container process per robot, 60 s each)\n\n| robots |"
+              " wall s | robot-seconds per second |\n|---:|---:|---:|")
+    for n, wall, thr in fl:
+        md.append("| %d | %.2f | %.0f |" % (n, wall, thr))
+    print("omni_bench: realtime fleet ...", file=sys.stderr)
+    fr = fleet_realtime(a.build, tmp, a.quick)
+    md.append("\n## Realtime fleet (10 Hz control, 400 Hz plant, one process per robot)\n\n| robots | run s | plant"
+              " periods | misses | miss rate |\n|---:|---:|---:|---:|---:|")
+    largest = 0
+    for n, dur, periods, missed, wall in fr:
+        rate = 100.0 * missed / max(periods, 1)
+        md.append("| %d | %d | %d | %d | %.3f %% |" % (n, dur, periods, missed, rate))
+        if periods > 0 and rate < 0.1:
+            largest = max(largest, n)
+    md.append("\nLargest realtime fleet under 0.1 %% deadline misses: **%d robots** (of the sizes tried)." % largest)
+    text = "\n".join(md) + "\n"
+    with open(os.path.join(a.out, "bench.md") + ".tmp", "w") as f:
+        f.write(text)
+    os.replace(os.path.join(a.out, "bench.md") + ".tmp", os.path.join(a.out, "bench.md"))
+    print(text)
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        sys.exit("omni_bench: no matplotlib for the figure (use /usr/bin/python3)")
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    ax1.plot([r[0] for r in fl], [r[1] for r in fl], "o-", label="wall time (s)")
+    ax1.plot([r[0] for r in fl], [r[2] for r in fl], "s--", label="robot-seconds per second")
+    ax1.set_xscale("log")
+    ax1.set_yscale("log")
+    ax1.set_xlabel("robots (lockstep, 60 s each)")
+    ax1.legend()
+    ax1.grid(True, which="both", alpha=0.3)
+    ax1.set_title("Lockstep fleet cost")
+    ax2.plot([r[0] for r in fr], [100.0 * r[3] / max(r[2], 1) for r in fr], "o-")
+    ax2.axhline(0.1, color="r", ls=":", label="0.1 %")
+    ax2.set_xlabel("robots (realtime, 10 Hz control)")
+    ax2.set_ylabel("deadline misses (%)")
+    ax2.legend()
+    ax2.grid(True, alpha=0.3)
+    ax2.set_title("Realtime fleet")
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fleet_cost.png"), dpi=100)
+    print("omni_bench: wrote %s and %s" % (os.path.join(a.out, "bench.md"), os.path.join(a.out, "fleet_cost.png")),
+          file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
