@@ -192,3 +192,31 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
   std::printf("zero command %.3f s after SIGKILL; controller restarted at t = %.1f s; afterwards max |e_phi| %.4f, max |e_xy| %.4f\n",
               to_zero, restart, worst_phi, worst_xy);
 }
+
+TEST(Realtime, OneKilohertzAcrossProcessesCompletesAndReportsItsMisses) {
+  // 1 kHz control (plant at 4 kHz, four RK4 substeps) across four processes for 10 s of
+  // wall time: the run completes and every component accounts for its deadlines. How many
+  // periods miss is a benchmark figure (tools/omni_bench.py), not asserted here.
+  const std::string dir = ::testing::TempDir() + "omni_1khz_" + std::to_string(::getpid());
+  run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  const std::string env = graph_env();
+  const std::string common = " --params " + kSrc + "/config/paper_scenario.yaml --set '*.time_mode=realtime'"
+                             " --set '*.control_rate=1000' --set plant.rate=4000 --set '*.duration=10'";
+  Child plant(env + kOmni + " run plant" + common, dir + "/plant.txt");
+  Child traj(env + kOmni + " run trajectory" + common, dir + "/traj.txt");
+  Child obs(env + kOmni + " run observer" + common, dir + "/obs.txt");
+  Child ctrl(env + kOmni + " run controller" + common + " --log-dir " + dir, dir + "/ctrl.txt");
+  for (Child* c : {&plant, &traj, &obs, &ctrl}) EXPECT_EQ(c->wait(std::chrono::seconds(60)), 0) << c->output();
+  std::smatch m;
+  const std::string p = plant.output(), c = ctrl.output();
+  ASSERT_TRUE(std::regex_search(p, m, std::regex("/omni/plant wheel_command: ([0-9]+) periods, .* ([0-9]+) deadline misses")))
+      << p;
+  const long periods = std::stol(m[1]), misses = std::stol(m[2]);
+  EXPECT_GT(periods, 9000) << p;  // of the 10,000
+  ASSERT_TRUE(std::regex_search(c, m, std::regex("/omni/controller inputs: ([0-9]+) periods, .* ([0-9]+) deadline misses")))
+      << c;
+  const auto rows = bringup::read_log(dir + "/omni.log");
+  EXPECT_GT(rows.size(), 9000u);
+  std::printf("1 kHz for 10 s: plant %ld periods, %ld deadline misses (%.2f %%); controller %s periods, %s misses; %zu log rows\n",
+              periods, misses, 100.0 * misses / periods, m[1].str().c_str(), m[2].str().c_str(), rows.size());
+}
