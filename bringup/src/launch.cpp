@@ -258,7 +258,7 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     const std::string where = "processes[" + std::to_string(i) + "]";
     if (!p.IsMap()) fail(file, where, "expected a map");
     only_keys(p, {"name", "type", "namespace", "parameters", "overrides", "env", "on_exit", "respawn", "respawn_delay",
-                  "respawn_limit", "components", "plugin", "node", "enclave", "host", "repeat"},
+                  "respawn_limit", "components", "plugin", "node", "enclave", "host", "repeat", "scheduling"},
               file, where);
     // repeat: N makes N copies of the process (a fleet: one per robot), numbered by $(index).
     long copies = 1;
@@ -336,6 +336,31 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
         fail(file, key, "expected an integer in [1, 1000]");
       }
       if (lp.respawn_limit < 1 || lp.respawn_limit > 1000) fail(file, key, "expected an integer in [1, 1000]");
+    }
+    if (const YAML::Node sch = p["scheduling"]) {
+      const std::string sw = where + ".scheduling";
+      if (!sch.IsMap()) fail(file, sw, "expected a map {fifo_priority: 1-99, cpus: [CPU, ...]}");
+      only_keys(sch, {"fifo_priority", "cpus"}, file, sw);
+      auto integer = [&](const YAML::Node& n, const std::string& key, int lo, int hi) {
+        const std::string v = res.resolve(scalar(n, file, key), key);
+        long x = 0;
+        try {
+          size_t used = 0;
+          x = std::stol(v, &used);
+          if (used != v.size()) throw std::invalid_argument(v);
+        } catch (const std::exception&) {
+          fail(file, key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not '" + v + "'");
+        }
+        if (x < lo || x > hi)
+          fail(file, key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not '" + v + "'");
+        return static_cast<int>(x);
+      };
+      if (sch["fifo_priority"]) lp.fifo_priority = integer(sch["fifo_priority"], sw + ".fifo_priority", 1, 99);
+      if (const YAML::Node cpus = sch["cpus"]) {
+        if (!cpus.IsSequence() || cpus.size() == 0) fail(file, sw + ".cpus", "expected a non-empty list of CPU numbers");
+        for (size_t c = 0; c < cpus.size(); ++c)
+          lp.cpus.push_back(integer(cpus[c], sw + ".cpus[" + std::to_string(c) + "]", 0, CPU_SETSIZE - 1));
+      }
     }
     if (p["enclave"]) {
       lp.enclave = res.resolve(scalar(p["enclave"], file, where + ".enclave"), where + ".enclave");
@@ -494,6 +519,15 @@ pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& orig
       ::close(fd);
     }
     for (const auto& [k, v] : p.env) ::setenv(k.c_str(), v.c_str(), 1);
+    if (!p.cpus.empty()) {  // every thread the process makes inherits the mask
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      for (int c : p.cpus) CPU_SET(c, &set);
+      if (::sched_setaffinity(0, sizeof set, &set) != 0)
+        std::fprintf(stderr, "omni launch: warning: process '%s': CPU affinity not applied: %s\n", p.name.c_str(),
+                     std::strerror(errno));
+    }
+    if (p.fifo_priority > 0) ::setenv("OMNI_SCHED_FIFO_PRIORITY", std::to_string(p.fifo_priority).c_str(), 1);
     std::vector<char*> argv;
     for (const auto& a : cmd) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -578,6 +612,12 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
                         (p.netns[0] == '/' ? std::string() : " (create it with: ip netns add " + p.netns + ")"));
     ::close(fd);
   }
+  const long cpus_here = ::sysconf(_SC_NPROCESSORS_CONF);
+  for (size_t i = 0; i < launch.processes.size(); ++i)  // ... and every CPU a process is pinned to exists
+    for (int c : launch.processes[i].cpus)
+      if (c >= cpus_here)
+        throw LaunchError(launch.file + ": process '" + launch.processes[i].name + "': scheduling.cpus names CPU " +
+                          std::to_string(c) + ", and this machine has CPUs 0-" + std::to_string(cpus_here - 1));
   LaunchDescription d = launch;
   if (!o.secure.empty()) secure_launch(d, o);
   sigset_t stop_signals, original;

@@ -2,6 +2,8 @@
 #include "omni/core/security.hpp"
 
 #include <pthread.h>
+#include <sched.h>
+#include <cstring>
 #include <signal.h>
 
 #include <atomic>
@@ -126,6 +128,30 @@ struct Loaded {
 };
 }  // namespace
 
+// OMNI_SCHED_FIFO_PRIORITY=N (set by omni launch from a process's scheduling.fifo_priority):
+// this thread, the executor that runs every callback (the control path), switches to
+// SCHED_FIFO at priority N. Called once the participant exists, so Fast DDS's own threads
+// (created with it) keep the normal policy. Not permitted (no CAP_SYS_NICE, RLIMIT_RTPRIO
+// too low): a warning, and the run goes on at normal priority.
+static void apply_control_path_priority(const std::string& who) {
+  const char* env = std::getenv("OMNI_SCHED_FIFO_PRIORITY");
+  if (!env || !*env) return;
+  char* end = nullptr;
+  const long prio = std::strtol(env, &end, 10);
+  if (*end != '\0' || prio < 1 || prio > 99)
+    throw params::ConfigError("environment", "OMNI_SCHED_FIFO_PRIORITY",
+                              std::string("'") + env + "' is not an integer in [1, 99]");
+  sched_param sp{};
+  sp.sched_priority = static_cast<int>(prio);
+  const int rc = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp);
+  if (rc != 0)
+    std::fprintf(stderr, "%s: warning: SCHED_FIFO priority %ld for the executor thread not permitted (%s; needs "
+                 "CAP_SYS_NICE or RLIMIT_RTPRIO >= %ld): running at normal priority\n",
+                 who.c_str(), prio, std::strerror(rc), prio);
+  else
+    std::fprintf(stderr, "%s: executor thread (the control path) runs SCHED_FIFO priority %ld\n", who.c_str(), prio);
+}
+
 int run_container(const ContainerOptions& options) {
   const auto t_entry = std::chrono::steady_clock::now();  // OMNI_DEBUG_COUNTERS timing
   check_container(options);  // refuse bad input before any DDS entity exists
@@ -187,6 +213,7 @@ int run_container(const ContainerOptions& options) {
       }
     });
   }
+  apply_control_path_priority(options.name);
   const auto t_spin = std::chrono::steady_clock::now();
   context.spin();
   signals.join();

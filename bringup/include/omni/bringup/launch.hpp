@@ -25,6 +25,10 @@
 //                                     #   --resume (its controller loads its last checkpoint)
 //       enclave: /omni/graph          # DDS Security enclave under omni launch --secure
 //                                     #   (default: see process_enclave())
+//       scheduling:                   # optional: the executor thread (every callback: the
+//         fifo_priority: 80           #   control path) runs SCHED_FIFO at this priority (1-99)
+//         cpus: [1]                   #   where permitted (else a warning); cpus pins the whole
+//                                     #   process (a CPU the machine lacks is refused)
 //       components:
 //         - plugin: trajectory        # node: optional node name (default: the plugin's)
 //         - plugin: plant
@@ -70,6 +74,9 @@ struct LaunchProcess {
   std::string enclave;         // DDS Security enclave ("" -> process_enclave()'s rule)
   std::string host;            // a key of LaunchDescription::hosts, or "" (no host)
   std::string netns;           // its host's network namespace ("" -> the launcher's)
+  // scheduling: the control path's real-time priority and the process's CPUs.
+  int fifo_priority = 0;       // SCHED_FIFO priority 1-99 of the executor thread (0: normal)
+  std::vector<int> cpus;       // CPU affinity of the whole process (empty: all CPUs)
 };
 
 // A host of a launch spread over several machines (or network namespaces standing for them).
