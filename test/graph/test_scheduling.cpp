@@ -57,6 +57,16 @@ TEST(Scheduling, FifoPriorityForTheExecutorThreadAndAffinityForTheProcess) {
   const std::string file = launch_file(dir, "fifo", "    scheduling: {fifo_priority: 10, cpus: [0]}\n");
   // The trajectory alone waits for a clock that never comes: it runs until stopped.
   Child launch(graph_env() + OMNI_BIN + " launch " + file, dir + "/launch.txt");
+  for (int i = 0; i < 400 && launch.output().find("runs SCHED_FIFO") == std::string::npos &&
+                  launch.output().find("not permitted") == std::string::npos;
+       ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (launch.output().find("not permitted") != std::string::npos) {
+    launch.signal(SIGTERM);
+    launch.wait(std::chrono::seconds(10));
+    GTEST_SKIP() << "SCHED_FIFO is not permitted for this user (no CAP_SYS_NICE, RLIMIT_RTPRIO too low); the "
+                    "warning path is tested by WithoutPermissionAWarningAndTheProcessRunsOn";
+  }
   ASSERT_TRUE(launch.wait_for_output("runs SCHED_FIFO priority 10", std::chrono::seconds(20))) << launch.output();
   const pid_t pid = only_child(launch.pid());
   ASSERT_GT(pid, 0);

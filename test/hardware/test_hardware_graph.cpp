@@ -300,18 +300,25 @@ void expect_move_to_start(const std::string& output, const std::string& emulator
               s.error_mm, s.error_rad);
 }
 
-void publish_trigger(int domain, const std::string& topic) {
+// Publishes one Trigger once the topic's subscriber is matched; returns when it was
+// published (mono_now), or -1 when nobody subscribed. Creating the participant and
+// discovery come before: they are the test's, not the reaction time being measured.
+double publish_trigger(int domain, const std::string& topic) {
   core::ContextOptions co;
   co.domain_id = domain;
   co.profile_file = OMNI_LOOPBACK_PROFILE;
   co.participant_name = "hw_test_" + topic;
   core::Context ctx(co);
   auto pub = ctx.create_publisher<omni_msgs::msg::Trigger>(core::dds_topic_name("/omni", topic));
-  ASSERT_TRUE(pub->wait_for_subscriptions(1, 10s)) << topic << " has no subscriber";
+  const bool matched = pub->wait_for_subscriptions(1, 10s);
+  EXPECT_TRUE(matched) << topic << " has no subscriber";
+  if (!matched) return -1.0;
   omni_msgs::msg::Trigger t;
   t.seq(1);
+  const double published = mono_now();
   pub->publish(t);
   pub->wait_for_acknowledgments(2000ms);
+  return published;
 }
 }  // namespace
 
@@ -387,8 +394,8 @@ TEST(HardwareGraph, EstopLatchesUntilResetAndSigtermStops) {
   const int domain = next_domain();
   Graph g(dir, emu.port, domain);
   ASSERT_TRUE(wait_until_moving(emu.log, 20s)) << g.bridge->output();
-  const double t_estop = mono_now();
-  publish_trigger(domain, "estop");
+  const double t_estop = publish_trigger(domain, "estop");
+  ASSERT_GT(t_estop, 0.0);
   Line zero;
   ASSERT_TRUE(first_zero_after(emu.log, t_estop, &zero, 3s)) << g.bridge->output();
   EXPECT_LT(zero.mono - t_estop, 0.3);

@@ -110,14 +110,16 @@ int main() {
          "to_yaml shows the fields");
 
   // C API (what rclc / the C typesupport use).
-  omni_msgs__msg__Reference c_ref;
+  // rosidl's C __init sets default values only (none here): primitive fields keep what the
+  // memory held, so the struct is value-initialised first (it was read uninitialised once).
+  omni_msgs__msg__Reference c_ref{};
   expect(omni_msgs__msg__Reference__init(&c_ref), "C init");
   static_assert(sizeof(c_ref.q) / sizeof(c_ref.q[0]) == 3, "C q[3]");
   static_assert(sizeof(c_ref.q_ddot) / sizeof(c_ref.q_ddot[0]) == 3, "C q_ddot[3]");
   c_ref.q[1] = 3.0;
   expect(c_ref.q[1] == 3.0 && c_ref.stamp.sec == 0, "C fields");
   omni_msgs__msg__Reference__fini(&c_ref);
-  omni_msgs__msg__ControllerStatus c_st;
+  omni_msgs__msg__ControllerStatus c_st{};
   expect(omni_msgs__msg__ControllerStatus__init(&c_st), "C ControllerStatus init");
   static_assert(sizeof(c_st.d_hat) / sizeof(c_st.d_hat[0]) == 3, "C d_hat[3]");
   omni_msgs__msg__ControllerStatus__fini(&c_st);
