@@ -105,6 +105,21 @@ std::string scalar(const YAML::Node& n, const std::string& file, const std::stri
   return n.Scalar();
 }
 
+// An integer in [lo, hi] (the whole text), else a failure naming the file, the key and the range.
+long integer_in(const std::string& file, const std::string& key, const std::string& text, long lo, long hi) {
+  const std::string expected = "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not '" + text + "'";
+  long x = 0;
+  try {
+    size_t used = 0;
+    x = std::stol(text, &used);
+    if (used != text.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    fail(file, key, expected);
+  }
+  if (x < lo || x > hi) fail(file, key, expected);
+  return x;
+}
+
 std::vector<std::string> string_list(const YAML::Node& n, const std::string& file, const std::string& key) {
   std::vector<std::string> out;
   if (!n) return out;
@@ -265,15 +280,7 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     const bool repeated = static_cast<bool>(p["repeat"]);
     if (repeated) {
       const std::string key = where + ".repeat";
-      const std::string v = file_resolver.resolve(scalar(p["repeat"], file, key), key);
-      try {
-        size_t used = 0;
-        copies = std::stol(v, &used);
-        if (used != v.size()) throw std::invalid_argument(v);
-      } catch (const std::exception&) {
-        fail(file, key, "expected an integer in [1, 10000], not '" + v + "'");
-      }
-      if (copies < 1 || copies > 10000) fail(file, key, "expected an integer in [1, 10000], not '" + v + "'");
+      copies = integer_in(file, key, file_resolver.resolve(scalar(p["repeat"], file, key), key), 1, 10000);
     }
     for (long copy = 0; copy < copies; ++copy) {
     const Resolver res{file, d.argument_values, repeated ? copy : -1};
@@ -327,33 +334,14 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     }
     if (p["respawn_limit"]) {
       const std::string key = where + ".respawn_limit";
-      try {
-        size_t used = 0;
-        const std::string v = scalar(p["respawn_limit"], file, key);
-        lp.respawn_limit = std::stoi(v, &used);
-        if (used != v.size()) throw std::invalid_argument(v);
-      } catch (const std::exception&) {
-        fail(file, key, "expected an integer in [1, 1000]");
-      }
-      if (lp.respawn_limit < 1 || lp.respawn_limit > 1000) fail(file, key, "expected an integer in [1, 1000]");
+      lp.respawn_limit = static_cast<int>(integer_in(file, key, scalar(p["respawn_limit"], file, key), 1, 1000));
     }
     if (const YAML::Node sch = p["scheduling"]) {
       const std::string sw = where + ".scheduling";
       if (!sch.IsMap()) fail(file, sw, "expected a map {fifo_priority: 1-99, cpus: [CPU, ...]}");
       only_keys(sch, {"fifo_priority", "cpus"}, file, sw);
       auto integer = [&](const YAML::Node& n, const std::string& key, int lo, int hi) {
-        const std::string v = res.resolve(scalar(n, file, key), key);
-        long x = 0;
-        try {
-          size_t used = 0;
-          x = std::stol(v, &used);
-          if (used != v.size()) throw std::invalid_argument(v);
-        } catch (const std::exception&) {
-          fail(file, key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not '" + v + "'");
-        }
-        if (x < lo || x > hi)
-          fail(file, key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not '" + v + "'");
-        return static_cast<int>(x);
+        return static_cast<int>(integer_in(file, key, res.resolve(scalar(n, file, key), key), lo, hi));
       };
       if (sch["fifo_priority"]) lp.fifo_priority = integer(sch["fifo_priority"], sw + ".fifo_priority", 1, 99);
       if (const YAML::Node cpus = sch["cpus"]) {

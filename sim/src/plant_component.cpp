@@ -148,12 +148,9 @@ class PlantSimulator final : public core::Component {
   void wait_for_graph() {
     if (!node_->active()) return;
     const auto now = std::chrono::steady_clock::now();
-    const bool present = graph_present();
-    if (!present) present_since_.reset();
-    else if (!present_since_) present_since_ = now;
     // Lockstep retransmits a lost step; realtime waits for the rest of the graph to match.
     const auto settle = realtime() ? std::chrono::milliseconds(bringup::kRealtimeStartSettle) : std::chrono::milliseconds(0);
-    if ((present && now - *present_since_ >= settle) || now > startup_deadline_) {
+    if (start_gate_.ready(graph_present(), now, settle) || now > startup_deadline_) {
       started_ = true;
       period_start_ = std::chrono::steady_clock::now();
       publish_step();
@@ -371,7 +368,7 @@ class PlantSimulator final : public core::Component {
   sim::PlantState state_;
   long k_ = 0;
   bool started_ = false;
-  std::optional<std::chrono::steady_clock::time_point> present_since_;  // own links matched since
+  bringup::StartGate start_gate_;
   uint64_t generation_ = 0;
   uint64_t retransmissions_ = 0;
   std::chrono::microseconds retransmit_{200000};

@@ -213,10 +213,7 @@ class HardwareBridge final : public core::Component {
   void wait_for_graph() {
     if (!node_->active()) return;
     const auto now = std::chrono::steady_clock::now();
-    const bool present = graph_present();
-    if (!present) present_since_.reset();
-    else if (!present_since_) present_since_ = now;
-    if ((present && now - *present_since_ >= bringup::kRealtimeStartSettle) || now > startup_deadline_) {
+    if (start_gate_.ready(graph_present(), now, bringup::kRealtimeStartSettle) || now > startup_deadline_) {
       if (config_.move.enabled && phase_ == Phase::WaitingForGraph) {
         begin_move_to_start();
         return;
@@ -539,7 +536,7 @@ class HardwareBridge final : public core::Component {
   bool have_command_ = false;
   long last_command_seq_ = -1;
   bool watchdog_tripped_ = false;
-  std::optional<std::chrono::steady_clock::time_point> present_since_;  // own links matched since
+  bringup::StartGate start_gate_;
   uint64_t skipped_ = 0, estops_ = 0, watchdog_stops_ = 0, bad_commands_ = 0, liveliness_stops_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> pose_pub_;
   std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <chrono>
+#include <optional>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -45,6 +46,23 @@ TimingParams load_timing(const params::ParameterSet& p);
 // the same moment. Once its own are there it waits this long more (wall clock) before
 // step 0. (Seen without it: the first one to three control periods were lost.)
 inline constexpr std::chrono::milliseconds kRealtimeStartSettle{300};
+
+// The time owner's gate before step 0: ready once its own links have been matched for
+// `settle` without a break (at once for a settle of 0).
+class StartGate {
+ public:
+  bool ready(bool links_matched, std::chrono::steady_clock::time_point now, std::chrono::nanoseconds settle) {
+    if (!links_matched) {
+      since_.reset();
+      return false;
+    }
+    if (!since_) since_ = now;
+    return now - *since_ >= settle;
+  }
+
+ private:
+  std::optional<std::chrono::steady_clock::time_point> since_;
+};
 
 inline std::chrono::nanoseconds input_deadline(const TimingParams& t, double period_s) { return t.wall(1.5 * period_s); }
 
