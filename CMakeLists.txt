@@ -45,6 +45,9 @@ target_include_directories(omni_algo PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/components/observer/include
   ${CMAKE_CURRENT_SOURCE_DIR}/components/controller/include)
 target_link_libraries(omni_algo PUBLIC Eigen3::Eigen)
+# sqrt without the errno bookkeeping: the norms are never negative, and sqrt is correctly
+# rounded either way (same bits); it lets the projection's sqrt stay one instruction.
+target_compile_options(omni_algo PRIVATE -fno-math-errno)
 
 # --- Parameters (ROS 2 params YAML) and the scenario loader: YAML, no DDS ---
 add_library(omni_params STATIC

@@ -79,3 +79,24 @@ TEST(RobotModel, ClosedFormsAgreeWithAppendix) {
     EXPECT_LT((fd - wheel_to_body_dphi(p, phi)).norm(), 1e-9);
   }
 }
+
+TEST(RobotModel, SinCosGivesTheBitsOfSinAndCos) {
+  // rotate() and the trajectories take sin and cos from one sin_cos call; it must not change
+  // a single bit of any result. Called through volatile pointers, so the compiler cannot
+  // merge these reference calls into a sincos of its own.
+  double (*volatile ref_sin)(double) = static_cast<double (*)(double)>(std::sin);
+  double (*volatile ref_cos)(double) = static_cast<double (*)(double)>(std::cos);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> wide(-1e5, 1e5), narrow(-7.0, 7.0), tiny(-1e-6, 1e-6);
+  long mismatches = 0;
+  for (int i = 0; i < 300000; ++i) {
+    const double x = i % 3 == 0 ? wide(rng) : i % 3 == 1 ? narrow(rng) : tiny(rng);
+    double s, c;
+    sin_cos(x, s, c);
+    if (s != ref_sin(x) || c != ref_cos(x)) ++mismatches;
+  }
+  EXPECT_EQ(mismatches, 0);
+  double s, c;
+  sin_cos(std::nan(""), s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}

@@ -75,7 +75,9 @@ TEST(StudyPlant, OffsetPayloadCouplesTranslationAndRotation) {
   p.friction.viscous.setZero();
   p.payload.mass = 5.0;
   p.payload.offset_x = 0.15;
-  const sim::TorquePlant plant(p), bare(sim::TorquePlantParams{model::RobotParams{}, p.friction});
+  sim::TorquePlantParams bare_params;
+  bare_params.friction = p.friction;  // the same robot without the payload
+  const sim::TorquePlant plant(p), bare(bare_params);
   // A torque that spins the bare robot in place (pure phi_ddot) also pushes the loaded one
   // sideways: the payload sits off the centre.
   const Vec3 spin = model::inertia_matrix(p.robot) * model::body_to_wheel(p.robot, 0.0) * Vec3(0, 0, 1.0);

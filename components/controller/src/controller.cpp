@@ -58,21 +58,25 @@ inline double exp_kernel(double x) {
   constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding it rounds to an integer
   const double kd = (x * kLog2e + kRound) - kRound;
   const double r = (x - kd * kLn2Hi) - kd * kLn2Lo;
-  // exp(r) = sum r^n / n!, n <= 13: truncation error < 4e-18 for |r| <= ln2 / 2.
-  double p = 1.0 / 6227020800.0;
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
+  // exp(r) = sum r^n / n!, n <= 13: truncation error < 4e-18 for |r| <= ln2 / 2. Evaluated
+  // by Estrin's scheme (pairs, then powers r^2, r^4, r^8): a dependency chain of 9 operations
+  // instead of Horner's 26, so the vector units are not waiting on latency. The leading 1 is
+  // added last, so the rounding of the tail (|tail| < 0.42) costs well under an ulp of the sum.
+  const double r2 = r * r;
+  const double r4 = r2 * r2;
+  const double r8 = r4 * r4;
+  const double q1 = 0.5 + r * (1.0 / 6.0);
+  const double q2 = 1.0 / 24.0 + r * (1.0 / 120.0);
+  const double q3 = 1.0 / 720.0 + r * (1.0 / 5040.0);
+  const double q4 = 1.0 / 40320.0 + r * (1.0 / 362880.0);
+  const double q5 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0);
+  const double q6 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0);
+  const double u0 = r + r2 * q1;  // r + r^2/2 + r^3/6
+  const double u1 = q2 + r2 * q3;
+  const double u2 = q4 + r2 * q5;
+  const double v0 = u0 + r4 * u1;
+  const double v1 = u2 + r4 * q6;
+  const double p = 1.0 + (v0 + r8 * v1);
   // 2^k from its bits: k in [-1022, 0] here. (The integer is formed from kd's own bits:
   // kd + kRound holds k in its low mantissa bits.)
   double shifted = kd + kRound;
@@ -98,17 +102,27 @@ inline double exp_kernel(double x) {
 #else
 #define OMNI_EXP_LANES_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
-template <int kLanes>
-OMNI_EXP_LANES_CLONES void exp_lanes(const double* __restrict x, double* __restrict out) {
-  for (int j = 0; j < kLanes; ++j) out[j] = exp_kernel(x[j]);
-}
-
 // Exponent of a Gaussian neuron, -0.5 ((s - c) / sigma)^2, clamped where exp underflows.
 inline double gaussian_exponent(double s, double centre, double inverse_width) {
   const double z = (s - centre) * inverse_width;
   const double x = -0.5 * z * z;
   return x < -708.0 ? -708.0 : x;  // exp(-708) ~ 3e-308 stands in for the underflow; NaN stays NaN
 }
+
+// psi_i(s_i) of the three networks (Eq. 22's activations; network i's neuron j at lane
+// i * kStride + j): exponents and exponentials in one vectorised pass.
+template <int kStride>
+OMNI_EXP_LANES_CLONES void gaussian_lanes(const double* __restrict s, const double* __restrict centre,
+                                          const double* __restrict inverse_width, double* __restrict out) {
+  for (int i = 0; i < 3; ++i) {
+    const double s_i = s[i];
+    for (int j = 0; j < kStride; ++j) {
+      const int lane = i * kStride + j;
+      out[lane] = exp_kernel(gaussian_exponent(s_i, centre[lane], inverse_width[lane]));
+    }
+  }
+}
+
 }  // namespace
 
 double exp_non_positive(double x) { return exp_kernel(x < -708.0 ? -708.0 : x); }
@@ -132,21 +146,45 @@ Controller::Controller(const ControllerParams& p)
   }
 }
 
-double update_weights(std::array<double, kMaxNeurons>& w, int neurons, const double* psi, double s, double eta, double mu,
-                    double dt, bool projection) {
+namespace {
+// Eq. 24 discretised (see the header). kNeurons > 0 fixes the count at compile time so that
+// the loops unroll (the paper's 7 neurons); 0 reads it at run time. Same operations in the
+// same order either way, so the same bits.
+template <int kNeurons>
+inline double update_weights_n(std::array<double, kMaxNeurons>& w, int neurons, const double* psi, double s,
+                               double eta, double mu, double dt, bool projection) {
+  const int n = kNeurons > 0 ? kNeurons : neurons;
   double norm2 = 0.0;
   const double k = dt * eta * s;  // Euler step of w_dot = eta s psi (Eq. 24, inner case)
-  for (int j = 0; j < neurons; ++j) {
+#pragma GCC unroll 16
+  for (int j = 0; j < n; ++j) {
     w[j] += k * psi[j];
     norm2 += w[j] * w[j];
   }
   if (projection && norm2 > mu * mu) {
     // Outside the ball W = {w : ||w|| <= mu}: bring w back radially onto its boundary.
     const double scale = mu / std::sqrt(norm2);
-    for (int j = 0; j < neurons; ++j) w[j] *= scale;
+#pragma GCC unroll 16
+    for (int j = 0; j < n; ++j) w[j] *= scale;
     return mu;
   }
   return std::sqrt(norm2);
+}
+
+// d_hat_i = w_i^T psi_i (Eq. 22), summed in neuron order.
+template <int kNeurons>
+inline double network_output_n(const std::array<double, kMaxNeurons>& w, int neurons, const double* psi) {
+  const int n = kNeurons > 0 ? kNeurons : neurons;
+  double d = 0.0;
+#pragma GCC unroll 16
+  for (int j = 0; j < n; ++j) d += w[j] * psi[j];
+  return d;
+}
+}  // namespace
+
+double update_weights(std::array<double, kMaxNeurons>& w, int neurons, const double* psi, double s, double eta, double mu,
+                    double dt, bool projection) {
+  return update_weights_n<0>(w, neurons, psi, s, eta, mu, dt, projection);
 }
 
 Vec3 torque_to_speed(const TorqueToSpeedParams& p, Vec3& filter_state, const Vec3& torque, double dt) {
@@ -211,17 +249,14 @@ void compute(const Controller& c, ControllerState& state, const trajectory::Refe
   std::array<double, 3 * kMaxNeurons> psi;
   const int stride = c.lane_stride;
   if (p.kind == ControllerKind::Intelligent) {
-    std::array<double, 3 * kMaxNeurons> exponent;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < stride; ++j)
-        exponent[i * stride + j] = gaussian_exponent(out.combined_error(i), c.lane_centre[i * stride + j],
-                                                     c.lane_inverse_width[i * stride + j]);
-    if (stride == 8) exp_lanes<24>(exponent.data(), psi.data());
-    else exp_lanes<3 * kMaxNeurons>(exponent.data(), psi.data());
+    const double* s = out.combined_error.data();
+    if (stride == 8) gaussian_lanes<8>(s, c.lane_centre.data(), c.lane_inverse_width.data(), psi.data());
+    else gaussian_lanes<kMaxNeurons>(s, c.lane_centre.data(), c.lane_inverse_width.data(), psi.data());
     for (int i = 0; i < 3; ++i) {
-      double d = 0.0;
-      for (int j = 0; j < c.networks[i].neurons; ++j) d += state.weights[i][j] * psi[i * stride + j];  // Eq. 22
-      out.d_hat(i) = d;
+      const int n = c.networks[i].neurons;
+      const double* psi_i = psi.data() + i * stride;
+      out.d_hat(i) = n == 7 ? network_output_n<7>(state.weights[i], n, psi_i)
+                            : network_output_n<0>(state.weights[i], n, psi_i);  // Eq. 22
     }
   }
 
@@ -246,13 +281,17 @@ void compute(const Controller& c, ControllerState& state, const trajectory::Refe
   }
   const Vec3 v = -f - out.d_hat + ref.q_ddot - 2.0 * p.lambda.cwiseProduct(out.error_dot) -
                  p.lambda.cwiseProduct(p.lambda).cwiseProduct(out.error);
-  out.torque = c.torque_map * model::rotate(-est.q(2), v);  // Eq. 18: M_hat T_r^-1 v
+  out.torque = c.torque_map * model::rotate_sincos(-est.q(2), v);  // Eq. 18: M_hat T_r^-1 v
 
   if (p.kind == ControllerKind::Intelligent) {
     for (int i = 0; i < 3; ++i) {
       const int n = c.networks[i].neurons;
-      out.weight_norm(i) = update_weights(state.weights[i], n, psi.data() + i * stride, out.combined_error(i),
-                                          p.eta(i), p.weight_bound(i), dt, p.projection);  // Eq. 24
+      const double* psi_i = psi.data() + i * stride;
+      const double s_i = out.combined_error(i);
+      out.weight_norm(i) =
+          n == 7 ? update_weights_n<7>(state.weights[i], n, psi_i, s_i, p.eta(i), p.weight_bound(i), dt, p.projection)
+                 : update_weights_n<0>(state.weights[i], n, psi_i, s_i, p.eta(i), p.weight_bound(i), dt,
+                                       p.projection);  // Eq. 24
     }
   }
   out.torque = out.torque.cwiseMax(-p.torque_limit).cwiseMin(p.torque_limit);  // safety bound
