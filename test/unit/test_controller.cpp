@@ -195,3 +195,36 @@ TEST(ControllerFault, HugeErrorsFaultAndTorqueIsBounded) {
   est.q(0) = 1e9;  // beyond combined_error_limit
   EXPECT_TRUE(step(c, cs2, ref, est, 0.1).fault);
 }
+
+TEST(FastSinCos, WithinAnUlpOfTheCLibrary) {
+  // The law's rotation takes sin and cos from sin_cos_fast: within about an ulp of glibc's
+  // (correctly rounded in practice) everywhere, reduced or handed over.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> wide(-2e5, 2e5), narrow(-8.0, 8.0), tiny(-1e-5, 1e-5);
+  double worst = 0.0;
+  for (int i = 0; i < 600000; ++i) {
+    const double x = i % 3 == 0 ? wide(rng) : i % 3 == 1 ? narrow(rng) : tiny(rng);
+    double s, c;
+    sin_cos_fast(x, s, c);
+    const double rs = std::sin(x), rc = std::cos(x);
+    // relative to the value, but no finer than an ulp of 1/4 (absolute 2^-55 near the zeros)
+    worst = std::max(worst, std::fabs(s - rs) / std::max(std::fabs(rs), 0.25));
+    worst = std::max(worst, std::fabs(c - rc) / std::max(std::fabs(rc), 0.25));
+  }
+  EXPECT_LT(worst, 3.4e-16);  // about an ulp (2.3e-16 seen)
+  // Near multiples of pi/2 (where the reduction cancels) and at the quadrant edges.
+  for (int k = -40000; k <= 40000; k += 7) {
+    for (double d : {-1e-9, 0.0, 1e-9}) {
+      const double x = k * (M_PI / 4) + d;
+      double s, c;
+      sin_cos_fast(x, s, c);
+      EXPECT_NEAR(s, std::sin(x), 3e-16) << x;
+      EXPECT_NEAR(c, std::cos(x), 3e-16) << x;
+    }
+  }
+  double s, c;
+  sin_cos_fast(std::nan(""), s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+  sin_cos_fast(INFINITY, s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}

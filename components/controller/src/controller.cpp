@@ -127,6 +127,49 @@ OMNI_EXP_LANES_CLONES void gaussian_lanes(const double* __restrict s, const doub
 
 double exp_non_positive(double x) { return exp_kernel(x < -708.0 ? -708.0 : x); }
 
+void sin_cos_fast(double x, double& s, double& c) {
+  if (!(std::fabs(x) <= 1e5)) {  // large, inf or NaN: the C library (NaN stays NaN)
+    model::sin_cos(x, s, c);
+    return;
+  }
+  // x = n pi/2 + y, |y| <= pi/4: pi/2 = P1 + P2 + P2t, P1 and P2 of 33 bits each (so n P1 and
+  // n P2 are exact for |n| < 2^20), P2t the rest (fdlibm's e_rem_pio2.c constants).
+  constexpr double kInvPio2 = 6.36619772367581382433e-01;
+  constexpr double kP1 = 1.57079632673412561417e+00;
+  constexpr double kP2 = 6.07710050630396597660e-11;
+  constexpr double kP2t = 2.02226624879595063154e-21;
+  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52
+  const double shifted = x * kInvPio2 + kRound;
+  const double fn = shifted - kRound;
+  const double y = ((x - fn * kP1) - fn * kP2) - fn * kP2t;
+  uint64_t bits;
+  std::memcpy(&bits, &shifted, sizeof bits);
+  const unsigned quadrant = static_cast<unsigned>(bits & 3);  // n mod 4
+  // fdlibm's k_sin.c / k_cos.c polynomials on [-pi/4, pi/4] (errors below 2^-58).
+  const double z = y * y;
+  const double v = z * y;
+  const double sr = 8.33333333332248946124e-03 +
+                    z * (-1.98412698298579493134e-04 +
+                         z * (2.75573137070700676789e-06 +
+                              z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)));
+  const double sin_y = y + v * (-1.66666666666666324348e-01 + z * sr);
+  const double cr =
+      z * (4.16666666666666019037e-02 +
+           z * (-1.38888888888741095749e-03 +
+                z * (2.48015872894767294178e-05 +
+                     z * (-2.75573143513906633035e-07 +
+                          z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  const double hz = 0.5 * z;
+  const double w = 1.0 - hz;
+  const double cos_y = w + (((1.0 - w) - hz) + z * cr);
+  switch (quadrant) {
+    case 0: s = sin_y; c = cos_y; break;
+    case 1: s = cos_y; c = -sin_y; break;
+    case 2: s = -sin_y; c = -cos_y; break;
+    default: s = -cos_y; c = sin_y; break;
+  }
+}
+
 void activations(const RbfNetwork& net, double s, std::array<double, kMaxNeurons>& out) {
   for (int j = 0; j < net.neurons; ++j) out[j] = exp_kernel(gaussian_exponent(s, net.centre[j], net.inverse_width[j]));
 }
@@ -281,7 +324,10 @@ void compute(const Controller& c, ControllerState& state, const trajectory::Refe
   }
   const Vec3 v = -f - out.d_hat + ref.q_ddot - 2.0 * p.lambda.cwiseProduct(out.error_dot) -
                  p.lambda.cwiseProduct(p.lambda).cwiseProduct(out.error);
-  out.torque = c.torque_map * model::rotate_sincos(-est.q(2), v);  // Eq. 18: M_hat T_r^-1 v
+  double sin_phi, cos_phi;
+  sin_cos_fast(-est.q(2), sin_phi, cos_phi);
+  const Vec3 v_body(cos_phi * v(0) - sin_phi * v(1), sin_phi * v(0) + cos_phi * v(1), v(2));  // R(-phi) v
+  out.torque = c.torque_map * v_body;  // Eq. 18: M_hat T_r^-1 v
 
   if (p.kind == ControllerKind::Intelligent) {
     for (int i = 0; i < 3; ++i) {

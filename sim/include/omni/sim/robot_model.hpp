@@ -43,7 +43,7 @@ Vec3 drift_term(const RobotParams& p, double phi, const Vec3& q_dot);
 // Hot loops use these closed forms; tests check them against the appendix's formulas.
 // sin and cos of one angle in one call: glibc's sincos gives the same bits as sin and cos
 // (checked in test_robot_model.cpp). GCC merges sin(x) and cos(x) into it by itself in some
-// places (the plant) but not in others (the controller's step, where it saves ~10 ns).
+// places (the plant) but not in others.
 inline void sin_cos(double x, double& s, double& c) {
 #if defined(__GLIBC__)
   ::sincos(x, &s, &c);
@@ -55,12 +55,6 @@ inline void sin_cos(double x, double& s, double& c) {
 
 inline Vec3 rotate(double phi, const Vec3& v) {
   const double s = std::sin(phi), c = std::cos(phi);
-  return Vec3(c * v(0) - s * v(1), s * v(0) + c * v(1), v(2));
-}
-// The same rotation by explicit sin_cos (same bits).
-inline Vec3 rotate_sincos(double phi, const Vec3& v) {
-  double s, c;
-  sin_cos(phi, s, c);
   return Vec3(c * v(0) - s * v(1), s * v(0) + c * v(1), v(2));
 }
 inline Vec3 drift_term_fast(const Vec3& q_dot) {

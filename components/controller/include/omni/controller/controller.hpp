@@ -73,6 +73,13 @@ RbfNetwork make_network(const RbfShape& shape, double gamma);
 // spends most of its time in 21 exponentials; this halves it (see README, performance).
 double exp_non_positive(double x);
 
+// sin(x) and cos(x) for the law's rotation R(-phi) (Eq. 18), within an ulp of the correctly
+// rounded values (tested against std::sin/cos): Cody-Waite reduction by pi/2 in three parts
+// (exact products for |x| < 2^19 pi/2) and fdlibm's kernel polynomials on [-pi/4, pi/4].
+// Beyond |x| = 1e5, and for inf or NaN, it hands over to the C library. About twice as fast
+// as glibc's sincos, which takes some 15 ns of the step.
+void sin_cos_fast(double x, double& s, double& c);
+
 // Activations psi(s) into out[0..neurons).
 void activations(const RbfNetwork& net, double s, std::array<double, kMaxNeurons>& out);
 
