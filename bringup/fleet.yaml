@@ -2,23 +2,35 @@
 # plant simulator, observer, controller), its own clock (/robot_<i>/clock, so the lockstep
 # simulators never mix their ticks) and its own circle, offset by 1.5 m along x per robot
 # (the paper's circle, r = 0.5 m, so neighbours keep 0.5 m apart).
-#   omni launch bringup/fleet.yaml --arg robots=10 --log-dir out     # out/robot_<i>.log
+#   omni launch bringup/fleet.yaml --arg robots=10 --log-dir out                # out/robot_<i>.log
+#   omni launch bringup/fleet.yaml --arg robots=100 --arg processes=2 ...       # 50 robots per process
+# Layout (processes = K): the robots are dealt out in blocks over K container processes
+# fleet_0 .. fleet_<K-1> (robots 0..N/K-1 in fleet_0, ...). Inside a process, a robot's four
+# components talk intra-process and robots need no DDS discovery among themselves; only the
+# K participants discover each other. processes=1: every robot in one container;
+# processes=$(arg robots) (one process per robot, each its own participant) is the layout
+# before containers held several namespaces.
 arguments:
   robots: {default: "10", description: how many robots}
+  processes: {default: "1", description: "container processes the robots are spread over (1 .. robots)"}
   controller: {default: intelligent, choices: [intelligent, conventional], description: every robot's controller}
   params: {default: ../config/paper_scenario.yaml, description: scenario parameter file}
   time_mode: {default: lockstep, choices: [lockstep, realtime], description: lockstep or the wall clock}
   duration: {default: "60", description: seconds of robot time}
 processes:
-  - name: robot_$(index)
-    repeat: $(arg robots)
+  - name: fleet_$(index)
+    repeat: $(arg processes)
     type: container
-    namespace: /robot_$(index)
     parameters: [$(arg params)]
     overrides: ["controller.type=$(arg controller)", "plant.clock_topic=clock", "trajectory.clock_topic=clock",
-                "trajectory.circle.center=[$(index 1.5), 0.0]", "*.time_mode=$(arg time_mode)", "*.duration=$(arg duration)"]
+                "*.time_mode=$(arg time_mode)", "*.duration=$(arg duration)"]
     components:
-      - plugin: trajectory
-      - plugin: plant
-      - plugin: observer
-      - plugin: controller
+      - repeat: $(arg robots)
+        spread: blocks
+        namespace: /robot_$(index)
+        overrides: ["trajectory.circle.center=[$(index 1.5), 0.0]"]
+        components:
+          - plugin: trajectory
+          - plugin: plant
+          - plugin: observer
+          - plugin: controller

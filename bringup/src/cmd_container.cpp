@@ -10,12 +10,16 @@ namespace omni::cli {
 namespace {
 
 constexpr const char* kContainerHelp =
-    "usage: omni container --component PLUGIN[:NODE] [--component ...] --params FILE [--params FILE2 ...]\n"
-    "                      [--ns /omni] [--name NAME] [--set node.key=value ...] [--log-dir DIR]\n"
+    "usage: omni container --component PLUGIN[:NODE][@NAMESPACE] [--component ...] --params FILE [--params FILE2 ...]\n"
+    "                      [--ns /omni] [--name NAME] [--set [/NAMESPACE/]node.key=value ...] [--log-dir DIR]\n"
     "                      [--profile FASTDDS.xml] [--resume]\n\n"
     "Loads components into one process (one DDS participant; co-located components talk\n"
     "without serialisation), configures and activates them, and runs until they finish or\n"
-    "SIGINT/SIGTERM. Components: %s\n";
+    "SIGINT/SIGTERM. A component runs in --ns unless it names its own namespace\n"
+    "(--component controller@/robot_3): one container can hold several robots, each in its\n"
+    "namespace. --set node.key=value sets that node's key in every namespace, *.key=value\n"
+    "every node's; prefixed with a namespace (/robot_3/trajectory.circle.center=[4.5,0],\n"
+    "/robot_3/*.duration=30) only in that namespace. Components: %s\n";
 
 constexpr const char* kRunHelp =
     "usage: omni run PLUGIN [--node NODE] --params FILE [...] [--ns /omni] [--set node.key=value ...]\n"
@@ -69,8 +73,14 @@ int container(const std::vector<std::string>& argv) {
   if (args.flag("help")) { std::printf(kContainerHelp, known_components().c_str()); return kExitOk; }
   core::ContainerOptions o = common_options(args);
   for (const auto& c : args.values("component")) {
-    const auto colon = c.find(':');
-    o.components.push_back({c.substr(0, colon), colon == std::string::npos ? "" : c.substr(colon + 1)});
+    // PLUGIN[:NODE][@NAMESPACE]
+    const auto at = c.find('@');
+    const std::string what = c.substr(0, at);
+    const std::string ns = at == std::string::npos ? "" : c.substr(at + 1);
+    if (at != std::string::npos && ns.empty())
+      args.usage_error("--component " + c + ": expected PLUGIN[:NODE][@NAMESPACE], the namespace is empty");
+    const auto colon = what.find(':');
+    o.components.push_back({what.substr(0, colon), colon == std::string::npos ? "" : what.substr(colon + 1), ns});
   }
   args.finish();
   if (o.components.empty()) args.usage_error("at least one --component is required");
@@ -85,7 +95,7 @@ int run(const std::vector<std::string>& argv) {
   const auto pos = args.positionals();
   args.finish();
   if (pos.size() != 1) args.usage_error("expected exactly one component name");
-  o.components.push_back({pos[0], node});
+  o.components.push_back({pos[0], node, ""});
   if (o.name == "omni_container") o.name = "omni_" + pos[0];
   return run_checked(args, o);
 }

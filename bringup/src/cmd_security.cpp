@@ -376,7 +376,7 @@ int create_enclave_cmd(Args& args) {
     bringup::check_launch(d);
     for (const auto& p : d.processes) {
       Grant g;
-      for (const auto& c : p.options.components) add_component(g, c.plugin, p.options.ns, c.node_name);
+      for (const auto& c : p.options.components) add_component(g, c.plugin, core::component_namespace(p.options, c), c.node_name);
       create_enclave(pos[0], bringup::process_enclave(p), g, days);
     }
     Grant rec;  // omni launch --record: may subscribe to every topic (of any launch), publish none

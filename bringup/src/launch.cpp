@@ -1,5 +1,6 @@
 #include "omni/bringup/launch.hpp"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <sched.h>
@@ -9,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <climits>
@@ -155,6 +157,105 @@ std::string host_list(const std::map<std::string, LaunchHost>& hosts) {
   return list.empty() ? std::string("none: the file has no 'hosts:'") : list;
 }
 
+// A namespace must be a valid absolute ROS namespace ("/robot_3").
+void check_namespace(const std::string& file, const std::string& key, const std::string& ns) {
+  try {
+    core::dds_topic_name(ns, "x");
+  } catch (const std::invalid_argument& e) {
+    fail(file, key, "'" + ns + "' is not a valid ROS namespace (" + e.what() + ")");
+  }
+}
+
+// One entry of a container's `components:` list, added to `out`: a component
+//   {plugin: NAME, node: NAME, namespace: /ns, overrides: ["key=value"], repeat: N, spread: S}
+// or a group of components sharing a namespace (a robot)
+//   {components: [{plugin: ...}, ...], namespace: /ns, overrides: ["node.key=value", "*.key=value"],
+//    repeat: N, spread: S}
+// repeat: N makes N copies, numbered by $(index) (inside the entry, $(index) is the entry's copy,
+// not the process's). spread: blocks | round_robin deals the N copies out over the copies of a
+// process with repeat: K (blocks: copy p gets [p N / K, (p + 1) N / K); round_robin: i with
+// i mod K = p) instead of giving each process all N. An entry's overrides hold only in its
+// namespace (they become "/ns/node.key=value").
+void add_container_entry(const std::string& file, const std::map<std::string, std::string>& args, const YAML::Node& e,
+                         const std::string& cw, long process_copy, long process_copies, core::ContainerOptions& out) {
+  if (!e.IsMap()) fail(file, cw, "expected {plugin: NAME, node: NAME, namespace: /NS} or a group {components: [...], namespace: /NS}");
+  only_keys(e, {"plugin", "node", "namespace", "overrides", "repeat", "spread", "components"}, file, cw);
+  const bool group = static_cast<bool>(e["components"]);
+  if (group && (e["plugin"] || e["node"]))
+    fail(file, cw + ".plugin", "a group lists 'components'; 'plugin' and 'node' belong to its components");
+  if (!group && !e["plugin"]) fail(file, cw + ".plugin", "missing");
+  long copies = 1;
+  const bool repeated = static_cast<bool>(e["repeat"]);
+  const Resolver outer{file, args, process_copy};
+  if (repeated) {
+    const std::string key = cw + ".repeat";
+    copies = integer_in(file, key, outer.resolve(scalar(e["repeat"], file, key), key), 1, 100000);
+  }
+  enum class Spread { All, Blocks, RoundRobin } spread = Spread::All;
+  if (e["spread"]) {
+    const std::string key = cw + ".spread";
+    const std::string sv = outer.resolve(scalar(e["spread"], file, key), key);
+    if (sv == "blocks") spread = Spread::Blocks;
+    else if (sv == "round_robin") spread = Spread::RoundRobin;
+    else fail(file, key, "'" + sv + "' is not blocks|round_robin");
+    if (!repeated) fail(file, key, "spread: deals out the copies of repeat:, and this entry has no repeat:");
+  }
+  const long k = std::max(1L, process_copies), p = std::max(0L, process_copy);
+  for (long i = 0; i < copies; ++i) {
+    if (spread == Spread::Blocks && !(i >= p * copies / k && i < (p + 1) * copies / k)) continue;
+    if (spread == Spread::RoundRobin && i % k != p) continue;
+    const Resolver res{file, args, repeated ? i : process_copy};
+    std::string ns;
+    if (e["namespace"]) {
+      ns = res.resolve(scalar(e["namespace"], file, cw + ".namespace"), cw + ".namespace");
+      check_namespace(file, cw + ".namespace", ns);
+    }
+    const std::string& scope = ns.empty() ? out.ns : ns;
+    std::vector<core::ComponentSpec> specs;
+    if (group) {
+      const YAML::Node comps = e["components"];
+      if (!comps.IsSequence() || comps.size() == 0) fail(file, cw + ".components", "expected a non-empty list");
+      for (size_t j = 0; j < comps.size(); ++j) {
+        const std::string w = cw + ".components[" + std::to_string(j) + "]";
+        if (!comps[j].IsMap()) fail(file, w, "expected {plugin: NAME, node: NAME}");
+        only_keys(comps[j], {"plugin", "node"}, file, w);
+        if (!comps[j]["plugin"]) fail(file, w + ".plugin", "missing");
+        core::ComponentSpec spec;
+        spec.plugin = res.resolve(scalar(comps[j]["plugin"], file, w + ".plugin"), w + ".plugin");
+        if (comps[j]["node"]) spec.node_name = res.resolve(scalar(comps[j]["node"], file, w + ".node"), w + ".node");
+        specs.push_back(spec);
+      }
+    } else {
+      core::ComponentSpec spec;
+      spec.plugin = res.resolve(scalar(e["plugin"], file, cw + ".plugin"), cw + ".plugin");
+      if (e["node"]) spec.node_name = res.resolve(scalar(e["node"], file, cw + ".node"), cw + ".node");
+      specs.push_back(spec);
+    }
+    for (auto& spec : specs) {
+      spec.ns = ns;
+      out.components.push_back(spec);
+    }
+    for (const auto& o : string_list(e["overrides"], file, cw + ".overrides")) {
+      const std::string v = res.resolve(o, cw + ".overrides");
+      const auto eq = v.find('=');
+      if (group) {  // node.key=value or *.key=value, in this group's namespace
+        const auto dot = v.find('.');
+        if (v.empty() || v[0] == '/' || dot == std::string::npos || eq == std::string::npos || eq < dot)
+          fail(file, cw + ".overrides", "'" + v + "': a group's override is node.key=value or *.key=value (it holds in the group's namespace)");
+        out.overrides.push_back(scope + "/" + v);
+      } else {  // key=value for this component
+        if (v.empty() || eq == std::string::npos || eq == 0)
+          fail(file, cw + ".overrides", "'" + v + "': a component's override is key=value (it holds for this component only)");
+        const auto* info = core::find_component(specs.front().plugin);
+        const std::string node = !specs.front().node_name.empty() ? specs.front().node_name
+                                 : info != nullptr                 ? info->default_node_name
+                                                                   : specs.front().plugin;
+        out.overrides.push_back(scope + "/" + node + "." + v);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 std::string netns_path(const std::string& netns) {
@@ -294,7 +395,10 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     if (type != "container" && type != "component") fail(file, where + ".type", "'" + type + "' is not container|component");
     lp.container = type == "container";
     lp.options.name = lp.name;
-    if (p["namespace"]) lp.options.ns = res.resolve(scalar(p["namespace"], file, where + ".namespace"), where + ".namespace");
+    if (p["namespace"]) {
+      lp.options.ns = res.resolve(scalar(p["namespace"], file, where + ".namespace"), where + ".namespace");
+      check_namespace(file, where + ".namespace", lp.options.ns);
+    }
     for (const auto& f : string_list(p["parameters"], file, where + ".parameters"))
       lp.options.param_files.push_back(res.path(f, where + ".parameters"));
     if (lp.options.param_files.empty()) fail(file, where + ".parameters", "at least one parameter file is required");
@@ -362,16 +466,13 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
       if (p["plugin"] || p["node"]) fail(file, where + ".plugin", "a container lists 'components'; 'plugin' is for type: component");
       const YAML::Node comps = p["components"];
       if (!comps || !comps.IsSequence() || comps.size() == 0) fail(file, where + ".components", "expected a non-empty list");
-      for (size_t j = 0; j < comps.size(); ++j) {
-        const std::string cw = where + ".components[" + std::to_string(j) + "]";
-        if (!comps[j].IsMap()) fail(file, cw, "expected {plugin: NAME, node: NAME}");
-        only_keys(comps[j], {"plugin", "node"}, file, cw);
-        if (!comps[j]["plugin"]) fail(file, cw + ".plugin", "missing");
-        core::ComponentSpec spec;
-        spec.plugin = res.resolve(scalar(comps[j]["plugin"], file, cw + ".plugin"), cw + ".plugin");
-        if (comps[j]["node"]) spec.node_name = res.resolve(scalar(comps[j]["node"], file, cw + ".node"), cw + ".node");
-        lp.options.components.push_back(spec);
-      }
+      for (size_t j = 0; j < comps.size(); ++j)
+        add_container_entry(file, d.argument_values, comps[j], where + ".components[" + std::to_string(j) + "]",
+                            repeated ? copy : -1, copies, lp.options);
+      if (lp.options.components.empty())
+        fail(file, where + ".repeat", "copy " + std::to_string(copy) + " of " + std::to_string(copies) +
+             " gets no components: an entry with spread: has fewer copies than this process has (repeat: " +
+             std::to_string(copies) + "); allowed: at most as many processes as copies");
     } else {
       if (p["components"]) fail(file, where + ".components", "a component process names one 'plugin'");
       if (!p["plugin"]) fail(file, where + ".plugin", "missing");
@@ -399,7 +500,8 @@ void check_launch(const LaunchDescription& d) {
     for (const auto& c : p.options.components) {
       const auto* info = core::find_component(c.plugin);
       const std::string node = c.node_name.empty() ? info->default_node_name : c.node_name;
-      const std::string fq = (p.options.ns == "/" ? "" : p.options.ns) + "/" + node;
+      const std::string& ns = core::component_namespace(p.options, c);
+      const std::string fq = (ns == "/" ? "" : ns) + "/" + node;
       if (!fq_names.insert(fq).second)
         throw LaunchError(d.file + ": process '" + p.name + "': node " + fq + " is already started by another process");
     }
@@ -426,7 +528,8 @@ std::string process_enclave(const LaunchProcess& p) {
     const auto* info = core::find_component(c.plugin);
     nodes.push_back(!c.node_name.empty() || info == nullptr ? c.node_name : info->default_node_name);
   }
-  return core::security::default_enclave(p.options.ns, p.name, nodes);
+  return core::security::default_enclave(
+      nodes.size() == 1 ? core::component_namespace(p.options, p.options.components.front()) : p.options.ns, p.name, nodes);
 }
 
 namespace {
@@ -463,7 +566,7 @@ std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOpt
   for (const auto& s : p.options.overrides) { cmd.push_back("--set"); cmd.push_back(s); }
   for (const auto& c : p.options.components) {
     cmd.push_back("--component");
-    cmd.push_back(c.node_name.empty() ? c.plugin : c.plugin + ":" + c.node_name);
+    cmd.push_back((c.node_name.empty() ? c.plugin : c.plugin + ":" + c.node_name) + (c.ns.empty() ? "" : "@" + c.ns));
   }
   if (!o.log_dir.empty()) { cmd.push_back("--log-dir"); cmd.push_back(o.log_dir); }
   if (!o.profile_file.empty()) { cmd.push_back("--profile"); cmd.push_back(o.profile_file); }
@@ -488,8 +591,22 @@ std::string describe_status(int status) {
   return "ended";
 }
 
+// The launcher has only its main thread (fork without exec is safe only then: a child
+// would inherit a lock some other thread held).
+bool single_threaded() {
+  DIR* tasks = ::opendir("/proc/self/task");
+  if (tasks == nullptr) return false;
+  int n = 0;
+  while (const dirent* e = ::readdir(tasks))
+    if (e->d_name[0] != '.') ++n;
+  ::closedir(tasks);
+  return n == 1;
+}
+
 pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& original_mask, bool respawned = false) {
   const auto cmd = process_command(p, o, respawned);
+  const bool in_process = o.run_in_child && single_threaded();
+  std::fflush(nullptr);  // nothing buffered is written twice, by the launcher and by its child
   pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) {
@@ -516,6 +633,12 @@ pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& orig
                      std::strerror(errno));
     }
     if (p.fifo_priority > 0) ::setenv("OMNI_SCHED_FIFO_PRIORITY", std::to_string(p.fifo_priority).c_str(), 1);
+    if (in_process) {
+      // The same command, already loaded: run it here and exit as its process would
+      // (static destructors and stdio flushed by exit()).
+      const int status = o.run_in_child(std::vector<std::string>(cmd.begin() + 1, cmd.end()));
+      std::exit(status);
+    }
     std::vector<char*> argv;
     for (const auto& a : cmd) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -535,7 +658,8 @@ pid_t start_recorder(const LaunchDescription& d, const LaunchOptions& o, const s
                      size_t& readers) {
   std::vector<std::string> cmd = {o.self_exe, "record", o.record, "--quiet"};
   std::set<std::string> namespaces;
-  for (const auto& p : d.processes) namespaces.insert(p.options.ns);
+  for (const auto& p : d.processes)
+    for (const auto& c : p.options.components) namespaces.insert(core::component_namespace(p.options, c));
   for (const auto& ns : namespaces) { cmd.push_back("--ns"); cmd.push_back(ns); }
   if (!o.profile_file.empty()) { cmd.push_back("--profile"); cmd.push_back(o.profile_file); }
   int fds[2];

@@ -1,6 +1,7 @@
 // A fleet: bringup/fleet.yaml makes N robots (repeat: N), each in its own namespace with its
-// own clock and its own offset circle. In lockstep every robot's log is the log it would
-// give alone (the direct runner with that robot's circle), byte for byte.
+// own clock and its own offset circle, in one container process, spread over K processes,
+// or one process per robot (--arg processes=K). In lockstep every robot's log is the log it
+// would give alone (the direct runner with that robot's circle), byte for byte.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -12,25 +13,46 @@
 using omni::test::graph_env;
 using omni::test::run_command;
 
-TEST(Fleet, TenRobotsInLockstepEachGiveTheirOwnAloneLog) {
+namespace {
+// Robot i of bringup/fleet.yaml alone: the direct runner with its circle.
+void expect_each_robot_alone(const std::string& dir, const std::string& fleet_dir, int robots) {
   const std::string kOmni = OMNI_BIN;
   const std::string kSrc = OMNI_SOURCE_DIR;
-  const std::string dir = ::testing::TempDir() + "omni_fleet_" + std::to_string(::getpid());
-  run_command("rm -rf " + dir + " && mkdir -p " + dir + "/fleet");
-  constexpr int kRobots = 10;
-  const auto run = run_command(graph_env() + kOmni + " launch " + kSrc + "/bringup/fleet.yaml --arg robots=" +
-                               std::to_string(kRobots) + " --log-dir " + dir + "/fleet");
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  for (int i = 0; i < kRobots; ++i) {
+  for (int i = 0; i < robots; ++i) {
     char center[64];
     std::snprintf(center, sizeof center, "[%.17g, 0.0]", i * 1.5);
     const std::string alone = dir + "/alone_" + std::to_string(i) + ".log";
     const auto direct = run_command(kOmni + " simulate --quiet --scenario " + kSrc + "/config/paper_scenario.yaml" +
                                     " --set 'trajectory.circle.center=" + center + "' --log " + alone);
     ASSERT_EQ(direct.exit_code, 0) << direct.output;
-    const std::string mine = dir + "/fleet/robot_" + std::to_string(i) + ".log";
+    const std::string mine = fleet_dir + "/robot_" + std::to_string(i) + ".log";
     EXPECT_EQ(run_command("cmp " + alone + " " + mine).exit_code, 0) << "robot " << i << " differs from its alone run";
   }
+}
+
+// How many processes omni launch --verbose said it started.
+int started_processes(const std::string& output) {
+  int n = 0;
+  for (size_t at = output.find("omni launch: started '"); at != std::string::npos;
+       at = output.find("omni launch: started '", at + 1))
+    ++n;
+  return n;
+}
+}  // namespace
+
+TEST(Fleet, TenRobotsInLockstepEachGiveTheirOwnAloneLog) {
+  const std::string kOmni = OMNI_BIN;
+  const std::string kSrc = OMNI_SOURCE_DIR;
+  const std::string dir = ::testing::TempDir() + "omni_fleet_" + std::to_string(::getpid());
+  run_command("rm -rf " + dir + " && mkdir -p " + dir + "/fleet");
+  constexpr int kRobots = 10;
+  // One process per robot (each its own participant).
+  const auto run = run_command(graph_env() + kOmni + " launch " + kSrc + "/bringup/fleet.yaml --verbose --arg robots=" +
+                               std::to_string(kRobots) + " --arg processes=" + std::to_string(kRobots) + " --log-dir " +
+                               dir + "/fleet");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(started_processes(run.output), kRobots) << run.output;
+  expect_each_robot_alone(dir, dir + "/fleet", kRobots);
   // The fleet report: a row per robot and the fleet's totals.
   std::string logs;
   for (int i = 0; i < kRobots; ++i) logs += " " + dir + "/fleet/robot_" + std::to_string(i) + ".log";
@@ -52,6 +74,67 @@ TEST(Fleet, TenRobotsInLockstepEachGiveTheirOwnAloneLog) {
   EXPECT_NE(l0, l9);
 }
 
+// Twelve robots in ONE container process: 48 components in 12 namespaces, one participant.
+// Each robot's log is its alone run's, and no sample went through DDS (every hop, inside
+// each robot, was intra-process; the robots did not discover each other over DDS).
+TEST(Fleet, TwelveRobotsInOneContainerEachGiveTheirOwnAloneLog) {
+  const std::string kOmni = OMNI_BIN;
+  const std::string kSrc = OMNI_SOURCE_DIR;
+  const std::string dir = ::testing::TempDir() + "omni_fleet_one_" + std::to_string(::getpid());
+  run_command("rm -rf " + dir + " && mkdir -p " + dir + "/fleet");
+  constexpr int kRobots = 12;
+  const auto run = run_command(graph_env() + "OMNI_DEBUG_COUNTERS=1 " + kOmni + " launch " + kSrc +
+                               "/bringup/fleet.yaml --verbose --arg processes=1 --arg robots=" + std::to_string(kRobots) +
+                               " --log-dir " + dir + "/fleet");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(started_processes(run.output), 1) << run.output;
+  EXPECT_NE(run.output.find("omni launch: started 'fleet_0'"), std::string::npos) << run.output;
+  expect_each_robot_alone(dir, dir + "/fleet", kRobots);
+  EXPECT_NE(run.output.find("omni-counters topic=rt/robot_11/wheel_command published=600 loaned=0 serialized=0 intra_only=600"),
+            std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("omni-counters total serialize=0 deserialize=0 loaned=0"), std::string::npos) << run.output;
+}
+
+// Ten robots spread over three processes (blocks of 3, 3 and 4 robots): each robot's log is
+// its alone run's.
+TEST(Fleet, TenRobotsSpreadOverThreeProcessesEachGiveTheirOwnAloneLog) {
+  const std::string kOmni = OMNI_BIN;
+  const std::string kSrc = OMNI_SOURCE_DIR;
+  const std::string dir = ::testing::TempDir() + "omni_fleet_three_" + std::to_string(::getpid());
+  run_command("rm -rf " + dir + " && mkdir -p " + dir + "/fleet");
+  constexpr int kRobots = 10;
+  const std::string launch = kOmni + " launch " + kSrc + "/bringup/fleet.yaml --arg processes=3 --arg robots=" +
+                             std::to_string(kRobots);
+  const auto run = run_command(graph_env() + launch + " --verbose --log-dir " + dir + "/fleet");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(started_processes(run.output), 3) << run.output;
+  expect_each_robot_alone(dir, dir + "/fleet", kRobots);
+  // Blocks: fleet_0 holds robots 0-2, fleet_2 robots 6-9 (the command lines say so).
+  const auto check = run_command(launch + " --check");
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  EXPECT_NE(check.output.find("(3 processes)"), std::string::npos) << check.output;
+}
+
+// omni container: several namespaces in one process; mistakes are refused with exit 2,
+// naming what is wrong.
+TEST(Fleet, ContainerNamespaceMistakesAreRefused) {
+  const std::string kOmni = OMNI_BIN;
+  const std::string params = std::string(OMNI_SOURCE_DIR) + "/config/paper_scenario.yaml";
+  auto refused = [&](const std::string& args, const std::string& expected) {
+    const auto r = run_command(kOmni + " container --params " + params + " " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << args << ": " << r.output;
+  };
+  refused("--component plant@/r0 --component plant@/r0", "two components named 'plant' in namespace /r0");
+  refused("--component plant@", "the namespace is empty");
+  refused("--component plant@r0", "namespace 'r0' is not a valid ROS namespace");
+  refused("--component plant@/r0 --set '/r1/plant.rate=800'", "no component of this container runs in namespace /r1");
+  refused("--component plant@/r0 --set '/r0/plant=800'", "a namespaced override is /NAMESPACE/node.key=value");
+  // A namespaced override reaches only its namespace: /r1's plant gets an invalid rate, /r0's does not.
+  refused("--component plant@/r0 --component plant@/r1 --set '/r1/plant.rate=-5'", "rate");
+}
+
 TEST(Fleet, RepeatMistakesAreRefusedNamingTheKey) {
   const std::string kOmni = OMNI_BIN;
   const std::string dir = ::testing::TempDir() + "omni_fleet_bad_" + std::to_string(::getpid());
@@ -70,6 +153,32 @@ TEST(Fleet, RepeatMistakesAreRefusedNamingTheKey) {
   check("word", "    repeat: many\n", "expected an integer in [1, 10000]");
   check("outside", "    namespace: /robot_$(index)\n", "$(index) is only defined in a process with repeat:");
   check("scale", "    repeat: 2\n    namespace: /r$(index x)\n", "$(index SCALE) needs a number");
+  // Groups of components (robots) inside one container.
+  auto check_group = [&](const std::string& name, const std::string& process, const std::string& comps,
+                         const std::string& expected) {
+    const std::string file = dir + "/" + name + ".yaml";
+    std::ofstream(file) << "processes:\n  - name: fleet\n    type: container\n    parameters: [" << params << "]\n"
+                        << process << "    components:\n" << comps;
+    const auto r = run_command(kOmni + " launch --check " + file);
+    EXPECT_EQ(r.exit_code, 2) << name << ": " << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << name << ": " << r.output;
+    EXPECT_NE(r.output.find(file), std::string::npos) << name << ": " << r.output;
+  };
+  const std::string group = "      - components: [{plugin: plant}, {plugin: trajectory}]\n";
+  check_group("same_ns", "", group + "        namespace: /r\n        repeat: 2\n", "two components named 'plant' in namespace /r");
+  check_group("bad_ns", "", group + "        namespace: r_$(index)\n        repeat: 2\n",
+              "processes[0].components[0].namespace");
+  check_group("spread_word", "    repeat: 2\n", group + "        namespace: /r$(index)\n        repeat: 4\n        spread: evenly\n",
+              "processes[0].components[0].spread");
+  check_group("spread_alone", "", group + "        namespace: /r\n        spread: blocks\n", "has no repeat:");
+  check_group("too_many_processes", "    repeat: 3\n", group + "        namespace: /r$(index)\n        repeat: 2\n        spread: blocks\n",
+              "of 3 gets no components");
+  check_group("group_override", "", group + "        namespace: /r\n        overrides: [\"rate=5\"]\n",
+              "a group's override is node.key=value");
+  check_group("group_plugin", "", "      - components: [{plugin: plant}]\n        plugin: plant\n", "processes[0].components[0].plugin");
+  check_group("repeat_range", "", group + "        namespace: /r$(index)\n        repeat: 0\n", "processes[0].components[0].repeat");
+  check_group("same_ns_two_processes", "    repeat: 2\n", group + "        namespace: /r$(index)\n        repeat: 2\n",
+              "is already started by another process");
   const std::string ok = dir + "/ok.yaml";
   std::ofstream(ok) << "processes:\n  - name: robot\n    repeat: 3\n    type: container\n    namespace: /robot_$(index)\n"
                     << "    parameters: [" << params << "]\n    components:\n      - plugin: plant\n";

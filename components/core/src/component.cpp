@@ -64,14 +64,13 @@ struct TimerService::Impl {
       auto first = due.begin();
       if (wake.wait_until(lock, first->first) == std::cv_status::timeout || first->first <= std::chrono::steady_clock::now()) {
         if (stopping) break;
-        auto it = due.begin();
-        if (it != due.end() && it->first <= std::chrono::steady_clock::now()) {
-          auto task = std::move(it->second);
-          due.erase(it);
-          lock.unlock();
-          context.post(std::move(task));
-          lock.lock();
-        }
+        // Every task that is due, in deadline order.
+        std::vector<std::function<void()>> ready;
+        const auto now = std::chrono::steady_clock::now();
+        for (auto it = due.begin(); it != due.end() && it->first <= now; it = due.erase(it)) ready.push_back(std::move(it->second));
+        lock.unlock();
+        for (auto& task : ready) context.post(std::move(task));
+        lock.lock();
       }
     }
   }
@@ -88,8 +87,12 @@ void TimerService::post_after(std::chrono::nanoseconds delay, std::function<void
 void TimerService::post_at(std::chrono::steady_clock::time_point when, std::function<void()> task) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   if (impl_->stopping) return;
+  // The thread sleeps until the earliest deadline: wake it only when this one is earlier
+  // (a fleet container posts a retransmission timer per robot per step, each later than
+  // the ones already waiting; waking the thread for each cost a context switch).
+  const bool earliest = impl_->due.empty() || when < impl_->due.begin()->first;
   impl_->due.emplace(when, std::move(task));
-  impl_->wake.notify_all();
+  if (earliest) impl_->wake.notify_all();
 }
 
 void TimerService::stop() {

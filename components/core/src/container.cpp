@@ -17,15 +17,43 @@
 
 namespace omni::core {
 
+const std::string& component_namespace(const ContainerOptions& options, const ComponentSpec& spec) {
+  return spec.ns.empty() ? options.ns : spec.ns;
+}
+
+std::pair<std::string, std::string> split_override_namespace(const std::string& o) {
+  if (o.empty() || o[0] != '/') return {"", o};
+  // "/robot_0/trajectory.circle.center=[1.5, 0]": the namespace ends at the last '/' before
+  // the first '.' (neither namespaces nor node names hold a '.').
+  const auto dot = o.find('.');
+  const auto eq = o.find('=');
+  const auto slash = dot == std::string::npos ? std::string::npos : o.rfind('/', dot);
+  if (dot == std::string::npos || eq == std::string::npos || eq < dot || slash == std::string::npos || slash == 0 ||
+      slash + 1 == dot)
+    throw params::ConfigError("command line", o,
+                              "a namespaced override is /NAMESPACE/node.key=value or /NAMESPACE/*.key=value");
+  return {o.substr(0, slash), o.substr(slash + 1)};
+}
+
 params::ParameterSet node_parameters(const ContainerOptions& options, const std::string& node_name) {
-  params::ParameterSet p = params::ParameterSet::load(options.param_files, node_name, options.ns);
-  // "node.key=value" sets one node's parameter; "*.key=value" every node's (like "/**").
+  return node_parameters(options, options.ns, node_name);
+}
+
+params::ParameterSet node_parameters(const ContainerOptions& options, const std::string& ns, const std::string& node_name) {
+  params::ParameterSet p = params::ParameterSet::load(options.param_files, node_name, ns);
+  // "node.key=value" sets one node's parameter; "*.key=value" every node's (like "/**");
+  // either may be scoped to one namespace ("/ns/node.key=value"). More specific wins:
+  // *.key, then /ns/*.key, then node.key, then /ns/node.key (each in command-line order).
   const std::string prefix = node_name + ".";
-  for (const auto& o : options.overrides) {
-    if (o.rfind("*.", 0) == 0) p.set_override(o.substr(2), "command line", true);
-  }
-  for (const auto& o : options.overrides) {
-    if (o.rfind(prefix, 0) == 0) p.set_override(o.substr(prefix.size()));
+  const std::string& norm_ns = ns.empty() ? std::string("/") : ns;
+  for (int pass = 0; pass < 4; ++pass) {
+    const bool scoped = pass % 2 == 1, wildcard = pass < 2;
+    for (const auto& o : options.overrides) {
+      const auto [o_ns, rest] = split_override_namespace(o);
+      if (scoped != !o_ns.empty() || (scoped && o_ns != norm_ns)) continue;
+      if (wildcard && rest.rfind("*.", 0) == 0) p.set_override(rest.substr(2), "command line", true);
+      if (!wildcard && rest.rfind(prefix, 0) == 0) p.set_override(rest.substr(prefix.size()));
+    }
   }
   return p;
 }
@@ -34,11 +62,14 @@ namespace {
 std::string node_name_of(const ComponentSpec& spec, const ComponentInfo& info) {
   return spec.node_name.empty() ? info.default_node_name : spec.node_name;
 }
+std::string qualified(const std::string& ns, const std::string& node) {
+  return (ns.empty() || ns == "/" ? "" : ns) + "/" + node;
+}
 }  // namespace
 
 void check_container(const ContainerOptions& options) {
   if (options.components.empty()) throw std::invalid_argument("the container has no components");
-  std::set<std::string> names;
+  std::set<std::string> names, namespaces;
   for (const auto& spec : options.components) {
     const ComponentInfo* info = find_component(spec.plugin);
     if (!info) {
@@ -46,15 +77,33 @@ void check_container(const ContainerOptions& options) {
       for (const auto& kv : component_registry()) known += (known.empty() ? "" : ", ") + kv.first;
       throw std::invalid_argument("unknown component '" + spec.plugin + "' (known: " + known + ")");
     }
+    const std::string& ns = component_namespace(options, spec);
+    try {
+      dds_topic_name(ns, "x");  // the ROS name rules for the namespace
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("component '" + spec.plugin + "': namespace '" + ns + "' is not a valid ROS namespace (" +
+                                  e.what() + ")");
+    }
+    namespaces.insert(ns);
     const std::string node = node_name_of(spec, *info);
-    if (!names.insert(node).second)
-      throw std::invalid_argument("two components named '" + node + "' in namespace " + options.ns);
-    info->validate(node_parameters(options, node));
+    if (!names.insert(qualified(ns, node)).second)
+      throw std::invalid_argument("two components named '" + node + "' in namespace " + ns);
   }
   for (const auto& o : options.overrides) {
-    const auto dot = o.find('.');
-    if (dot == std::string::npos || o.find('=') == std::string::npos || o.find('=') < dot)
+    const auto [o_ns, rest] = split_override_namespace(o);
+    const auto dot = rest.find('.');
+    if (dot == std::string::npos || rest.find('=') == std::string::npos || rest.find('=') < dot)
       throw params::ConfigError("command line", o, "an override is node.key=value (or *.key=value for every node)");
+    if (!o_ns.empty() && !namespaces.count(o_ns)) {
+      std::string list;
+      for (const auto& n : namespaces) list += (list.empty() ? "" : ", ") + n;
+      throw params::ConfigError("command line", o, "no component of this container runs in namespace " + o_ns +
+                                                       " (namespaces: " + list + ")");
+    }
+  }
+  for (const auto& spec : options.components) {
+    const ComponentInfo* info = find_component(spec.plugin);
+    info->validate(node_parameters(options, component_namespace(options, spec), node_name_of(spec, *info)));
   }
   for (const auto& f : options.param_files) params::ParameterSet::load({f}, "_check_", options.ns);
 }
@@ -85,7 +134,7 @@ bool apply_transition(Node& node, Component& component, uint8_t id, std::string*
 namespace {
 struct SignalWatcher {
   // SIGINT/SIGTERM are blocked in every thread (so Fast DDS's threads inherit the mask)
-  // and taken here by sigtimedwait, which shuts the context down.
+  // and taken here by sigwait, which shuts the context down.
   std::atomic<bool> stop{false};
   std::atomic<int> signal{0};
   std::thread thread;
@@ -98,10 +147,12 @@ struct SignalWatcher {
   }
   void start(Context& ctx) {
     thread = std::thread([this, &ctx] {
-      // Short, so that joining this thread at the end of a run costs at most 5 ms.
-      const timespec timeout{0, 5 * 1000 * 1000};
-      while (!stop) {
-        const int s = sigtimedwait(&set, nullptr, &timeout);
+      // Blocks until a signal comes; join() wakes it with a SIGTERM of its own (a timed wait
+      // woke every process 200 times a second and made the end of every run wait up to 5 ms).
+      for (;;) {
+        int s = 0;
+        if (sigwait(&set, &s) != 0) continue;
+        if (stop) return;  // join()
         if (s == SIGINT || s == SIGTERM) {
           signal = s;
           ctx.shutdown();
@@ -115,8 +166,10 @@ struct SignalWatcher {
   // executor returns (ThreadSanitizer: the watcher's shutdown() was still notifying the
   // executor's condition variable while the main thread destroyed it).
   void join() {
+    if (!thread.joinable()) return;
     stop = true;
-    if (thread.joinable()) thread.join();
+    ::pthread_kill(thread.native_handle(), SIGTERM);  // blocked: only the sigwait() above takes it
+    thread.join();
   }
   ~SignalWatcher() { join(); }
 };
@@ -164,21 +217,28 @@ int run_container(const ContainerOptions& options) {
     // names one (omni launch --secure always does): security::default_enclave().
     std::vector<std::string> nodes;
     for (const auto& spec : options.components) nodes.push_back(node_name_of(spec, *find_component(spec.plugin)));
-    co.security_enclave = security::default_enclave(options.ns, options.name, nodes);
+    // One component: /<its ns>/<node>; several: /<container ns>/<process name>.
+    co.security_enclave = security::default_enclave(
+        nodes.size() == 1 ? component_namespace(options, options.components.front()) : options.ns, options.name, nodes);
   }
   Context context(co);
   TimerService timers(context);
   signals.start(context);
 
   std::vector<Loaded> loaded;
+  loaded.reserve(options.components.size());
   size_t finished = 0;
+  // ros_discovery_info is announced once for the whole container, not once per endpoint
+  // (a fleet container has thousands).
+  context.hold_ros_graph_announcements(true);
   for (const auto& spec : options.components) {
     const ComponentInfo* info = find_component(spec.plugin);
     const std::string node_name = node_name_of(spec, *info);
+    const std::string& ns = component_namespace(options, spec);
     NodeOptions no;
     no.log_dir = options.log_dir;
-    no.sibling_params = [&options](const std::string& n) { return node_parameters(options, n); };
-    Loaded l{info, std::make_unique<Node>(context, timers, node_name, options.ns, node_parameters(options, node_name), no),
+    no.sibling_params = [&options, ns](const std::string& n) { return node_parameters(options, ns, n); };
+    Loaded l{info, std::make_unique<Node>(context, timers, node_name, ns, node_parameters(options, ns, node_name), no),
              info->create()};
     l.node->set_on_finished([&finished, &context, &loaded] {
       if (++finished == loaded.size()) context.shutdown();
@@ -204,6 +264,7 @@ int run_container(const ContainerOptions& options) {
             std::fprintf(stderr, "%s: lifecycle transition %u refused: %s\n", who.c_str(), unsigned(t.id()), error.c_str());
         }));
   }
+  context.hold_ros_graph_announcements(false);
   if (options.autostart) {
     // Activation runs on the executor so that it is ordered with the callbacks.
     context.post([&loaded] {
@@ -240,10 +301,12 @@ int run_container(const ContainerOptions& options) {
     const int64_t first = debug::first_publish_steady_ns(), last = debug::last_publish_steady_ns();
     std::fprintf(stderr,
                  "omni-timing %s setup_ms=%.1f wait_first_publish_ms=%.1f run_ms=%.1f after_last_publish_ms=%.1f "
-                 "shutdown_ms=%.1f\n",
+                 "shutdown_ms=%.1f entry_steady_ms=%.3f first_publish_steady_ms=%.3f\n",
                  options.name.c_str(), ms(t_entry, ns_of(t_spin)), ms(t_spin, first), first ? (last - first) / 1e6 : -1.0,
                  ms(std::chrono::steady_clock::time_point(std::chrono::nanoseconds(last)), ns_of(t_spin_end)),
-                 ms(t_spin_end, ns_of(std::chrono::steady_clock::now())));
+                 ms(t_spin_end, ns_of(std::chrono::steady_clock::now())),
+                 // CLOCK_MONOTONIC, the same in every process: a launcher can line its processes up.
+                 ns_of(t_entry) / 1e6, first / 1e6);
   }
   const int sig = signals.signal.load();
   if (sig != 0) {

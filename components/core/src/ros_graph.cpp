@@ -25,6 +25,7 @@
 // QoS as the rmw layers use for it: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, so
 // a ROS 2 tool that starts later still gets the current state.
 #include <algorithm>
+#include <map>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -38,9 +39,10 @@ namespace {
 
 constexpr const char* kTopic = "ros_discovery_info";
 constexpr const char* kTypeName = "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_";
-// Bound of one sample: 4 nodes with a dozen endpoints take < 2 KiB; a container
-// with many components stays far below this. announce() refuses larger ones.
-constexpr uint32_t kMaxSample = 64 * 1024;
+// Bound of one sample: 4 nodes with a dozen endpoints take < 2 KiB, a robot of the fleet
+// (4 nodes, ~40 endpoints) ~1.3 KiB, so a container of 1000 robots ~1.3 MiB. The type is
+// unbounded to Fast DDS (getSerializedSizeProvider); announce() refuses larger samples.
+constexpr uint32_t kMaxSample = 8 * 1024 * 1024;
 
 // The sample is kept already serialised (encapsulation header included).
 class ParticipantEntitiesInfoType : public dds::TopicDataType {
@@ -152,6 +154,10 @@ class RosGraph : public EndpointBase {
     if (std::find(list.begin(), list.end(), gid) == list.end()) list.push_back(gid);
     announce();
   }
+  void hold(bool on) {
+    held_ = on;
+    if (!on && pending_) announce();
+  }
 
  private:
   struct NodeInfo {
@@ -161,13 +167,20 @@ class RosGraph : public EndpointBase {
   NodeInfo& node(const std::string& ns, const std::string& name) {
     // ROS 2 spells the root namespace "/".
     const std::string n = ns.empty() ? "/" : ns;
-    for (auto& e : nodes_)
-      if (e.ns == n && e.name == name) return e;
+    const auto key = std::make_pair(n, name);
+    const auto found = index_.find(key);
+    if (found != index_.end()) return nodes_[found->second];
+    index_.emplace(key, nodes_.size());
     nodes_.push_back(NodeInfo{n, name, {}, {}});
     return nodes_.back();
   }
 
   void announce() {
+    if (held_) {
+      pending_ = true;
+      return;
+    }
+    pending_ = false;
     CdrWriter w;
     w.gid(participant_gid_, gid_size_);
     w.u32(static_cast<uint32_t>(nodes_.size()));
@@ -192,6 +205,8 @@ class RosGraph : public EndpointBase {
   std::mutex write_mutex_;
   dds::DataWriter* writer_ = nullptr;
   std::vector<NodeInfo> nodes_;
+  std::map<std::pair<std::string, std::string>, size_t> index_;  // (ns, name) -> nodes_ index
+  bool held_ = false, pending_ = false;
 };
 
 namespace {
@@ -216,6 +231,11 @@ void Context::add_ros_node(const std::string& ns, const std::string& name) {
 void Context::add_ros_node_endpoint(const std::string& ns, const std::string& name, const Gid& gid, bool is_writer) {
   std::lock_guard<std::mutex> lk(core_->ros_graph_mutex);
   if (auto* g = detail::ros_graph_locked(*core_)) g->add_endpoint(ns, name, gid, is_writer);
+}
+
+void Context::hold_ros_graph_announcements(bool hold) {
+  std::lock_guard<std::mutex> lk(core_->ros_graph_mutex);
+  if (auto* g = detail::ros_graph_locked(*core_)) g->hold(hold);
 }
 
 std::string Context::ros_distro() const { return core_->ros_distro; }

@@ -32,14 +32,26 @@
 //       components:
 //         - plugin: trajectory        # node: optional node name (default: the plugin's)
 //         - plugin: plant
+//           namespace: /robot_1       # optional: this component's own namespace (default: the process's)
+//           overrides: ["rate=800"]   # optional: key=value for this component only
+//         - components: [{plugin: trajectory}, {plugin: plant}]   # a group: components sharing a
+//           namespace: /robot_$(index)                            #   namespace (a robot), with
+//           overrides: ["trajectory.circle.center=[$(index 1.5), 0.0]"]  # node.key / *.key in it only
+//           repeat: 10                #   10 copies, $(index) = the group's copy (0..9)
+//           spread: blocks            #   optional, with a process repeat: K: the 10 copies are dealt out
+//                                     #   over the K processes (blocks | round_robin) instead of each
+//                                     #   process getting all 10
 //
 // A `component` process names one plugin with `plugin:` (and optional `node:`) instead
 // of `components:`. Substitutions: $(arg NAME), $(env NAME), $(dirname) (this file's folder).
 // `repeat: N` (N may be an argument) makes N copies of a process, a fleet: in copy i,
 // $(index) is i and $(index SCALE) is i * SCALE (e.g. a per-robot offset); a name without
-// $(index) gets _<i> appended. bringup/fleet.yaml is an example.
+// $(index) get _<i> appended. The same repeat: on an entry of `components:` makes copies
+// inside one container (several robots in one process, each in its own namespace).
+// bringup/fleet.yaml is an example of both.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -115,6 +127,12 @@ struct LaunchOptions {
   std::string log_dir;
   std::string profile_file;
   std::string self_exe;  // the omni executable to start processes with
+  // When set (omni launch, from omni::cli::g_command_runner), a process runs its command
+  // (process_command() without argv[0]) through this in the forked child, instead of
+  // exec'ing self_exe: the executable is already loaded, so each process saves its
+  // dynamic linking and library initialisation (~25 ms of CPU here: Fast DDS is
+  // linked BIND_NOW). Only while the launcher has one thread (else fork + exec).
+  std::function<int(const std::vector<std::string>& args)> run_in_child;
   bool verbose = false;
   // --record FILE.mcap: an `omni record` child records every namespace of the launch from
   // its first message (started and matched before the graph, stopped after it).

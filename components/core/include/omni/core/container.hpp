@@ -1,6 +1,13 @@
 // A container process: loads components by plugin name into one Context (one DDS
 // participant, one executor; co-located components talk intra-process), configures and
 // activates them, spins until they all finish or SIGINT/SIGTERM arrives.
+//
+// Components of one container may live in different namespaces (ComponentSpec::ns): a
+// fleet of robots in one process, /robot_0/controller, /robot_1/controller, ... Each
+// robot's topics resolve in its own namespace, so co-located components of the same robot
+// hand messages over intra-process, and robots never see each other's topics. Overrides
+// ("node.key=value", "*.key=value") may be scoped to one namespace with a leading
+// namespace: "/robot_3/trajectory.circle.center=[4.5, 0]", "/robot_3/*.duration=30".
 #pragma once
 
 #include <string>
@@ -13,23 +20,38 @@ namespace omni::core {
 struct ComponentSpec {
   std::string plugin;     // registered name ("controller")
   std::string node_name;  // "" -> the plugin's default node name
+  std::string ns;         // "" -> ContainerOptions::ns
 };
 
 struct ContainerOptions {
   std::string name = "omni_container";  // participant name
-  std::string ns = "/omni";             // namespace of every component in it
+  std::string ns = "/omni";             // namespace of every component without its own
   std::vector<std::string> param_files;
-  std::vector<std::string> overrides;   // "node.key=value"
+  // "node.key=value" (that node in every namespace), "*.key=value" (every node), and the
+  // same scoped to one namespace: "/ns/node.key=value", "/ns/*.key=value". Later and more
+  // specific wins: *.key < /ns/*.key < node.key < /ns/node.key.
+  std::vector<std::string> overrides;
   std::vector<ComponentSpec> components;
   std::string log_dir;
   std::string profile_file;  // Fast DDS XML ("" -> OMNI_FASTDDS_PROFILE or defaults)
   bool autostart = true;     // activate right after configure
 };
 
-// The parameters of one node from the container's files and overrides.
-params::ParameterSet node_parameters(const ContainerOptions& options, const std::string& node_name);
+// The namespace a component runs in: its own, else the container's.
+const std::string& component_namespace(const ContainerOptions& options, const ComponentSpec& spec);
 
-// Validates everything without touching DDS: plugins exist, node names unique, each
+// The parameters of node `node_name` in namespace `ns` from the container's files and
+// overrides (the first form: in the container's namespace).
+params::ParameterSet node_parameters(const ContainerOptions& options, const std::string& node_name);
+params::ParameterSet node_parameters(const ContainerOptions& options, const std::string& ns, const std::string& node_name);
+
+// A namespaced override "/ns/node.key=value": {"/ns", "node.key=value"}; any other: {"", override}.
+// Throws params::ConfigError for a malformed one.
+std::pair<std::string, std::string> split_override_namespace(const std::string& override_text);
+
+// Validates everything without touching DDS: plugins exist, namespaces are valid ROS
+// names, node names unique per namespace, namespaced overrides name a namespace of the
+// container, each
 // component's parameters pass its validator. Throws params::ConfigError or
 // std::invalid_argument with a message naming what is wrong.
 void check_container(const ContainerOptions& options);

@@ -366,6 +366,13 @@ class Context {
   void post(std::function<void()> task);             // thread-safe; dropped after shutdown()
   void shutdown();                                   // thread-safe; spin() returns; final
   bool ok() const;
+  // Matching, by event instead of polling: graph_generation() counts the changes of this
+  // Context's matched endpoints (a remote reader or writer matched or gone, an endpoint
+  // created or deleted). post_on_graph_change(seen, task) posts `task` to the executor at
+  // the next change after generation `seen`, at once if there was one already. Read the
+  // generation before testing the graph: no change in between can be missed.
+  uint64_t graph_generation() const;
+  void post_on_graph_change(uint64_t seen, std::function<void()> task);
 
   // ROS 2 graph presence: like rmw_fastrtps/rmw_cyclonedds, the Context
   // publishes rmw_dds_common/msg/ParticipantEntitiesInfo on the DDS topic
@@ -376,6 +383,10 @@ class Context {
   // every change. No-op when ros_distro is "off".
   void add_ros_node(const std::string& ns, const std::string& name);
   void add_ros_node_endpoint(const std::string& ns, const std::string& name, const Gid& gid, bool is_writer);
+  // While held, node and endpoint additions are collected and announced once when the
+  // hold is released (a container of many robots adds thousands of endpoints; announcing
+  // the growing list after each one would cost O(endpoints^2)).
+  void hold_ros_graph_announcements(bool hold);
   std::string ros_distro() const;  // "humble", "jazzy" or "off" (resolved)
   Gid gid() const;                 // the participant's GUID
 
