@@ -12,9 +12,11 @@ Sections (each measured here, now, on this machine):
              (median wall time of 3)
   realtime   deadline misses at 100, 500 and 1000 Hz control (plant at 4x the rate),
              four processes, wall clock
-  fleet      lockstep fleet (bringup/fleet.yaml, one container per robot) for N = 1, 10,
-             100: wall time and robot-seconds simulated per second; realtime fleet (10 Hz
-             control, 400 Hz plant) for growing N: the largest N under 0.1 % misses
+  fleet      lockstep fleet (bringup/fleet.yaml) for N = 1, 10, 100, 1000 in three layouts
+             (one container, two processes, one process per robot up to 100): wall time,
+             robot-seconds simulated per second, launch to every robot's step 0 (start-up
+             and discovery); realtime fleet (10 Hz control, 400 Hz plant) at 50, 100, 200
+             robots per layout: deadline misses, the largest N under 0.1 %
 Writes OUT/bench.md (the table) and OUT/fleet_cost.png (cost versus N).
 """
 import argparse
@@ -116,35 +118,63 @@ def realtime(build, tmp, quick):
     return rows
 
 
-def fleet_lockstep(build, tmp, quick):
+LAYOUTS = (("one container", lambda n: 1), ("2 processes", lambda n: min(2, n)),
+           ("one process per robot", lambda n: n))
+TIMING = re.compile(r"^omni-timing \S+ .*first_publish_steady_ms=([0-9.]+)", re.M)
+# One process per robot at N = 1000: 1000 participants (~25 MiB and ~10 threads each,
+# every one discovering the other 999 and their ~40,000 endpoints) do not fit this machine.
+PER_ROBOT_MAX = 100
+
+
+def fleet_launch(build, n, processes, d, extra=(), env_extra=None, timeout=1800):
     omni = os.path.join(build, "bin", "omni")
+    env = dds_env(94)
+    env["OMNI_DEBUG_COUNTERS"] = "1"  # omni-timing: each process's first step on CLOCK_MONOTONIC
+    env.update(env_extra or {})
+    os.makedirs(d, exist_ok=True)
+    t0 = time.monotonic()
+    out, wall = run([omni, "launch", os.path.join(ROOT, "bringup", "fleet.yaml"), "--arg", "robots=%d" % n,
+                     "--arg", "processes=%d" % processes, "--log-dir", d] + list(extra), env=env, timeout=timeout)
+    firsts = [float(m.group(1)) / 1e3 for m in TIMING.finditer(out)]
+    # Launch -> every robot's step 0 (the last process's first publish): process start-up,
+    # participant creation and whatever discovery the layout needs before the run.
+    to_first = max(firsts) - t0 if len(firsts) == processes else float("nan")
+    return out, wall, to_first
+
+
+def fleet_lockstep(build, tmp, quick):
     rows = []
-    for n in ((1, 10) if quick else (1, 10, 100)):
-        d = os.path.join(tmp, "fleet_%d" % n)
-        os.makedirs(d, exist_ok=True)
-        _, wall = run([omni, "launch", os.path.join(ROOT, "bringup", "fleet.yaml"), "--arg", "robots=%d" % n,
-                       "--log-dir", d], env=dds_env(94), timeout=1800)
-        logs = [f for f in os.listdir(d) if f.endswith(".log")]
-        if len(logs) != n:
-            sys.exit("omni_bench: fleet of %d wrote %d logs" % (n, len(logs)))
-        rows.append((n, wall, n * 60.0 / wall))
+    for n in ((1, 10) if quick else (1, 10, 100, 1000)):
+        for layout, procs in LAYOUTS:
+            k = procs(n)
+            if layout == "2 processes" and n < 2:
+                continue
+            if layout == "one process per robot" and (n == 1 or n > PER_ROBOT_MAX):
+                continue  # n = 1: the same as one container; n > 100: does not fit (PER_ROBOT_MAX)
+            d = os.path.join(tmp, "fleet_%d_%d" % (n, k))
+            _, wall, to_first = fleet_launch(build, n, k, d)
+            logs = [f for f in os.listdir(d) if f.endswith(".log")]
+            if len(logs) != n:
+                sys.exit("omni_bench: fleet of %d wrote %d logs" % (n, len(logs)))
+            rows.append((layout, n, k, wall, n * 60.0 / wall, to_first))
     return rows
 
 
 def fleet_realtime(build, tmp, quick):
-    omni = os.path.join(build, "bin", "omni")
     rows = []
     duration = 10 if quick else 20
-    for n in ((1, 10, 25) if quick else (1, 10, 25, 50, 100)):
-        d = os.path.join(tmp, "rtfleet_%d" % n)
-        os.makedirs(d, exist_ok=True)
-        out, wall = run([omni, "launch", os.path.join(ROOT, "bringup", "fleet.yaml"), "--arg", "robots=%d" % n,
-                         "--arg", "time_mode=realtime", "--arg", "duration=%d" % duration, "--log-dir", d],
-                        env=dds_env(95), timeout=1800)
-        periods, missed = misses_of(out, "plant")
-        rows.append((n, duration, periods, missed, wall))
-        if periods and missed / periods > 0.01:
-            break  # far past the limit: larger fleets only take longer to fail
+    sizes = (10, 50) if quick else (50, 100, 200)
+    for layout, procs in LAYOUTS[:2] + ((LAYOUTS[2],) if not quick else ()):
+        for n in sizes:
+            if layout == "one process per robot" and n > PER_ROBOT_MAX:
+                continue
+            d = os.path.join(tmp, "rtfleet_%d_%d" % (n, procs(n)))
+            out, wall, _ = fleet_launch(build, n, procs(n), d,
+                                        ["--arg", "time_mode=realtime", "--arg", "duration=%d" % duration])
+            periods, missed = misses_of(out, "plant")
+            rows.append((layout, n, procs(n), duration, periods, missed, wall))
+            if periods and missed / periods > 0.01:
+                break  # far past the limit: larger fleets only take longer to fail
     return rows
 
 
@@ -153,7 +183,13 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench"))
     ap.add_argument("--quick", action="store_true", help="shorter runs, fewer fleet sizes (a smoke run)")
+    ap.add_argument("--sections", default="steps,hops,lockstep,realtime,fleet",
+                    help="comma-separated subset of steps,hops,lockstep,realtime,fleet (default: all)")
     a = ap.parse_args()
+    want = set(a.sections.split(","))
+    unknown = want - {"steps", "hops", "lockstep", "realtime", "fleet"}
+    if unknown:
+        ap.error("--sections: unknown %s (known: steps, hops, lockstep, realtime, fleet)" % ", ".join(sorted(unknown)))
     os.makedirs(a.out, exist_ok=True)
     tmp = tempfile.mkdtemp(prefix="omni_bench_")
     md = []
@@ -162,49 +198,63 @@ def main():
     md.append("# omni bench (%s, %d cores, %s)\n" % (cpu, os.cpu_count(), time.strftime("%Y-%m-%d %H:%M UTC",
                                                                                         time.gmtime())))
     md.append("load average at the start: %.2f\n" % os.getloadavg()[0])
-    print("omni_bench: steps ...", file=sys.stderr)
-    md.append("\n## Steps (Google Benchmark, wall time per call)\n\n| benchmark | time |\n|---|---:|")
-    for name, ns in steps(a.build, a.quick):
-        md.append("| %s | %s |" % (name, "%.1f ns" % ns if ns < 1e4 else "%.3f ms" % (ns / 1e6)))
-    print("omni_bench: hops ...", file=sys.stderr)
-    md.append("\n## One-way hop (omni_msgs/Reference, RELIABLE)\n\n| hop | ours p50 us | ours p99 us | raw Fast DDS p50 us"
-              " | raw p99 us |\n|---|---:|---:|---:|---:|")
-    for r in hops(a.build):
-        md.append("| %s | %.2f | %.2f | %.2f | %.2f |" % r)
-    print("omni_bench: lockstep ...", file=sys.stderr)
-    ls = lockstep(a.build, tmp)
-    md.append("\n## The paper's 60 s scenario in lockstep (median of 3, whole command)\n\n| mode | wall s | vs direct |"
-              "\n|---|---:|---:|")
-    for name, wall in ls:
-        md.append("| %s | %.3f | %.0fx |" % (name, wall, wall / ls[0][1]))
-    print("omni_bench: realtime ...", file=sys.stderr)
-    md.append("\n## Realtime deadline misses (four processes, plant at 4x the control rate)\n\n| control rate |"
-              " run s | periods | plant misses | controller misses | miss rate |\n|---:|---:|---:|---:|---:|---:|")
-    for rate, dur, expected, pp, pm, cp, cm in realtime(a.build, tmp, a.quick):
-        md.append("| %d Hz | %d | %d | %d of %d | %d of %d | %.2f %% |" % (rate, dur, expected, pm, pp, cm, cp,
-                                                                          100.0 * pm / max(pp, 1)))
-    print("omni_bench: lockstep fleet ...", file=sys.stderr)
-    fl = fleet_lockstep(a.build, tmp, a.quick)
-    md.append("\n## Lockstep fleet (bringup/fleet.yaml: one container process per robot, 60 s each)\n\n| robots |"
-              " wall s | robot-seconds per second |\n|---:|---:|---:|")
-    for n, wall, thr in fl:
-        md.append("| %d | %.2f | %.0f |" % (n, wall, thr))
-    print("omni_bench: realtime fleet ...", file=sys.stderr)
-    fr = fleet_realtime(a.build, tmp, a.quick)
-    md.append("\n## Realtime fleet (10 Hz control, 400 Hz plant, one process per robot)\n\n| robots | run s | plant"
-              " periods | misses | miss rate |\n|---:|---:|---:|---:|---:|")
-    largest = 0
-    for n, dur, periods, missed, wall in fr:
-        rate = 100.0 * missed / max(periods, 1)
-        md.append("| %d | %d | %d | %d | %.3f %% |" % (n, dur, periods, missed, rate))
-        if periods > 0 and rate < 0.1:
-            largest = max(largest, n)
-    md.append("\nLargest realtime fleet under 0.1 %% deadline misses: **%d robots** (of the sizes tried)." % largest)
+    if "steps" in want:
+        print("omni_bench: steps ...", file=sys.stderr)
+        md.append("\n## Steps (Google Benchmark, wall time per call)\n\n| benchmark | time |\n|---|---:|")
+        for name, ns in steps(a.build, a.quick):
+            md.append("| %s | %s |" % (name, "%.1f ns" % ns if ns < 1e4 else "%.3f ms" % (ns / 1e6)))
+    if "hops" in want:
+        print("omni_bench: hops ...", file=sys.stderr)
+        md.append("\n## One-way hop (omni_msgs/Reference, RELIABLE)\n\n| hop | ours p50 us | ours p99 us | raw Fast DDS p50 us"
+                  " | raw p99 us |\n|---|---:|---:|---:|---:|")
+        for r in hops(a.build):
+            md.append("| %s | %.2f | %.2f | %.2f | %.2f |" % r)
+    if "lockstep" in want:
+        print("omni_bench: lockstep ...", file=sys.stderr)
+        ls = lockstep(a.build, tmp)
+        md.append("\n## The paper's 60 s scenario in lockstep (median of 3, whole command)\n\n| mode | wall s | vs direct |"
+                  "\n|---|---:|---:|")
+        for name, wall in ls:
+            md.append("| %s | %.3f | %.0fx |" % (name, wall, wall / ls[0][1]))
+    if "realtime" in want:
+        print("omni_bench: realtime ...", file=sys.stderr)
+        md.append("\n## Realtime deadline misses (four processes, plant at 4x the control rate)\n\n| control rate |"
+                  " run s | periods | plant misses | controller misses | miss rate |\n|---:|---:|---:|---:|---:|---:|")
+        for rate, dur, expected, pp, pm, cp, cm in realtime(a.build, tmp, a.quick):
+            md.append("| %d Hz | %d | %d | %d of %d | %d of %d | %.2f %% |" % (rate, dur, expected, pm, pp, cm, cp,
+                                                                              100.0 * pm / max(pp, 1)))
+    if "fleet" in want:
+        print("omni_bench: lockstep fleet ...", file=sys.stderr)
+        fl = fleet_lockstep(a.build, tmp, a.quick)
+        md.append("\n## Lockstep fleet (bringup/fleet.yaml --arg processes=K, 60 s each)\n\n| layout | robots | processes |"
+                  " wall s | robot-seconds per second |\n|---|---:|---:|---:|---:|")
+        for layout, n, k, wall, thr, _ in fl:
+            md.append("| %s | %d | %d | %.2f | %.0f |" % (layout, n, k, wall, thr))
+        md.append("\nOne process per robot is not run past %d robots: %d participants and their endpoints do not fit"
+                  " this machine." % (PER_ROBOT_MAX, 10 * PER_ROBOT_MAX))
+        md.append("\n## Start-up and discovery (lockstep fleet: launch to every robot's step 0)\n\n| layout | robots |"
+                  " DDS participants | launch to last robot's step 0, s |\n|---|---:|---:|---:|")
+        for layout, n, k, _, _, to_first in fl:
+            md.append("| %s | %d | %d | %.3f |" % (layout, n, k, to_first))
+        print("omni_bench: realtime fleet ...", file=sys.stderr)
+        fr = fleet_realtime(a.build, tmp, a.quick)
+        md.append("\n## Realtime fleet (10 Hz control, 400 Hz plant)\n\n| layout | robots | processes | run s | plant"
+                  " periods | misses | miss rate |\n|---|---:|---:|---:|---:|---:|---:|")
+        largest = {}
+        for layout, n, k, dur, periods, missed, wall in fr:
+            rate = 100.0 * missed / max(periods, 1)
+            md.append("| %s | %d | %d | %d | %d | %d | %.3f %% |" % (layout, n, k, dur, periods, missed, rate))
+            if periods > 0 and rate < 0.1:
+                largest[layout] = max(largest.get(layout, 0), n)
+        md.append("\nLargest realtime fleet under 0.1 %% deadline misses (of the sizes tried): %s." % ", ".join(
+            "%s **%d robots**" % (layout, n) for layout, n in largest.items()) if largest else "\nNo size tried stayed under 0.1 %.")
     text = "\n".join(md) + "\n"
     with open(os.path.join(a.out, "bench.md") + ".tmp", "w") as f:
         f.write(text)
     os.replace(os.path.join(a.out, "bench.md") + ".tmp", os.path.join(a.out, "bench.md"))
     print(text)
+    if "fleet" not in want:
+        return
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -212,19 +262,25 @@ def main():
     except ImportError:
         sys.exit("omni_bench: no matplotlib for the figure (use /usr/bin/python3)")
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
-    ax1.plot([r[0] for r in fl], [r[1] for r in fl], "o-", label="wall time (s)")
-    ax1.plot([r[0] for r in fl], [r[2] for r in fl], "s--", label="robot-seconds per second")
+    for layout, _ in LAYOUTS:
+        rows = [r for r in fl if r[0] == layout]
+        if rows:
+            ax1.plot([r[1] for r in rows], [r[3] for r in rows], "o-", label="wall time (s), %s" % layout)
+            ax1.plot([r[1] for r in rows], [r[4] for r in rows], "s--", label="robot-s per s, %s" % layout)
     ax1.set_xscale("log")
     ax1.set_yscale("log")
     ax1.set_xlabel("robots (lockstep, 60 s each)")
-    ax1.legend()
+    ax1.legend(fontsize=7)
     ax1.grid(True, which="both", alpha=0.3)
     ax1.set_title("Lockstep fleet cost")
-    ax2.plot([r[0] for r in fr], [100.0 * r[3] / max(r[2], 1) for r in fr], "o-")
+    for layout, _ in LAYOUTS:
+        rows = [r for r in fr if r[0] == layout]
+        if rows:
+            ax2.plot([r[1] for r in rows], [100.0 * r[5] / max(r[4], 1) for r in rows], "o-", label=layout)
     ax2.axhline(0.1, color="r", ls=":", label="0.1 %")
     ax2.set_xlabel("robots (realtime, 10 Hz control)")
     ax2.set_ylabel("deadline misses (%)")
-    ax2.legend()
+    ax2.legend(fontsize=7)
     ax2.grid(True, alpha=0.3)
     ax2.set_title("Realtime fleet")
     fig.tight_layout()
