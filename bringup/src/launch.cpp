@@ -442,12 +442,20 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     }
     if (const YAML::Node sch = p["scheduling"]) {
       const std::string sw = where + ".scheduling";
-      if (!sch.IsMap()) fail(file, sw, "expected a map {fifo_priority: 1-99, cpus: [CPU, ...]}");
-      only_keys(sch, {"fifo_priority", "cpus"}, file, sw);
+      if (!sch.IsMap()) fail(file, sw, "expected a map {fifo_priority: 1-99, threads: executor|all, cpus: [CPU, ...]}");
+      only_keys(sch, {"fifo_priority", "threads", "cpus"}, file, sw);
       auto integer = [&](const YAML::Node& n, const std::string& key, int lo, int hi) {
         return static_cast<int>(integer_in(file, key, res.resolve(scalar(n, file, key), key), lo, hi));
       };
       if (sch["fifo_priority"]) lp.fifo_priority = integer(sch["fifo_priority"], sw + ".fifo_priority", 1, 99);
+      if (sch["threads"]) {
+        const std::string key = sw + ".threads";
+        const std::string threads = res.resolve(scalar(sch["threads"], file, key), key);
+        if (threads != "executor" && threads != "all")
+          fail(file, key, "'" + threads + "' is not one of executor, all");
+        if (lp.fifo_priority == 0) fail(file, key, "needs fifo_priority (1-99) beside it");
+        lp.fifo_all_threads = threads == "all";
+      }
       if (const YAML::Node cpus = sch["cpus"]) {
         if (!cpus.IsSequence() || cpus.size() == 0) fail(file, sw + ".cpus", "expected a non-empty list of CPU numbers");
         for (size_t c = 0; c < cpus.size(); ++c)
@@ -631,6 +639,20 @@ pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& orig
       if (::sched_setaffinity(0, sizeof set, &set) != 0)
         std::fprintf(stderr, "omni launch: warning: process '%s': CPU affinity not applied: %s\n", p.name.c_str(),
                      std::strerror(errno));
+    }
+    if (p.fifo_priority > 0 && p.fifo_all_threads) {
+      // The whole process, from before exec: every thread it makes (Fast DDS's receive,
+      // event and discovery threads, the executor) inherits SCHED_FIFO.
+      sched_param sp{};
+      sp.sched_priority = p.fifo_priority;
+      if (::sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+        std::fprintf(stderr,
+                     "omni launch: warning: process '%s': SCHED_FIFO priority %d for all its threads not permitted "
+                     "(%s; needs CAP_SYS_NICE or RLIMIT_RTPRIO >= %d): running at normal priority\n",
+                     p.name.c_str(), p.fifo_priority, std::strerror(errno), p.fifo_priority);
+      else
+        std::fprintf(stderr, "omni launch: process '%s': all threads run SCHED_FIFO priority %d\n", p.name.c_str(),
+                     p.fifo_priority);
     }
     if (p.fifo_priority > 0) ::setenv("OMNI_SCHED_FIFO_PRIORITY", std::to_string(p.fifo_priority).c_str(), 1);
     if (in_process) {

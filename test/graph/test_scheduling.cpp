@@ -1,5 +1,6 @@
 // Real-time scheduling from the launch file: scheduling.fifo_priority puts the executor
-// thread (the control path) under SCHED_FIFO and only it; scheduling.cpus pins the whole
+// thread (the control path) under SCHED_FIFO and only it, or with threads: all every thread
+// of the process (Fast DDS's receive threads are on the control path too); scheduling.cpus pins the whole
 // process; without CAP_SYS_NICE a warning says so and the process runs on; mistakes are
 // refused before anything starts.
 #include <gtest/gtest.h>
@@ -51,10 +52,20 @@ pid_t only_child(pid_t parent) {
 }
 }  // namespace
 
-TEST(Scheduling, FifoPriorityForTheExecutorThreadAndAffinityForTheProcess) {
-  const std::string dir = ::testing::TempDir() + "omni_sched_" + std::to_string(::getpid());
+namespace {
+struct Policies {
+  int main_policy = -1;  // of the main (executor) thread
+  int fifo = 0;          // threads under SCHED_FIFO
+  int other = 0;         // threads under any other policy
+};
+
+// Starts the launch file with `scheduling`, reads every thread's policy of its one process
+// (and checks the affinity when `cpu0` is set); false if SCHED_FIFO is not permitted here.
+bool run_and_read_policies(const std::string& name, const std::string& scheduling, const std::string& ready,
+                           bool cpu0, Policies& out) {
+  const std::string dir = ::testing::TempDir() + "omni_sched_" + name + "_" + std::to_string(::getpid());
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
-  const std::string file = launch_file(dir, "fifo", "    scheduling: {fifo_priority: 10, cpus: [0]}\n");
+  const std::string file = launch_file(dir, "fifo", scheduling);
   // The trajectory alone waits for a clock that never comes: it runs until stopped.
   Child launch(graph_env() + OMNI_BIN + " launch " + file, dir + "/launch.txt");
   for (int i = 0; i < 400 && launch.output().find("runs SCHED_FIFO") == std::string::npos &&
@@ -64,30 +75,58 @@ TEST(Scheduling, FifoPriorityForTheExecutorThreadAndAffinityForTheProcess) {
   if (launch.output().find("not permitted") != std::string::npos) {
     launch.signal(SIGTERM);
     launch.wait(std::chrono::seconds(10));
-    GTEST_SKIP() << "SCHED_FIFO is not permitted for this user (no CAP_SYS_NICE, RLIMIT_RTPRIO too low); the "
-                    "warning path is tested by WithoutPermissionAWarningAndTheProcessRunsOn";
+    return false;
   }
-  ASSERT_TRUE(launch.wait_for_output("runs SCHED_FIFO priority 10", std::chrono::seconds(20))) << launch.output();
+  EXPECT_TRUE(launch.wait_for_output(ready, std::chrono::seconds(20))) << launch.output();
   const pid_t pid = only_child(launch.pid());
-  ASSERT_GT(pid, 0);
-  EXPECT_NE(read_file("/proc/" + std::to_string(pid) + "/status").find("Cpus_allowed_list:\t0\n"), std::string::npos)
-      << read_file("/proc/" + std::to_string(pid) + "/status");
-  int fifo = 0, other = 0, main_policy = -1;
-  const std::string task_dir = "/proc/" + std::to_string(pid) + "/task";
-  DIR* d = ::opendir(task_dir.c_str());
-  ASSERT_NE(d, nullptr);
-  while (dirent* e = ::readdir(d)) {
-    if (e->d_name[0] == '.') continue;
-    const int policy = policy_of(read_file(task_dir + "/" + e->d_name + "/stat"));
-    if (std::to_string(pid) == e->d_name) main_policy = policy;
-    (policy == 1 ? fifo : other)++;
+  EXPECT_GT(pid, 0);
+  if (pid > 0) {
+    if (cpu0) {
+      EXPECT_NE(read_file("/proc/" + std::to_string(pid) + "/status").find("Cpus_allowed_list:\t0\n"),
+                std::string::npos)
+          << read_file("/proc/" + std::to_string(pid) + "/status");
+    }
+    const std::string task_dir = "/proc/" + std::to_string(pid) + "/task";
+    if (DIR* d = ::opendir(task_dir.c_str())) {
+      while (dirent* e = ::readdir(d)) {
+        if (e->d_name[0] == '.') continue;
+        const int policy = policy_of(read_file(task_dir + "/" + e->d_name + "/stat"));
+        if (std::to_string(pid) == e->d_name) out.main_policy = policy;
+        (policy == 1 ? out.fifo : out.other)++;
+      }
+      ::closedir(d);
+    } else {
+      ADD_FAILURE() << "cannot read " << task_dir;
+    }
   }
-  ::closedir(d);
-  EXPECT_EQ(main_policy, 1) << "the executor (main) thread is not SCHED_FIFO";
-  EXPECT_EQ(fifo, 1) << "only the executor thread runs SCHED_FIFO";
-  EXPECT_GT(other, 2) << "Fast DDS's own threads keep the normal policy";
   launch.signal(SIGTERM);
   EXPECT_NE(launch.wait(std::chrono::seconds(10)), -1);
+  return true;
+}
+
+const char* const kNotPermitted =
+    "SCHED_FIFO is not permitted for this user (no CAP_SYS_NICE, RLIMIT_RTPRIO too low); the warning path is "
+    "tested by WithoutPermissionAWarningAndTheProcessRunsOn";
+}  // namespace
+
+TEST(Scheduling, FifoPriorityForTheExecutorThreadAndAffinityForTheProcess) {
+  Policies p;
+  if (!run_and_read_policies("executor", "    scheduling: {fifo_priority: 10, cpus: [0]}\n",
+                             "runs SCHED_FIFO priority 10", true, p))
+    GTEST_SKIP() << kNotPermitted;
+  EXPECT_EQ(p.main_policy, 1) << "the executor (main) thread is not SCHED_FIFO";
+  EXPECT_EQ(p.fifo, 1) << "only the executor thread runs SCHED_FIFO";
+  EXPECT_GT(p.other, 2) << "Fast DDS's own threads keep the normal policy";
+}
+
+TEST(Scheduling, ThreadsAllPutsEveryThreadOfTheProcessUnderFifo) {
+  Policies p;
+  if (!run_and_read_policies("all", "    scheduling: {fifo_priority: 12, threads: all}\n",
+                             "runs SCHED_FIFO priority 12", false, p))
+    GTEST_SKIP() << kNotPermitted;
+  EXPECT_EQ(p.main_policy, 1);
+  EXPECT_GT(p.fifo, 2) << "Fast DDS's threads (receive, event) run SCHED_FIFO too";
+  EXPECT_EQ(p.other, 0) << "every thread runs SCHED_FIFO";
 }
 
 TEST(Scheduling, WithoutPermissionAWarningAndTheProcessRunsOn) {
@@ -121,6 +160,8 @@ TEST(Scheduling, MistakesAreRefusedBeforeAnythingStarts) {
   refused("key", "    scheduling: {priority: 5}\n", "priority", true);
   refused("cpu", "    scheduling: {cpus: [1024]}\n", "processes[0].scheduling.cpus[0]", true);
   refused("empty", "    scheduling: {cpus: []}\n", "non-empty list", true);
+  refused("threads", "    scheduling: {fifo_priority: 5, threads: some}\n", "'some' is not one of executor, all", true);
+  refused("alone", "    scheduling: {threads: all}\n", "scheduling.threads': needs fifo_priority", true);
   // A CPU this machine does not have: refused when the launch starts, nothing started.
   refused("absent", "    scheduling: {cpus: [1000]}\n", "scheduling.cpus names CPU 1000", false);
 }

@@ -27,8 +27,11 @@
 //                                     #   (default: see process_enclave())
 //       scheduling:                   # optional: the executor thread (every callback: the
 //         fifo_priority: 80           #   control path) runs SCHED_FIFO at this priority (1-99)
-//         cpus: [1]                   #   where permitted (else a warning); cpus pins the whole
-//                                     #   process (a CPU the machine lacks is refused)
+//         threads: executor           #   where permitted (else a warning); threads: all puts
+//                                     #   every thread of the process (Fast DDS's receive and
+//                                     #   event threads too) under it, from before exec
+//         cpus: [1]                   #   cpus pins the whole process (a CPU the machine
+//                                     #   lacks is refused)
 //       components:
 //         - plugin: trajectory        # node: optional node name (default: the plugin's)
 //         - plugin: plant
@@ -88,6 +91,7 @@ struct LaunchProcess {
   std::string netns;           // its host's network namespace ("" -> the launcher's)
   // scheduling: the control path's real-time priority and the process's CPUs.
   int fifo_priority = 0;       // SCHED_FIFO priority 1-99 of the executor thread (0: normal)
+  bool fifo_all_threads = false;  // threads: all -- every thread of the process at that priority
   std::vector<int> cpus;       // CPU affinity of the whole process (empty: all CPUs)
 };
 
