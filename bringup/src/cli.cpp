@@ -2,6 +2,8 @@
 
 namespace omni::cli {
 
+CommandRunner g_command_runner = nullptr;
+
 std::vector<Command>& commands() {
   static std::vector<Command> all;
   return all;

@@ -61,6 +61,8 @@ int launch(const std::vector<std::string>& argv) {
       args.usage_error("--log-dir " + o.log_dir + " is not a directory");
   }
   o.self_exe = self_exe();
+  if (g_command_runner != nullptr)
+    o.run_in_child = [](const std::vector<std::string>& a) { return g_command_runner(a.at(0), {a.begin() + 1, a.end()}); };
   try {
     auto d = bringup::load_launch(files[0], launch_args);
     bringup::check_launch(d);  // the whole file, whichever host runs here

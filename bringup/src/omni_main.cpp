@@ -18,16 +18,10 @@ void print_help() {
   for (const auto& c : omni::cli::commands()) std::printf("  %-18s %s\n", c.name.c_str(), c.summary.c_str());
   std::printf("\n'omni COMMAND --help' describes one command.\n");
 }
-}  // namespace
 
-int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
-      std::string(argv[1]) == "help") {
-    print_help();
-    return argc < 2 ? omni::cli::kExitUsage : omni::cli::kExitOk;
-  }
-  const std::string name = argv[1];
-  std::vector<std::string> args(argv + 2, argv + argc);
+// One sub-command, its errors reported the same way for main() and for omni launch's
+// children (omni::cli::g_command_runner).
+int run_command(const std::string& name, const std::vector<std::string>& args) {
   for (const auto& c : omni::cli::commands()) {
     if (c.name != name) continue;
     try {
@@ -55,4 +49,15 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "omni: unknown command '%s'\n\n", name.c_str());
   print_help();
   return omni::cli::kExitUsage;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
+      std::string(argv[1]) == "help") {
+    print_help();
+    return argc < 2 ? omni::cli::kExitUsage : omni::cli::kExitOk;
+  }
+  omni::cli::g_command_runner = &run_command;
+  return run_command(argv[1], std::vector<std::string>(argv + 2, argv + argc));
 }

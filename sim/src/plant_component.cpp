@@ -145,19 +145,41 @@ class PlantSimulator final : public core::Component {
            (measured_pub_->raw().matched_subscriptions() > 0 || truth_pub_->raw().matched_subscriptions() > 0);
   }
 
+  // Runs at activation and again at every matching change of the Context (an event, not a
+  // poll: step 0 goes out as soon as the last link matches), plus at the times an event
+  // cannot mark: the end of the realtime settle and the start-up deadline.
   void wait_for_graph() {
-    if (!node_->active()) return;
+    if (!node_->active() || started_) return;
+    const uint64_t generation = node_->context().graph_generation();  // before the test: no change is missed
     const auto now = std::chrono::steady_clock::now();
+    const bool present = graph_present();
     // Lockstep retransmits a lost step; realtime waits for the rest of the graph to match.
     const auto settle = realtime() ? std::chrono::milliseconds(bringup::kRealtimeStartSettle) : std::chrono::milliseconds(0);
-    if (start_gate_.ready(graph_present(), now, settle) || now > startup_deadline_) {
+    if (start_gate_.ready(present, now, settle) || now > startup_deadline_) {
       started_ = true;
       period_start_ = std::chrono::steady_clock::now();
       publish_step();
       if (realtime()) schedule_period_end();
       return;
     }
-    node_->post_after(std::chrono::milliseconds(5), [this] { wait_for_graph(); });
+    if (!graph_event_armed_) {
+      graph_event_armed_ = true;
+      node_->context().post_on_graph_change(generation, [this] {
+        graph_event_armed_ = false;
+        wait_for_graph();
+      });
+    }
+    // Matched and settling (realtime): look again in 5 ms; else at the deadline.
+    const auto when = present ? now + std::chrono::milliseconds(5) : startup_deadline_ + std::chrono::milliseconds(1);
+    if (!graph_timer_at_ || when < *graph_timer_at_) {
+      graph_timer_at_ = when;
+      const uint64_t token = ++graph_timer_token_;
+      node_->post_at(when, [this, token] {
+        if (token != graph_timer_token_) return;  // superseded by an earlier one
+        graph_timer_at_.reset();
+        wait_for_graph();
+      });
+    }
   }
 
   void publish_step() {
@@ -188,7 +210,12 @@ class PlantSimulator final : public core::Component {
     if (realtime()) return;  // realtime never waits, so never retransmits
     const long waiting_for = k_;
     const uint64_t generation = ++generation_;
-    node_->post_after(retransmit_, [this, waiting_for, generation] {
+    // Until the first command comes, the links between the other components may still be
+    // matching (the simulator sees only its own): a step 0 lost to that race is repeated
+    // after kStartRetransmit, not after the full timeout (which cost 200 ms of a run's
+    // start, now and then). Repeats never change a result: answers come from caches.
+    const auto timeout = commanded_ ? retransmit_ : std::min(retransmit_, kStartRetransmit);
+    node_->post_after(timeout, [this, waiting_for, generation] {
       if (node_->active() && k_ == waiting_for && generation_ == generation && !node_->is_finished()) {
         ++retransmissions_;
         publish_step();
@@ -338,6 +365,7 @@ class PlantSimulator final : public core::Component {
       return;
     }
     pending_.reset();
+    commanded_ = true;
     stepper_->advance(state_, wire::to_vec(cmd.torque()), wire::to_vec(cmd.wheel_speed_rpm()));
     ++k_;
     if (max_speed_ > 0.0) {
@@ -369,9 +397,14 @@ class PlantSimulator final : public core::Component {
   long k_ = 0;
   bool started_ = false;
   bringup::StartGate start_gate_;
+  bool graph_event_armed_ = false;                                       // a post_on_graph_change is pending
+  std::optional<std::chrono::steady_clock::time_point> graph_timer_at_;  // the pending wait_for_graph timer
+  uint64_t graph_timer_token_ = 0;
   uint64_t generation_ = 0;
   uint64_t retransmissions_ = 0;
   std::chrono::microseconds retransmit_{200000};
+  static constexpr std::chrono::microseconds kStartRetransmit{10000};  // before the first command
+  bool commanded_ = false;                                            // a lockstep command was applied
   std::chrono::steady_clock::time_point startup_deadline_;
   std::optional<omni_msgs::msg::WheelCommand> pending_;
   // Realtime mode.

@@ -625,6 +625,23 @@ bool Context::spin_once(std::chrono::nanoseconds timeout) {
 }
 
 void Context::post(std::function<void()> task) { core_->post(std::move(task)); }
+
+uint64_t Context::graph_generation() const {
+  std::lock_guard<std::mutex> lk(core_->graph_mutex);
+  return core_->graph_generation;
+}
+
+void Context::post_on_graph_change(uint64_t seen, std::function<void()> task) {
+  if (!task) return;
+  {
+    std::lock_guard<std::mutex> lk(core_->graph_mutex);
+    if (core_->graph_generation == seen) {
+      core_->graph_waiters.push_back(std::move(task));
+      return;
+    }
+  }
+  core_->post(std::move(task));  // changed already
+}
 void Context::shutdown() { core_->shutdown(); }
 
 bool Context::ok() const {

@@ -281,9 +281,17 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   // --- graph changes (matching), for wait_for_* ---
   mutable std::mutex graph_mutex;
   mutable std::condition_variable graph_cv;
+  uint64_t graph_generation = 0;                      // guarded by graph_mutex
+  std::vector<std::function<void()>> graph_waiters;   // guarded by graph_mutex (post_on_graph_change)
   void notify_graph_change() {
-    { std::lock_guard<std::mutex> lk(graph_mutex); }
+    std::vector<std::function<void()>> waiters;
+    {
+      std::lock_guard<std::mutex> lk(graph_mutex);
+      ++graph_generation;
+      waiters.swap(graph_waiters);
+    }
     graph_cv.notify_all();
+    for (auto& task : waiters) post(std::move(task));
   }
   template <class Pred>
   bool wait_graph(std::chrono::milliseconds timeout, Pred pred) const {

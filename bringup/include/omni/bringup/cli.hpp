@@ -20,6 +20,13 @@ struct Command {
 
 // Every sub-command registers itself here (see cmd_*.cpp).
 std::vector<Command>& commands();
+
+// The omni executable's own dispatcher (`omni NAME ARGS...` -> exit status, errors reported
+// as main() reports them), set by main() in omni_main.cpp; null in programs without it.
+// omni launch runs its processes' commands through it in the forked child instead of
+// exec'ing the executable again (see bringup::LaunchOptions::run_in_child).
+using CommandRunner = int (*)(const std::string& name, const std::vector<std::string>& args);
+extern CommandRunner g_command_runner;
 struct Register {
   Register(std::string name, std::string summary, std::function<int(const std::vector<std::string>&)> run);
 };
