@@ -23,8 +23,12 @@
 //   * between processes: ping-pong, round trip / 2, measured at the pinger.
 // "Our layer" is Publisher::publish -> the subscription callback on the executor
 // thread (what a component sees); "raw" is DataWriter::write -> the reader's
-// on_data_available + take (Fast DDS's fastest delivery to user code). Both use
-// the middleware's control-path QoS (RELIABLE, KEEP_LAST 1000, synchronous).
+// on_data_available + take (Fast DDS's fastest delivery to user code: the user code
+// runs on Fast DDS's receive thread); "raw WaitSet" is DataWriter::write -> take in
+// an application thread blocked in a WaitSet on the reader's StatusCondition
+// (data_available), the way a single-threaded executor (ours, rclcpp's over
+// rmw_fastrtps) gets its samples: the receive thread wakes that thread. All three
+// use the middleware's control-path QoS (RELIABLE, KEEP_LAST 1000, synchronous).
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -45,6 +49,8 @@
 #include <thread>
 #include <vector>
 
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -177,7 +183,10 @@ struct RawNode {
   fdds::DataReader* reader = nullptr;
   RawListener listener;
 
-  RawNode(int domain, const std::string& out, const std::string& in, std::function<void(const Reference&)> cb) {
+  // waitset: no listener; the application thread waits in `waitset` for data_available.
+  fdds::WaitSet waitset;
+  RawNode(int domain, const std::string& out, const std::string& in, std::function<void(const Reference&)> cb,
+          bool use_waitset = false) {
     auto* f = fdds::DomainParticipantFactory::get_instance();
     fdds::DomainParticipantQos pq;
     f->get_default_participant_qos(pq);
@@ -190,11 +199,32 @@ struct RawNode {
     t_out = participant->create_topic(out, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     t_in = out == in ? t_out : participant->create_topic(in, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     listener.on_sample = std::move(cb);
-    reader = sub->create_datareader(t_in, reader_qos(sub), &listener, fdds::StatusMask::data_available());
+    reader = use_waitset ? sub->create_datareader(t_in, reader_qos(sub), nullptr, fdds::StatusMask::none())
+                         : sub->create_datareader(t_in, reader_qos(sub), &listener, fdds::StatusMask::data_available());
     writer = pub->create_datawriter(t_out, writer_qos(pub));
     if (!reader || !writer) throw std::runtime_error("raw: no endpoints");
+    if (use_waitset) {
+      reader->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
+      waitset.attach_condition(reader->get_statuscondition());
+    }
+  }
+  // WaitSet mode: blocks until data is available (or `timeout`), then takes every
+  // sample on this thread. False on timeout.
+  bool wait_and_take(std::chrono::milliseconds timeout) {
+    fdds::ConditionSeq active;
+    const auto secs = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+    const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(secs.count()),
+                                           static_cast<uint32_t>((timeout - secs).count() * 1000000));
+    if (waitset.wait(active, d) != ReturnCode_t::RETCODE_OK) return false;
+    Reference msg;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&msg, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) listener.on_sample(msg);
+    }
+    return true;
   }
   ~RawNode() {
+    waitset.detach_condition(reader->get_statuscondition());
     reader->set_listener(nullptr);
     sub->delete_datareader(reader);
     pub->delete_datawriter(writer);
@@ -319,10 +349,11 @@ Stats case_remote(const std::string& layer, const std::string& profile, int roun
     load_profile(profile_path(profile));
     std::atomic<int64_t> t_recv{0};
     std::atomic<uint64_t> got{UINT64_MAX};
+    const bool ws = layer == "rawws";
     RawNode node(domain, prefix + "/ping", prefix + "/pong", [&](const Reference& m) {
       t_recv.store(now_ns(), std::memory_order_relaxed);
       got.store(m.seq(), std::memory_order_release);
-    });
+    }, ws);
     if (echo.read_line(10s) != std::optional<std::string>("ready")) throw std::runtime_error("echo not ready");
     if (!node.wait_matched(10s)) throw std::runtime_error("raw: no match");
     for (int i = 0; i < round_trips + warmup; ++i) {
@@ -331,7 +362,8 @@ Stats case_remote(const std::string& layer, const std::string& profile, int roun
       node.writer->write(&m);
       const auto deadline = Clock::now() + 2s;
       while (got.load(std::memory_order_acquire) != static_cast<uint64_t>(i) && Clock::now() < deadline) {
-        std::this_thread::yield();
+        if (ws) node.wait_and_take(100ms);
+        else std::this_thread::yield();
       }
       if (got.load() != static_cast<uint64_t>(i)) throw std::runtime_error("raw: pong lost");
       if (i >= warmup) lat.push_back((t_recv.load() - t0) / 2);
@@ -362,17 +394,25 @@ int run_echo(const std::string& layer, const std::string& profile, int domain, c
   }
   load_profile(profile_path(profile));
   RawNode* self = nullptr;
+  const bool ws = layer == "rawws";
   RawNode node(domain, prefix + "/pong", prefix + "/ping", [&](const Reference& m) {
     Reference copy = m;
     self->writer->write(&copy);
-  });
+  }, ws);
   self = &node;
   if (!node.wait_matched(10s)) return 2;
+  std::atomic<bool> stop{false};
+  std::thread taker;  // WaitSet mode: the application thread that answers
+  if (ws) taker = std::thread([&] {
+      while (!stop.load()) node.wait_and_take(100ms);
+    });
   std::printf("ready\n");
   std::fflush(stdout);
   char line[64];
   while (std::fgets(line, sizeof line, stdin) != nullptr && std::strncmp(line, "stop", 4) != 0) {
   }
+  stop = true;
+  if (taker.joinable()) taker.join();
   return 0;
 }
 
@@ -485,10 +525,13 @@ int main(int argc, char** argv) {
     ~RemoveAtExit() { timed_run({"/bin/rm", "-rf", dir}); }
   } remove_keystore{keystore};
   std::map<std::string, Stats> r;
-  const std::vector<std::string> cases = {"omni_intra",       "raw_intra",  "omni_datasharing", "raw_datasharing",
-                                          "omni_shm",         "raw_shm",    "omni_udp",         "raw_udp",
-                                          "omnisec_shm",      "omnisec_udp"};
+  const std::vector<std::string> cases = {"omni_intra",  "raw_intra",   "omni_datasharing", "raw_datasharing",
+                                          "rawws_datasharing", "omni_shm", "raw_shm",          "rawws_shm",
+                                          "omni_udp",    "raw_udp",     "rawws_udp",        "omnisec_shm",
+                                          "omnisec_udp"};
+  const std::string only = opt("--only", "");  // comma-separated case names: run just those
   for (const auto& c : cases) {
+    if (!only.empty() && ("," + only + ",").find("," + c + ",") == std::string::npos) continue;
     std::fprintf(stderr, "running %s ...\n", c.c_str());
     if (auto s = run_case(c, hops)) r[c] = *s;
   }
@@ -506,21 +549,24 @@ int main(int argc, char** argv) {
   };
   std::printf("\nOne-way hop latency, omni_msgs/msg/Reference (96 B), RELIABLE KEEP_LAST 1000, %d hops per case\n", hops);
   std::printf("(our layer: Publisher::publish -> subscription callback on the executor; raw: DataWriter::write -> on_data_available)\n\n");
-  std::printf("| hop | ours p50 us | ours p99 us | raw Fast DDS p50 us | raw p99 us | ours/raw p50 | ours-raw p50 us |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
-  struct Row { const char* label; const char* ours; const char* raw; };
+  std::printf("| hop | ours p50 us | ours p99 us | raw Fast DDS p50 us | raw p99 us | ours/raw p50 | ours-raw p50 us "
+              "| raw WaitSet p50 us | raw WaitSet p99 us | ours-WaitSet p50 us |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  struct Row { const char* label; const char* ours; const char* raw; const char* ws; };
   const Row rows[] = {
-      {"inside a container (ours: intra-process; raw: Fast DDS intra-process, one participant)", "omni_intra", "raw_intra"},
-      {"between processes, data sharing (fastdds_datasharing.xml), RTT/2", "omni_datasharing", "raw_datasharing"},
-      {"between processes, shared memory transport (fastdds_loopback.xml), RTT/2", "omni_shm", "raw_shm"},
-      {"between processes, UDP on 127.0.0.1 (fastdds_udp_loopback.xml), RTT/2", "omni_udp", "raw_udp"},
-      {"DDS Security (ours secured vs ours plain), shared memory transport, RTT/2", "omnisec_shm", "omni_shm"},
-      {"DDS Security (ours secured vs ours plain), UDP on 127.0.0.1, RTT/2", "omnisec_udp", "omni_udp"},
+      {"inside a container (ours: intra-process; raw: Fast DDS intra-process, one participant)", "omni_intra", "raw_intra", ""},
+      {"between processes, data sharing (fastdds_datasharing.xml), RTT/2", "omni_datasharing", "raw_datasharing", "rawws_datasharing"},
+      {"between processes, shared memory transport (fastdds_loopback.xml), RTT/2", "omni_shm", "raw_shm", "rawws_shm"},
+      {"between processes, UDP on 127.0.0.1 (fastdds_udp_loopback.xml), RTT/2", "omni_udp", "raw_udp", "rawws_udp"},
+      {"DDS Security (ours secured vs ours plain), shared memory transport, RTT/2", "omnisec_shm", "omni_shm", ""},
+      {"DDS Security (ours secured vs ours plain), UDP on 127.0.0.1, RTT/2", "omnisec_udp", "omni_udp", ""},
   };
   for (const auto& row : rows) {
-    std::printf("| %s | %s | %s | %s | %s | %s | %s |\n", row.label, cell(row.ours, false).c_str(), cell(row.ours, true).c_str(),
-                cell(row.raw, false).c_str(), cell(row.raw, true).c_str(), ratio(row.ours, row.raw).c_str(),
-                diff(row.ours, row.raw).c_str());
+    const bool ws = *row.ws != '\0';
+    std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", row.label, cell(row.ours, false).c_str(),
+                cell(row.ours, true).c_str(), cell(row.raw, false).c_str(), cell(row.raw, true).c_str(),
+                ratio(row.ours, row.raw).c_str(), diff(row.ours, row.raw).c_str(), ws ? cell(row.ws, false).c_str() : "-",
+                ws ? cell(row.ws, true).c_str() : "-", ws ? diff(row.ours, row.ws).c_str() : "-");
   }
   std::fflush(stdout);
 
