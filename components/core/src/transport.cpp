@@ -219,6 +219,13 @@ void set_deadline_and_liveliness(Q& q, const QosProfile& qos, bool writer) {
   q.liveliness().announcement_period =
       writer && qos.liveliness_lease.count() > 0 ? duration_of(qos.liveliness_lease / 4) : eprosima::fastrtps::c_TimeInfinite;
 }
+// Samples (payloads and cache changes) reserved when an endpoint is created. A profile
+// that asks for PREALLOCATED_MEMORY_MODE (config/fastdds_realtime.xml) gets the whole
+// KEEP_LAST depth up front, so the history never grows (allocates) while it fills;
+// otherwise up to 100, grown on demand.
+int32_t preallocated_samples(rtps::MemoryManagementPolicy_t policy, int depth) {
+  return policy == rtps::PREALLOCATED_MEMORY_MODE ? depth : std::min(depth, 100);
+}
 Duration_t ms(int32_t milliseconds) {
   return Duration_t(milliseconds / 1000, static_cast<uint32_t>(milliseconds % 1000) * 1000000u);
 }
@@ -234,7 +241,7 @@ dds::DataWriterQos make_writer_qos(dds::Publisher* publisher, const QosProfile& 
   w.resource_limits().max_instances = 1;  // no @key: one instance per topic
   w.resource_limits().max_samples_per_instance = qos.depth;
   w.resource_limits().max_samples = qos.depth;
-  w.resource_limits().allocated_samples = std::min(qos.depth, 100);
+  w.resource_limits().allocated_samples = preallocated_samples(w.endpoint().history_memory_policy, qos.depth);
   w.reliability().kind = qos.reliability == QosProfile::Reliability::Reliable ? dds::RELIABLE_RELIABILITY_QOS
                                                                               : dds::BEST_EFFORT_RELIABILITY_QOS;
   w.durability().kind = qos.durability == QosProfile::Durability::TransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
@@ -261,7 +268,7 @@ dds::DataReaderQos make_reader_qos(dds::Subscriber* subscriber, const QosProfile
   r.resource_limits().max_instances = 1;
   r.resource_limits().max_samples_per_instance = qos.depth;
   r.resource_limits().max_samples = qos.depth;
-  r.resource_limits().allocated_samples = std::min(qos.depth, 100);
+  r.resource_limits().allocated_samples = preallocated_samples(r.endpoint().history_memory_policy, qos.depth);
   r.reliability().kind = qos.reliability == QosProfile::Reliability::Reliable ? dds::RELIABLE_RELIABILITY_QOS
                                                                               : dds::BEST_EFFORT_RELIABILITY_QOS;
   r.durability().kind = qos.durability == QosProfile::Durability::TransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
@@ -466,7 +473,7 @@ void ContextCore::teardown() {
     participant = nullptr;
   }
   // Destroy queued tasks (they may own user objects) outside every lock.
-  std::deque<QueueItem> drained;
+  Ring<QueueItem> drained(1);
   {
     std::lock_guard<std::mutex> q(queue_mutex);
     drained.swap(queue);

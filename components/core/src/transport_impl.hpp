@@ -225,6 +225,54 @@ class EndpointBase {
   virtual void detach_locked() = 0;
 };
 
+// A FIFO that keeps its storage: it grows (doubling) only when full and never
+// shrinks, so a queue in steady state (the executor queue, a subscription's
+// pending samples) allocates nothing per item. Popped slots are reset to T()
+// (a token's weak_ptr, a task's closure are released at once).
+template <class T>
+class Ring {
+ public:
+  explicit Ring(size_t capacity) : slots_(std::max<size_t>(capacity, 1)) {}
+  bool empty() const { return count_ == 0; }
+  size_t size() const { return count_; }
+  T& front() { return slots_[head_]; }
+  template <class U>
+  void push_back(U&& item) {
+    if (count_ == slots_.size()) grow();
+    slots_[(head_ + count_) % slots_.size()] = std::forward<U>(item);
+    ++count_;
+  }
+  void pop_front() {
+    slots_[head_] = T();
+    head_ = (head_ + 1) % slots_.size();
+    --count_;
+  }
+  void clear() {
+    while (!empty()) pop_front();
+  }
+  // Room for `n` items without growing.
+  void reserve(size_t n) {
+    if (n > slots_.size()) relayout(n);
+  }
+  void swap(Ring& other) noexcept {
+    slots_.swap(other.slots_);
+    std::swap(head_, other.head_);
+    std::swap(count_, other.count_);
+  }
+
+ private:
+  void grow() { relayout(slots_.size() * 2); }
+  void relayout(size_t capacity) {
+    std::vector<T> next(capacity);
+    for (size_t i = 0; i < count_; ++i) next[i] = std::move(slots_[(head_ + i) % slots_.size()]);
+    slots_.swap(next);
+    head_ = 0;
+  }
+  std::vector<T> slots_;
+  size_t head_ = 0;
+  size_t count_ = 0;
+};
+
 // One queued executor item: either a posted task or "deliver the oldest
 // pending message of this subscription".
 struct QueueItem {
@@ -319,7 +367,7 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   // --- executor queue ---
   mutable std::mutex queue_mutex;
   std::condition_variable queue_cv;
-  std::deque<QueueItem> queue;
+  Ring<QueueItem> queue{256};  // grows past 256 only in a burst; never allocates per item after
   bool is_shutdown = false;
   std::atomic<bool> spinning{false};
   // Lock-free view of `queue.size()` and `is_shutdown` for the executor's
@@ -336,6 +384,14 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   // Polls until work is queued, shutdown, `spin_us` elapsed or `deadline`.
   void poll_for_work(std::chrono::steady_clock::time_point deadline, bool forever);
   void post(std::function<void()> task);
+  // Room in the executor queue for `n` more items without growing (a subscription with a
+  // preallocated history reserves its depth of tokens).
+  void reserve_queue(size_t n) {
+    std::lock_guard<std::mutex> q(queue_mutex);
+    queue_reserved += n;
+    queue.reserve(queue_reserved);
+  }
+  size_t queue_reserved = 256;  // guarded by queue_mutex: the initial capacity plus the reservations
   bool run_one(std::chrono::steady_clock::time_point deadline, bool forever);
   void shutdown();
 };
@@ -473,7 +529,19 @@ class SubscriptionImpl : public SubscriptionBase,
     dds::StatusMask mask = dds::StatusMask::data_available() << dds::StatusMask::subscription_matched();
     if (qos_.deadline.count() > 0) mask << dds::StatusMask::requested_deadline_missed();
     if (events_.liveliness_changed) mask << dds::StatusMask::liveliness_changed();
-    reader_ = core_->subscriber->create_datareader(entry.topic, make_reader_qos(core_->subscriber, qos_), this, mask);
+    const dds::DataReaderQos reader_qos = make_reader_qos(core_->subscriber, qos_);
+    // A profile with preallocated histories (config/fastdds_realtime.xml) gets our
+    // queues at their full size too: the pending ring holds `depth` samples and the
+    // executor queue their tokens, so a burst behind a descheduled executor never
+    // grows (allocates) them. Otherwise they start small and grow on demand.
+    if (reader_qos.endpoint().history_memory_policy == rtps::PREALLOCATED_MEMORY_MODE) {
+      {
+        std::lock_guard<std::mutex> q(core_->queue_mutex);
+        pending_.reserve(static_cast<size_t>(qos_.depth));
+      }
+      core_->reserve_queue(static_cast<size_t>(qos_.depth));
+    }
+    reader_ = core_->subscriber->create_datareader(entry.topic, reader_qos, this, mask);
     if (reader_ == nullptr) {
       if (core_->intra_process) core_->remove_local_subscription(topic_, this);
       core_->release_topic_locked(topic_);
@@ -504,8 +572,11 @@ class SubscriptionImpl : public SubscriptionBase,
     core_->notify_graph_change();
   }
 
-  // Intra-process path and DDS path both end here.
-  void enqueue(std::shared_ptr<const T> msg, const MessageInfo& info) {
+  // Intra-process path and DDS path both end here. The message is copied (or
+  // moved) into the subscription's ring of pending samples: no allocation per
+  // message once the ring has its steady-state size.
+  template <class M>
+  void enqueue(M&& msg, const MessageInfo& info) {
     last_sample_steady_ns_.store(steady_ns(), std::memory_order_relaxed);
     std::lock_guard<std::mutex> q(core_->queue_mutex);
     if (core_->is_shutdown) return;
@@ -515,20 +586,21 @@ class SubscriptionImpl : public SubscriptionBase,
       // one, so no new token is pushed and tokens == pending stays true.
       pending_.pop_front();
       dropped_.fetch_add(1, std::memory_order_relaxed);
-      pending_.push_back(Pending{std::move(msg), info});
+      pending_.push_back(Pending{std::forward<M>(msg), info});
       return;
     }
-    pending_.push_back(Pending{std::move(msg), info});
+    pending_.push_back(Pending{std::forward<M>(msg), info});
     core_->push_token_locked(this->weak_from_this());
   }
 
   bool deliver_front(std::unique_lock<std::mutex>& lock) override {
     if (pending_.empty()) return false;
+    // Out of the ring before the lock is released (a producer may reuse the slot).
     Pending p = std::move(pending_.front());
     pending_.pop_front();
     lock.unlock();
     received_.fetch_add(1, std::memory_order_relaxed);
-    callback_(*p.msg, p.info);
+    callback_(p.msg, p.info);
     return true;
   }
 
@@ -540,8 +612,8 @@ class SubscriptionImpl : public SubscriptionBase,
     }
     dds::SampleInfo info;
     for (;;) {
-      auto msg = std::make_shared<T>();
-      if (reader->take_next_sample(msg.get(), &info) != ReturnCode_t::RETCODE_OK) break;
+      T msg;
+      if (reader->take_next_sample(&msg, &info) != ReturnCode_t::RETCODE_OK) break;
       if (!info.valid_data) continue;  // dispose/unregister notifications carry no data
       const rtps::GUID_t& writer = info.sample_identity.writer_guid();
       // Samples written by our own participant were already delivered
@@ -556,16 +628,25 @@ class SubscriptionImpl : public SubscriptionBase,
     }
   }
 
-  // Plain types: take loaned samples, which for a plain type are the received
+  // Plain types: read loaned samples, which for a plain type are the received
   // payload's bytes themselves (no deserialisation; with data sharing, the
   // writer's shared-memory pool). Samples of our own participant are dropped
   // without ever being decoded; the others are copied once, into the
-  // immutable message the executor hands to the callback.
+  // subscription's ring of pending samples.
+  //
+  // read(NOT_READ), not take(): Fast DDS 2.9's DataReaderHistory erases an
+  // instance from its std::map of instances with data when a take() empties
+  // it, and add_to_instance() inserts it again (a map node: one heap
+  // allocation) for the next sample, i.e. once per message when the reader
+  // keeps up. Read samples stay in the history (KEEP_LAST replaces the oldest
+  // in place), so the instance never empties and the hop allocates nothing.
   void take_loaned(dds::DataReader* reader) {
     for (;;) {
       dds::LoanableSequence<T> data;
       dds::SampleInfoSeq infos;
-      if (reader->take(data, infos, 64) != ReturnCode_t::RETCODE_OK) break;
+      if (reader->read(data, infos, 64, dds::NOT_READ_SAMPLE_STATE, dds::ANY_VIEW_STATE, dds::ANY_INSTANCE_STATE) !=
+          ReturnCode_t::RETCODE_OK)
+        break;
       for (dds::LoanableCollection::size_type i = 0; i < data.length(); ++i) {
         const dds::SampleInfo& info = infos[i];
         if (!info.valid_data) continue;  // dispose/unregister notifications carry no data
@@ -573,7 +654,7 @@ class SubscriptionImpl : public SubscriptionBase,
         // Samples written by our own participant were already delivered
         // intra-process by Publisher::publish(); never deliver twice.
         if (core_->intra_process && writer.guidPrefix == core_->own_prefix) continue;
-        auto msg = std::make_shared<T>(data[i]);
+        const T msg = data[i];
         // A data-sharing writer may recycle the slot once the sample is
         // acknowledged; Fast DDS tells whether it changed under the copy.
         if (!reader->is_sample_valid(&data[i], &info)) {
@@ -585,7 +666,7 @@ class SubscriptionImpl : public SubscriptionBase,
         mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
         mi.intra_process = false;
         mi.publisher_id = guid_hash(writer);
-        enqueue(std::move(msg), mi);
+        enqueue(msg, mi);
       }
       reader->return_loan(data, infos);
     }
@@ -644,7 +725,7 @@ class SubscriptionImpl : public SubscriptionBase,
 
  private:
   struct Pending {
-    std::shared_ptr<const T> msg;
+    T msg;
     MessageInfo info;
   };
   std::shared_ptr<ContextCore> core_;
@@ -660,7 +741,7 @@ class SubscriptionImpl : public SubscriptionBase,
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
         .count();
   }
-  std::deque<Pending> pending_;  // guarded by core_->queue_mutex
+  Ring<Pending> pending_{static_cast<size_t>(std::min(qos_.depth, 16))};  // guarded by core_->queue_mutex
   std::atomic<int> remote_writers_{0};
   std::atomic<uint64_t> received_{0};
   std::atomic<uint64_t> dropped_{0};
@@ -677,15 +758,14 @@ void PublisherImpl<T>::publish(const T& msg) {
   if (core_->intra_process) {
     auto subs = core_->local_subscriptions(topic_);
     if (subs && !subs->empty()) {
-      // One immutable copy shared by every local subscription.
-      auto shared = std::make_shared<const T>(msg);
+      // Copied into each local subscription's ring (no allocation per message).
       MessageInfo info;
       info.source_timestamp_ns = now_ns();
       info.reception_timestamp_ns = info.source_timestamp_ns;
       info.intra_process = true;
       info.publisher_id = id_;
       for (const auto& weak : *subs) {
-        if (auto sub = weak.lock()) static_cast<SubscriptionImpl<T>*>(sub.get())->enqueue(shared, info);
+        if (auto sub = weak.lock()) static_cast<SubscriptionImpl<T>*>(sub.get())->enqueue(msg, info);
       }
     }
     // Skip DDS (and its serialisation) when nobody outside this participant
