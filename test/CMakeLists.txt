@@ -67,3 +67,27 @@ add_executable(omni_alloc_tests alloc/test_no_allocation.cpp)
 target_link_libraries(omni_alloc_tests PRIVATE omni_params GTest::gtest_main)
 target_compile_definitions(omni_alloc_tests PRIVATE ${OMNI_TEST_DEFS})
 gtest_discover_tests(omni_alloc_tests DISCOVERY_TIMEOUT 60)
+
+# Nothing on the control path allocates per message hop after activation: two processes
+# (and one, intra-process) each counting every malloc/operator new with its backtrace.
+if(TARGET omni_middleware)
+  add_executable(alloc_hop_peer alloc/alloc_hop_peer.cpp alloc/alloc_trace.cpp)
+  target_link_libraries(alloc_hop_peer PRIVATE omni_middleware ${CMAKE_DL_LIBS})
+  # -rdynamic: the backtraces name our own (statically linked) middleware functions too.
+  set_target_properties(alloc_hop_peer PROPERTIES ENABLE_EXPORTS ON)
+  add_executable(omni_alloc_hop_tests alloc/test_hop_allocation.cpp)
+  target_link_libraries(omni_alloc_hop_tests PRIVATE GTest::gtest_main)
+  target_compile_definitions(omni_alloc_hop_tests PRIVATE ${OMNI_TEST_DEFS}
+    OMNI_ALLOC_HOP_PEER="$<TARGET_FILE:alloc_hop_peer>")
+  add_dependencies(omni_alloc_hop_tests alloc_hop_peer)
+  # One CTest per case (plain add_test: gtest_discover_tests cannot pass a list of labels).
+  add_test(NAME alloc.hop.intra_process
+    COMMAND omni_alloc_hop_tests --gtest_filter=HopAllocation.IntraProcessHopAllocatesNothing)
+  add_test(NAME alloc.hop.counter COMMAND omni_alloc_hop_tests --gtest_filter=HopAllocation.CounterSeesEveryAllocatorAndThread)
+  add_test(NAME alloc.hop.inter_process_control_qos
+    COMMAND omni_alloc_hop_tests --gtest_filter=HopAllocation/InterProcess.*/0)
+  add_test(NAME alloc.hop.inter_process_realtime_qos
+    COMMAND omni_alloc_hop_tests --gtest_filter=HopAllocation/InterProcess.*/1)
+  set_tests_properties(alloc.hop.counter alloc.hop.intra_process alloc.hop.inter_process_control_qos alloc.hop.inter_process_realtime_qos
+    PROPERTIES TIMEOUT 60 LABELS "alloc;middleware")
+endif()
