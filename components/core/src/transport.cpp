@@ -530,11 +530,13 @@ size_t ContextCore::local_publisher_count(const std::string& topic) const {
 
 void ContextCore::post(std::function<void()> task) {
   if (!task) return;
-  std::lock_guard<std::mutex> q(queue_mutex);
-  if (is_shutdown) return;
-  queue.push_back(QueueItem{std::move(task), {}});
-  queue_size.store(queue.size(), std::memory_order_release);
-  queue_cv.notify_one();
+  {
+    std::lock_guard<std::mutex> q(queue_mutex);
+    if (is_shutdown) return;
+    queue.push_back(QueueItem{std::move(task), {}});
+    queue_size.store(queue.size(), std::memory_order_release);
+  }
+  queue_cv.notify_one();  // after the unlock (see push_token_locked)
 }
 
 void ContextCore::shutdown() {

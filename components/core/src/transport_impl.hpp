@@ -375,11 +375,13 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   std::atomic<size_t> queue_size{0};
   std::atomic<bool> shutdown_flag{false};
   int spin_us = 0;
-  // Called with queue_mutex held by subscriptions after adding a pending message.
+  // Called with queue_mutex held by subscriptions after adding a pending message. The
+  // caller wakes the executor (queue_cv.notify_one()) after releasing queue_mutex: woken
+  // while the producer still held it, the executor would block again on the mutex and
+  // need a second wake-up from the unlock (on this VM each costs ~10 us of the hop).
   void push_token_locked(std::weak_ptr<SubscriptionBase> sub) {
     queue.push_back(QueueItem{nullptr, std::move(sub)});
     queue_size.store(queue.size(), std::memory_order_release);
-    queue_cv.notify_one();
   }
   // Polls until work is queued, shutdown, `spin_us` elapsed or `deadline`.
   void poll_for_work(std::chrono::steady_clock::time_point deadline, bool forever);
@@ -578,19 +580,22 @@ class SubscriptionImpl : public SubscriptionBase,
   template <class M>
   void enqueue(M&& msg, const MessageInfo& info) {
     last_sample_steady_ns_.store(steady_ns(), std::memory_order_relaxed);
-    std::lock_guard<std::mutex> q(core_->queue_mutex);
-    if (core_->is_shutdown) return;
-    if (pending_.size() >= static_cast<size_t>(qos_.depth)) {
-      // KEEP_LAST applies to samples waiting for the executor too: drop the
-      // oldest. Its queue token is still queued and will deliver the next
-      // one, so no new token is pushed and tokens == pending stays true.
-      pending_.pop_front();
-      dropped_.fetch_add(1, std::memory_order_relaxed);
+    {
+      std::lock_guard<std::mutex> q(core_->queue_mutex);
+      if (core_->is_shutdown) return;
+      if (pending_.size() >= static_cast<size_t>(qos_.depth)) {
+        // KEEP_LAST applies to samples waiting for the executor too: drop the
+        // oldest. Its queue token is still queued and will deliver the next
+        // one, so no new token is pushed and tokens == pending stays true.
+        pending_.pop_front();
+        dropped_.fetch_add(1, std::memory_order_relaxed);
+        pending_.push_back(Pending{std::forward<M>(msg), info});
+        return;
+      }
       pending_.push_back(Pending{std::forward<M>(msg), info});
-      return;
+      core_->push_token_locked(this->weak_from_this());
     }
-    pending_.push_back(Pending{std::forward<M>(msg), info});
-    core_->push_token_locked(this->weak_from_this());
+    core_->queue_cv.notify_one();  // after the unlock (see push_token_locked)
   }
 
   bool deliver_front(std::unique_lock<std::mutex>& lock) override {
