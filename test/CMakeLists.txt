@@ -36,6 +36,8 @@ target_link_libraries(omni_scenario_tests PRIVATE omni_params GTest::gtest_main)
 target_compile_definitions(omni_scenario_tests PRIVATE ${OMNI_TEST_DEFS})
 add_dependencies(omni_scenario_tests omni)
 gtest_discover_tests(omni_scenario_tests DISCOVERY_TIMEOUT 60)
+# docs/study.md's tables against this build (tools/study_tables.py).
+add_subdirectory(study)
 
 if(OMNI_BUILD_BENCHMARKS)
   add_subdirectory(bench)
