@@ -59,6 +59,17 @@
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
+          <discovery_config>
+            <!-- SPDP announcements every 1 s after the initial five (Fast DDS: 3 s). A
+                 participant that starts after another's initial announcements learns of it
+                 from these; Fast DDS 2.9's direct answer to its own first announcement is
+                 not always there (seen in half of the runs of four processes started 1 s
+                 after the first): matching then took the 3 s period, now at most ~1 s. -->
+            <leaseAnnouncement>
+              <sec>1</sec>
+              <nanosec>0</nanosec>
+            </leaseAnnouncement>
+          </discovery_config>
           <metatrafficUnicastLocatorList>
             <locator>
               <udpv4>
