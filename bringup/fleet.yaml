@@ -1,7 +1,9 @@
 # A fleet of N robots: robot i runs in namespace /robot_<i> with its own graph (trajectory,
 # plant simulator, observer, controller), its own clock (/robot_<i>/clock, so the lockstep
 # simulators never mix their ticks) and its own circle, offset by 1.5 m along x per robot
-# (the paper's circle, r = 0.5 m, so neighbours keep 0.5 m apart).
+# (the paper's circle, r = 0.5 m, so neighbours keep 0.5 m apart). The line is 1.5 km long
+# at 1000 robots, past the default input bound limits.max_position (1000 m: every pose of
+# robot 667 and up would be dropped as out of bounds), so the fleet raises it to 100 km.
 #   omni launch bringup/fleet.yaml --arg robots=10 --log-dir out                # out/robot_<i>.log
 #   omni launch bringup/fleet.yaml --arg robots=100 --arg processes=2 ...       # 50 robots per process
 # Layout (processes = K): the robots are dealt out in blocks over K container processes
@@ -23,7 +25,7 @@ processes:
     type: container
     parameters: [$(arg params)]
     overrides: ["controller.type=$(arg controller)", "plant.clock_topic=clock", "trajectory.clock_topic=clock",
-                "*.time_mode=$(arg time_mode)", "*.duration=$(arg duration)"]
+                "*.time_mode=$(arg time_mode)", "*.duration=$(arg duration)", "*.limits.max_position=100000"]
     components:
       - repeat: $(arg robots)
         spread: blocks

@@ -120,9 +120,9 @@ def realtime(build, tmp, quick):
 
 LAYOUTS = (("one container", lambda n: 1), ("2 processes", lambda n: min(2, n)),
            ("one process per robot", lambda n: n))
-TIMING = re.compile(r"^omni-timing \S+ .*first_publish_steady_ms=([0-9.]+)", re.M)
+TIMING = re.compile(r"^omni-timing \S+ .*run_ms=([0-9.]+) .*first_publish_steady_ms=([0-9.]+)", re.M)
 # One process per robot at N = 1000: 1000 participants (~25 MiB and ~10 threads each,
-# every one discovering the other 999 and their ~40,000 endpoints) do not fit this machine.
+# every one discovering the other 999 and their ~21,000 endpoints) do not fit this machine.
 PER_ROBOT_MAX = 100
 
 
@@ -135,16 +135,20 @@ def fleet_launch(build, n, processes, d, extra=(), env_extra=None, timeout=1800)
     t0 = time.monotonic()
     out, wall = run([omni, "launch", os.path.join(ROOT, "bringup", "fleet.yaml"), "--arg", "robots=%d" % n,
                      "--arg", "processes=%d" % processes, "--log-dir", d] + list(extra), env=env, timeout=timeout)
-    firsts = [float(m.group(1)) / 1e3 for m in TIMING.finditer(out)]
+    spans = [(float(m.group(2)) / 1e3, (float(m.group(2)) + float(m.group(1))) / 1e3) for m in TIMING.finditer(out)]
+    if len(spans) != processes:
+        return out, wall, float("nan"), float("nan")
     # Launch -> every robot's step 0 (the last process's first publish): process start-up,
     # participant creation and whatever discovery the layout needs before the run.
-    to_first = max(firsts) - t0 if len(firsts) == processes else float("nan")
-    return out, wall, to_first
+    to_first = max(f for f, _ in spans) - t0
+    # The run itself: the first process's first publish -> the last process's last publish.
+    run_s = max(l for _, l in spans) - min(f for f, _ in spans)
+    return out, wall, to_first, run_s
 
 
-def fleet_lockstep(build, tmp, quick):
+def fleet_lockstep(build, tmp, quick, max_robots=1000):
     rows = []
-    for n in ((1, 10) if quick else (1, 10, 100, 1000)):
+    for n in [n for n in ((1, 10) if quick else (1, 10, 100, 1000)) if n <= max_robots]:
         for layout, procs in LAYOUTS:
             k = procs(n)
             if layout == "2 processes" and n < 2:
@@ -152,11 +156,11 @@ def fleet_lockstep(build, tmp, quick):
             if layout == "one process per robot" and (n == 1 or n > PER_ROBOT_MAX):
                 continue  # n = 1: the same as one container; n > 100: does not fit (PER_ROBOT_MAX)
             d = os.path.join(tmp, "fleet_%d_%d" % (n, k))
-            _, wall, to_first = fleet_launch(build, n, k, d)
+            _, wall, to_first, run_s = fleet_launch(build, n, k, d)
             logs = [f for f in os.listdir(d) if f.endswith(".log")]
             if len(logs) != n:
                 sys.exit("omni_bench: fleet of %d wrote %d logs" % (n, len(logs)))
-            rows.append((layout, n, k, wall, n * 60.0 / wall, to_first))
+            rows.append((layout, n, k, wall, n * 60.0 / wall, to_first, run_s, n * 60.0 / run_s))
     return rows
 
 
@@ -169,7 +173,7 @@ def fleet_realtime(build, tmp, quick):
             if layout == "one process per robot" and n > PER_ROBOT_MAX:
                 continue
             d = os.path.join(tmp, "rtfleet_%d_%d" % (n, procs(n)))
-            out, wall, _ = fleet_launch(build, n, procs(n), d,
+            out, wall, _, _ = fleet_launch(build, n, procs(n), d,
                                         ["--arg", "time_mode=realtime", "--arg", "duration=%d" % duration])
             periods, missed = misses_of(out, "plant")
             rows.append((layout, n, procs(n), duration, periods, missed, wall))
@@ -185,6 +189,9 @@ def main():
     ap.add_argument("--quick", action="store_true", help="shorter runs, fewer fleet sizes (a smoke run)")
     ap.add_argument("--sections", default="steps,hops,lockstep,realtime,fleet",
                     help="comma-separated subset of steps,hops,lockstep,realtime,fleet (default: all)")
+    ap.add_argument("--max-robots", type=int, default=1000,
+                    help="largest lockstep fleet (1000 robots in one container take minutes: Fast DDS matches each"
+                         " of its ~21,000 endpoints against the others)")
     a = ap.parse_args()
     want = set(a.sections.split(","))
     unknown = want - {"steps", "hops", "lockstep", "realtime", "fleet"}
@@ -225,16 +232,17 @@ def main():
                                                                               100.0 * pm / max(pp, 1)))
     if "fleet" in want:
         print("omni_bench: lockstep fleet ...", file=sys.stderr)
-        fl = fleet_lockstep(a.build, tmp, a.quick)
+        fl = fleet_lockstep(a.build, tmp, a.quick, a.max_robots)
         md.append("\n## Lockstep fleet (bringup/fleet.yaml --arg processes=K, 60 s each)\n\n| layout | robots | processes |"
-                  " wall s | robot-seconds per second |\n|---|---:|---:|---:|---:|")
-        for layout, n, k, wall, thr, _ in fl:
-            md.append("| %s | %d | %d | %.2f | %.0f |" % (layout, n, k, wall, thr))
+                  " wall s (whole launch) | robot-s per s (whole launch) | run s (first to last step) |"
+                  " robot-s per s (run) |\n|---|---:|---:|---:|---:|---:|---:|")
+        for layout, n, k, wall, thr, _, run_s, run_thr in fl:
+            md.append("| %s | %d | %d | %.2f | %.0f | %.2f | %.0f |" % (layout, n, k, wall, thr, run_s, run_thr))
         md.append("\nOne process per robot is not run past %d robots: %d participants and their endpoints do not fit"
                   " this machine." % (PER_ROBOT_MAX, 10 * PER_ROBOT_MAX))
         md.append("\n## Start-up and discovery (lockstep fleet: launch to every robot's step 0)\n\n| layout | robots |"
                   " DDS participants | launch to last robot's step 0, s |\n|---|---:|---:|---:|")
-        for layout, n, k, _, _, to_first in fl:
+        for layout, n, k, _, _, to_first, _, _ in fl:
             md.append("| %s | %d | %d | %.3f |" % (layout, n, k, to_first))
         print("omni_bench: realtime fleet ...", file=sys.stderr)
         fr = fleet_realtime(a.build, tmp, a.quick)

@@ -39,9 +39,10 @@ namespace {
 
 constexpr const char* kTopic = "ros_discovery_info";
 constexpr const char* kTypeName = "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_";
-// Bound of one sample: 4 nodes with a dozen endpoints take < 2 KiB, a robot of the fleet
-// (4 nodes, ~40 endpoints) ~1.3 KiB, so a container of 1000 robots ~1.3 MiB. The type is
-// unbounded to Fast DDS (getSerializedSizeProvider); announce() refuses larger samples.
+// Bound of one sample: a robot of the fleet (4 nodes, 21 endpoints: Humble's 24-byte Gids)
+// takes ~0.75 KiB, so the old 64 KiB bound held 87 robots and a container of 1000 takes
+// ~750 KiB. The type is unbounded to Fast DDS (getSerializedSizeProvider); announce()
+// refuses larger samples.
 constexpr uint32_t kMaxSample = 8 * 1024 * 1024;
 
 // The sample is kept already serialised (encapsulation header included).
