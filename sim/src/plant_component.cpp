@@ -214,10 +214,15 @@ class PlantSimulator final : public core::Component {
     // matching (the simulator sees only its own): a step 0 lost to that race is repeated
     // after kStartRetransmit, not after the full timeout (which cost 200 ms of a run's
     // start, now and then). Repeats never change a result: answers come from caches.
-    const auto timeout = commanded_ ? retransmit_ : std::min(retransmit_, kStartRetransmit);
+    // They back off (10, 20, 40 ... ms, up to the full timeout): where one executor round
+    // takes longer than 10 ms (a container of hundreds of robots), a fixed 10 ms would
+    // repeat step 0 faster than the answers come.
+    const auto timeout =
+        commanded_ ? retransmit_ : std::min(retransmit_, kStartRetransmit * (1L << std::min(start_repeats_, 10)));
     node_->post_after(timeout, [this, waiting_for, generation] {
       if (node_->active() && k_ == waiting_for && generation_ == generation && !node_->is_finished()) {
         ++retransmissions_;
+        if (!commanded_) ++start_repeats_;
         publish_step();
       }
     });
@@ -405,6 +410,7 @@ class PlantSimulator final : public core::Component {
   std::chrono::microseconds retransmit_{200000};
   static constexpr std::chrono::microseconds kStartRetransmit{10000};  // before the first command
   bool commanded_ = false;                                            // a lockstep command was applied
+  int start_repeats_ = 0;                                             // repeats of step 0 so far (their back-off)
   std::chrono::steady_clock::time_point startup_deadline_;
   std::optional<omni_msgs::msg::WheelCommand> pending_;
   // Realtime mode.
