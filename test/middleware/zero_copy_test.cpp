@@ -103,8 +103,9 @@ TYPED_TEST(LoanedWire, BytesEqualTheGeneratedCdrEncoding) {
 // The co-located hop inside one Context does not serialise, while a monitor in
 // another process receives every sample: topic A has two local subscriptions
 // and the child's reader, topic B local subscriptions only.
-//  * both local subscriptions of A get the very same object (one shared copy,
-//    no DDS round trip, which would give each reader its own deserialised copy);
+//  * both local subscriptions of A get every sample intra-process (no DDS round
+//    trip: each local subscription holds its own copy of the message in its ring of
+//    pending samples, which allocates nothing per message: test/alloc);
 //  * A is written to DDS exactly once per sample, from a loan, and B never;
 //  * no TopicDataType::serialize or deserialize call happens in this process.
 TEST(ZeroCopy, LocalHopDoesNotSerialiseWhileOtherProcessGetsEverySample) {
@@ -113,16 +114,14 @@ TEST(ZeroCopy, LocalHopDoesNotSerialiseWhileOtherProcessGetsEverySample) {
   const std::string topic_a = omni::test::unique_topic("zc_with_remote");
   const std::string topic_b = omni::test::unique_topic("zc_local_only");
   constexpr int kCount = 300;
-  std::vector<const void*> addr_a1, addr_a2;
-  std::vector<uint64_t> seq_a1, seq_b;
+  std::vector<uint64_t> seq_a1, seq_a2, seq_b;
   bool all_intra = true;
   auto a1 = ctx.create_subscription<Reference>(topic_a, [&](const Reference& m, const MessageInfo& i) {
-    addr_a1.push_back(&m);
     seq_a1.push_back(m.seq());
     all_intra &= i.intra_process;
   });
   auto a2 = ctx.create_subscription<Reference>(topic_a, [&](const Reference& m, const MessageInfo& i) {
-    addr_a2.push_back(&m);
+    seq_a2.push_back(m.seq());
     all_intra &= i.intra_process;
   });
   auto b1 = ctx.create_subscription<Reference>(topic_b, [&](const Reference& m, const MessageInfo& i) {
@@ -147,14 +146,12 @@ TEST(ZeroCopy, LocalHopDoesNotSerialiseWhileOtherProcessGetsEverySample) {
     m.t(static_cast<double>(i) * 0.0025);  // what mw_peer checks
     pub_a->publish(m);
     pub_b->publish(m);
-    // Deliver as we go (like a component graph), so the executor holds at
-    // most one sample per subscription and addresses cannot be reused while
-    // we compare them.
+    // Deliver as we go (like a component graph).
     while (ctx.spin_once(0ms)) {
     }
   }
   ASSERT_TRUE(omni::test::spin_until(ctx, [&] {
-    return seq_a1.size() >= kCount && addr_a2.size() >= kCount && seq_b.size() >= kCount;
+    return seq_a1.size() >= kCount && seq_a2.size() >= kCount && seq_b.size() >= kCount;
   }));
   if (!omni::test::data_sharing_profile()) {
     EXPECT_TRUE(pub_a->wait_for_acknowledgments(10s));
@@ -163,12 +160,12 @@ TEST(ZeroCopy, LocalHopDoesNotSerialiseWhileOtherProcessGetsEverySample) {
   EXPECT_EQ(peer.wait_exit(10s), std::optional<int>(0));
   omni::test::spin_for(ctx, 100ms);
 
-  ASSERT_EQ(addr_a1.size(), static_cast<size_t>(kCount));
-  ASSERT_EQ(addr_a2.size(), static_cast<size_t>(kCount));
+  ASSERT_EQ(seq_a1.size(), static_cast<size_t>(kCount));
+  ASSERT_EQ(seq_a2.size(), static_cast<size_t>(kCount));
   for (int i = 0; i < kCount; ++i) {
     ASSERT_EQ(seq_a1[static_cast<size_t>(i)], static_cast<uint64_t>(i));
+    ASSERT_EQ(seq_a2[static_cast<size_t>(i)], static_cast<uint64_t>(i));
     ASSERT_EQ(seq_b[static_cast<size_t>(i)], static_cast<uint64_t>(i));
-    ASSERT_EQ(addr_a1[static_cast<size_t>(i)], addr_a2[static_cast<size_t>(i)]) << "sample " << i << " was copied per reader";
   }
   EXPECT_TRUE(all_intra);
   EXPECT_EQ(omni::core::debug::serialize_calls(), ser);

@@ -643,9 +643,18 @@ class SubscriptionImpl : public SubscriptionBase,
   // instance from its std::map of instances with data when a take() empties
   // it, and add_to_instance() inserts it again (a map node: one heap
   // allocation) for the next sample, i.e. once per message when the reader
-  // keeps up. Read samples stay in the history (KEEP_LAST replaces the oldest
-  // in place), so the instance never empties and the hop allocates nothing.
+  // keeps up. The samples read at the previous notification are taken first,
+  // while the new (unread) ones keep the instance non-empty, so it never empties
+  // and the hop allocates nothing; the history holds one notification's samples,
+  // so neither call scans more than a few.
   void take_loaned(dds::DataReader* reader) {
+    if (reader->get_unread_count() > 0) {
+      dds::LoanableSequence<T> old;
+      dds::SampleInfoSeq old_infos;
+      if (reader->take(old, old_infos, dds::LENGTH_UNLIMITED, dds::READ_SAMPLE_STATE, dds::ANY_VIEW_STATE,
+                       dds::ANY_INSTANCE_STATE) == ReturnCode_t::RETCODE_OK)
+        reader->return_loan(old, old_infos);
+    }
     for (;;) {
       dds::LoanableSequence<T> data;
       dds::SampleInfoSeq infos;
