@@ -23,7 +23,7 @@
 //   counted, with stacks naming this file's functions; prints the report.
 //
 // <qos>: "control" (control_path_qos()) or "realtime" (realtime_qos(100 ms, 100 ms), as the
-// realtime graph sets wheel_command).
+// realtime graph sets wheel_command) or "sensor" (sensor_qos(): BEST_EFFORT, for comparison).
 //
 // Prints "alloc-report side=<publish|process> messages=<window> total=<n> scoped=<n>"
 // followed by one "alloc-site count=<n> scope=<0|1>" line per distinct call stack with its
@@ -74,7 +74,8 @@ int fail(const std::string& what) {
 omni::core::QosProfile qos_named(const std::string& name) {
   if (name == "control") return omni::core::control_path_qos();
   if (name == "realtime") return omni::core::realtime_qos(100ms, omni::core::kCommandLivelinessLease);
-  std::fprintf(stderr, "alloc_hop_peer: qos '%s' is not control or realtime\n", name.c_str());
+  if (name == "sensor") return omni::core::sensor_qos();
+  std::fprintf(stderr, "alloc_hop_peer: qos '%s' is not control, realtime or sensor\n", name.c_str());
   std::exit(2);
 }
 

@@ -1,7 +1,8 @@
 // Nothing on the control path allocates after activation. This binary replaces the global
 // operator new/delete with counting versions and checks that one controller, observer and
-// plant step (every controller and observer, both plants) and one DDS message hop on the
-// control path make no heap allocation once warmed up.
+// plant step (every controller and observer, both plants) make no heap allocation once
+// warmed up. One message hop (between processes and inside a container) is
+// test_hop_allocation.cpp.
 #include <gtest/gtest.h>
 
 #include <atomic>
