@@ -90,6 +90,9 @@ if(TARGET omni_middleware)
     COMMAND omni_alloc_hop_tests --gtest_filter=HopAllocation/InterProcess.*/0)
   add_test(NAME alloc.hop.inter_process_realtime_qos
     COMMAND omni_alloc_hop_tests --gtest_filter=HopAllocation/InterProcess.*/1)
-  set_tests_properties(alloc.hop.counter alloc.hop.intra_process alloc.hop.inter_process_control_qos alloc.hop.inter_process_realtime_qos
+  add_test(NAME alloc.hop.inter_process_best_effort_qos
+    COMMAND omni_alloc_hop_tests --gtest_filter=HopAllocation/InterProcess.*/2)
+  set_tests_properties(alloc.hop.counter alloc.hop.intra_process alloc.hop.inter_process_control_qos
+    alloc.hop.inter_process_realtime_qos alloc.hop.inter_process_best_effort_qos
     PROPERTIES TIMEOUT 60 LABELS "alloc;middleware")
 endif()

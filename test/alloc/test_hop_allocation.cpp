@@ -13,6 +13,7 @@
 //     too large for its small-object buffer through three levels: see the README), plus
 //     10 per ACKNACK (or liveliness assertion) it handles, on Fast DDS's threads. Every
 //     allocation outside that one attributed site fails the test;
+//   * BEST_EFFORT (sensor_qos(), a StatelessWriter) between processes: nothing in publish();
 //   * intra-process (two components in one container): nothing at all.
 #include <gtest/gtest.h>
 
@@ -130,10 +131,15 @@ std::string out_file(const std::string& name) {
   return "/tmp/omni_alloc_hop_" + std::to_string(::getpid()) + "_" + name + ".txt";
 }
 
-class InterProcess : public ::testing::TestWithParam<const char*> {};
+struct Case {
+  const char* qos;
+  long per_write;  // allocations inside publish() per sample
+};
+class InterProcess : public ::testing::TestWithParam<Case> {};
 
 TEST_P(InterProcess, RealtimeProfileHopAllocatesOnlyInsideFastDdsStatefulWriter) {
-  const std::string qos = GetParam();
+  const std::string qos = GetParam().qos;
+  const long per_write = GetParam().per_write;
   const int domain = omni::test::claim_domain();
   const std::string topic = "rt/omni_alloc_" + std::to_string(::getpid()) + "_" + qos + "/wheel_command";
   const std::string sub_out = out_file("sub_" + qos), pub_out = out_file("pub_" + qos);
@@ -160,10 +166,11 @@ TEST_P(InterProcess, RealtimeProfileHopAllocatesOnlyInsideFastDdsStatefulWriter)
   const Split sub_split = check_sites(sub_report, "receiving process");
   EXPECT_EQ(sub_split.other, 0);
 
-  // Publishing side, inside publish(): exactly the StatefulWriter's 10 per write.
+  // Publishing side, inside publish(): exactly the StatefulWriter's 10 per write
+  // (RELIABLE); none with BEST_EFFORT (a StatelessWriter).
   const Split pub_split = check_sites(pub_report, "publishing process");
   EXPECT_EQ(pub_split.other, 0);
-  EXPECT_EQ(pub_report.scoped, kStatefulWriterAllocationsPerWrite * kWindow);
+  EXPECT_EQ(pub_report.scoped, per_write * kWindow);
   EXPECT_EQ(pub_split.attributed_in_publish, pub_report.scoped);
   // Outside publish(): the same site on Fast DDS's receive thread (each ACKNACK: 10) and,
   // with the realtime QoS, its event thread (each automatic liveliness assertion, every
@@ -175,11 +182,15 @@ TEST_P(InterProcess, RealtimeProfileHopAllocatesOnlyInsideFastDdsStatefulWriter)
             << "  receiving process (all threads): " << sub_report.total << " (attributed to StatefulWriter: "
             << sub_split.attributed << ")\n"
             << "  publishing process, inside publish(): " << pub_report.scoped << " = "
-            << static_cast<double>(pub_report.scoped) / kWindow << " per sample, all in StatefulWriter\n"
+            << static_cast<double>(pub_report.scoped) / kWindow << " per sample, all in Fast DDS's StatefulWriter\n"
             << "  publishing process, other threads: " << outside << " (ACKNACKs, liveliness), all in StatefulWriter\n";
 }
 
-INSTANTIATE_TEST_SUITE_P(HopAllocation, InterProcess, ::testing::Values("control", "realtime"));
+// control_path_qos() and realtime_qos() are RELIABLE (StatefulWriter); sensor_qos() is
+// BEST_EFFORT (StatelessWriter): the same hop without the StatefulWriter allocates nothing.
+INSTANTIATE_TEST_SUITE_P(HopAllocation, InterProcess,
+                         ::testing::Values(Case{"control", kStatefulWriterAllocationsPerWrite},
+                                           Case{"realtime", kStatefulWriterAllocationsPerWrite}, Case{"sensor", 0}));
 
 TEST(HopAllocation, IntraProcessHopAllocatesNothing) {
   const int domain = omni::test::claim_domain();
