@@ -2,7 +2,7 @@
 <!--
   omni-rbf: the realtime profile. A control-path message hop allocates no heap
   memory in steady state with it, except inside Fast DDS 2.9's StatefulWriter
-  (measured by test/alloc/test_hop_allocation.cpp; README "Allocation per message hop").
+  (measured and attributed by test/alloc/test_hop_allocation.cpp).
   All traffic on this machine, like fastdds_loopback.xml, but:
 
   * UDPv4 on 127.0.0.1 only, no shared-memory transport: Fast DDS 2.9's
