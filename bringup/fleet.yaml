@@ -9,9 +9,10 @@
 # Layout (processes = K): the robots are dealt out in blocks over K container processes
 # fleet_0 .. fleet_<K-1> (robots 0..N/K-1 in fleet_0, ...). Inside a process, a robot's four
 # components talk intra-process and robots need no DDS discovery among themselves; only the
-# K participants discover each other. processes=1: every robot in one container;
-# processes=$(arg robots) (one process per robot, each its own participant) is the layout
-# before containers held several namespaces.
+# K participants discover each other. processes=1 (the default): every robot in one container,
+# one executor thread; processes=2 on a 2-core machine (one executor per core) keeps the most
+# robots in realtime; processes=<robots> (one process per robot, each its own participant) is
+# the layout before containers held several namespaces.
 arguments:
   robots: {default: "10", description: how many robots}
   processes: {default: "1", description: "container processes the robots are spread over (1 .. robots)"}
