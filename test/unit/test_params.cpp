@@ -140,3 +140,26 @@ TEST(Params, StudyConditionsLoad) {
   EXPECT_EQ(s.run.control_rate, 20.0);
   EXPECT_THROW(bringup::load_scenario({kPaper}, {"run.mass=3"}), params::ConfigError);
 }
+
+// A process parses a parameter file once (params.cpp caches the document per path): an
+// override or a later section must not write into the shared document, and a file changed
+// on disk is read again.
+TEST(Params, RepeatedLoadsOfAFileAreIndependent) {
+  const std::string f = write_temp("repeat", "/**:\n  ros__parameters:\n    gain: 1.5\n    list: [1, 2]\n"
+                                             "node:\n  ros__parameters:\n    gain: 2.5\n");
+  auto a = params::ParameterSet::load({f}, "node");
+  EXPECT_EQ(a.get_double("gain", params::Range::any()), 2.5);
+  a.set_override("gain=7.5");
+  a.set_override("list=[3, 4]");
+  EXPECT_EQ(a.get_double("gain", params::Range::any()), 7.5);
+  const auto b = params::ParameterSet::load({f}, "node");
+  EXPECT_EQ(b.get_double("gain", params::Range::any()), 2.5);
+  EXPECT_EQ(b.get_doubles("list", 2, params::Range::any()), (std::vector<double>{1, 2}));
+  const auto other = params::ParameterSet::load({f}, "other");
+  EXPECT_EQ(other.get_double("gain", params::Range::any()), 1.5);
+  write_temp("repeat", "node:\n  ros__parameters:\n    gain: 4.5\n");
+  EXPECT_EQ(params::ParameterSet::load({f}, "node").get_double("gain", params::Range::any()), 4.5);
+  write_temp("repeat", "node: [\n");
+  EXPECT_THROW(params::ParameterSet::load({f}, "node"), params::ConfigError);
+  EXPECT_THROW(params::ParameterSet::load({f}, "node"), params::ConfigError);
+}

@@ -2,7 +2,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <mutex>
 #include <sstream>
+#include <unordered_map>
 
 namespace omni::params {
 
@@ -32,6 +36,13 @@ std::string key_text(const YAML::Node& key, const std::string& file, const std::
   return key.Scalar();
 }
 
+// map[key] = value without assigning onto the value already there (see load_document).
+template <class Map, class Value>
+void replace(Map& map, const std::string& key, Value value) {
+  map.erase(key);
+  map.emplace(key, std::move(value));
+}
+
 void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::string, YAML::Node>& out,
              const std::string& file) {
   if (node.IsMap()) {
@@ -41,8 +52,34 @@ void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::st
       flatten(kv.second, prefix.empty() ? key : prefix + "." + key, out, file);
     }
   } else {
-    out[prefix] = node;
+    replace(out, prefix, node);
   }
+}
+
+// A process reads the same parameter file once per node and once more for the container's
+// checks (about ten times for the paper scenario in one container). The parsed document is
+// kept per path together with the text it came from: the file is still read every time (a
+// changed file is parsed again), only the parse of unchanged text is skipped. The loads share
+// the document, so nothing may write into it: yaml-cpp's Node assignment onto a node that
+// holds a value rewrites that node in place, hence replace() below instead of map[k] = v.
+// YAML::LoadFile's own errors: BadFile when the file cannot be opened, else the parser's.
+YAML::Node load_document(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw YAML::BadFile(file);
+  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  struct Parsed {
+    std::string text;
+    YAML::Node root;
+  };
+  static std::mutex mutex;
+  static std::unordered_map<std::string, Parsed> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(file);
+  if (it != cache.end() && it->second.text == text) return it->second.root;
+  YAML::Node root = YAML::Load(text);  // throws on bad YAML: nothing is cached
+  cache.erase(file);
+  cache.emplace(file, Parsed{std::move(text), root});
+  return root;
 }
 }  // namespace
 
@@ -74,9 +111,9 @@ ParameterSet ParameterSet::load(const std::vector<std::string>& files, const std
   if (!full.empty() && full.front() != '/') full = "/" + full;
   full += node_name;
   for (const auto& file : files) {
-    YAML::Node root;
+    YAML::Node root;  // shared with other loads of the file: read only
     try {
-      root = YAML::LoadFile(file);
+      root = load_document(file);
     } catch (const YAML::BadFile&) {
       throw ConfigError(file, "", "cannot open the parameter file");
     } catch (const YAML::Exception& e) {
@@ -101,7 +138,7 @@ ParameterSet ParameterSet::load(const std::vector<std::string>& files, const std
           throw ConfigError(file, key + ".ros__parameters", "must be a map of parameters");
         std::map<std::string, YAML::Node> flat;
         if (params.IsMap()) flatten(params, "", flat, file);
-        for (auto& [k, v] : flat) set.entries_[k] = Entry{v, file, wildcard};
+        for (auto& [k, v] : flat) replace(set.entries_, k, Entry{v, file, wildcard});
       }
     }
   }
@@ -134,7 +171,7 @@ void ParameterSet::set_override(const std::string& assignment, const std::string
 }
 
 void ParameterSet::set(const std::string& key, const YAML::Node& value, const std::string& origin, bool wildcard) {
-  entries_[key] = Entry{value, origin, wildcard};
+  replace(entries_, key, Entry{value, origin, wildcard});
 }
 
 bool ParameterSet::has(const std::string& key) const { return entries_.count(key) != 0; }
