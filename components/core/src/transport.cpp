@@ -236,6 +236,7 @@ dds::DataWriterQos make_writer_qos(dds::Publisher* publisher, const QosProfile& 
   // Start from the publisher's defaults so XML data_writer profiles (e.g.
   // data sharing off in fastdds_udp_loopback.xml) still apply.
   dds::DataWriterQos w = publisher->get_default_datawriter_qos();
+  if (qos.payloads_on_demand) w.endpoint().history_memory_policy = rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   w.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   w.history().depth = qos.depth;
   w.resource_limits().max_instances = 1;  // no @key: one instance per topic
@@ -263,6 +264,7 @@ dds::DataWriterQos make_writer_qos(dds::Publisher* publisher, const QosProfile& 
 dds::DataReaderQos make_reader_qos(dds::Subscriber* subscriber, const QosProfile& qos) {
   validate_qos(qos);
   dds::DataReaderQos r = subscriber->get_default_datareader_qos();
+  if (qos.payloads_on_demand) r.endpoint().history_memory_policy = rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   r.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   r.history().depth = qos.depth;
   r.resource_limits().max_instances = 1;

@@ -67,7 +67,11 @@ class DiagnosticsPublisher {
     node_ = &node;
     fill_ = std::move(fill);
     core::QosProfile qos = core::control_path_qos();
-    qos.depth = 4;  // unbounded type: its history preallocates generously per sample
+    qos.depth = 4;
+    // Unbounded type: its maximum serialized size (fastddsgen's default bounds, 100 statuses
+    // of 100 values of 255-character strings) is 5 MiB, which a preallocating history would
+    // reserve `depth` times per writer (20 MiB); the arrays published here hold a few KiB.
+    qos.payloads_on_demand = true;
     pub_ = node.create_publisher<diagnostic_msgs::msg::DiagnosticArray>("/diagnostics", qos);
   }
   // In on_activate (executor thread): every kPeriod from now on, until shutdown.

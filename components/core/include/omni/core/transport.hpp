@@ -62,6 +62,13 @@ struct QosProfile {
   enum class Liveliness { Automatic, ManualByTopic };
   Liveliness liveliness = Liveliness::Automatic;
   std::chrono::nanoseconds liveliness_lease{0};
+
+  // DDS payload memory. false: the profile's history memory policy, which (Fast DDS's
+  // default and config/fastdds_realtime.xml alike) reserves payloads of the type's maximum
+  // serialized size up front, `depth` of them. true: each payload is sized to the sample
+  // written and reused (DYNAMIC_REUSABLE): for unbounded types off the control path, whose
+  // maximum (fastddsgen's default bounds) is megabytes per sample, e.g. /diagnostics.
+  bool payloads_on_demand = false;
 };
 
 // Events of a subscription besides its data, dispatched like data: on the executor
