@@ -80,9 +80,17 @@ def lockstep(build, tmp):
                                          "--log-dir", tmp],
     }
     rows = []
+    env = dds_env(92)
+    env["OMNI_DEBUG_COUNTERS"] = "1"  # omni-timing: each process's first and last step
     for name, cmd in cases.items():
-        walls = [run(cmd, env=dds_env(92))[1] for _ in range(3)]
-        rows.append((name, statistics.median(walls)))
+        walls, runs = [], []
+        for _ in range(3):
+            out, wall = run(cmd, env=env)
+            walls.append(wall)
+            spans = [(float(m.group(2)), float(m.group(2)) + float(m.group(1))) for m in TIMING.finditer(out)]
+            if spans:  # the scenario itself: the first process's first step -> the last one's last step
+                runs.append((max(l for _, l in spans) - min(f for f, _ in spans)) / 1e3)
+        rows.append((name, statistics.median(walls), statistics.median(runs) if runs else float("nan")))
     return rows
 
 
@@ -114,7 +122,17 @@ def realtime(build, tmp, quick):
         text = "\n".join(outs)
         pp, pm = misses_of(text, "plant")
         cp, cm = misses_of(text, "controller")
-        rows.append((rate, duration, rate * duration, pp, pm, cp, cm))
+        rows.append((rate, "four processes, normal priority", duration, rate * duration, pp, pm, cp, cm))
+    # 1 kHz over two processes (simulator; trajectory + observer + controller container) with
+    # every thread SCHED_FIFO (bringup/paper_1khz.yaml), and over four with the same.
+    for layout, launch_file in (("two processes, SCHED_FIFO all threads", "paper_1khz.yaml"),):
+        d = os.path.join(tmp, "rt1khz")
+        os.makedirs(d, exist_ok=True)
+        text, _ = run([omni, "launch", os.path.join(ROOT, "bringup", launch_file), "--arg", "duration=%d" % duration,
+                       "--log-dir", d], env=dds_env(93), timeout=duration * 4 + 60)
+        pp, pm = misses_of(text, "plant")
+        cp, cm = misses_of(text, "controller")
+        rows.append((1000, layout, duration, 1000 * duration, pp, pm, cp, cm))
     return rows
 
 
@@ -219,17 +237,19 @@ def main():
     if "lockstep" in want:
         print("omni_bench: lockstep ...", file=sys.stderr)
         ls = lockstep(a.build, tmp)
-        md.append("\n## The paper's 60 s scenario in lockstep (median of 3, whole command)\n\n| mode | wall s | vs direct |"
-                  "\n|---|---:|---:|")
-        for name, wall in ls:
-            md.append("| %s | %.3f | %.0fx |" % (name, wall, wall / ls[0][1]))
+        md.append("\n## The paper's 60 s scenario in lockstep (median of 3)\n\n| mode | whole command s | vs direct |"
+                  " scenario s (first to last step) |\n|---|---:|---:|---:|")
+        for name, wall, run_s in ls:
+            md.append("| %s | %.3f | %.0fx | %s |" % (name, wall, wall / ls[0][1],
+                                                       "%.3f" % run_s if run_s == run_s else "-"))
+        md.append("\nThe direct runner's scenario alone is BM_PaperScenario60s above (no process start-up).")
     if "realtime" in want:
         print("omni_bench: realtime ...", file=sys.stderr)
-        md.append("\n## Realtime deadline misses (four processes, plant at 4x the control rate)\n\n| control rate |"
-                  " run s | periods | plant misses | controller misses | miss rate |\n|---:|---:|---:|---:|---:|---:|")
-        for rate, dur, expected, pp, pm, cp, cm in realtime(a.build, tmp, a.quick):
-            md.append("| %d Hz | %d | %d | %d of %d | %d of %d | %.2f %% |" % (rate, dur, expected, pm, pp, cm, cp,
-                                                                              100.0 * pm / max(pp, 1)))
+        md.append("\n## Realtime deadline misses (plant at 4x the control rate)\n\n| control rate | layout |"
+                  " run s | periods | plant misses | controller misses | miss rate |\n|---:|---|---:|---:|---:|---:|---:|")
+        for rate, layout, dur, expected, pp, pm, cp, cm in realtime(a.build, tmp, a.quick):
+            md.append("| %d Hz | %s | %d | %d | %d of %d | %d of %d | %.2f %% |" % (
+                rate, layout, dur, expected, pm, pp, cm, cp, 100.0 * pm / max(pp, 1)))
     if "fleet" in want:
         print("omni_bench: lockstep fleet ...", file=sys.stderr)
         fl = fleet_lockstep(a.build, tmp, a.quick, a.max_robots)

@@ -194,21 +194,18 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
 }
 
 TEST(Realtime, OneKilohertzAcrossProcessesCompletesAndReportsItsMisses) {
-  // 1 kHz control (plant at 4 kHz, four RK4 substeps) across four processes for 10 s of
-  // wall time: the run completes and every component accounts for its deadlines. How many
-  // periods miss is a benchmark figure (tools/omni_bench.py), not asserted here.
+  // 1 kHz control (plant at 4 kHz, four RK4 substeps) across two processes for 10 s of wall
+  // time (bringup/paper_1khz.yaml: the simulator; trajectory, observer and controller in one
+  // container; every thread SCHED_FIFO where permitted): the run completes and every
+  // component accounts for its deadlines. How many periods miss is a benchmark figure
+  // (tools/omni_bench.py), not asserted here.
   const std::string dir = ::testing::TempDir() + "omni_1khz_" + std::to_string(::getpid());
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
-  const std::string env = graph_env();
-  const std::string common = " --params " + kSrc + "/config/paper_scenario.yaml --set '*.time_mode=realtime'"
-                             " --set '*.control_rate=1000' --set plant.rate=4000 --set '*.duration=10'";
-  Child plant(env + kOmni + " run plant" + common, dir + "/plant.txt");
-  Child traj(env + kOmni + " run trajectory" + common, dir + "/traj.txt");
-  Child obs(env + kOmni + " run observer" + common, dir + "/obs.txt");
-  Child ctrl(env + kOmni + " run controller" + common + " --log-dir " + dir, dir + "/ctrl.txt");
-  for (Child* c : {&plant, &traj, &obs, &ctrl}) EXPECT_EQ(c->wait(std::chrono::seconds(60)), 0) << c->output();
+  Child launch(graph_env() + kOmni + " launch " + kSrc + "/bringup/paper_1khz.yaml --arg duration=10 --log-dir " + dir,
+               dir + "/launch.txt");
+  EXPECT_EQ(launch.wait(std::chrono::seconds(60)), 0) << launch.output();
   std::smatch m;
-  const std::string p = plant.output(), c = ctrl.output();
+  const std::string p = launch.output(), c = launch.output();  // both processes print into the launch
   ASSERT_TRUE(std::regex_search(p, m, std::regex("/omni/plant wheel_command: ([0-9]+) periods, .* ([0-9]+) deadline misses")))
       << p;
   const long periods = std::stol(m[1]), misses = std::stol(m[2]);
