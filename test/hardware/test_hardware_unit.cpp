@@ -49,13 +49,6 @@ bool eventually(F f, std::chrono::milliseconds timeout) {
   return f();
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 struct Cmd {
   double mono, t;
   Vec3 v;
@@ -82,7 +75,7 @@ std::vector<Cmd> read_commands(const std::string& path) {
 TEST(Conversion, RpmToRobotVelocityIsEq10RotatedIntoTheRobotFrame) {
   DriveKinematics k;
   for (double phi : {0.0, 0.4, -1.3, 2.9, 7.0}) {
-    for (const Vec3 rpm : {Vec3(1000, 0, 0), Vec3(0, -2500, 0), Vec3(300, 1200, -3000), Vec3(-3600, 3600, 17)}) {
+    for (const Vec3& rpm : {Vec3(1000, 0, 0), Vec3(0, -2500, 0), Vec3(300, 1200, -3000), Vec3(-3600, 3600, 17)}) {
       const Vec3 omega = rpm / 16.0 * (2 * M_PI / 60.0);  // through the 16:1 gearbox, rad/s
       const Vec3 q_dot = appendix_T_r(phi) * omega;        // Eq. 10, inertial frame
       const Vec3 expected = rotate_by(-phi, q_dot);

@@ -89,8 +89,11 @@ class CdrWriter {
     b_.push_back(0);
   }
   void gid(const Gid& g, size_t size) {
-    b_.insert(b_.end(), g.begin(), g.end());
-    b_.insert(b_.end(), size - g.size(), 0);  // Humble: 16 GUID bytes + 8 zero bytes
+    // The GUID bytes, zero-padded to `size` (Humble: 16 GUID bytes + 8 zero bytes). Resize
+    // and copy: GCC 12 warned (-Warray-bounds, falsely) about the two inserts this was.
+    const size_t at = b_.size();
+    b_.resize(at + std::max(size, g.size()), 0);
+    std::copy(g.begin(), g.end(), b_.begin() + static_cast<std::ptrdiff_t>(at));
   }
   std::vector<uint8_t>& bytes() { return b_; }
 
