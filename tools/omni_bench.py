@@ -64,7 +64,11 @@ def hops(build):
     for line in out.splitlines():
         if line.startswith("| inside") or line.startswith("| between"):
             cells = [c.strip() for c in line.strip("|").split("|")]
-            rows.append((cells[0], float(cells[1]), float(cells[2]), float(cells[3]), float(cells[4])))
+            num = lambda c: float(c) if c not in ("-", "") else float("nan")
+            # hop, ours p50/p99, raw listener p50/p99, raw WaitSet p50/p99 (cells 7-8)
+            rows.append((cells[0], num(cells[1]), num(cells[2]), num(cells[3]), num(cells[4]),
+                         num(cells[7]) if len(cells) > 8 else float("nan"),
+                         num(cells[8]) if len(cells) > 8 else float("nan")))
     return rows
 
 
@@ -230,10 +234,13 @@ def main():
             md.append("| %s | %s |" % (name, "%.1f ns" % ns if ns < 1e4 else "%.3f ms" % (ns / 1e6)))
     if "hops" in want:
         print("omni_bench: hops ...", file=sys.stderr)
-        md.append("\n## One-way hop (omni_msgs/Reference, RELIABLE)\n\n| hop | ours p50 us | ours p99 us | raw Fast DDS p50 us"
-                  " | raw p99 us |\n|---|---:|---:|---:|---:|")
+        md.append("\n## One-way hop (omni_msgs/Reference, RELIABLE)\n\nraw listener: the reply runs on Fast DDS's receive"
+                  " thread; raw WaitSet: an application thread blocked on the reader takes it, as our executor does.\n\n"
+                  "| hop | ours p50 us | ours p99 us | raw listener p50 us | raw listener p99 us | raw WaitSet p50 us |"
+                  " raw WaitSet p99 us |\n|---|---:|---:|---:|---:|---:|---:|")
+        fmt = lambda v: "-" if v != v else "%.2f" % v
         for r in hops(a.build):
-            md.append("| %s | %.2f | %.2f | %.2f | %.2f |" % r)
+            md.append("| %s | %s |" % (r[0], " | ".join(fmt(v) for v in r[1:])))
     if "lockstep" in want:
         print("omni_bench: lockstep ...", file=sys.stderr)
         ls = lockstep(a.build, tmp)
