@@ -72,6 +72,19 @@ def hops(build):
     return rows
 
 
+TIMING = re.compile(r"^omni-timing \S+ .*run_ms=([0-9.]+) .*first_publish_steady_ms=([0-9.]+)", re.M)
+
+
+def timing_spans(out):
+    """(first step, last step) of each process that printed omni-timing, CLOCK_MONOTONIC seconds."""
+    return [(float(m.group(2)) / 1e3, (float(m.group(2)) + float(m.group(1))) / 1e3) for m in TIMING.finditer(out)]
+
+
+def run_span(spans):
+    """The run itself: the first process's first step -> the last process's last step."""
+    return max(l for _, l in spans) - min(f for f, _ in spans)
+
+
 def lockstep(build, tmp):
     omni = os.path.join(build, "bin", "omni")
     params = os.path.join(ROOT, "config", "paper_scenario.yaml")
@@ -91,9 +104,9 @@ def lockstep(build, tmp):
         for _ in range(3):
             out, wall = run(cmd, env=env)
             walls.append(wall)
-            spans = [(float(m.group(2)), float(m.group(2)) + float(m.group(1))) for m in TIMING.finditer(out)]
-            if spans:  # the scenario itself: the first process's first step -> the last one's last step
-                runs.append((max(l for _, l in spans) - min(f for f, _ in spans)) / 1e3)
+            spans = timing_spans(out)
+            if spans:
+                runs.append(run_span(spans))
         rows.append((name, statistics.median(walls), statistics.median(runs) if runs else float("nan")))
     return rows
 
@@ -128,21 +141,19 @@ def realtime(build, tmp, quick):
         cp, cm = misses_of(text, "controller")
         rows.append((rate, "four processes, normal priority", duration, rate * duration, pp, pm, cp, cm))
     # 1 kHz over two processes (simulator; trajectory + observer + controller container) with
-    # every thread SCHED_FIFO (bringup/paper_1khz.yaml), and over four with the same.
-    for layout, launch_file in (("two processes, SCHED_FIFO all threads", "paper_1khz.yaml"),):
-        d = os.path.join(tmp, "rt1khz")
-        os.makedirs(d, exist_ok=True)
-        text, _ = run([omni, "launch", os.path.join(ROOT, "bringup", launch_file), "--arg", "duration=%d" % duration,
-                       "--log-dir", d], env=dds_env(93), timeout=duration * 4 + 60)
-        pp, pm = misses_of(text, "plant")
-        cp, cm = misses_of(text, "controller")
-        rows.append((1000, layout, duration, 1000 * duration, pp, pm, cp, cm))
+    # every thread SCHED_FIFO (bringup/paper_1khz.yaml).
+    d = os.path.join(tmp, "rt1khz")
+    os.makedirs(d, exist_ok=True)
+    text, _ = run([omni, "launch", os.path.join(ROOT, "bringup", "paper_1khz.yaml"), "--arg", "duration=%d" % duration,
+                   "--log-dir", d], env=dds_env(93), timeout=duration * 4 + 60)
+    pp, pm = misses_of(text, "plant")
+    cp, cm = misses_of(text, "controller")
+    rows.append((1000, "two processes, SCHED_FIFO all threads", duration, 1000 * duration, pp, pm, cp, cm))
     return rows
 
 
 LAYOUTS = (("one container", lambda n: 1), ("2 processes", lambda n: min(2, n)),
            ("one process per robot", lambda n: n))
-TIMING = re.compile(r"^omni-timing \S+ .*run_ms=([0-9.]+) .*first_publish_steady_ms=([0-9.]+)", re.M)
 # One process per robot at N = 1000: 1000 participants (~25 MiB and ~10 threads each,
 # every one discovering the other 999 and their ~21,000 endpoints) do not fit this machine.
 PER_ROBOT_MAX = 100
@@ -157,14 +168,13 @@ def fleet_launch(build, n, processes, d, extra=(), env_extra=None, timeout=1800)
     t0 = time.monotonic()
     out, wall = run([omni, "launch", os.path.join(ROOT, "bringup", "fleet.yaml"), "--arg", "robots=%d" % n,
                      "--arg", "processes=%d" % processes, "--log-dir", d] + list(extra), env=env, timeout=timeout)
-    spans = [(float(m.group(2)) / 1e3, (float(m.group(2)) + float(m.group(1))) / 1e3) for m in TIMING.finditer(out)]
+    spans = timing_spans(out)
     if len(spans) != processes:
         return out, wall, float("nan"), float("nan")
     # Launch -> every robot's step 0 (the last process's first publish): process start-up,
     # participant creation and whatever discovery the layout needs before the run.
     to_first = max(f for f, _ in spans) - t0
-    # The run itself: the first process's first publish -> the last process's last publish.
-    run_s = max(l for _, l in spans) - min(f for f, _ in spans)
+    run_s = run_span(spans)
     return out, wall, to_first, run_s
 
 
