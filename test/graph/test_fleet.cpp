@@ -38,21 +38,39 @@ int started_processes(const std::string& output) {
     ++n;
   return n;
 }
+
+struct FleetRun {
+  std::string dir;        // the test's scratch folder (alone runs go here)
+  std::string fleet_dir;  // dir/fleet: the fleet's logs
+  std::string launch;     // the omni launch command line, without --verbose/--log-dir
+  omni::test::CommandResult result;
+};
+
+// Runs bringup/fleet.yaml with `robots` robots over `processes` processes in lockstep, and
+// checks what every fleet test needs: exit 0, that many processes started, and each robot's
+// log byte-identical to its run alone.
+FleetRun run_fleet(const std::string& name, int robots, int processes, const std::string& env_prefix = "") {
+  FleetRun f;
+  f.dir = ::testing::TempDir() + "omni_fleet_" + name + "_" + std::to_string(::getpid());
+  f.fleet_dir = f.dir + "/fleet";
+  run_command("rm -rf " + f.dir + " && mkdir -p " + f.fleet_dir);
+  f.launch = std::string(OMNI_BIN) + " launch " + OMNI_SOURCE_DIR + "/bringup/fleet.yaml --arg processes=" +
+             std::to_string(processes) + " --arg robots=" + std::to_string(robots);
+  f.result = run_command(graph_env() + env_prefix + f.launch + " --verbose --log-dir " + f.fleet_dir);
+  EXPECT_EQ(f.result.exit_code, 0) << f.result.output;
+  EXPECT_EQ(started_processes(f.result.output), processes) << f.result.output;
+  if (f.result.exit_code == 0) expect_each_robot_alone(f.dir, f.fleet_dir, robots);
+  return f;
+}
 }  // namespace
 
 TEST(Fleet, TenRobotsInLockstepEachGiveTheirOwnAloneLog) {
   const std::string kOmni = OMNI_BIN;
-  const std::string kSrc = OMNI_SOURCE_DIR;
-  const std::string dir = ::testing::TempDir() + "omni_fleet_" + std::to_string(::getpid());
-  run_command("rm -rf " + dir + " && mkdir -p " + dir + "/fleet");
   constexpr int kRobots = 10;
   // One process per robot (each its own participant).
-  const auto run = run_command(graph_env() + kOmni + " launch " + kSrc + "/bringup/fleet.yaml --verbose --arg robots=" +
-                               std::to_string(kRobots) + " --arg processes=" + std::to_string(kRobots) + " --log-dir " +
-                               dir + "/fleet");
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_EQ(started_processes(run.output), kRobots) << run.output;
-  expect_each_robot_alone(dir, dir + "/fleet", kRobots);
+  const FleetRun f = run_fleet("each", kRobots, kRobots);
+  ASSERT_EQ(f.result.exit_code, 0);
+  const std::string& dir = f.dir;
   // The fleet report: a row per robot and the fleet's totals.
   std::string logs;
   for (int i = 0; i < kRobots; ++i) logs += " " + dir + "/fleet/robot_" + std::to_string(i) + ".log";
@@ -78,18 +96,10 @@ TEST(Fleet, TenRobotsInLockstepEachGiveTheirOwnAloneLog) {
 // Each robot's log is its alone run's, and no sample went through DDS (every hop, inside
 // each robot, was intra-process; the robots did not discover each other over DDS).
 TEST(Fleet, TwelveRobotsInOneContainerEachGiveTheirOwnAloneLog) {
-  const std::string kOmni = OMNI_BIN;
-  const std::string kSrc = OMNI_SOURCE_DIR;
-  const std::string dir = ::testing::TempDir() + "omni_fleet_one_" + std::to_string(::getpid());
-  run_command("rm -rf " + dir + " && mkdir -p " + dir + "/fleet");
-  constexpr int kRobots = 12;
-  const auto run = run_command(graph_env() + "OMNI_DEBUG_COUNTERS=1 " + kOmni + " launch " + kSrc +
-                               "/bringup/fleet.yaml --verbose --arg processes=1 --arg robots=" + std::to_string(kRobots) +
-                               " --log-dir " + dir + "/fleet");
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_EQ(started_processes(run.output), 1) << run.output;
+  const FleetRun f = run_fleet("one", 12, 1, "OMNI_DEBUG_COUNTERS=1 ");
+  ASSERT_EQ(f.result.exit_code, 0);
+  const auto& run = f.result;
   EXPECT_NE(run.output.find("omni launch: started 'fleet_0'"), std::string::npos) << run.output;
-  expect_each_robot_alone(dir, dir + "/fleet", kRobots);
   EXPECT_NE(run.output.find("omni-counters topic=rt/robot_11/wheel_command published=600 loaned=0 serialized=0 intra_only=600"),
             std::string::npos)
       << run.output;
@@ -99,19 +109,10 @@ TEST(Fleet, TwelveRobotsInOneContainerEachGiveTheirOwnAloneLog) {
 // Ten robots spread over three processes (blocks of 3, 3 and 4 robots): each robot's log is
 // its alone run's.
 TEST(Fleet, TenRobotsSpreadOverThreeProcessesEachGiveTheirOwnAloneLog) {
-  const std::string kOmni = OMNI_BIN;
-  const std::string kSrc = OMNI_SOURCE_DIR;
-  const std::string dir = ::testing::TempDir() + "omni_fleet_three_" + std::to_string(::getpid());
-  run_command("rm -rf " + dir + " && mkdir -p " + dir + "/fleet");
-  constexpr int kRobots = 10;
-  const std::string launch = kOmni + " launch " + kSrc + "/bringup/fleet.yaml --arg processes=3 --arg robots=" +
-                             std::to_string(kRobots);
-  const auto run = run_command(graph_env() + launch + " --verbose --log-dir " + dir + "/fleet");
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_EQ(started_processes(run.output), 3) << run.output;
-  expect_each_robot_alone(dir, dir + "/fleet", kRobots);
+  const FleetRun f = run_fleet("three", 10, 3);
+  ASSERT_EQ(f.result.exit_code, 0);
   // Blocks: fleet_0 holds robots 0-2, fleet_2 robots 6-9 (the command lines say so).
-  const auto check = run_command(launch + " --check");
+  const auto check = run_command(f.launch + " --check");
   EXPECT_EQ(check.exit_code, 0) << check.output;
   EXPECT_NE(check.output.find("(3 processes)"), std::string::npos) << check.output;
 }
