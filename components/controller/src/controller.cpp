@@ -48,6 +48,10 @@ RbfNetwork make_network(const RbfShape& shape, double gamma) {
 }
 
 namespace {
+// 1.5 * 2^52: adding it to |v| < 2^51 rounds v to an integer, which then sits in the low
+// mantissa bits of the sum (the range reductions of exp_kernel and sin_cos_fast).
+constexpr double kRound = 6755399441055744.0;
+
 // exp(x), x <= 0: see the header. Inline and branch-free so that loops over it vectorise.
 // The argument must already be >= -708 (callers clamp it: a clamp inside would stop the
 // loop below from vectorising).
@@ -55,7 +59,6 @@ inline double exp_kernel(double x) {
   constexpr double kLog2e = 1.4426950408889634;
   constexpr double kLn2Hi = 6.93147180369123816490e-01;  // ln 2 split so k * kLn2Hi is exact
   constexpr double kLn2Lo = 1.90821492927058770002e-10;
-  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding it rounds to an integer
   const double kd = (x * kLog2e + kRound) - kRound;
   const double r = (x - kd * kLn2Hi) - kd * kLn2Lo;
   // exp(r) = sum r^n / n!, n <= 13: truncation error < 4e-18 for |r| <= ln2 / 2. Evaluated
@@ -138,7 +141,6 @@ void sin_cos_fast(double x, double& s, double& c) {
   constexpr double kP1 = 1.57079632673412561417e+00;
   constexpr double kP2 = 6.07710050630396597660e-11;
   constexpr double kP2t = 2.02226624879595063154e-21;
-  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52
   const double shifted = x * kInvPio2 + kRound;
   const double fn = shifted - kRound;
   const double y = ((x - fn * kP1) - fn * kP2) - fn * kP2t;
