@@ -205,13 +205,13 @@ TEST(Realtime, OneKilohertzAcrossProcessesCompletesAndReportsItsMisses) {
                dir + "/launch.txt");
   EXPECT_EQ(launch.wait(std::chrono::seconds(60)), 0) << launch.output();
   std::smatch m;
-  const std::string p = launch.output(), c = launch.output();  // both processes print into the launch
-  ASSERT_TRUE(std::regex_search(p, m, std::regex("/omni/plant wheel_command: ([0-9]+) periods, .* ([0-9]+) deadline misses")))
-      << p;
+  const std::string out = launch.output();  // both processes print into the launch's output
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("/omni/plant wheel_command: ([0-9]+) periods, .* ([0-9]+) deadline misses")))
+      << out;
   const long periods = std::stol(m[1]), misses = std::stol(m[2]);
-  EXPECT_GT(periods, 9000) << p;  // of the 10,000
-  ASSERT_TRUE(std::regex_search(c, m, std::regex("/omni/controller inputs: ([0-9]+) periods, .* ([0-9]+) deadline misses")))
-      << c;
+  EXPECT_GT(periods, 9000) << out;  // of the 10,000
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("/omni/controller inputs: ([0-9]+) periods, .* ([0-9]+) deadline misses")))
+      << out;
   const auto rows = bringup::read_log(dir + "/omni.log");
   EXPECT_GT(rows.size(), 9000u);
   std::printf("1 kHz for 10 s: plant %ld periods, %ld deadline misses (%.2f %%); controller %s periods, %s misses; %zu log rows\n",
