@@ -15,7 +15,8 @@
 // sub: subscribes, spins the executor on this thread; the window opens in the callback of
 //   seq warmup and closes in the callback of seq warmup + window: every allocation of the
 //   process in between (Fast DDS's receive and event threads, our listener, the executor,
-//   the callback) for `window` messages. Checks the sequence (no gap, no duplicate).
+//   the callback) for `window` messages. Checks the sequence (RELIABLE: no gap, no duplicate;
+//   BEST_EFFORT: gaps allowed, as that QoS permits, no reordering or duplicate).
 // intra: publisher and subscription in one Context (the intra-process hop of a
 //   container); the executor spins on a second thread.
 // selftest: the counter's premise: in a window, one malloc, one calloc, one realloc,
@@ -143,17 +144,33 @@ int run_pub(const std::string& topic, int domain, uint64_t warmup, uint64_t wind
 
 int run_sub(const std::string& topic, int domain, uint64_t warmup, uint64_t window, const std::string& qos) {
   Context ctx(options("alloc_hop_sub", domain));
-  uint64_t expected = 0;
+  // RELIABLE: every sample, in order. BEST_EFFORT may lose samples on a loaded machine (a
+  // socket buffer or the KEEP_LAST history overflowing while this process is not scheduled):
+  // gaps are allowed, reordering and duplicates are not, and the window is delimited by the
+  // first samples at or past its bounds; the report counts the messages it really handled.
+  const bool best_effort = qos == "sensor";
+  uint64_t expected = 0, in_window = 0, received = 0;
+  bool open = false, closed = false;
   std::string error;
   const uint64_t end = warmup + window;
   auto sub = ctx.create_subscription<WheelCommand>(
       topic,
       [&](const WheelCommand& msg, const MessageInfo& info) {
-        if (error.empty() && (info.intra_process || msg.seq() != expected ||
+        const bool in_order = best_effort ? msg.seq() >= expected : msg.seq() == expected;
+        if (error.empty() && (info.intra_process || !in_order ||
                               msg.torque()[1] != 0.001 * static_cast<double>(msg.seq()) + 1))
-          error = "expected seq " + std::to_string(expected) + ", got " + std::to_string(msg.seq());
-        if (msg.seq() == warmup) alloc::start();
-        if (msg.seq() == end) alloc::stop();
+          error = "expected seq " + std::string(best_effort ? ">= " : "") + std::to_string(expected) + ", got " +
+                  std::to_string(msg.seq());
+        ++received;
+        if (open && !closed) ++in_window;  // the callbacks of (warmup, end]: `window` when none was lost
+        if (!open && msg.seq() >= warmup) {
+          open = true;
+          alloc::start();
+        }
+        if (open && !closed && msg.seq() >= end) {
+          closed = true;
+          alloc::stop();
+        }
         expected = msg.seq() + 1;
       },
       qos_named(qos));
@@ -162,14 +179,23 @@ int run_sub(const std::string& topic, int domain, uint64_t warmup, uint64_t wind
   std::fflush(stdout);
   const auto deadline = std::chrono::steady_clock::now() + 20s;
   // Every sample the publisher sends (its last kTail after the window too: it waits for
-  // their acknowledgment, so the reader must stay).
+  // their acknowledgment, so the reader must stay). BEST_EFFORT: until the writer is gone
+  // once the window has closed (its last samples may be among the lost).
   const uint64_t all = warmup + window + kTail;
-  while (expected < all && std::chrono::steady_clock::now() < deadline) ctx.spin_once(100ms);
+  while (expected < all && std::chrono::steady_clock::now() < deadline) {
+    ctx.spin_once(100ms);
+    if (best_effort && closed && sub->matched_publishers() == 0) break;
+  }
   alloc::stop();
   if (!error.empty()) return fail(error);
-  if (expected < all) return fail("received " + std::to_string(expected) + " of " + std::to_string(all) + " samples");
-  if (sub->dropped() != 0) return fail(std::to_string(sub->dropped()) + " samples dropped");
-  report("process", window);
+  if (!closed) return fail("the window never closed: received " + std::to_string(received) + " samples");
+  if (!best_effort && expected < all)
+    return fail("received " + std::to_string(expected) + " of " + std::to_string(all) + " samples");
+  if (!best_effort && sub->dropped() != 0) return fail(std::to_string(sub->dropped()) + " samples dropped");
+  if (best_effort && received < all)
+    std::printf("best effort: %llu of %llu samples arrived\n", static_cast<unsigned long long>(received),
+                static_cast<unsigned long long>(all));
+  report("process", in_window);
   return 0;
 }
 

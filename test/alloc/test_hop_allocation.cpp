@@ -156,7 +156,13 @@ TEST_P(InterProcess, RealtimeProfileHopAllocatesOnlyInsideFastDdsStatefulWriter)
   std::remove(sub_out.c_str());
   std::remove(pub_out.c_str());
   ASSERT_TRUE(sub_report.found && pub_report.found);
-  ASSERT_EQ(sub_report.messages, kWindow);
+  if (per_write == 0) {
+    // BEST_EFFORT may lose samples on a loaded machine: the window counts those that arrived.
+    ASSERT_LE(sub_report.messages, kWindow);
+    ASSERT_GE(sub_report.messages, kWindow / 2) << "most of the window's samples arrive";
+  } else {
+    ASSERT_EQ(sub_report.messages, kWindow);
+  }
   ASSERT_EQ(pub_report.messages, kWindow);
   ASSERT_EQ(sub_report.recorded, sub_report.total) << "backtrace buffer full";
   ASSERT_EQ(pub_report.recorded, pub_report.total) << "backtrace buffer full";
@@ -179,7 +185,7 @@ TEST_P(InterProcess, RealtimeProfileHopAllocatesOnlyInsideFastDdsStatefulWriter)
   EXPECT_LE(outside, kStatefulWriterAllocationsPerWrite * kWindow / 5);
 
   std::cout << "[hop allocations, " << qos << " QoS, fastdds_realtime.xml, " << kWindow << " samples]\n"
-            << "  receiving process (all threads): " << sub_report.total << " (attributed to StatefulWriter: "
+            << "  receiving process (all threads, " << sub_report.messages << " samples): " << sub_report.total << " (attributed to StatefulWriter: "
             << sub_split.attributed << ")\n"
             << "  publishing process, inside publish(): " << pub_report.scoped << " = "
             << static_cast<double>(pub_report.scoped) / kWindow << " per sample, all in Fast DDS's StatefulWriter\n"
