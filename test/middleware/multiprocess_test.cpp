@@ -1,7 +1,9 @@
 // Real processes: mw_peer (a child) and this test talk over loopback DDS.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
+#include <thread>
 #include <vector>
 
 #include "child_process.hpp"
@@ -60,4 +62,35 @@ TEST(MultiProcess, ParentPublishesChildReceivesAllInOrder) {
   EXPECT_TRUE(pub->wait_for_acknowledgments(10s));
   EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("ok " + std::to_string(kCount)));
   EXPECT_EQ(peer.wait_exit(10s), std::optional<int>(0));
+}
+
+// A process SIGKILLed and started again (a respawned controller) gets data again. With
+// Fast DDS 2.9's defaults the new process takes the dead one's participant id and with it
+// its shared-memory port, which Fast DDS then recreates while this process keeps writing
+// into the old segment: matched, nothing received (1 restart in 3 on this machine). The
+// middleware gives each participant its own SHM port (transport.cpp, unique_shm_user_port).
+TEST(MultiProcess, SubscriberKilledAndRestartedReceivesAgain) {
+  Context ctx(omni::test::test_options("mp_restart_pub"));
+  const std::string topic = omni::test::unique_topic("restarted_subscriber");
+  auto pub = ctx.create_publisher<Reference>(topic);
+  std::atomic<bool> stop{false};
+  std::thread publisher([&] {
+    for (uint64_t seq = 0; !stop; ++seq) {
+      Reference m;
+      omni::test::fill_header(m.stamp(), m.seq(), seq);
+      pub->publish(m);
+      std::this_thread::sleep_for(5ms);
+    }
+  });
+  for (int round = 0; round < 6; ++round) {
+    omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "listen", topic, "0", std::to_string(omni::test::test_domain_id())});
+    const auto ready = peer.read_line(10s);
+    ASSERT_EQ(ready, std::optional<std::string>("ready")) << "round " << round;
+    const auto got = peer.read_line(5s);
+    EXPECT_TRUE(got && got->rfind("received ", 0) == 0) << "round " << round << ": the subscriber started after "
+                                                         << round << " SIGKILLed ones matched but received nothing";
+    if (!got) break;
+  }  // ~ChildProcess: SIGKILL
+  stop = true;
+  publisher.join();
 }

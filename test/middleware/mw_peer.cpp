@@ -14,6 +14,10 @@
 //                                          receive n samples, exit 0 iff they
 //                                          are seq 0..n-1 in order, no gap,
 //                                          no duplicate; print "ok <n>".
+//   mw_peer listen <dds_topic> 0 <domain>  print "ready" once a writer matched and
+//                                          "received <seq>" at the first sample, then
+//                                          keep receiving until killed (the parent
+//                                          SIGKILLs it, as a crashed process).
 //
 // Every failure path exits non-zero with a message on stderr; the parent test
 // asserts on the exit code and the printed lines.
@@ -142,10 +146,22 @@ int run_sub(const std::string& topic, uint64_t n, int domain) {
   return 0;
 }
 
+int run_listen(const std::string& topic, int domain) {
+  Context ctx(omni::test::test_options("mw_peer_listen", domain));
+  bool received = false;
+  auto sub = ctx.create_subscription<Reference>(topic, [&](const Reference& msg, const MessageInfo&) {
+    if (!received) std::cout << "received " << msg.seq() << std::endl;
+    received = true;
+  });
+  if (!sub->wait_for_publishers(1, 10s)) return fail("no publisher matched");
+  std::cout << "ready" << std::endl;
+  for (;;) ctx.spin_once(100ms);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 5) return fail("usage: mw_peer pub|sub <dds_topic> <n> <domain>");
+  if (argc != 5) return fail("usage: mw_peer pub|pub-all|sub|listen <dds_topic> <n> <domain>");
   const std::string mode = argv[1];
   const std::string topic = argv[2];
   const uint64_t n = std::strtoull(argv[3], nullptr, 10);
@@ -153,6 +169,7 @@ int main(int argc, char** argv) {
   try {
     if (mode == "pub") return run_pub(topic, n, domain);
     if (mode == "sub") return run_sub(topic, n, domain);
+    if (mode == "listen") return run_listen(topic, domain);
     if (mode == "pub-all") return run_pub_all(topic, n, domain);
   } catch (const std::exception& e) {
     return fail(std::string("exception: ") + e.what());

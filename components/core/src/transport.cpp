@@ -13,6 +13,9 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <unistd.h>
 
 #include "omni/core/security.hpp"
 #include "transport_impl.hpp"
@@ -336,6 +339,50 @@ void load_profile_file(dds::DomainParticipantFactory* factory, const std::string
   g_loaded_profiles.insert(file);
 }
 
+// Fast DDS 2.9 shared-memory pitfall (eProsima/Fast-DDS#2811, fixed upstream by #4728 in
+// later releases): a participant picks the lowest free participant id, and its SHM user-data
+// port has the number of the UDP one, so a process started after one was SIGKILLed (a
+// respawned controller) reuses the dead process's port. Opening it, Fast DDS finds the port
+// "zombie" (its owner's lock is gone), unlinks the segment and creates a new one, while the
+// processes still running keep writing into the old, unlinked segment they have mapped: the
+// new process matches every writer and receives nothing (seen in 1 of 3 restarts here).
+// When nothing else chose the user-data locators, give the SHM one a port unique to this
+// process and participant (pid and a per-process count; pids of live processes differ),
+// so a port is never reopened by another process while others hold it; UDP keeps its
+// well-known port (port 0: Fast DDS calculates it, address 0: every allowed interface).
+// Transports other than UDPv4 and SHM leave Fast DDS's defaults alone.
+void unique_shm_user_port(dds::DomainParticipantQos& pqos) {
+  auto& wire = pqos.wire_protocol();
+  if (!wire.default_unicast_locator_list.empty() || !wire.default_multicast_locator_list.empty()) return;
+  bool shm = false, udp = false;
+  auto classify = [&](const std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface>& t) {
+    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) {
+      shm = true;
+      return true;
+    }
+    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
+      udp = true;
+      return true;
+    }
+    return false;
+  };
+  for (const auto& t : pqos.transport().user_transports)
+    if (!classify(t)) return;
+  if (pqos.transport().use_builtin_transports) shm = udp = true;  // Fast DDS 2.9 on Linux: UDPv4 + SHM
+  if (!shm) return;
+  static std::atomic<uint32_t> count{0};
+  rtps::Locator_t shm_locator;
+  shm_locator.kind = LOCATOR_KIND_SHM;
+  // pid <= 2^22 (Linux's PID_MAX_LIMIT): pid * 256 + count fits 32 bits; above the UDP ports.
+  shm_locator.port = 0x00010000u + static_cast<uint32_t>(::getpid()) * 256u + (count.fetch_add(1) & 0xffu);
+  wire.default_unicast_locator_list.push_back(shm_locator);
+  if (udp) {
+    rtps::Locator_t udp_locator;  // kind UDPv4, address and port 0
+    udp_locator.kind = LOCATOR_KIND_UDPv4;
+    wire.default_unicast_locator_list.push_back(udp_locator);
+  }
+}
+
 }  // namespace
 
 // raw_transport.cpp
@@ -380,6 +427,8 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
   const std::string user_data =
       secure && options.user_data == "enclave=/;" ? "enclave=" + sec.enclave + ";" : options.user_data;  // as rmw_fastrtps
   pqos.user_data().data_vec(std::vector<rtps::octet>(user_data.begin(), user_data.end()));
+
+  unique_shm_user_port(pqos);
 
   // OMNI_WAIT_FOR_READERS (raw_transport.cpp): a listener that sees discovery from the start.
   dds::DomainParticipantListener* reader_gate = reader_gate_from_env();
