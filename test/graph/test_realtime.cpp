@@ -159,7 +159,21 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
   std::ofstream(dir + "/launch.yaml") << launch;
   Child graph(graph_env() + kOmni + " launch " + dir + "/launch.yaml --verbose --log-dir " + dir, dir + "/launch.txt");
   ASSERT_TRUE(graph.wait_for_output("started 'controller'", std::chrono::seconds(10))) << graph.output();
-  std::this_thread::sleep_for(std::chrono::seconds(5));  // learning for 5 s of the 14 s run
+  // Learning for 6 s of robot time of the 14 s run, however long the graph took to start:
+  // the checkpoint (written every 5 steps, atomically) carries its step index (u64 at
+  // offset 16, bringup/checkpoint.hpp).
+  const auto learn_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  uint64_t step = 0;
+  while (step < 60 && std::chrono::steady_clock::now() < learn_deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::ifstream ckpt(dir + "/weights.ckpt", std::ios::binary);
+    unsigned char b[24];
+    if (ckpt.read(reinterpret_cast<char*>(b), sizeof b)) {
+      step = 0;
+      for (int i = 7; i >= 0; --i) step = (step << 8) | b[16 + i];
+    }
+  }
+  ASSERT_GE(step, 60u) << "the controller did not reach step 60 within 20 s\n" << graph.output();
   std::smatch m;
   const std::string started = graph.output();
   ASSERT_TRUE(std::regex_search(started, m, std::regex("started 'controller' \\(pid ([0-9]+)\\)"))) << started;
