@@ -251,11 +251,12 @@ struct RawNode {
 // --- cases ---------------------------------------------------------------------
 
 omni::core::ContextOptions omni_options(const std::string& name, int domain, const std::string& profile,
-                                        bool secure = false) {
+                                        bool secure = false, bool dispatch_on_receive = false) {
   omni::core::ContextOptions o;
   o.domain_id = domain;
   o.participant_name = name;
   o.profile_file = profile;
+  o.dispatch_on_receive = dispatch_on_receive ? 1 : 0;
   if (secure) {
     const char* ks = std::getenv("OMNI_BENCH_KEYSTORE");
     if (ks == nullptr) throw std::runtime_error("omnisec cases need OMNI_BENCH_KEYSTORE (set by the orchestrator)");
@@ -325,8 +326,9 @@ Stats case_remote(const std::string& layer, const std::string& profile, int roun
   omni::test::ChildProcess echo({g_self, "--echo", layer, profile, std::to_string(domain), prefix});
   std::vector<int64_t> lat;
   const int warmup = 500;
-  if (layer == "omni" || layer == "omnisec") {
-    omni::core::Context ctx(omni_options("bench_ping", domain, profile_path(profile), layer == "omnisec"));
+  if (layer == "omni" || layer == "omnisec" || layer == "omnirx") {
+    const bool rx = layer == "omnirx";
+    omni::core::Context ctx(omni_options("bench_ping", domain, profile_path(profile), layer == "omnisec", rx));
     std::atomic<uint64_t> got{UINT64_MAX};
     int64_t t_recv = 0;
     auto sub = ctx.create_subscription<Reference>(prefix + "/pong", [&](const Reference& m, const omni::core::MessageInfo&) {
@@ -336,13 +338,24 @@ Stats case_remote(const std::string& layer, const std::string& profile, int roun
     auto pub = ctx.create_publisher<Reference>(prefix + "/ping");
     if (echo.read_line(10s) != std::optional<std::string>("ready")) throw std::runtime_error("echo not ready");
     if (!pub->wait_for_subscriptions(1, 10s) || !sub->wait_for_publishers(1, 10s)) throw std::runtime_error("no match");
+    // Dispatch on receive: spin() on a thread of its own, the pong's callback runs on the
+    // receive thread, and this thread waits for it as the raw listener case does.
+    std::thread spinner;
+    if (rx) spinner = std::thread([&] { ctx.spin(); });
     for (int i = 0; i < round_trips + warmup; ++i) {
       const int64_t t0 = now_ns();
       pub->publish(make_msg(static_cast<uint64_t>(i)));
       const auto deadline = Clock::now() + 2s;
-      while (got.load() != static_cast<uint64_t>(i) && Clock::now() < deadline) ctx.spin_once(100ms);
+      while (got.load() != static_cast<uint64_t>(i) && Clock::now() < deadline) {
+        if (rx) std::this_thread::yield();
+        else ctx.spin_once(100ms);
+      }
       if (got.load() != static_cast<uint64_t>(i)) throw std::runtime_error("omni: pong lost");
       if (i >= warmup) lat.push_back((t_recv - t0) / 2);
+    }
+    if (rx) {
+      ctx.shutdown();
+      spinner.join();
     }
     if (pub->loaned() != pub->published()) throw std::runtime_error("omni: not every ping went through the loan path");
   } else {
@@ -375,8 +388,9 @@ Stats case_remote(const std::string& layer, const std::string& profile, int roun
 }
 
 int run_echo(const std::string& layer, const std::string& profile, int domain, const std::string& prefix) {
-  if (layer == "omni" || layer == "omnisec") {
-    omni::core::Context ctx(omni_options("bench_echo", domain, profile_path(profile), layer == "omnisec"));
+  if (layer == "omni" || layer == "omnisec" || layer == "omnirx") {
+    omni::core::Context ctx(omni_options("bench_echo", domain, profile_path(profile), layer == "omnisec",
+                                         layer == "omnirx"));
     std::shared_ptr<omni::core::Publisher<Reference>> pong = ctx.create_publisher<Reference>(prefix + "/pong");
     auto sub = ctx.create_subscription<Reference>(prefix + "/ping", [&](const Reference& m, const omni::core::MessageInfo&) {
       pong->publish(m);
@@ -528,7 +542,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> cases = {"omni_intra",  "raw_intra",   "omni_datasharing", "raw_datasharing",
                                           "rawws_datasharing", "omni_shm", "raw_shm",          "rawws_shm",
                                           "omni_udp",    "raw_udp",     "rawws_udp",        "omnisec_shm",
-                                          "omnisec_udp"};
+                                          "omnisec_udp", "omnirx_datasharing", "omnirx_shm", "omnirx_udp"};
   const std::string only = opt("--only", "");  // comma-separated case names: run just those
   for (const auto& c : cases) {
     if (!only.empty() && ("," + only + ",").find("," + c + ",") == std::string::npos) continue;
@@ -558,6 +572,9 @@ int main(int argc, char** argv) {
       {"between processes, data sharing (fastdds_datasharing.xml), RTT/2", "omni_datasharing", "raw_datasharing", "rawws_datasharing"},
       {"between processes, shared memory transport (fastdds_loopback.xml), RTT/2", "omni_shm", "raw_shm", "rawws_shm"},
       {"between processes, UDP on 127.0.0.1 (fastdds_udp_loopback.xml), RTT/2", "omni_udp", "raw_udp", "rawws_udp"},
+      {"between processes, data sharing, ours with dispatch on receive, RTT/2", "omnirx_datasharing", "raw_datasharing", "rawws_datasharing"},
+      {"between processes, shared memory transport, ours with dispatch on receive, RTT/2", "omnirx_shm", "raw_shm", "rawws_shm"},
+      {"between processes, UDP on 127.0.0.1, ours with dispatch on receive, RTT/2", "omnirx_udp", "raw_udp", "rawws_udp"},
       {"DDS Security (ours secured vs ours plain), shared memory transport, RTT/2", "omnisec_shm", "omni_shm", ""},
       {"DDS Security (ours secured vs ours plain), UDP on 127.0.0.1, RTT/2", "omnisec_udp", "omni_udp", ""},
   };

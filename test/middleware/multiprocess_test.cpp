@@ -94,3 +94,101 @@ TEST(MultiProcess, SubscriberKilledAndRestartedReceivesAgain) {
   stop = true;
   publisher.join();
 }
+
+// ContextOptions::dispatch_on_receive: a sample from another process runs its callback on
+// Fast DDS's receive thread while spin() is idle (no hand-off to the executor thread),
+// still one callback at a time and in order; an exception from it comes out of spin().
+namespace {
+struct DispatchRun {
+  std::vector<uint64_t> seqs;
+  size_t on_receive_thread = 0;
+  bool overlapped = false;
+};
+DispatchRun receive_from_child(bool dispatch_on_receive, const std::string& name) {
+  auto options = omni::test::test_options(name);
+  options.dispatch_on_receive = dispatch_on_receive ? 1 : 0;
+  Context ctx(options);
+  const std::string topic = omni::test::unique_topic(name);
+  DispatchRun run;
+  std::atomic<int> inside{0};
+  std::thread::id executor_thread;
+  auto sub = ctx.create_subscription<Reference>(topic, [&](const Reference& m, const MessageInfo&) {
+    if (inside.fetch_add(1) != 0) run.overlapped = true;
+    run.seqs.push_back(m.seq());
+    if (std::this_thread::get_id() != executor_thread) ++run.on_receive_thread;
+    inside.fetch_sub(1);
+  });
+  // A timer-like task every millisecond on the executor: callbacks must never overlap it.
+  std::atomic<bool> stop{false};
+  std::function<void()> tick = [&] {
+    if (inside.fetch_add(1) != 0) run.overlapped = true;
+    inside.fetch_sub(1);
+  };
+  std::thread ticker([&] {
+    while (!stop) {
+      ctx.post(tick);
+      std::this_thread::sleep_for(1ms);
+    }
+  });
+  std::thread executor([&] {
+    executor_thread = std::this_thread::get_id();
+    ctx.spin();
+  });
+  omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "pub", topic, std::to_string(kCount),
+                                 std::to_string(omni::test::test_domain_id())});
+  EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("matched"));
+  EXPECT_TRUE(sub->wait_for_publishers(1, 5s));
+  EXPECT_TRUE(peer.write_line("go"));
+  EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("published " + std::to_string(kCount)));
+  EXPECT_EQ(peer.wait_exit(10s), std::optional<int>(0));
+  std::this_thread::sleep_for(200ms);
+  stop = true;
+  ticker.join();
+  ctx.shutdown();
+  executor.join();
+  return run;
+}
+}  // namespace
+
+TEST(MultiProcess, DispatchOnReceiveRunsCallbacksOnTheReceiveThreadInOrder) {
+  const DispatchRun on = receive_from_child(true, "dispatch_receive");
+  ASSERT_EQ(on.seqs.size(), static_cast<size_t>(kCount));
+  for (int i = 0; i < kCount; ++i) ASSERT_EQ(on.seqs[static_cast<size_t>(i)], static_cast<uint64_t>(i)) << "gap or reorder";
+  EXPECT_FALSE(on.overlapped) << "two callbacks ran at once";
+  EXPECT_GT(on.on_receive_thread, static_cast<size_t>(kCount) / 2) << "most samples skip the executor hand-off";
+  const DispatchRun off = receive_from_child(false, "dispatch_executor");
+  ASSERT_EQ(off.seqs.size(), static_cast<size_t>(kCount));
+  EXPECT_EQ(off.on_receive_thread, 0u) << "by default every callback runs in spin()";
+  EXPECT_FALSE(off.overlapped);
+  std::printf("dispatch on receive: %zu of %d callbacks on the receive thread\n", on.on_receive_thread, kCount);
+}
+
+TEST(MultiProcess, DispatchOnReceiveExceptionComesOutOfSpin) {
+  auto options = omni::test::test_options("dispatch_throw");
+  options.dispatch_on_receive = 1;
+  Context ctx(options);
+  const std::string topic = omni::test::unique_topic("dispatch_throw");
+  auto sub = ctx.create_subscription<Reference>(topic, [&](const Reference& m, const MessageInfo&) {
+    if (m.seq() == 3) throw std::runtime_error("callback failed at seq 3");
+  });
+  std::string caught;
+  std::atomic<bool> spin_ended{false};
+  std::thread executor([&] {
+    try {
+      ctx.spin();
+    } catch (const std::runtime_error& e) {
+      caught = e.what();
+    }
+    spin_ended = true;
+  });
+  omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "pub", topic, "10", std::to_string(omni::test::test_domain_id())});
+  EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("matched"));
+  EXPECT_TRUE(sub->wait_for_publishers(1, 5s));
+  EXPECT_TRUE(peer.write_line("go"));
+  EXPECT_EQ(peer.wait_exit(15s), std::optional<int>(0));
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (!spin_ended && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+  ctx.shutdown();
+  executor.join();
+  EXPECT_EQ(caught, "callback failed at seq 3");
+}

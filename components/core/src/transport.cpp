@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <thread>
 #include <typeinfo>
+#include <utility>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -318,6 +319,15 @@ int resolve_spin_us(int requested) {
   return kDefaultExecutorSpinUs;
 }
 
+// ContextOptions::dispatch_on_receive: -1 -> env OMNI_DISPATCH.
+bool resolve_dispatch(int requested) {
+  if (requested >= 0) return requested != 0;
+  const char* env = std::getenv("OMNI_DISPATCH");
+  if (env == nullptr || *env == '\0' || std::strcmp(env, "executor") == 0) return false;
+  if (std::strcmp(env, "receive") == 0) return true;
+  throw std::invalid_argument(std::string("OMNI_DISPATCH='") + env + "' is not 'executor' or 'receive'");
+}
+
 // Profile files are loaded once per process: the factory is a singleton and
 // reloading would only re-register the same profiles.
 std::mutex g_profile_mutex;
@@ -392,6 +402,7 @@ void await_reader_gate(dds::DomainParticipantListener* gate);
 ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.intra_process) {
   domain_id = resolve_domain_id(options.domain_id);
   spin_us = resolve_spin_us(options.executor_spin_us);
+  receive_dispatch = resolve_dispatch(options.dispatch_on_receive);
   auto* factory = dds::DomainParticipantFactory::get_instance();
 
   std::string profile_file = options.profile_file;
@@ -587,7 +598,51 @@ void ContextCore::post(std::function<void()> task) {
     queue.push_back(QueueItem{std::move(task), {}});
     queue_size.store(queue.size(), std::memory_order_release);
   }
-  queue_cv.notify_one();  // after the unlock (see push_token_locked)
+  wake_executor();  // after the unlock (see push_token_locked)
+}
+
+thread_local bool ContextCore::dispatching_inline = false;
+
+// What a receive-thread callback queued (intra-process deliveries, posted tasks): run
+// here, in order, while this thread is the dispatcher.
+void ContextCore::drain_inline() {
+  std::unique_lock<std::mutex> lock(queue_mutex);
+  while (!is_shutdown && !queue.empty() && deferred_error == nullptr) {
+    QueueItem item = std::move(queue.front());
+    queue.pop_front();
+    queue_size.store(queue.size(), std::memory_order_release);
+    if (item.task) {
+      lock.unlock();
+      item.task();
+      lock.lock();
+      continue;
+    }
+    if (auto sub = item.subscription.lock()) {
+      if (sub->deliver_front(lock)) {  // lock released inside
+        lock.lock();
+        continue;
+      }
+      lock.unlock();
+      sub.reset();
+      lock.lock();
+    }
+  }
+}
+
+// Callbacks' exceptions propagate out of spin(): hand this one to the executor.
+void ContextCore::defer_current_exception() {
+  std::lock_guard<std::mutex> q(queue_mutex);
+  if (deferred_error == nullptr) deferred_error = std::current_exception();
+}
+
+void ContextCore::end_inline(std::unique_lock<std::mutex>& cb) {
+  bool wake = false;
+  {
+    std::lock_guard<std::mutex> q(queue_mutex);
+    wake = !queue.empty() || deferred_error != nullptr;
+  }
+  cb.unlock();
+  if (wake) queue_cv.notify_one();
 }
 
 void ContextCore::shutdown() {
@@ -623,13 +678,23 @@ bool ContextCore::run_one(std::chrono::steady_clock::time_point deadline, bool f
   poll_for_work(deadline, forever);
   std::unique_lock<std::mutex> lock(queue_mutex);
   for (;;) {
-    auto ready = [&] { return is_shutdown || !queue.empty(); };
+    auto ready = [&] { return is_shutdown || !queue.empty() || deferred_error != nullptr; };
     if (forever) {
       queue_cv.wait(lock, ready);
     } else if (!queue_cv.wait_until(lock, deadline, ready)) {
       return false;
     }
+    if (deferred_error != nullptr) std::rethrow_exception(std::exchange(deferred_error, nullptr));
     if (is_shutdown) return false;
+    std::unique_lock<std::mutex> cb;
+    if (receive_dispatch) {
+      // One callback at a time with the receive threads: callback_mutex before queue_mutex.
+      lock.unlock();
+      cb = std::unique_lock<std::mutex>(callback_mutex);
+      lock.lock();
+      if (is_shutdown) return false;
+      if (queue.empty()) continue;  // a receive thread ran it meanwhile
+    }
     QueueItem item = std::move(queue.front());
     queue.pop_front();
     queue_size.store(queue.size(), std::memory_order_release);
@@ -665,22 +730,27 @@ Context::~Context() { core_->teardown(); }
 namespace {
 // Enforces the executor contract "one callback at a time".
 struct SpinGuard {
-  std::atomic<bool>& flag;
-  explicit SpinGuard(std::atomic<bool>& f) : flag(f) {
-    if (flag.exchange(true)) throw std::logic_error("omni::core::Context: spin() called from two threads");
+  detail::ContextCore& core;
+  explicit SpinGuard(detail::ContextCore& c) : core(c) {
+    if (core.spinning.exchange(true)) throw std::logic_error("omni::core::Context: spin() called from two threads");
   }
-  ~SpinGuard() { flag.store(false); }
+  ~SpinGuard() {
+    core.spinning.store(false);
+    // Dispatch on receive: wait for a callback running on a receive thread to end; none
+    // starts after this (they check `spinning` under callback_mutex).
+    if (core.receive_dispatch) std::lock_guard<std::mutex> wait(core.callback_mutex);
+  }
 };
 }  // namespace
 
 void Context::spin() {
-  SpinGuard guard(core_->spinning);
+  SpinGuard guard(*core_);
   while (core_->run_one({}, true)) {
   }
 }
 
 bool Context::spin_once(std::chrono::nanoseconds timeout) {
-  SpinGuard guard(core_->spinning);
+  SpinGuard guard(*core_);
   return core_->run_one(std::chrono::steady_clock::now() + timeout, false);
 }
 

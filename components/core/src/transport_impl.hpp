@@ -395,6 +395,41 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   }
   size_t queue_reserved = 256;  // guarded by queue_mutex: the initial capacity plus the reservations
   bool run_one(std::chrono::steady_clock::time_point deadline, bool forever);
+
+  // --- dispatch on receive (ContextOptions::dispatch_on_receive) ---
+  bool receive_dispatch = false;
+  // Held while any callback or task runs when receive_dispatch is on (order: callback_mutex,
+  // then queue_mutex). The receive thread only try_lock()s it: never waits for the executor.
+  std::mutex callback_mutex;
+  std::exception_ptr deferred_error;  // guarded by queue_mutex: thrown by a callback on a receive thread
+  // The calling thread holds callback_mutex as a receive-thread dispatcher: what its callback
+  // queues is run by it (drain_inline), so the executor is not woken for it.
+  static thread_local bool dispatching_inline;
+  // Receive thread, callback_mutex held: spin() is running. Checked under callback_mutex,
+  // which spin() takes once after clearing `spinning` on its way out: once spin() has
+  // returned, no callback runs on a receive thread any more (the components may go).
+  bool executor_spinning() const { return spinning.load(std::memory_order_acquire); }
+  // Runs a receive-thread callback and everything it queued, then releases callback_mutex
+  // (a template: a std::function of the callback would allocate per message).
+  template <class F>
+  void run_inline(F&& body) {
+    std::unique_lock<std::mutex> cb(callback_mutex, std::adopt_lock);
+    dispatching_inline = true;
+    try {
+      body();
+      drain_inline();
+    } catch (...) {
+      defer_current_exception();
+    }
+    dispatching_inline = false;
+    end_inline(cb);
+  }
+  void drain_inline();             // what the callback queued, in order, on this thread
+  void defer_current_exception();  // rethrown by spin()
+  void end_inline(std::unique_lock<std::mutex>& cb);
+  void wake_executor() {
+    if (!dispatching_inline) queue_cv.notify_one();
+  }
   void shutdown();
 };
 
@@ -595,7 +630,29 @@ class SubscriptionImpl : public SubscriptionBase,
       pending_.push_back(Pending{std::forward<M>(msg), info});
       core_->push_token_locked(this->weak_from_this());
     }
-    core_->queue_cv.notify_one();  // after the unlock (see push_token_locked)
+    core_->wake_executor();  // after the unlock (see push_token_locked)
+  }
+
+  // A sample from another participant (Fast DDS's receive thread): with dispatch on
+  // receive, run the callback on this thread when the executor is idle and nothing of
+  // this subscription waits ahead of it; else queue it for the executor.
+  template <class M>
+  void receive(M&& msg, const MessageInfo& info) {
+    if (core_->receive_dispatch && core_->callback_mutex.try_lock()) {
+      bool direct = false;
+      if (core_->executor_spinning()) {
+        std::lock_guard<std::mutex> q(core_->queue_mutex);
+        direct = !core_->is_shutdown && pending_.empty();
+      }
+      if (direct) {
+        last_sample_steady_ns_.store(steady_ns(), std::memory_order_relaxed);
+        received_.fetch_add(1, std::memory_order_relaxed);
+        core_->run_inline([&] { callback_(msg, info); });  // unlocks callback_mutex
+        return;
+      }
+      core_->callback_mutex.unlock();
+    }
+    enqueue(std::forward<M>(msg), info);
   }
 
   bool deliver_front(std::unique_lock<std::mutex>& lock) override {
@@ -629,7 +686,7 @@ class SubscriptionImpl : public SubscriptionBase,
       mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
       mi.intra_process = false;
       mi.publisher_id = guid_hash(writer);
-      enqueue(std::move(msg), mi);
+      receive(std::move(msg), mi);
     }
   }
 
@@ -680,7 +737,7 @@ class SubscriptionImpl : public SubscriptionBase,
         mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
         mi.intra_process = false;
         mi.publisher_id = guid_hash(writer);
-        enqueue(msg, mi);
+        receive(msg, mi);
       }
       reader->return_loan(data, infos);
     }

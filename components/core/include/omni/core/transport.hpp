@@ -159,6 +159,16 @@ struct ContextOptions {
   // much as the hop itself on a small machine. -1: env OMNI_EXECUTOR_SPIN_US,
   // else the default (kDefaultExecutorSpinUs); 0: always block.
   int executor_spin_us = -1;
+  // Where a sample from another process meets its callback. false ("executor"): Fast
+  // DDS's receive thread queues it and the thread in spin() runs the callback (a thread
+  // hand-off per hop: ~10-20 us on a small VM). true ("receive"): while spin() runs and
+  // no other callback does, the receive thread runs the callback itself and then the
+  // work it queued (intra-process deliveries), holding the executor's callback lock, so
+  // callbacks still run one at a time and in order per subscription; otherwise it queues
+  // as before. Exceptions are rethrown from spin(). Give the receive threads the
+  // executor's priority (launch `scheduling: {threads: all}`). -1: env OMNI_DISPATCH
+  // ("receive" or "executor"), else false.
+  int dispatch_on_receive = -1;
   // ROS 2 graph presence (ros_discovery_info, see Context::add_ros_node): which
   // distribution's rmw_dds_common layout to publish. "humble" (24-byte Gid;
   // also foxy, galactic), "jazzy" (16-byte Gid; also iron, kilted, rolling), "off".
