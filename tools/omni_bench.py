@@ -142,14 +142,31 @@ def realtime(build, tmp, quick):
         rows.append((rate, "four processes, normal priority", duration, rate * duration, pp, pm, cp, cm))
     # 1 kHz over two processes (simulator; trajectory + observer + controller container) with
     # every thread SCHED_FIFO (bringup/paper_1khz.yaml).
-    d = os.path.join(tmp, "rt1khz")
-    os.makedirs(d, exist_ok=True)
-    text, _ = run([omni, "launch", os.path.join(ROOT, "bringup", "paper_1khz.yaml"), "--arg", "duration=%d" % duration,
-                   "--log-dir", d], env=dds_env(93), timeout=duration * 4 + 60)
-    pp, pm = misses_of(text, "plant")
-    cp, cm = misses_of(text, "controller")
-    rows.append((1000, "two processes, SCHED_FIFO all threads", duration, 1000 * duration, pp, pm, cp, cm))
+    # The same with dispatch on receive (OMNI_DISPATCH=receive: callbacks on Fast DDS's
+    # receive threads, no hand-off to the executor thread per hop).
+    for dispatch, layout in (("executor", "two processes, SCHED_FIFO all threads"),
+                             ("receive", "two processes, SCHED_FIFO all threads, dispatch on receive")):
+        d = os.path.join(tmp, "rt1khz_" + dispatch)
+        os.makedirs(d, exist_ok=True)
+        env = dds_env(93)
+        env["OMNI_DISPATCH"] = dispatch
+        text, _ = run([omni, "launch", os.path.join(ROOT, "bringup", "paper_1khz.yaml"), "--arg",
+                       "duration=%d" % duration, "--log-dir", d], env=env, timeout=duration * 4 + 60)
+        pp, pm = misses_of(text, "plant")
+        cp, cm = misses_of(text, "controller")
+        rows.append((1000, layout, duration, 1000 * duration, pp, pm, cp, cm))
     return rows
+
+
+FLOOR = re.compile(r"^timer-floor cpu=(\d+) wakeups=(\d+) p50_us=([0-9.]+) p99_us=([0-9.]+) max_us=([0-9.]+) "
+                   r"late_250us=(\d+) late_500us=(\d+) late_1000us=(\d+) fifo=(\d)", re.M)
+
+
+def timer_floor(build, quick):
+    """The machine's floor: a SCHED_FIFO thread per CPU doing nothing but waking every 1 ms."""
+    out, _ = run([os.path.join(build, "bin", "omni_bench_timer_floor"), "--seconds", "5" if quick else "20"],
+                 timeout=120)
+    return [tuple(m.groups()) for m in FLOOR.finditer(out)]
 
 
 LAYOUTS = (("one container", lambda n: 1), ("2 processes", lambda n: min(2, n)),
@@ -267,6 +284,14 @@ def main():
         for rate, layout, dur, expected, pp, pm, cp, cm in realtime(a.build, tmp, a.quick):
             md.append("| %d Hz | %s | %d | %d | %d of %d | %d of %d | %.2f %% |" % (
                 rate, layout, dur, expected, pm, pp, cm, cp, 100.0 * pm / max(pp, 1)))
+        md.append("\n### The machine's floor (omni_bench_timer_floor: one SCHED_FIFO 80 thread per CPU, memory locked,"
+                  " only waking every 1 ms, nothing else)\n\n| CPU | SCHED_FIFO | wake-ups | lateness p50 us | p99 us |"
+                  " max us | later than 0.25 ms | later than 0.5 ms | later than 1 ms |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+        for cpu, n, p50, p99, mx, l250, l500, l1000, fifo in timer_floor(a.build, a.quick):
+            n = int(n)
+            md.append("| %s | %s | %d | %s | %s | %s | %s (%.2f %%) | %s (%.2f %%) | %s (%.2f %%) |" % (
+                cpu, "yes" if fifo == "1" else "no", n, p50, p99, mx, l250, 100.0 * int(l250) / n, l500,
+                100.0 * int(l500) / n, l1000, 100.0 * int(l1000) / n))
     if "fleet" in want:
         print("omni_bench: lockstep fleet ...", file=sys.stderr)
         fl = fleet_lockstep(a.build, tmp, a.quick, a.max_robots)

@@ -13,3 +13,9 @@ if(TARGET omni_middleware AND TARGET omni)
     OMNI_CLI="$<TARGET_FILE:omni>")
   add_dependencies(omni_bench_latency omni)
 endif()
+
+# The machine's floor under realtime deadline misses: a SCHED_FIFO thread per CPU that only
+# wakes up every period (tools/omni_bench.py prints it beside the 1 kHz rows).
+add_executable(omni_bench_timer_floor bench_timer_floor.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(omni_bench_timer_floor PRIVATE Threads::Threads)
