@@ -50,11 +50,12 @@ int main(int argc, char** argv) {
     else if (k > s.next) { ++s.gaps; s.next = k + 1; }
     else ++s.out_of_order;  // a repeat (lockstep retransmission) or reordering
   };
-  // Control-path topics: the plant's carry steps 0..N, the others 0..N-1.
+  // Control-path topics: the plant's carry steps 0..N, and so does the observer's (it passes
+  // the final pose N on to tell the controller the run ended); the others 0..N-1.
   stats["measured_pose"].expected_last = steps;
   stats["ground_truth"].expected_last = steps;
   stats["reference"].expected_last = steps - 1;
-  stats["state_estimate"].expected_last = steps - 1;
+  stats["state_estimate"].expected_last = steps;
   stats["wheel_command"].expected_last = steps - 1;
   stats["controller_status"].expected_last = steps - 1;
   auto s1 = ctx.create_subscription<omni_msgs::msg::MeasuredPose>(dds_topic_name(ns, "measured_pose"),
