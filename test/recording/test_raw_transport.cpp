@@ -139,3 +139,46 @@ TEST(RawTransport, MisuseFailsLoudly) {
 }
 
 }  // namespace
+
+// A raw subscription destroyed while samples pour in returns (omni record closes its
+// readers this way on SIGTERM). Fast DDS calls on_data_available with the reader's mutex
+// held, and deleting the reader takes it: holding the subscription's own take lock across
+// the deletion deadlocked the two threads whenever a sample arrived during the close.
+TEST(RawTransport, SubscriptionDestroyedWhileSamplesArriveReturns) {
+  core::Context graph(options("raw_close_graph"));
+  core::ContextOptions ro = options("raw_close_recorder");
+  ro.intra_process = false;
+  core::Context recorder(ro);
+  auto typed_pub = graph.create_publisher<omni_msgs::msg::WheelCommand>(topic("close"));
+  std::atomic<bool> stop{false};
+  std::thread publisher([&] {
+    for (uint64_t k = 0; !stop; ++k) {
+      typed_pub->publish(command(k));
+      std::this_thread::sleep_for(20us);
+    }
+  });
+  std::atomic<int> rounds{0};
+  std::atomic<long> received{0};
+  std::thread closer([&] {
+    for (int i = 0; i < 60; ++i) {
+      auto sub = recorder.create_raw_subscription(topic("close"), "omni_msgs/msg/WheelCommand",
+                                                  [&](const std::vector<uint8_t>&, const core::MessageInfo&) { ++received; });
+      const auto until = std::chrono::steady_clock::now() + 2s;
+      while (sub->received() < 20 && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(1ms);
+      sub->drain();
+      sub.reset();  // while samples keep arriving
+      ++rounds;
+    }
+  });
+  const auto deadline = std::chrono::steady_clock::now() + 90s;
+  while (rounds < 60 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+  if (rounds < 60) {
+    std::fprintf(stderr, "raw subscription close hung in round %d of 60\n", rounds.load());
+    std::_Exit(1);  // the hung threads cannot be joined
+  }
+  stop = true;
+  publisher.join();
+  closer.join();
+  EXPECT_GT(received.load(), 60 * 20 - 1);
+  std::printf("60 raw subscriptions closed under a stream of samples; %ld received\n", received.load());
+}

@@ -222,30 +222,58 @@ class RawSubscriptionImpl : public EndpointBase, public dds::DataReaderListener 
     core_->endpoints.erase(this);
   }
   void detach_locked() override {
-    std::lock_guard<std::mutex> tl(take_mutex_);  // waits for a callback in progress
-    if (reader_ == nullptr) return;
-    reader_->set_listener(nullptr);
-    core_->subscriber->delete_datareader(reader_);
-    reader_ = nullptr;
+    dds::DataReader* reader = nullptr;
+    {
+      std::lock_guard<std::mutex> tl(take_mutex_);  // waits for a callback in progress
+      if (reader_ == nullptr) return;
+      reader = reader_;
+      reader_ = nullptr;  // drain() returns at once from now on
+    }
+    // Not under take_mutex_: Fast DDS calls on_data_available with the reader's mutex held
+    // (and drain() then takes take_mutex_), and deleting the reader takes that mutex. With
+    // take_mutex_ held here, a sample arriving during the close deadlocked both threads
+    // (`omni record` hung on SIGTERM in CI once).
+    reader->set_listener(nullptr);
+    core_->subscriber->delete_datareader(reader);
     core_->release_topic_locked(topic_);
     core_->notify_graph_change();
   }
-  void on_data_available(dds::DataReader*) override { drain(); }
-  void drain() {
+  // Fast DDS's thread, with the reader's mutex held: take and call back under take_mutex_.
+  void on_data_available(dds::DataReader*) override {
     std::lock_guard<std::mutex> tl(take_mutex_);
     if (reader_ == nullptr) return;
     dds::SampleInfo info;
-    for (;;) {
-      if (reader_->take_next_sample(&sample_, &info) != ReturnCode_t::RETCODE_OK) break;
-      if (!info.valid_data) continue;
-      MessageInfo mi;
-      mi.source_timestamp_ns = info.source_timestamp.to_ns();
-      mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
-      mi.intra_process = false;
-      mi.publisher_id = guid_hash(info.sample_identity.writer_guid());
-      received_.fetch_add(1, std::memory_order_relaxed);
-      callback_(sample_.bytes, mi);
+    while (reader_->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) deliver(sample_, info);
     }
+  }
+  // Any other thread (RawSubscription::drain). Never calls into the reader with take_mutex_
+  // held: the listener thread holds the reader's mutex and then wants take_mutex_, so that
+  // order here deadlocked both (a sample arriving while `omni record` drained at SIGTERM).
+  // entity_mutex (held by every detach) keeps the reader alive during each take; the
+  // callback runs under take_mutex_, one at a time with the listener's.
+  void drain() {
+    RawSample sample;
+    dds::SampleInfo info;
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> lk(core_->entity_mutex);
+        if (reader_ == nullptr || reader_->take_next_sample(&sample, &info) != ReturnCode_t::RETCODE_OK) return;
+      }
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> tl(take_mutex_);
+      if (reader_ == nullptr) return;
+      deliver(sample, info);
+    }
+  }
+  void deliver(const RawSample& sample, const dds::SampleInfo& info) {
+    MessageInfo mi;
+    mi.source_timestamp_ns = info.source_timestamp.to_ns();
+    mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
+    mi.intra_process = false;
+    mi.publisher_id = guid_hash(info.sample_identity.writer_guid());
+    received_.fetch_add(1, std::memory_order_relaxed);
+    callback_(sample.bytes, mi);
   }
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& status) override {
     writers_.fetch_add(status.current_count_change);
