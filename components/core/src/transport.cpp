@@ -607,26 +607,28 @@ thread_local bool ContextCore::dispatching_inline = false;
 // here, in order, while this thread is the dispatcher.
 void ContextCore::drain_inline() {
   std::unique_lock<std::mutex> lock(queue_mutex);
-  while (!is_shutdown && !queue.empty() && deferred_error == nullptr) {
-    QueueItem item = std::move(queue.front());
-    queue.pop_front();
-    queue_size.store(queue.size(), std::memory_order_release);
-    if (item.task) {
-      lock.unlock();
-      item.task();
-      lock.lock();
-      continue;
-    }
-    if (auto sub = item.subscription.lock()) {
-      if (sub->deliver_front(lock)) {  // lock released inside
-        lock.lock();
-        continue;
-      }
-      lock.unlock();
-      sub.reset();
-      lock.lock();
-    }
+  while (!is_shutdown && !queue.empty() && deferred_error == nullptr)
+    if (run_front(lock)) lock.lock();
+}
+
+bool ContextCore::run_front(std::unique_lock<std::mutex>& lock) {
+  QueueItem item = std::move(queue.front());
+  queue.pop_front();
+  queue_size.store(queue.size(), std::memory_order_release);
+  if (item.task) {
+    lock.unlock();
+    item.task();
+    return true;
   }
+  if (auto sub = item.subscription.lock()) {
+    if (sub->deliver_front(lock)) return true;  // lock released inside
+    // `sub` may be the last reference (the user dropped the Subscription);
+    // its destructor takes queue_mutex, so release it unlocked.
+    lock.unlock();
+    sub.reset();
+    lock.lock();
+  }
+  return false;
 }
 
 // Callbacks' exceptions propagate out of spin(): hand this one to the executor.
@@ -654,7 +656,6 @@ void ContextCore::shutdown() {
   queue_cv.notify_all();
 }
 
-// Runs one item. Returns false on timeout or shutdown.
 void ContextCore::poll_for_work(std::chrono::steady_clock::time_point deadline, bool forever) {
   if (spin_us <= 0 || queue_size.load(std::memory_order_acquire) > 0) return;
   auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(spin_us);
@@ -674,6 +675,7 @@ void ContextCore::poll_for_work(std::chrono::steady_clock::time_point deadline, 
   }
 }
 
+// Runs one item. Returns false on timeout or shutdown.
 bool ContextCore::run_one(std::chrono::steady_clock::time_point deadline, bool forever) {
   poll_for_work(deadline, forever);
   std::unique_lock<std::mutex> lock(queue_mutex);
@@ -695,22 +697,7 @@ bool ContextCore::run_one(std::chrono::steady_clock::time_point deadline, bool f
       if (is_shutdown) return false;
       if (queue.empty()) continue;  // a receive thread ran it meanwhile
     }
-    QueueItem item = std::move(queue.front());
-    queue.pop_front();
-    queue_size.store(queue.size(), std::memory_order_release);
-    if (item.task) {
-      lock.unlock();
-      item.task();
-      return true;
-    }
-    if (auto sub = item.subscription.lock()) {
-      if (sub->deliver_front(lock)) return true;  // lock released inside
-      // `sub` may be the last reference (the user dropped the Subscription);
-      // its destructor takes queue_mutex, so release it unlocked.
-      lock.unlock();
-      sub.reset();
-      lock.lock();
-    }
+    if (run_front(lock)) return true;
     // Subscription gone (or its message dropped as overflow): not an item
     // of work; keep waiting within the same deadline.
   }

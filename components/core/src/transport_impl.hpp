@@ -395,6 +395,10 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   }
   size_t queue_reserved = 256;  // guarded by queue_mutex: the initial capacity plus the reservations
   bool run_one(std::chrono::steady_clock::time_point deadline, bool forever);
+  // queue_mutex held (`lock`), queue not empty: pops the front item and runs it. True when
+  // a task or a callback ran (lock released); false when its subscription was gone or had
+  // nothing pending (lock held).
+  bool run_front(std::unique_lock<std::mutex>& lock);
 
   // --- dispatch on receive (ContextOptions::dispatch_on_receive) ---
   bool receive_dispatch = false;
