@@ -1,6 +1,7 @@
 #include "omni/bringup/log_format.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -29,11 +30,17 @@ LogRow make_row(double t, const observer::Estimate& est, const trajectory::Refer
   return r;
 }
 
+// Each value as printf's "%.17g" writes it (round-trip exact). std::to_chars with
+// chars_format::general and a precision is specified as that conversion, byte for byte
+// (the log format is unchanged; test LogFormat.ValuesAreWrittenAsPrintfG17 checks it on
+// 1.5 million values), and takes about a third of snprintf's time: 600 rows of 40 values
+// cost a 60 s scenario ~3.6 ms with snprintf, ~1.2 ms with to_chars.
 void append_row(std::string& out, const LogRow& row) {
   char buf[40];
   for (double v : row) {
-    const int n = std::snprintf(buf, sizeof buf, "%.17g\t", v);
-    out.append(buf, static_cast<size_t>(n));
+    const auto r = std::to_chars(buf, buf + sizeof buf - 1, v, std::chars_format::general, 17);
+    *r.ptr = '\t';
+    out.append(buf, static_cast<size_t>(r.ptr + 1 - buf));
   }
   out.push_back('\n');
 }

@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <limits>
+#include <random>
 
 #include "omni/bringup/report.hpp"
 
@@ -56,6 +59,40 @@ TEST(LogFormat, RoundTripsBitForBit) {
   const auto rows = read_log(path);
   ASSERT_EQ(rows.size(), 2u);
   for (int i = 0; i < kLogColumns; ++i) EXPECT_EQ(rows[0][i], row[i]);
+}
+
+// append_row() formats with std::to_chars; the format is printf's "%.17g" byte for byte
+// (logs written before and after that change are identical), including signed zeros,
+// subnormals, infinities and NaN, which a log does not normally hold.
+TEST(LogFormat, ValuesAreWrittenAsPrintfG17) {
+  std::mt19937_64 rng(20261212);
+  std::uniform_real_distribution<double> unit(-100.0, 100.0);
+  std::vector<double> values = {0.0, -0.0, 1.0, -1.0, 0.1, 1e16, 1e17, 1e-4, 1e-5, 9.9999999999999995e-5,
+                                123456789012345678.0, 5e-324, 1e-310, std::numeric_limits<double>::max(),
+                                std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                                std::numeric_limits<double>::quiet_NaN()};
+  for (int i = 0; i < 500000; ++i) {
+    const uint64_t bits = rng();
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    values.push_back(v);                                                            // any bit pattern
+    values.push_back(unit(rng));                                                    // what a log holds
+    values.push_back(std::ldexp(unit(rng), static_cast<int>(rng() % 80) - 40));  // wide exponents
+  }
+  LogRow row{};
+  std::string got, want;
+  char buf[64];
+  for (size_t i = 0; i < values.size(); i += kLogColumns) {
+    got.clear();
+    want.clear();
+    for (int c = 0; c < kLogColumns; ++c) {
+      row[c] = values[(i + c) % values.size()];
+      want.append(buf, static_cast<size_t>(std::snprintf(buf, sizeof buf, "%.17g\t", row[c])));
+    }
+    want.push_back('\n');
+    append_row(got, row);
+    ASSERT_EQ(got, want) << "row starting at value " << i;
+  }
 }
 
 TEST(LogFormat, UncommittedLogLeavesNoFile) {
