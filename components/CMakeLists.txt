@@ -14,6 +14,8 @@ target_link_libraries(omni_components PUBLIC omni_params omni_middleware Threads
 add_subdirectory(bridges)
 target_sources(omni_components PRIVATE bridges/src/hardware_component.cpp)
 target_link_libraries(omni_components PUBLIC omni_bridges)
+# The bridge and the emulator load libomni_robotino_http.so at run time: build it with them.
+add_dependencies(omni_components omni_robotino_http)
 # ROS 2 interop (components/ros): standard ROS 2 messages (odom, /tf, path).
 target_sources(omni_components PRIVATE ros/src/ros_adapter_component.cpp)
 # Python tools' native backend (tools/native): pybind11 over the middleware.

@@ -4,6 +4,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OMNI_TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_executable(omni_hardware_unit_tests test_hardware_unit.cpp)
+add_dependencies(omni_hardware_unit_tests omni_robotino_http)  # loaded at run time
 target_link_libraries(omni_hardware_unit_tests PRIVATE omni_bridges omni_params PkgConfig::OMNI_TEST_HTTPLIB GTest::gtest_main)
 add_dependencies(omni_hardware_unit_tests omni)
 target_compile_definitions(omni_hardware_unit_tests PRIVATE ${OMNI_TEST_DEFS})

@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -72,6 +73,42 @@ std::vector<Cmd> read_commands(const std::string& path) {
 }  // namespace
 
 // ------------------------------------------------------------------ conversion
+namespace {
+std::string read_all(const char* command) {
+  std::string out;
+  if (std::FILE* p = ::popen(command, "r")) {
+    char buf[4096];
+    size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    ::pclose(p);
+  }
+  return out;
+}
+bool mapped(const std::string& name) {
+  std::ifstream maps("/proc/self/maps");
+  std::string line;
+  while (std::getline(maps, line))
+    if (line.find(name) != std::string::npos) return true;
+  return false;
+}
+}  // namespace
+
+// The HTTP code is a module loaded on demand (components/bridges/src/http_backend.hpp):
+// `omni` does not link cpp-httplib, and the module comes in with the first emulator.
+TEST(HttpModule, OmniDoesNotLinkHttplibAndTheModuleLoadsOnDemand) {
+  const std::string libs = read_all("ldd " OMNI_BIN);
+  ASSERT_NE(libs.find("libfastrtps"), std::string::npos) << libs;  // ldd worked
+  EXPECT_EQ(libs.find("httplib"), std::string::npos) << libs;
+  EXPECT_EQ(libs.find("omni_robotino_http"), std::string::npos) << libs;
+  EmulatorConfig ec;
+  RobotinoEmulator emulator(ec);
+  EXPECT_TRUE(mapped("libomni_robotino_http.so"));
+  std::string error;
+  ASSERT_TRUE(emulator.start(&error)) << error;
+  EXPECT_GT(emulator.port(), 0);
+  emulator.stop();
+}
+
 TEST(Conversion, RpmToRobotVelocityIsEq10RotatedIntoTheRobotFrame) {
   DriveKinematics k;
   for (double phi : {0.0, 0.4, -1.3, 2.9, 7.0}) {

@@ -1,4 +1,5 @@
 #include "omni/hardware/robotino_emulator.hpp"
+#include "http_backend.hpp"
 
 #include <httplib.h>
 
@@ -19,50 +20,9 @@ namespace omni::hardware {
 using Clock = std::chrono::steady_clock;
 using model::Vec3;
 
-EmulatorFault parse_emulator_fault(const std::string& spec) {
-  EmulatorFault f;
-  std::string head = spec;
-  const auto at = spec.find('@');
-  if (at != std::string::npos) {
-    head = spec.substr(0, at);
-    try {
-      f.at = std::stod(spec.substr(at + 1));
-    } catch (...) {
-      throw std::invalid_argument("fault '" + spec + "': the time after @ is not a number");
-    }
-  }
-  std::vector<std::string> parts;
-  size_t start = 0;
-  while (true) {
-    const auto c = head.find(':', start);
-    parts.push_back(head.substr(start, c == std::string::npos ? std::string::npos : c - start));
-    if (c == std::string::npos) break;
-    start = c + 1;
-  }
-  f.kind = parts[0];
-  static const std::vector<std::string> kinds = {"latency", "drop",   "status500", "malformed",
-                                                 "wrong_length", "nan", "bumper", "obstacle"};
-  if (std::find(kinds.begin(), kinds.end(), f.kind) == kinds.end())
-    throw std::invalid_argument("fault '" + spec +
-                                "': kind must be latency|drop|status500|malformed|wrong_length|nan|bumper|obstacle");
-  if (parts.size() > 1 && !parts[1].empty()) f.endpoint = parts[1];
-  static const std::vector<std::string> endpoints = {"odometry", "omnidrive", "bumper", "distancesensorarray"};
-  if (std::find(endpoints.begin(), endpoints.end(), f.endpoint) == endpoints.end())
-    throw std::invalid_argument("fault '" + spec + "': endpoint must be odometry|omnidrive|bumper|distancesensorarray");
-  if (parts.size() > 2) {
-    try {
-      f.count = std::stoi(parts[2]);
-    } catch (...) {
-      throw std::invalid_argument("fault '" + spec + "': count is not a number");
-    }
-    if (f.count < 1) throw std::invalid_argument("fault '" + spec + "': count must be >= 1");
-  }
-  if (parts.size() > 3) throw std::invalid_argument("fault '" + spec + "': expected kind[:endpoint[:count]][@time]");
-  return f;
-}
-
-struct RobotinoEmulator::Impl {
-  explicit Impl(EmulatorConfig c) : config(std::move(c)), plant(config.plant), rng(config.seed) {
+namespace {
+struct EmulatorImpl {
+  explicit EmulatorImpl(EmulatorConfig c) : config(std::move(c)), plant(config.plant), rng(config.seed) {
     state.q = config.initial_pose;
   }
   EmulatorConfig config;
@@ -301,10 +261,26 @@ struct RobotinoEmulator::Impl {
   }
 };
 
-RobotinoEmulator::RobotinoEmulator(EmulatorConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
-RobotinoEmulator::~RobotinoEmulator() { stop(); }
+class EmulatorHttp final : public detail::EmulatorBackend {
+ public:
+  explicit EmulatorHttp(EmulatorConfig config);
+  ~EmulatorHttp() override;
+  bool start(std::string* error) override;
+  void stop() override;
+  int port() const override;
+  void inject(const EmulatorFault& fault) override;
+  std::string state_json() const override;
+  double robot_time() const override;
+  std::string summary() const override;
 
-bool RobotinoEmulator::start(std::string* error) {
+ private:
+  std::unique_ptr<EmulatorImpl> impl_;
+};
+
+EmulatorHttp::EmulatorHttp(EmulatorConfig config) : impl_(std::make_unique<EmulatorImpl>(std::move(config))) {}
+EmulatorHttp::~EmulatorHttp() { stop(); }
+
+bool EmulatorHttp::start(std::string* error) {
   auto& m = *impl_;
   if (!m.config.command_log.empty()) {
     m.log = std::fopen(m.config.command_log.c_str(), "w");
@@ -334,7 +310,7 @@ bool RobotinoEmulator::start(std::string* error) {
   return true;
 }
 
-void RobotinoEmulator::stop() {
+void EmulatorHttp::stop() {
   auto& m = *impl_;
   if (!m.running) return;
   m.running = false;
@@ -345,18 +321,18 @@ void RobotinoEmulator::stop() {
   m.log = nullptr;
 }
 
-int RobotinoEmulator::port() const { return impl_->bound_port; }
+int EmulatorHttp::port() const { return impl_->bound_port; }
 
-void RobotinoEmulator::inject(const EmulatorFault& fault) {
+void EmulatorHttp::inject(const EmulatorFault& fault) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->faults.push_back(fault);
 }
 
-std::string RobotinoEmulator::state_json() const { return impl_->state_json(); }
+std::string EmulatorHttp::state_json() const { return impl_->state_json(); }
 
-double RobotinoEmulator::robot_time() const { return impl_->now_robot(); }
+double EmulatorHttp::robot_time() const { return impl_->now_robot(); }
 
-std::string RobotinoEmulator::summary() const {
+std::string EmulatorHttp::summary() const {
   auto& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
   char buf[256];
@@ -368,5 +344,9 @@ std::string RobotinoEmulator::summary() const {
                 (unsigned long long)m.faults_applied);
   return buf;
 }
+
+}  // namespace
+
+detail::EmulatorBackend* detail::make_emulator_http(const EmulatorConfig& config) { return new EmulatorHttp(config); }
 
 }  // namespace omni::hardware

@@ -1,4 +1,5 @@
 #include "omni/hardware/robotino_rest.hpp"
+#include "http_backend.hpp"
 
 #include <httplib.h>
 
@@ -13,59 +14,10 @@ namespace omni::hardware {
 
 using Clock = std::chrono::steady_clock;
 
-// ------------------------------------------------------------------ parsing
-namespace {
-// A finite JSON number; null (how NaN serialises) or a non-number is not.
-bool number_at(const nlohmann::json& a, size_t i, double* v, bool* non_finite) {
-  if (a[i].is_null()) {
-    *non_finite = true;
-    return false;
-  }
-  if (!a[i].is_number()) return false;
-  *v = a[i].get<double>();
-  if (!std::isfinite(*v)) {
-    *non_finite = true;
-    return false;
-  }
-  return true;
-}
-}  // namespace
-
-bool parse_odometry(const std::string& body, OdometryReading* out, bool* non_finite) {
-  *non_finite = false;
-  const auto j = nlohmann::json::parse(body, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded() || !j.is_array() || j.size() != 7) return false;
-  double v[7];
-  bool ok = true;
-  for (size_t i = 0; i < 7; ++i) ok = number_at(j, i, &v[i], non_finite) && ok;
-  if (!ok) return false;
-  if (v[6] < 0 || v[6] != std::floor(v[6])) return false;  // the counter is a whole number
-  *out = {v[0], v[1], v[2], v[3], v[4], v[5], static_cast<uint64_t>(v[6])};
-  return true;
-}
-
-bool parse_bumper(const std::string& body, bool* pressed) {
-  const auto j = nlohmann::json::parse(body, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("value") || !j["value"].is_boolean()) return false;
-  *pressed = j["value"].get<bool>();
-  return true;
-}
-
-bool parse_distances(const std::string& body, std::vector<double>* out, bool* non_finite) {
-  *non_finite = false;
-  const auto j = nlohmann::json::parse(body, nullptr, false);
-  if (j.is_discarded() || !j.is_array() || j.size() != 9) return false;
-  std::vector<double> d(9);
-  bool ok = true;
-  for (size_t i = 0; i < 9; ++i) ok = number_at(j, i, &d[i], non_finite) && ok;
-  if (!ok) return false;
-  *out = std::move(d);
-  return true;
-}
-
 // ------------------------------------------------------------------ the bridge
-struct RobotinoRest::Impl {
-  explicit Impl(RobotinoRestConfig c) : config(std::move(c)) {}
+namespace {
+struct RestImpl {
+  explicit RestImpl(RobotinoRestConfig c) : config(std::move(c)) {}
   RobotinoRestConfig config;
 
   mutable std::mutex mutex;
@@ -265,11 +217,29 @@ struct RobotinoRest::Impl {
   }
 };
 
-RobotinoRest::RobotinoRest(RobotinoRestConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
+// The bridge behind RobotinoRest (robotino_rest.hpp), created by the module's entry point.
+class RestHttp final : public detail::RestBackend {
+ public:
+  explicit RestHttp(RobotinoRestConfig config);
+  ~RestHttp() override;
+  bool activate(std::string* error) override;
+  void deactivate() override;
+  PoseSample read(double time) override;
+  void write(const HardwareCommand& command) override;
+  void raise_fault(Fault fault) override;
+  void reset_fault() override;
+  HardwareStatus status() const override;
+  Vec3 sent_velocity() const override;
 
-RobotinoRest::~RobotinoRest() { deactivate(); }
+ private:
+  std::unique_ptr<RestImpl> impl_;
+};
 
-bool RobotinoRest::activate(std::string* error) {
+RestHttp::RestHttp(RobotinoRestConfig config) : impl_(std::make_unique<RestImpl>(std::move(config))) {}
+
+RestHttp::~RestHttp() { deactivate(); }
+
+bool RestHttp::activate(std::string* error) {
   auto& m = *impl_;
   if (m.running) return true;
   // Reach the robot once before starting: a wrong address is an error at activation.
@@ -297,7 +267,7 @@ bool RobotinoRest::activate(std::string* error) {
   return true;
 }
 
-void RobotinoRest::deactivate() {
+void RestHttp::deactivate() {
   auto& m = *impl_;
   if (!m.running) return;
   m.stop_threads();
@@ -314,7 +284,7 @@ void RobotinoRest::deactivate() {
     if (m.post_velocity(*client, Vec3::Zero())) break;
 }
 
-PoseSample RobotinoRest::read(double /*time*/) {
+PoseSample RestHttp::read(double /*time*/) {
   auto& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
   PoseSample s;
@@ -331,7 +301,7 @@ PoseSample RobotinoRest::read(double /*time*/) {
   return s;
 }
 
-void RobotinoRest::write(const HardwareCommand& c) {
+void RestHttp::write(const HardwareCommand& c) {
   auto& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
   bool finite = true;
@@ -348,13 +318,13 @@ void RobotinoRest::write(const HardwareCommand& c) {
   m.wake.notify_all();
 }
 
-void RobotinoRest::raise_fault(Fault f) {
+void RestHttp::raise_fault(Fault f) {
   auto& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
   m.latch(f, "raised by the bridge");
 }
 
-void RobotinoRest::reset_fault() {
+void RestHttp::reset_fault() {
   auto& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
   if (m.fault != Fault::None) std::fprintf(stderr, "robotino_rest: fault %s reset\n", fault_name(m.fault));
@@ -363,7 +333,7 @@ void RobotinoRest::reset_fault() {
   m.sent.setZero();  // resume from rest under the acceleration limit
 }
 
-HardwareStatus RobotinoRest::status() const {
+HardwareStatus RestHttp::status() const {
   auto& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
   HardwareStatus s = m.status;
@@ -371,9 +341,13 @@ HardwareStatus RobotinoRest::status() const {
   return s;
 }
 
-Vec3 RobotinoRest::sent_velocity() const {
+Vec3 RestHttp::sent_velocity() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->sent;
 }
+
+}  // namespace
+
+detail::RestBackend* detail::make_rest_http(const RobotinoRestConfig& config) { return new RestHttp(config); }
 
 }  // namespace omni::hardware
