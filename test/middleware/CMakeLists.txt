@@ -24,7 +24,8 @@ add_executable(middleware_test
   intra_process_test.cpp
   multiprocess_test.cpp
   zero_copy_test.cpp
-  qos_events_test.cpp)
+  qos_events_test.cpp
+  writers_on_demand_test.cpp)
 target_link_libraries(middleware_test PRIVATE omni_mw_test_support GTest::gtest_main)
 target_compile_definitions(middleware_test PRIVATE OMNI_TEST_MW_PEER="$<TARGET_FILE:mw_peer>")
 add_dependencies(middleware_test mw_peer)
@@ -52,6 +53,14 @@ gtest_discover_tests(middleware_test
   TEST_PREFIX "middleware.udp."
   TEST_FILTER "${_cross}:MultiProcess.*"
   PROPERTIES TIMEOUT 30 LABELS middleware ENVIRONMENT "OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_UDP_LOOPBACK_PROFILE}"
+  DISCOVERY_TIMEOUT 30)
+
+# And with DDS writers on demand (ContextOptions::writers_on_demand, OMNI_DDS_WRITERS):
+# every sample must arrive although the writers appear only with the remote readers.
+gtest_discover_tests(middleware_test
+  TEST_PREFIX "middleware.on_demand."
+  TEST_FILTER "${_cross}:MultiProcess.*:QosEvents.*"
+  PROPERTIES TIMEOUT 30 LABELS middleware ENVIRONMENT "OMNI_DDS_WRITERS=on_demand"
   DISCOVERY_TIMEOUT 30)
 
 add_test(NAME middleware.public_headers_have_no_fastdds

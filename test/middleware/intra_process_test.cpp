@@ -192,7 +192,10 @@ TEST(IntraProcess, LateRemoteReaderGetsSubsequentMessages) {
   EXPECT_EQ(local.seqs(), iota(0, 30));  // never twice, although DDS now carries them too
   for (const auto& i : local.infos) EXPECT_TRUE(i.intra_process);
   for (const auto& i : remote.infos) EXPECT_FALSE(i.intra_process);
-  EXPECT_EQ(remote.infos.front().publisher_id, local.infos.front().publisher_id);  // same writer identity
+  // Same writer identity on both paths (compared at seq 10: with writers on demand the
+  // DDS writer, and so its identity, exists only from the remote reader's arrival on).
+  ASSERT_EQ(local.infos.size(), 30u);
+  EXPECT_EQ(remote.infos.front().publisher_id, local.infos[10].publisher_id);
   EXPECT_EQ(omni::core::debug::loaned_writes() - loaned, 20u);  // one DDS write (a loan) per sample
   EXPECT_EQ(omni::core::debug::serialize_calls(), ser);
 }

@@ -233,6 +233,7 @@ void Context::add_ros_node(const std::string& ns, const std::string& name) {
 }
 
 void Context::add_ros_node_endpoint(const std::string& ns, const std::string& name, const Gid& gid, bool is_writer) {
+  if (gid == Gid{}) return;  // a publisher whose writer is created on demand has none (yet)
   std::lock_guard<std::mutex> lk(core_->ros_graph_mutex);
   if (auto* g = detail::ros_graph_locked(*core_)) g->add_endpoint(ns, name, gid, is_writer);
 }

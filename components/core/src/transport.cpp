@@ -328,6 +328,37 @@ bool resolve_dispatch(int requested) {
   throw std::invalid_argument(std::string("OMNI_DISPATCH='") + env + "' is not 'executor' or 'receive'");
 }
 
+bool resolve_writers_on_demand(int requested) {
+  if (requested >= 0) return requested != 0;
+  const char* env = std::getenv("OMNI_DDS_WRITERS");
+  if (env == nullptr || *env == '\0' || std::strcmp(env, "eager") == 0) return false;
+  if (std::strcmp(env, "on_demand") == 0) return true;
+  throw std::invalid_argument(std::string("OMNI_DDS_WRITERS='") + env + "' is not 'eager' or 'on_demand'");
+}
+
+// The participant's listener: remote readers for writers on demand, and the
+// OMNI_WAIT_FOR_READERS gate (raw_transport.cpp), which it forwards to. Fast DDS calls it on
+// its discovery threads with its own locks held: it only records and wakes the demand thread.
+class DiscoveryListener : public dds::DomainParticipantListener {
+ public:
+  DiscoveryListener(ContextCore& core, dds::DomainParticipantListener* gate) : core_(core), gate_(gate) {}
+  void on_participant_discovery(dds::DomainParticipant* p, rtps::ParticipantDiscoveryInfo&& info) override {
+    if (gate_ != nullptr) gate_->on_participant_discovery(p, std::move(info));
+  }
+  void on_subscriber_discovery(dds::DomainParticipant* p, rtps::ReaderDiscoveryInfo&& info) override {
+    if (core_.writers_on_demand &&
+        (info.status == rtps::ReaderDiscoveryInfo::DISCOVERED_READER ||
+         info.status == rtps::ReaderDiscoveryInfo::CHANGED_QOS_READER) &&
+        info.info.guid().guidPrefix != p->guid().guidPrefix)
+      core_.remote_reader_discovered(info.info.topicName().to_string());
+    if (gate_ != nullptr) gate_->on_subscriber_discovery(p, std::move(info));
+  }
+
+ private:
+  ContextCore& core_;
+  dds::DomainParticipantListener* const gate_;
+};
+
 // Profile files are loaded once per process: the factory is a singleton and
 // reloading would only re-register the same profiles.
 std::mutex g_profile_mutex;
@@ -403,6 +434,7 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
   domain_id = resolve_domain_id(options.domain_id);
   spin_us = resolve_spin_us(options.executor_spin_us);
   receive_dispatch = resolve_dispatch(options.dispatch_on_receive);
+  writers_on_demand = resolve_writers_on_demand(options.writers_on_demand) && intra_process;
   auto* factory = dds::DomainParticipantFactory::get_instance();
 
   std::string profile_file = options.profile_file;
@@ -441,9 +473,21 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
 
   unique_shm_user_port(pqos);
 
+  // Writers on demand are off under DDS Security: an endpoint's permissions are checked when
+  // it is created, and a refusal must come from the constructor, not from a later discovery.
+  if (secure && writers_on_demand) {
+    std::fprintf(stderr, "omni::core: OMNI_DDS_WRITERS=on_demand is ignored under DDS Security (writers are eager)\n");
+    writers_on_demand = false;
+  }
+
   // OMNI_WAIT_FOR_READERS (raw_transport.cpp): a listener that sees discovery from the start.
   dds::DomainParticipantListener* reader_gate = reader_gate_from_env();
-  participant = factory->create_participant(static_cast<dds::DomainId_t>(domain_id), pqos, reader_gate,
+  dds::DomainParticipantListener* listener = reader_gate;
+  if (writers_on_demand) {
+    discovery_listener = std::make_unique<DiscoveryListener>(*this, reader_gate);
+    listener = discovery_listener.get();
+  }
+  participant = factory->create_participant(static_cast<dds::DomainId_t>(domain_id), pqos, listener,
                                             dds::StatusMask::none());
   if (participant == nullptr) {
     throw std::runtime_error("omni::core: cannot create DomainParticipant on domain " + std::to_string(domain_id) +
@@ -467,6 +511,9 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
     subscriber->set_default_datareader_qos(rq);
   }
   if (reader_gate != nullptr) await_reader_gate(reader_gate);  // before any writer exists
+  // Last: a constructor that throws must not leave it running (readers discovered before
+  // it starts are in `demanded` already).
+  if (writers_on_demand) demand_thread = std::thread([this] { demand_loop(); });
 }
 
 ContextCore::~ContextCore() { teardown(); }
@@ -515,8 +562,65 @@ void ContextCore::release_topic_locked(const std::string& name) {
   topics.erase(it);
 }
 
+bool ContextCore::remote_reader_known(const std::string& topic) {
+  std::lock_guard<std::mutex> d(demand_mutex);
+  return remote_reader_topics.count(topic) != 0;
+}
+
+// Discovery thread: a reader of `topic` in another participant. Its writers, if any wait,
+// are created by the demand thread (never here: creating a writer inside Fast DDS's
+// discovery callback would take locks that the callback's caller holds).
+void ContextCore::remote_reader_discovered(const std::string& topic) {
+  {
+    std::lock_guard<std::mutex> d(demand_mutex);
+    if (!remote_reader_topics.insert(topic).second) return;  // known: its writers exist
+    demanded.push_back(topic);
+  }
+  demand_cv.notify_one();
+}
+
+void ContextCore::demand_loop() {
+  std::vector<std::string> topics_now;
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> d(demand_mutex);
+      demand_cv.wait(d, [&] { return demand_stop || !demanded.empty(); });
+      if (demand_stop) return;
+      topics_now.swap(demanded);
+    }
+    std::lock_guard<std::mutex> lk(entity_mutex);
+    if (participant == nullptr) return;
+    for (const auto& topic : topics_now) {
+      auto it = lazy_writers.find(topic);
+      if (it == lazy_writers.end()) continue;  // no publisher of it (yet: its constructor will see the reader)
+      const std::vector<LazyWriter*> waiting = std::move(it->second);
+      lazy_writers.erase(it);
+      for (LazyWriter* w : waiting) {
+        try {
+          w->create_writer_locked();
+        } catch (const std::exception& e) {
+          // Nobody to throw to: say it (the publisher goes on serving local subscriptions).
+          std::fprintf(stderr, "omni::core: writer on demand: %s\n", e.what());
+        }
+      }
+    }
+    topics_now.clear();
+  }
+}
+
+void ContextCore::stop_demand_thread() {
+  if (!demand_thread.joinable()) return;
+  {
+    std::lock_guard<std::mutex> d(demand_mutex);
+    demand_stop = true;
+  }
+  demand_cv.notify_one();
+  demand_thread.join();
+}
+
 void ContextCore::teardown() {
   shutdown();
+  stop_demand_thread();  // before entity_mutex: it takes it
   {
     std::lock_guard<std::mutex> lk(entity_mutex);
     if (participant == nullptr) return;

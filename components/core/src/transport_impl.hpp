@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <condition_variable>
+#include <thread>
 #include <cstring>
 #include <deque>
 #include <map>
@@ -320,6 +321,33 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   bool secure = false;
   std::string security_note;
 
+  // --- DDS writers on demand (ContextOptions::writers_on_demand) ---
+  // A publisher without its DDS writer yet. create_writer_locked() is called with
+  // entity_mutex held, by the demand thread, once a remote reader of its topic is known.
+  class LazyWriter {
+   public:
+    virtual void create_writer_locked() = 0;
+
+   protected:
+    ~LazyWriter() = default;
+  };
+  bool writers_on_demand = false;
+  std::map<std::string, std::vector<LazyWriter*>> lazy_writers;  // entity_mutex; by topic
+  // The discovery listener takes only demand_mutex (a leaf lock): Fast DDS calls it with
+  // its own locks held, and entity_mutex is held around create/delete calls into Fast DDS.
+  std::mutex demand_mutex;
+  std::condition_variable demand_cv;
+  std::set<std::string> remote_reader_topics;  // demand_mutex: a remote reader was seen
+  std::vector<std::string> demanded;           // demand_mutex: topics whose writers to create
+  bool demand_stop = false;                    // demand_mutex
+  std::thread demand_thread;
+  uint64_t lazy_ids = 0;  // entity_mutex: placeholder publisher ids until the writer exists
+  std::unique_ptr<dds::DomainParticipantListener> discovery_listener;
+  bool remote_reader_known(const std::string& topic);  // takes demand_mutex
+  void remote_reader_discovered(const std::string& topic);
+  void demand_loop();
+  void stop_demand_thread();
+
   // Registers the type if needed and returns the topic entry (refs + 1).
   // Throws std::invalid_argument on a type clash. entity_mutex must be held.
   TopicEntry& acquire_topic_locked(const std::string& name, dds::TypeSupport type);
@@ -446,25 +474,35 @@ dds::DataReaderQos make_reader_qos(dds::Subscriber* subscriber, const QosProfile
 // Publisher
 
 template <class T>
-class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
+class PublisherImpl : public EndpointBase, public ContextCore::LazyWriter, public dds::DataWriterListener {
  public:
   PublisherImpl(std::shared_ptr<ContextCore> core, std::string topic, const QosProfile& qos)
       : core_(std::move(core)), topic_(std::move(topic)), qos_(qos) {
     validate_qos(qos_);
     std::lock_guard<std::mutex> lk(core_->entity_mutex);
     if (core_->participant == nullptr) throw std::logic_error("omni::core: Context already destroyed");
-    TopicEntry& entry =
-        core_->acquire_topic_locked(topic_, dds::TypeSupport(new CountingPubSubType<T, typename PubSubTypeOf<T>::type>()));
-    writer_ = core_->publisher->create_datawriter(entry.topic, make_writer_qos(core_->publisher, qos_), this,
-                                                 dds::StatusMask::publication_matched());
-    if (writer_ == nullptr) {
-      core_->release_topic_locked(topic_);
-      throw std::runtime_error("omni::core: cannot create DataWriter on " + topic_ + core_->security_note);
-    }
-    id_ = guid_hash(writer_->guid());
-    gid_ = gid_of(writer_->guid());
+    core_->acquire_topic_locked(topic_, dds::TypeSupport(new CountingPubSubType<T, typename PubSubTypeOf<T>::type>()));
     counters_ = topic_counters(topic_);
     loans_ = plain_layout<T, typename PubSubTypeOf<T>::type>().plain;
+    // Writers on demand (ContextOptions::writers_on_demand): no DDS writer until a reader
+    // of the topic in another participant is known (a VOLATILE writer created later loses
+    // nothing that reader could have had). A reader already known: create it now.
+    const bool lazy = core_->writers_on_demand && core_->intra_process &&
+                      qos_.durability == QosProfile::Durability::Volatile && !core_->remote_reader_known(topic_);
+    if (lazy) {
+      lazy_.store(true);
+      // A placeholder identity (never 0), replaced by the writer's once it exists.
+      id_.store(guid_hash(rtps::GUID_t(core_->own_prefix, 0xff000000u | static_cast<uint32_t>(++core_->lazy_ids & 0xffffffu))),
+                std::memory_order_relaxed);
+      core_->lazy_writers[topic_].push_back(this);
+    } else {
+      try {
+        create_writer_locked();
+      } catch (...) {
+        core_->release_topic_locked(topic_);
+        throw;
+      }
+    }
     core_->endpoints.insert(this);
     if (core_->intra_process) core_->add_local_publisher(topic_, +1);
     core_->notify_graph_change();
@@ -472,17 +510,46 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
 
   ~PublisherImpl() override {
     std::lock_guard<std::mutex> lk(core_->entity_mutex);
-    if (writer_ != nullptr) detach_locked();
+    detach_locked();
     core_->endpoints.erase(this);
   }
 
-  void detach_locked() override {
-    detached_.store(true);
+  // entity_mutex held: the DDS writer (now, or on demand).
+  // write_mutex_ is held across the creation: the writer matches the remote readers
+  // inside create_datawriter() (on_publication_matched), and a publish() that sees that
+  // match must wait for writer_ instead of finding it still null and dropping the sample.
+  void create_writer_locked() override {
+    if (detached_.load()) return;
     std::lock_guard<std::mutex> wl(write_mutex_);
-    if (writer_ == nullptr) return;
-    writer_->set_listener(nullptr);
-    core_->publisher->delete_datawriter(writer_);
-    writer_ = nullptr;
+    dds::DataWriter* w = core_->publisher->create_datawriter(core_->topics.at(topic_).topic,
+                                                             make_writer_qos(core_->publisher, qos_), this,
+                                                             dds::StatusMask::publication_matched());
+    if (w == nullptr) throw std::runtime_error("omni::core: cannot create DataWriter on " + topic_ + core_->security_note);
+    writer_ = w;
+    gid_ = gid_of(w->guid());
+    id_.store(guid_hash(w->guid()), std::memory_order_relaxed);
+    lazy_.store(false, std::memory_order_release);
+    core_->notify_graph_change();
+  }
+
+  void detach_locked() override {
+    if (detached_.exchange(true)) return;
+    if (lazy_.load()) {
+      auto it = core_->lazy_writers.find(topic_);
+      if (it != core_->lazy_writers.end()) {
+        auto& v = it->second;
+        v.erase(std::remove(v.begin(), v.end(), static_cast<ContextCore::LazyWriter*>(this)), v.end());
+        if (v.empty()) core_->lazy_writers.erase(it);
+      }
+    }
+    {
+      std::lock_guard<std::mutex> wl(write_mutex_);
+      if (writer_ != nullptr) {
+        writer_->set_listener(nullptr);
+        core_->publisher->delete_datawriter(writer_);
+        writer_ = nullptr;
+      }
+    }
     core_->release_topic_locked(topic_);
     if (core_->intra_process) core_->add_local_publisher(topic_, -1);
     core_->notify_graph_change();
@@ -499,7 +566,7 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
   }
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const {
     std::lock_guard<std::mutex> wl(write_mutex_);
-    if (writer_ == nullptr) return false;
+    if (writer_ == nullptr) return lazy_.load() && !detached_.load();  // on demand, none yet: nothing to acknowledge
     const auto ns = timeout.count() * 1000000LL;
     Duration_t d(static_cast<int32_t>(ns / 1000000000LL), static_cast<uint32_t>(ns % 1000000000LL));
     return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
@@ -507,7 +574,10 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
   uint64_t published() const { return published_.load(); }
   uint64_t loaned() const { return loaned_.load(); }
   bool loans_samples() const { return loans_; }
-  Gid gid() const { return gid_; }
+  Gid gid() const {
+    std::lock_guard<std::mutex> wl(write_mutex_);
+    return gid_;  // all zero while an on-demand writer does not exist
+  }
   const std::string& topic() const { return topic_; }
 
   // DataWriterListener (Fast DDS thread).
@@ -527,8 +597,9 @@ class PublisherImpl : public EndpointBase, public dds::DataWriterListener {
   mutable std::mutex write_mutex_;  // guards writer_ against detach during publish
   Gid gid_{};
   dds::DataWriter* writer_ = nullptr;
+  std::atomic<bool> lazy_{false};  // no writer yet, waiting for a remote reader (changed under write_mutex_)
   std::atomic<bool> detached_{false};
-  uint64_t id_ = 0;
+  std::atomic<uint64_t> id_{0};
   std::atomic<int> remote_readers_{0};
   std::atomic<uint64_t> published_{0};
   std::atomic<uint64_t> loaned_{0};
@@ -831,6 +902,9 @@ void PublisherImpl<T>::publish(const T& msg) {
   counters_->published.fetch_add(1, std::memory_order_relaxed);
   note_publish_time();
   if (core_->intra_process) {
+    // An on-demand writer being created (it matched, its constructor has not returned):
+    // wait for it, so that this sample carries the writer's identity on both paths.
+    if (lazy_.load(std::memory_order_acquire) && remote_readers_.load() > 0) std::lock_guard<std::mutex> wl(write_mutex_);
     auto subs = core_->local_subscriptions(topic_);
     if (subs && !subs->empty()) {
       // Copied into each local subscription's ring (no allocation per message).
@@ -838,7 +912,7 @@ void PublisherImpl<T>::publish(const T& msg) {
       info.source_timestamp_ns = now_ns();
       info.reception_timestamp_ns = info.source_timestamp_ns;
       info.intra_process = true;
-      info.publisher_id = id_;
+      info.publisher_id = id_.load(std::memory_order_relaxed);
       for (const auto& weak : *subs) {
         if (auto sub = weak.lock()) static_cast<SubscriptionImpl<T>*>(sub.get())->enqueue(msg, info);
       }

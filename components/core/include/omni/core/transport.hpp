@@ -138,7 +138,8 @@ struct MessageInfo {
   int64_t source_timestamp_ns = 0;     // writer's clock (system_clock, ns since epoch) at publish
   int64_t reception_timestamp_ns = 0;  // this process's clock when the sample arrived
   bool intra_process = false;          // handed over inside this Context, never serialised
-  uint64_t publisher_id = 0;           // stable hash of the writer's DDS GUID (same value on both paths)
+  uint64_t publisher_id = 0;           // stable hash of the writer's DDS GUID (same value on both paths;
+                                       // with writers on demand, from the writer's creation on)
 };
 
 // DDS GUID of an endpoint or participant (16 bytes: prefix + entity id), as
@@ -169,6 +170,21 @@ struct ContextOptions {
   // executor's priority (launch `scheduling: {threads: all}`). -1: env OMNI_DISPATCH
   // ("receive" or "executor"), else false.
   int dispatch_on_receive = -1;
+  // When a publisher's DDS writer is created. false ("eager"): with the publisher. true
+  // ("on_demand"): only once a reader of its topic in another participant has been
+  // discovered (Fast DDS's discovery of remote readers, seen by the participant's
+  // listener); until then, and forever if none appears, the publisher serves its local
+  // subscriptions intra-process and there is no DDS writer. What it saves: Fast DDS 2.9
+  // pairs each new endpoint with every endpoint of the participant, so a container of N
+  // robots paid N^2 at start-up (1000 robots: 104 s to the last step 0). Readers stay
+  // eager, so the peers' on-demand writers see them. Only for VOLATILE topics with
+  // intra_process on and no DDS Security (permissions are checked when a writer is
+  // created, which must not fail late); otherwise writers are eager. A writer is never
+  // deleted once created. What it costs: until a remote reader appears, ROS 2 tools see
+  // no publisher on the topic (`ros2 topic list` shows it once something subscribes, e.g.
+  // `ros2 topic echo TOPIC TYPE`), and ros_discovery_info lists only the node's readers.
+  // -1: env OMNI_DDS_WRITERS ("eager" or "on_demand"), else false.
+  int writers_on_demand = -1;
   // ROS 2 graph presence (ros_discovery_info, see Context::add_ros_node): which
   // distribution's rmw_dds_common layout to publish. "humble" (24-byte Gid;
   // also foxy, galactic), "jazzy" (16-byte Gid; also iron, kilted, rolling), "off".
