@@ -20,10 +20,15 @@ arguments:
   params: {default: ../config/paper_scenario.yaml, description: scenario parameter file}
   time_mode: {default: lockstep, choices: [lockstep, realtime], description: lockstep or the wall clock}
   duration: {default: "60", description: seconds of robot time}
+  dds_writers:
+    default: on_demand
+    choices: [on_demand, eager]
+    description: "when each publisher's DDS writer is created (OMNI_DDS_WRITERS): on_demand, once a reader in another process appears (co-located robots need none: start-up no longer grows with N^2), or eager"
 processes:
   - name: fleet_$(index)
     repeat: $(arg processes)
     type: container
+    env: {OMNI_DDS_WRITERS: $(arg dds_writers)}
     parameters: [$(arg params)]
     overrides: ["controller.type=$(arg controller)", "plant.clock_topic=clock", "trajectory.clock_topic=clock",
                 "*.time_mode=$(arg time_mode)", "*.duration=$(arg duration)", "*.limits.max_position=100000"]
