@@ -3,7 +3,13 @@
 // the 60 s lockstep paper scenario in a container, across four processes and in
 // the direct runner. Prints one table with ratios.
 //
-//   omni_bench_latency [--hops N] [--reps R] [--omni PATH] [--skip-scenario]
+//   omni_bench_latency [--hops N] [--rounds K] [--only CASES] [--reps R] [--omni PATH] [--skip-scenario]
+//
+// The pinger runs on CPU 0 and the ponger on CPU 1 (OMNI_BENCH_NO_PIN=1: wherever the
+// scheduler puts them). --rounds K runs the whole list of cases K times, round-robin, and reports per case the
+// median over the rounds of its p50 and p99, and per comparison the median over the
+// rounds of the difference within a round: on a VM whose hop latency drifts by 10-20 us
+// over minutes, cases measured seconds apart compare better than one pass of each.
 //
 // Every measurement runs in fresh processes: this executable re-executes itself
 // as `--case NAME` (the pinger) which starts `--echo ...` (the ponger) for the
@@ -30,6 +36,7 @@
 // rmw_fastrtps) gets its samples: the receive thread wakes that thread. All three
 // use the middleware's control-path QoS (RELIABLE, KEEP_LAST 1000, synchronous).
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -500,6 +507,17 @@ int main(int argc, char** argv) {
   };
   auto has = [&](const std::string& name) { return std::find(args.begin(), args.end(), name) != args.end(); };
   const int hops = std::atoi(opt("--hops", "5000").c_str());
+  // Pinger on CPU 0, ponger on CPU 1 (the whole process, set before any thread exists),
+  // unless OMNI_BENCH_NO_PIN is set or the machine has one CPU. Left to the scheduler, a
+  // case ran with both ends on one CPU in some runs and on two in others, and its p50 moved
+  // by 20 us between runs; pinned, every case (ours and raw alike) gets the same placement.
+  if ((has("--echo") || has("--case")) && std::getenv("OMNI_BENCH_NO_PIN") == nullptr &&
+      ::sysconf(_SC_NPROCESSORS_ONLN) >= 2) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(has("--echo") ? 1 : 0, &set);
+    if (::sched_setaffinity(0, sizeof set, &set) != 0) std::perror("omni_bench_latency: sched_setaffinity");
+  }
   try {
     if (has("--echo")) {
       return run_echo(args.at(1), args.at(2), std::atoi(args.at(3).c_str()), args.at(4));
@@ -538,30 +556,66 @@ int main(int argc, char** argv) {
     std::string dir;
     ~RemoveAtExit() { timed_run({"/bin/rm", "-rf", dir}); }
   } remove_keystore{keystore};
-  std::map<std::string, Stats> r;
-  const std::vector<std::string> cases = {"omni_intra",  "raw_intra",   "omni_datasharing", "raw_datasharing",
-                                          "rawws_datasharing", "omni_shm", "raw_shm",          "rawws_shm",
-                                          "omni_udp",    "raw_udp",     "rawws_udp",        "omnisec_shm",
-                                          "omnisec_udp", "omnirx_datasharing", "omnirx_shm", "omnirx_udp"};
+  std::map<std::string, std::vector<Stats>> rounds_of;  // per case, one Stats per round
+  // Cases compared with each other run next to each other, in groups; odd rounds run each
+  // group backwards (A B B A over two rounds), so neither side of a comparison always runs
+  // first or after the other transports' cases (measured here: moving the dispatch-on-receive
+  // case five cases away from the raw one it is compared with moved the difference by 10-20 us).
+  const std::vector<std::vector<std::string>> groups = {
+      {"omni_intra", "raw_intra"},
+      {"omni_datasharing", "raw_datasharing", "rawws_datasharing", "omnirx_datasharing"},
+      {"omni_shm", "raw_shm", "rawws_shm", "omnirx_shm", "omnisec_shm"},
+      {"omni_udp", "raw_udp", "rawws_udp", "omnirx_udp", "omnisec_udp"}};
   const std::string only = opt("--only", "");  // comma-separated case names: run just those
-  for (const auto& c : cases) {
-    if (!only.empty() && ("," + only + ",").find("," + c + ",") == std::string::npos) continue;
-    std::fprintf(stderr, "running %s ...\n", c.c_str());
-    if (auto s = run_case(c, hops)) r[c] = *s;
+  const int rounds = std::max(1, std::atoi(opt("--rounds", "1").c_str()));
+  for (int k = 0; k < rounds; ++k) {
+    for (auto group : groups) {
+      if (k % 2 == 1) std::reverse(group.begin(), group.end());
+      for (const auto& c : group) {
+        if (!only.empty() && ("," + only + ",").find("," + c + ",") == std::string::npos) continue;
+        std::fprintf(stderr, "running %s (round %d of %d) ...\n", c.c_str(), k + 1, rounds);
+        auto s = run_case(c, hops);
+        rounds_of[c].push_back(s ? *s : Stats{});  // n == 0: that round failed
+      }
+    }
   }
+  // Median over the rounds that measured the case (and, for a difference, both cases).
+  auto med_of = [&](const std::string& c, bool p99) {
+    std::vector<double> v;
+    if (rounds_of.count(c))
+      for (const auto& st : rounds_of[c])
+        if (st.n > 0) v.push_back(p99 ? st.p99_us : st.p50_us);
+    return median(v);
+  };
+  auto paired = [&](const std::string& a, const std::string& b, bool as_ratio) {
+    std::vector<double> v;
+    if (rounds_of.count(a) && rounds_of.count(b))
+      for (size_t k = 0; k < rounds_of[a].size() && k < rounds_of[b].size(); ++k) {
+        const Stats& x = rounds_of[a][k];
+        const Stats& y = rounds_of[b][k];
+        if (x.n > 0 && y.n > 0 && y.p50_us > 0) v.push_back(as_ratio ? x.p50_us / y.p50_us : x.p50_us - y.p50_us);
+      }
+    return v;
+  };
   auto cell = [&](const std::string& c, bool p99) {
-    return r.count(c) ? fmt(p99 ? r[c].p99_us : r[c].p50_us) : std::string("n/a");
+    const double m = med_of(c, p99);
+    return m >= 0 ? fmt(m) : std::string("n/a");
   };
   auto ratio = [&](const std::string& a, const std::string& b) {
-    return r.count(a) && r.count(b) && r[b].p50_us > 0 ? fmt(r[a].p50_us / r[b].p50_us, "%.3f") : std::string("n/a");
+    const auto v = paired(a, b, true);
+    return v.empty() ? std::string("n/a") : fmt(median(v), "%.3f");
   };
   auto diff = [&](const std::string& a, const std::string& b) {
-    if (!r.count(a) || !r.count(b)) return std::string("n/a");
+    const auto v = paired(a, b, false);
+    if (v.empty()) return std::string("n/a");
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%+.2f", r[a].p50_us - r[b].p50_us);  // may be negative: not fmt()
+    std::snprintf(buf, sizeof buf, "%+.2f", median(v));  // may be negative: not fmt()
     return std::string(buf);
   };
-  std::printf("\nOne-way hop latency, omni_msgs/msg/Reference (96 B), RELIABLE KEEP_LAST 1000, %d hops per case\n", hops);
+  std::printf("\nOne-way hop latency, omni_msgs/msg/Reference (96 B), RELIABLE KEEP_LAST 1000, %d hops per case%s\n", hops,
+              rounds > 1 ? (", " + std::to_string(rounds) + " rounds (medians over the rounds; differences and ratios "
+                            "within a round, then their median)").c_str()
+                         : "");
   std::printf("(our layer: Publisher::publish -> subscription callback on the executor; raw: DataWriter::write -> on_data_available)\n\n");
   std::printf("| hop | ours p50 us | ours p99 us | raw Fast DDS p50 us | raw p99 us | ours/raw p50 | ours-raw p50 us "
               "| raw WaitSet p50 us | raw WaitSet p99 us | ours-WaitSet p50 us |\n");
