@@ -58,17 +58,18 @@ def steps(build, quick):
     return rows
 
 
-def hops(build):
-    out, _ = run([os.path.join(build, "bin", "omni_bench_latency")], env=dds_env(91), timeout=1800)
+def hops(build, rounds):
+    out, _ = run([os.path.join(build, "bin", "omni_bench_latency"), "--rounds", str(rounds), "--skip-scenario"],
+                 env=dds_env(91), timeout=3600)
     rows = []
     for line in out.splitlines():
         if line.startswith("| inside") or line.startswith("| between"):
             cells = [c.strip() for c in line.strip("|").split("|")]
-            num = lambda c: float(c) if c not in ("-", "") else float("nan")
-            # hop, ours p50/p99, raw listener p50/p99, raw WaitSet p50/p99 (cells 7-8)
-            rows.append((cells[0], num(cells[1]), num(cells[2]), num(cells[3]), num(cells[4]),
-                         num(cells[7]) if len(cells) > 8 else float("nan"),
-                         num(cells[8]) if len(cells) > 8 else float("nan")))
+            num = lambda c: float(c) if c not in ("-", "", "n/a") else float("nan")
+            # hop, ours p50/p99, raw listener p50/p99, ours - raw listener (cell 6), raw WaitSet
+            # p50/p99 (cells 7-8), ours - WaitSet (cell 9); differences: medians within rounds
+            rows.append((cells[0], num(cells[1]), num(cells[2]), num(cells[3]), num(cells[4]), num(cells[6]),
+                         num(cells[7]), num(cells[8]), num(cells[9])))
     return rows
 
 
@@ -96,13 +97,19 @@ def lockstep(build, tmp):
         "four processes (omni launch)": [omni, "launch", os.path.join(ROOT, "bringup", "paper_processes.yaml"),
                                          "--log-dir", tmp],
     }
+    # The same with DDS writers on demand (OMNI_DDS_WRITERS=on_demand): a writer only for a
+    # topic that a reader in another process wants.
+    for name in list(cases):
+        if name != "direct runner (no DDS)":
+            cases[name + ", writers on demand"] = cases[name]
     rows = []
     env = dds_env(92)
     env["OMNI_DEBUG_COUNTERS"] = "1"  # omni-timing: each process's first and last step
     for name, cmd in cases.items():
         walls, runs = [], []
-        for _ in range(3):
-            out, wall = run(cmd, env=env)
+        case_env = dict(env, OMNI_DDS_WRITERS="on_demand" if name.endswith("writers on demand") else "eager")
+        for _ in range(5):
+            out, wall = run(cmd, env=case_env)
             walls.append(wall)
             spans = timing_spans(out)
             if spans:
@@ -196,6 +203,10 @@ def fleet_launch(build, n, processes, d, extra=(), env_extra=None, timeout=1800)
 
 
 def fleet_lockstep(build, tmp, quick, max_robots=1000):
+    """Rows (layout, writers, n, k, wall, robot-s/s, launch to last step 0, run s, robot-s/s of the run).
+    bringup/fleet.yaml creates DDS writers on demand; where robots share a process the eager
+    writers run beside it (one process per robot: each robot's writers have readers in the
+    other processes of its graph, so both modes create the same writers)."""
     rows = []
     for n in [n for n in ((1, 10) if quick else (1, 10, 100, 1000)) if n <= max_robots]:
         for layout, procs in LAYOUTS:
@@ -204,12 +215,14 @@ def fleet_lockstep(build, tmp, quick, max_robots=1000):
                 continue
             if layout == "one process per robot" and (n == 1 or n > PER_ROBOT_MAX):
                 continue  # n = 1: the same as one container; n > 100: does not fit (PER_ROBOT_MAX)
-            d = os.path.join(tmp, "fleet_%d_%d" % (n, k))
-            _, wall, to_first, run_s = fleet_launch(build, n, k, d)
-            logs = [f for f in os.listdir(d) if f.endswith(".log")]
-            if len(logs) != n:
-                sys.exit("omni_bench: fleet of %d wrote %d logs" % (n, len(logs)))
-            rows.append((layout, n, k, wall, n * 60.0 / wall, to_first, run_s, n * 60.0 / run_s))
+            for writers in (("on_demand", "eager") if layout != "one process per robot" else ("on_demand",)):
+                d = os.path.join(tmp, "fleet_%d_%d_%s" % (n, k, writers))
+                _, wall, to_first, run_s = fleet_launch(build, n, k, d, ["--arg", "dds_writers=" + writers])
+                logs = [f for f in os.listdir(d) if f.endswith(".log")]
+                if len(logs) != n:
+                    sys.exit("omni_bench: fleet of %d wrote %d logs" % (n, len(logs)))
+                rows.append((layout, writers.replace("_", " "), n, k, wall, n * 60.0 / wall, to_first, run_s,
+                             n * 60.0 / run_s))
     return rows
 
 
@@ -236,6 +249,7 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench"))
     ap.add_argument("--quick", action="store_true", help="shorter runs, fewer fleet sizes (a smoke run)")
+    ap.add_argument("--hop-rounds", type=int, default=5, help="rounds of the hop cases (default 5; --quick: 1)")
     ap.add_argument("--sections", default="steps,hops,lockstep,realtime,fleet",
                     help="comma-separated subset of steps,hops,lockstep,realtime,fleet (default: all)")
     ap.add_argument("--max-robots", type=int, default=1000,
@@ -261,17 +275,20 @@ def main():
             md.append("| %s | %s |" % (name, "%.1f ns" % ns if ns < 1e4 else "%.3f ms" % (ns / 1e6)))
     if "hops" in want:
         print("omni_bench: hops ...", file=sys.stderr)
-        md.append("\n## One-way hop (omni_msgs/Reference, RELIABLE)\n\nraw listener: the reply runs on Fast DDS's receive"
+        rounds = 1 if a.quick else a.hop_rounds
+        md.append("\n## One-way hop (omni_msgs/Reference, RELIABLE; %d round%s of every case, round-robin: medians over"
+                  " the rounds, differences taken within a round)\n\nraw listener: the reply runs on Fast DDS's receive"
                   " thread; raw WaitSet: an application thread blocked on the reader takes it, as our executor does.\n\n"
-                  "| hop | ours p50 us | ours p99 us | raw listener p50 us | raw listener p99 us | raw WaitSet p50 us |"
-                  " raw WaitSet p99 us |\n|---|---:|---:|---:|---:|---:|---:|")
+                  "| hop | ours p50 us | ours p99 us | raw listener p50 us | raw listener p99 us | ours - listener p50 us |"
+                  " raw WaitSet p50 us | raw WaitSet p99 us | ours - WaitSet p50 us |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|"
+                  % (rounds, "" if rounds == 1 else "s"))
         fmt = lambda v: "-" if v != v else "%.2f" % v
-        for r in hops(a.build):
+        for r in hops(a.build, rounds):
             md.append("| %s | %s |" % (r[0], " | ".join(fmt(v) for v in r[1:])))
     if "lockstep" in want:
         print("omni_bench: lockstep ...", file=sys.stderr)
         ls = lockstep(a.build, tmp)
-        md.append("\n## The paper's 60 s scenario in lockstep (median of 3)\n\n| mode | whole command s | vs direct |"
+        md.append("\n## The paper's 60 s scenario in lockstep (median of 5)\n\n| mode | whole command s | vs direct |"
                   " scenario s (first to last step) |\n|---|---:|---:|---:|")
         for name, wall, run_s in ls:
             md.append("| %s | %.3f | %.0fx | %s |" % (name, wall, wall / ls[0][1],
@@ -295,17 +312,23 @@ def main():
     if "fleet" in want:
         print("omni_bench: lockstep fleet ...", file=sys.stderr)
         fl = fleet_lockstep(a.build, tmp, a.quick, a.max_robots)
-        md.append("\n## Lockstep fleet (bringup/fleet.yaml --arg processes=K, 60 s each)\n\n| layout | robots | processes |"
-                  " wall s (whole launch) | robot-s per s (whole launch) | run s (first to last step) |"
-                  " robot-s per s (run) |\n|---|---:|---:|---:|---:|---:|---:|")
-        for layout, n, k, wall, thr, _, run_s, run_thr in fl:
-            md.append("| %s | %d | %d | %.2f | %.0f | %.2f | %.0f |" % (layout, n, k, wall, thr, run_s, run_thr))
+        md.append("\n## Lockstep fleet (bringup/fleet.yaml --arg processes=K --arg dds_writers=W, 60 s each)\n\n| layout |"
+                  " DDS writers | robots | processes | wall s (whole launch) | robot-s per s (whole launch) |"
+                  " run s (first to last step) | robot-s per s (run) |\n|---|---|---:|---:|---:|---:|---:|---:|")
+        for layout, writers, n, k, wall, thr, _, run_s, run_thr in fl:
+            md.append("| %s | %s | %d | %d | %.2f | %.0f | %.2f | %.0f |" % (layout, writers, n, k, wall, thr, run_s,
+                                                                          run_thr))
         md.append("\nOne process per robot is not run past %d robots: %d participants and their endpoints do not fit"
                   " this machine." % (PER_ROBOT_MAX, 10 * PER_ROBOT_MAX))
         md.append("\n## Start-up and discovery (lockstep fleet: launch to every robot's step 0)\n\n| layout | robots |"
-                  " DDS participants | launch to last robot's step 0, s |\n|---|---:|---:|---:|")
-        for layout, n, k, _, _, to_first, _, _ in fl:
-            md.append("| %s | %d | %d | %.3f |" % (layout, n, k, to_first))
+                  " DDS participants | writers on demand, s | eager writers, s | eager / on demand |\n|---|---:|---:|---:|---:|---:|")
+        starts = {}
+        for layout, writers, n, k, _, _, to_first, _, _ in fl:
+            starts.setdefault((layout, n, k), {})[writers] = to_first
+        for (layout, n, k), t in starts.items():
+            od, eg = t.get("on demand", float("nan")), t.get("eager", float("nan"))
+            md.append("| %s | %d | %d | %.3f | %s | %s |" % (layout, n, k, od, "-" if eg != eg else "%.3f" % eg,
+                                                            "-" if eg != eg or od != od else "%.1fx" % (eg / od)))
         print("omni_bench: realtime fleet ...", file=sys.stderr)
         fr = fleet_realtime(a.build, tmp, a.quick)
         md.append("\n## Realtime fleet (10 Hz control, 400 Hz plant)\n\n| layout | robots | processes | run s | plant"
@@ -333,10 +356,12 @@ def main():
         sys.exit("omni_bench: no matplotlib for the figure (use /usr/bin/python3)")
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
     for layout, _ in LAYOUTS:
-        rows = [r for r in fl if r[0] == layout]
-        if rows:
-            ax1.plot([r[1] for r in rows], [r[3] for r in rows], "o-", label="wall time (s), %s" % layout)
-            ax1.plot([r[1] for r in rows], [r[4] for r in rows], "s--", label="robot-s per s, %s" % layout)
+        for writers in ("on demand", "eager"):
+            rows = [r for r in fl if r[0] == layout and r[1] == writers]
+            if rows:
+                tag = "%s, %s writers" % (layout, writers)
+                ax1.plot([r[2] for r in rows], [r[4] for r in rows], "o-", label="wall time (s), " + tag)
+                ax1.plot([r[2] for r in rows], [r[5] for r in rows], "s--", label="robot-s per s, " + tag)
     ax1.set_xscale("log")
     ax1.set_yscale("log")
     ax1.set_xlabel("robots (lockstep, 60 s each)")
