@@ -319,21 +319,15 @@ int resolve_spin_us(int requested) {
   return kDefaultExecutorSpinUs;
 }
 
-// ContextOptions::dispatch_on_receive: -1 -> env OMNI_DISPATCH.
-bool resolve_dispatch(int requested) {
+// ContextOptions' -1 ("from the environment") for a two-valued option (dispatch_on_receive:
+// OMNI_DISPATCH, writers_on_demand: OMNI_DDS_WRITERS): env `name` unset, empty or `off` ->
+// false, `on` -> true, anything else std::invalid_argument naming the variable and both values.
+bool resolve_env_choice(int requested, const char* name, const char* off, const char* on) {
   if (requested >= 0) return requested != 0;
-  const char* env = std::getenv("OMNI_DISPATCH");
-  if (env == nullptr || *env == '\0' || std::strcmp(env, "executor") == 0) return false;
-  if (std::strcmp(env, "receive") == 0) return true;
-  throw std::invalid_argument(std::string("OMNI_DISPATCH='") + env + "' is not 'executor' or 'receive'");
-}
-
-bool resolve_writers_on_demand(int requested) {
-  if (requested >= 0) return requested != 0;
-  const char* env = std::getenv("OMNI_DDS_WRITERS");
-  if (env == nullptr || *env == '\0' || std::strcmp(env, "eager") == 0) return false;
-  if (std::strcmp(env, "on_demand") == 0) return true;
-  throw std::invalid_argument(std::string("OMNI_DDS_WRITERS='") + env + "' is not 'eager' or 'on_demand'");
+  const char* env = std::getenv(name);
+  if (env == nullptr || *env == '\0' || std::strcmp(env, off) == 0) return false;
+  if (std::strcmp(env, on) == 0) return true;
+  throw std::invalid_argument(std::string(name) + "='" + env + "' is not '" + off + "' or '" + on + "'");
 }
 
 // The participant's listener: remote readers for writers on demand, and the
@@ -433,8 +427,9 @@ void await_reader_gate(dds::DomainParticipantListener* gate);
 ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.intra_process) {
   domain_id = resolve_domain_id(options.domain_id);
   spin_us = resolve_spin_us(options.executor_spin_us);
-  receive_dispatch = resolve_dispatch(options.dispatch_on_receive);
-  writers_on_demand = resolve_writers_on_demand(options.writers_on_demand) && intra_process;
+  receive_dispatch = resolve_env_choice(options.dispatch_on_receive, "OMNI_DISPATCH", "executor", "receive");
+  writers_on_demand =
+      resolve_env_choice(options.writers_on_demand, "OMNI_DDS_WRITERS", "eager", "on_demand") && intra_process;
   auto* factory = dds::DomainParticipantFactory::get_instance();
 
   std::string profile_file = options.profile_file;

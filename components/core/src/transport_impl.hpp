@@ -781,14 +781,14 @@ class SubscriptionImpl : public SubscriptionBase,
   // and the hop allocates nothing; the history holds one notification's samples,
   // so neither call scans more than a few.
   void take_loaned(dds::DataReader* reader) {
-    // With data sharing the samples are taken at once (take_loaned_now): a sample left in
+    // With data sharing the samples are taken at once: a sample left in
     // the reader's history until the next notification (the read pattern below) cost each
     // hop ~9 us more (omni_bench_latency, 4 alternating A/B runs, ends pinned to CPUs 0
     // and 1: 60.5 -> 51.5 us through the executor, 57.9 -> 48.7 us with dispatch on receive;
     // raw Fast DDS's listener 41 us). The map-node allocation that the read pattern avoids
     // matters to the preallocated profile only, which has no data sharing.
     if (data_sharing_) {
-      take_loaned_now(reader);
+      deliver_batches(reader, /*take=*/true);
       return;
     }
     if (reader->get_unread_count() > 0) {
@@ -798,9 +798,14 @@ class SubscriptionImpl : public SubscriptionBase,
                        dds::ANY_INSTANCE_STATE) == ReturnCode_t::RETCODE_OK)
         reader->return_loan(old, old_infos);
     }
-    // Each batch (at most kBatch samples) is copied out and its loan returned before the
-    // samples are handed on: a callback run here (dispatch on receive) never runs while
-    // this reader holds a loan.
+    deliver_batches(reader, /*take=*/false);
+  }
+
+  // Hands on the reader's samples in batches of at most kBatch: take=false reads the NOT_READ
+  // ones (they stay in the history, see take_loaned), take=true takes every sample. Each
+  // batch is copied out and its loan returned before the samples are handed on, so a
+  // callback run here (dispatch on receive) never runs while this reader holds a loan.
+  void deliver_batches(dds::DataReader* reader, bool take) {
     constexpr int kBatch = 8;
     std::array<T, kBatch> msgs;
     std::array<MessageInfo, kBatch> mis;
@@ -809,9 +814,11 @@ class SubscriptionImpl : public SubscriptionBase,
       {
         dds::LoanableSequence<T> data;
         dds::SampleInfoSeq infos;
-        if (reader->read(data, infos, kBatch, dds::NOT_READ_SAMPLE_STATE, dds::ANY_VIEW_STATE,
-                         dds::ANY_INSTANCE_STATE) != ReturnCode_t::RETCODE_OK)
-          break;
+        const ReturnCode_t rc =
+            take ? reader->take(data, infos, kBatch, dds::ANY_SAMPLE_STATE, dds::ANY_VIEW_STATE, dds::ANY_INSTANCE_STATE)
+                 : reader->read(data, infos, kBatch, dds::NOT_READ_SAMPLE_STATE, dds::ANY_VIEW_STATE,
+                                dds::ANY_INSTANCE_STATE);
+        if (rc != ReturnCode_t::RETCODE_OK) break;
         for (dds::LoanableCollection::size_type i = 0; i < data.length(); ++i) {
           const dds::SampleInfo& info = infos[i];
           if (!info.valid_data) continue;  // dispose/unregister notifications carry no data
@@ -823,42 +830,6 @@ class SubscriptionImpl : public SubscriptionBase,
           // A data-sharing writer may recycle the slot once the sample is
           // acknowledged; Fast DDS tells whether it changed under the copy.
           if (!reader->is_sample_valid(&data[i], &info)) {
-            dropped_.fetch_add(1, std::memory_order_relaxed);
-            continue;
-          }
-          MessageInfo& mi = mis[n++];
-          mi.source_timestamp_ns = info.source_timestamp.to_ns();
-          mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
-          mi.intra_process = false;
-          mi.publisher_id = guid_hash(writer);
-        }
-        reader->return_loan(data, infos);
-      }
-      for (int i = 0; i < n; ++i) receive(msgs[i], mis[i]);
-    }
-  }
-
-  // take_loaned() with data sharing: take (not read) each batch, copy it out, return the
-  // loan, then hand the copies on.
-  void take_loaned_now(dds::DataReader* reader) {
-    constexpr int kBatch = 8;
-    std::array<T, kBatch> msgs;
-    std::array<MessageInfo, kBatch> mis;
-    for (;;) {
-      int n = 0;
-      {
-        dds::LoanableSequence<T> data;
-        dds::SampleInfoSeq infos;
-        if (reader->take(data, infos, kBatch, dds::ANY_SAMPLE_STATE, dds::ANY_VIEW_STATE, dds::ANY_INSTANCE_STATE) !=
-            ReturnCode_t::RETCODE_OK)
-          break;
-        for (dds::LoanableCollection::size_type i = 0; i < data.length(); ++i) {
-          const dds::SampleInfo& info = infos[i];
-          if (!info.valid_data) continue;
-          const rtps::GUID_t& writer = info.sample_identity.writer_guid();
-          if (core_->intra_process && writer.guidPrefix == core_->own_prefix) continue;
-          msgs[n] = data[i];
-          if (!reader->is_sample_valid(&data[i], &info)) {  // recycled under the copy
             dropped_.fetch_add(1, std::memory_order_relaxed);
             continue;
           }
