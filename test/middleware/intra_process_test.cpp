@@ -16,28 +16,8 @@ using omni::core::MessageInfo;
 using omni_msgs::msg::Reference;
 using omni::test::Sample;
 
-namespace {
-struct Received {
-  std::vector<Reference> msgs;
-  std::vector<MessageInfo> infos;
-  auto callback() {
-    return [this](const Reference& m, const MessageInfo& i) {
-      msgs.push_back(m);
-      infos.push_back(i);
-    };
-  }
-  std::vector<uint64_t> seqs() const {
-    std::vector<uint64_t> s;
-    for (const auto& m : msgs) s.push_back(m.seq());
-    return s;
-  }
-};
-std::vector<uint64_t> iota(uint64_t begin, uint64_t end) {
-  std::vector<uint64_t> v;
-  for (uint64_t i = begin; i < end; ++i) v.push_back(i);
-  return v;
-}
-}  // namespace
+using omni::test::iota;
+using omni::test::Received;
 
 TEST(IntraProcess, DeliversWithoutSerialisationWhenNoRemoteReader) {
   Context ctx(omni::test::test_options("intra"));

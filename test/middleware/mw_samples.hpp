@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "mw_test_util.hpp"
 
 namespace omni::test {
@@ -187,5 +189,29 @@ struct Sample<builtin_interfaces::msg::Time> {
   static uint64_t seq(const T& m) { return static_cast<uint64_t>(m.sec()); }
   static void expect_eq(const T& a, const T& b) { expect_time_eq(a, b, "time"); }
 };
+
+// What a Reference subscription received, in order, with each sample's MessageInfo.
+struct Received {
+  std::vector<omni_msgs::msg::Reference> msgs;
+  std::vector<omni::core::MessageInfo> infos;
+  auto callback() {
+    return [this](const omni_msgs::msg::Reference& m, const omni::core::MessageInfo& i) {
+      msgs.push_back(m);
+      infos.push_back(i);
+    };
+  }
+  std::vector<uint64_t> seqs() const {
+    std::vector<uint64_t> s;
+    for (const auto& m : msgs) s.push_back(m.seq());
+    return s;
+  }
+};
+
+// begin, begin + 1, ..., end - 1.
+inline std::vector<uint64_t> iota(uint64_t begin, uint64_t end) {
+  std::vector<uint64_t> v;
+  for (uint64_t i = begin; i < end; ++i) v.push_back(i);
+  return v;
+}
 
 }  // namespace omni::test

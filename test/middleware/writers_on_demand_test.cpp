@@ -19,22 +19,10 @@ using omni::core::QosProfile;
 using omni_msgs::msg::Reference;
 using omni::test::Sample;
 
+using omni::test::iota;
+using omni::test::Received;
+
 namespace {
-struct Received {
-  std::vector<uint64_t> seqs;
-  std::vector<MessageInfo> infos;
-  auto callback() {
-    return [this](const Reference& m, const MessageInfo& i) {
-      seqs.push_back(m.seq());
-      infos.push_back(i);
-    };
-  }
-};
-std::vector<uint64_t> iota(uint64_t begin, uint64_t end) {
-  std::vector<uint64_t> v;
-  for (uint64_t i = begin; i < end; ++i) v.push_back(i);
-  return v;
-}
 omni::core::ContextOptions on_demand(const std::string& name) {
   auto o = omni::test::test_options(name);
   o.writers_on_demand = 1;
@@ -53,7 +41,7 @@ TEST(WritersOnDemand, NoWriterUntilARemoteReaderAppearsThenEverySampleArrives) {
   auto sub = ctx.create_subscription<Reference>(topic, local.callback());
   auto pub = ctx.create_publisher<Reference>(topic);
   for (uint64_t i = 0; i < 10; ++i) pub->publish(Sample<Reference>::make(i));
-  ASSERT_TRUE(omni::test::spin_until(ctx, [&] { return local.seqs.size() >= 10; }));
+  ASSERT_TRUE(omni::test::spin_until(ctx, [&] { return local.msgs.size() >= 10; }));
   EXPECT_FALSE(has_writer(pub->gid()));
   EXPECT_EQ(pub->matched_subscriptions(), 1u);                 // the local one
   EXPECT_TRUE(pub->wait_for_acknowledgments(100ms));           // nothing to acknowledge
@@ -65,12 +53,12 @@ TEST(WritersOnDemand, NoWriterUntilARemoteReaderAppearsThenEverySampleArrives) {
   EXPECT_TRUE(has_writer(pub->gid()));
   ASSERT_TRUE(remote_sub->wait_for_publishers(1, 5s));
   for (uint64_t i = 10; i < 40; ++i) pub->publish(Sample<Reference>::make(i));
-  ASSERT_TRUE(omni::test::spin_until(other, [&] { return remote.seqs.size() >= 30; }));
-  ASSERT_TRUE(omni::test::spin_until(ctx, [&] { return local.seqs.size() >= 40; }));
+  ASSERT_TRUE(omni::test::spin_until(other, [&] { return remote.msgs.size() >= 30; }));
+  ASSERT_TRUE(omni::test::spin_until(ctx, [&] { return local.msgs.size() >= 40; }));
   omni::test::spin_for(ctx, 100ms);
   omni::test::spin_for(other, 100ms);
-  EXPECT_EQ(remote.seqs, iota(10, 40));
-  EXPECT_EQ(local.seqs, iota(0, 40));
+  EXPECT_EQ(remote.seqs(), iota(10, 40));
+  EXPECT_EQ(local.seqs(), iota(0, 40));
   EXPECT_TRUE(pub->wait_for_acknowledgments(5s));
   // The placeholder identity before the writer, the writer's identity after it, on both paths.
   EXPECT_NE(local.infos[0].publisher_id, 0u);
@@ -126,8 +114,9 @@ TEST(WritersOnDemand, WaitingWritersGoAwayCleanly) {
     a.reset();  // taken off the waiting list
     Context other(omni::test::test_options("on_demand_gone_sub"));
     auto remote_sub = other.create_subscription<Reference>(topic, [](const Reference&, const MessageInfo&) {});
-    if (round % 2 == 0) ASSERT_TRUE(b->wait_for_subscriptions(1, 5s)) << "round " << round;
-    // round % 2 == 1: torn down while the writer may be being created
+    if (round % 2 == 0) {
+      ASSERT_TRUE(b->wait_for_subscriptions(1, 5s)) << "round " << round;
+    }  // round % 2 == 1: torn down while the writer may be being created
   }
 }
 
