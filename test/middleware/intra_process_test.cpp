@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <thread>
 #include <vector>
 
@@ -176,6 +177,10 @@ TEST(IntraProcess, LateRemoteReaderGetsSubsequentMessages) {
   // DDS writer, and so its identity, exists only from the remote reader's arrival on).
   ASSERT_EQ(local.infos.size(), 30u);
   EXPECT_EQ(remote.infos.front().publisher_id, local.infos[10].publisher_id);
+  // Eager writers (the default): one identity from the first sample on.
+  const char* writers = std::getenv("OMNI_DDS_WRITERS");
+  if (writers == nullptr || std::string(writers) != "on_demand")
+    EXPECT_EQ(local.infos.front().publisher_id, local.infos[10].publisher_id);
   EXPECT_EQ(omni::core::debug::loaned_writes() - loaned, 20u);  // one DDS write (a loan) per sample
   EXPECT_EQ(omni::core::debug::serialize_calls(), ser);
 }
