@@ -61,28 +61,41 @@ TEST(Lifecycle, InactivePublishesNothingAndDeactivateActivateResumes) {
     l.node->set_state(core::LifecycleState::Inactive);
     graph[plugin] = std::move(l);
   }
-  std::atomic<long> poses{0}, statuses{0};
-  auto pose_sub = ctx.create_subscription<omni_msgs::msg::MeasuredPose>(
-      "rt/omni/measured_pose", [&](const omni_msgs::msg::MeasuredPose&, const core::MessageInfo&) { ++poses; });
-  auto status_sub = ctx.create_subscription<omni_msgs::msg::ControllerStatus>(
-      "rt/omni/controller_status", [&](const omni_msgs::msg::ControllerStatus&, const core::MessageInfo&) { ++statuses; });
-  std::thread spinner([&] { ctx.spin(); });
-
+  auto apply = [&](const char* plugin, bool activate) {  // on the executor thread
+    Loaded& l = graph[plugin];
+    if (activate) {
+      l.node->set_state(core::LifecycleState::Active);
+      l.component->on_activate();
+    } else {
+      l.node->set_state(core::LifecycleState::Inactive);
+      l.component->on_deactivate();
+    }
+  };
   auto transition = [&](const char* plugin, bool activate) {
     std::promise<void> done;
     ctx.post([&] {
-      Loaded& l = graph[plugin];
-      if (activate) {
-        l.node->set_state(core::LifecycleState::Active);
-        l.component->on_activate();
-      } else {
-        l.node->set_state(core::LifecycleState::Inactive);
-        l.component->on_deactivate();
-      }
+      apply(plugin, activate);
       done.set_value();
     });
     done.get_future().wait();
   };
+
+  // The simulator is deactivated from the executor at the 200th controller_status: a
+  // transition posted from the test thread once it had seen 200 could come after the
+  // remaining 400 steps, which take only a few ms in one process.
+  std::atomic<long> poses{0}, statuses{0};
+  std::promise<void> paused;
+  auto pose_sub = ctx.create_subscription<omni_msgs::msg::MeasuredPose>(
+      "rt/omni/measured_pose", [&](const omni_msgs::msg::MeasuredPose&, const core::MessageInfo&) { ++poses; });
+  auto status_sub = ctx.create_subscription<omni_msgs::msg::ControllerStatus>(
+      "rt/omni/controller_status", [&](const omni_msgs::msg::ControllerStatus&, const core::MessageInfo&) {
+        if (++statuses == 200)
+          ctx.post([&] {
+            apply("plant", false);
+            paused.set_value();
+          });
+      });
+  std::thread spinner([&] { ctx.spin(); });
 
   for (const char* p : {"trajectory", "observer", "controller"}) transition(p, true);
   std::this_thread::sleep_for(400ms);
@@ -91,8 +104,7 @@ TEST(Lifecycle, InactivePublishesNothingAndDeactivateActivateResumes) {
   EXPECT_EQ(graph["plant"].node->state(), core::LifecycleState::Inactive);
 
   transition("plant", true);
-  ASSERT_TRUE(eventually([&] { return statuses.load() >= 200; }, 10s));
-  transition("plant", false);
+  ASSERT_EQ(paused.get_future().wait_for(10s), std::future_status::ready) << "200 steps did not come";
   // Deliveries of poses published before the deactivation may still be queued behind it:
   // let the executor drain them, then nothing more may come.
   std::promise<void> drained;
