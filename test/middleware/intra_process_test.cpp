@@ -179,8 +179,9 @@ TEST(IntraProcess, LateRemoteReaderGetsSubsequentMessages) {
   EXPECT_EQ(remote.infos.front().publisher_id, local.infos[10].publisher_id);
   // Eager writers (the default): one identity from the first sample on.
   const char* writers = std::getenv("OMNI_DDS_WRITERS");
-  if (writers == nullptr || std::string(writers) != "on_demand")
+  if (writers == nullptr || std::string(writers) != "on_demand") {
     EXPECT_EQ(local.infos.front().publisher_id, local.infos[10].publisher_id);
+  }
   EXPECT_EQ(omni::core::debug::loaned_writes() - loaned, 20u);  // one DDS write (a loan) per sample
   EXPECT_EQ(omni::core::debug::serialize_calls(), ser);
 }

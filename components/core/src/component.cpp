@@ -1,6 +1,7 @@
 #include "omni/core/component.hpp"
 
 #include <condition_variable>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -108,8 +109,19 @@ void TimerService::stop() {
 void Node::finished() {
   if (finished_) return;
   finished_ = true;
-  for (const auto& wait : raw_publishers_) wait(std::chrono::milliseconds(2000));
-  if (on_finished_) on_finished_();
+  // The acknowledgement wait runs as an executor task, never inside the callback that
+  // called this: with dispatch on receive that callback runs on Fast DDS's receive thread,
+  // the thread that would have to take in the very ACKNACKs waited for (the wait then ran
+  // into its 2 s timeout in every process of a lockstep graph over UDP or shared memory).
+  context_.post_blocking([this] {
+    for (const auto& wait : raw_publishers_) {
+      const std::string late = wait(std::chrono::milliseconds(2000));
+      if (!late.empty())
+        std::fprintf(stderr, "%s: warning: %s not acknowledged by every remote reader within 2 s of the run's end\n",
+                     fully_qualified_name().c_str(), late.c_str());
+    }
+    if (on_finished_) on_finished_();
+  });
 }
 
 std::map<std::string, ComponentInfo>& component_registry() {

@@ -689,24 +689,25 @@ size_t ContextCore::local_publisher_count(const std::string& topic) const {
 
 // --- executor ----------------------------------------------------------------
 
-void ContextCore::post(std::function<void()> task) {
+void ContextCore::post(std::function<void()> task, bool executor_thread) {
   if (!task) return;
   {
     std::lock_guard<std::mutex> q(queue_mutex);
     if (is_shutdown) return;
-    queue.push_back(QueueItem{std::move(task), {}});
+    queue.push_back(QueueItem{std::move(task), {}, executor_thread});
     queue_size.store(queue.size(), std::memory_order_release);
   }
-  wake_executor();  // after the unlock (see push_token_locked)
+  wake_executor();  // after the unlock (see push_token_locked); end_inline wakes it otherwise
 }
 
 thread_local bool ContextCore::dispatching_inline = false;
 
 // What a receive-thread callback queued (intra-process deliveries, posted tasks): run
-// here, in order, while this thread is the dispatcher.
+// here, in order, while this thread is the dispatcher, up to the first task that must run
+// on the executor thread (post_blocking); end_inline() then wakes the executor for the rest.
 void ContextCore::drain_inline() {
   std::unique_lock<std::mutex> lock(queue_mutex);
-  while (!is_shutdown && !queue.empty() && deferred_error == nullptr)
+  while (!is_shutdown && !queue.empty() && deferred_error == nullptr && !queue.front().executor_thread)
     if (run_front(lock)) lock.lock();
 }
 
@@ -841,6 +842,7 @@ bool Context::spin_once(std::chrono::nanoseconds timeout) {
 }
 
 void Context::post(std::function<void()> task) { core_->post(std::move(task)); }
+void Context::post_blocking(std::function<void()> task) { core_->post(std::move(task), /*executor_thread=*/true); }
 
 uint64_t Context::graph_generation() const {
   std::lock_guard<std::mutex> lk(core_->graph_mutex);

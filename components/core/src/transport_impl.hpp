@@ -279,6 +279,9 @@ class Ring {
 struct QueueItem {
   std::function<void()> task;
   std::weak_ptr<SubscriptionBase> subscription;
+  // Context::post_blocking: run by the executor thread only, never drained inline on a
+  // receive thread (drain_inline stops in front of it, so the order stays).
+  bool executor_thread = false;
 };
 
 class SubscriptionBase {
@@ -413,7 +416,7 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   }
   // Polls until work is queued, shutdown, `spin_us` elapsed or `deadline`.
   void poll_for_work(std::chrono::steady_clock::time_point deadline, bool forever);
-  void post(std::function<void()> task);
+  void post(std::function<void()> task, bool executor_thread = false);
   // Room in the executor queue for `n` more items without growing (a subscription with a
   // preallocated history reserves its depth of tokens).
   void reserve_queue(size_t n) {

@@ -105,7 +105,9 @@ class Node {
                                                           const QosProfile& qos = control_path_qos()) {
     auto pub = context_.create_publisher<T>(dds_topic_name(ns_, topic), qos);
     context_.add_ros_node_endpoint(ns_, name_, pub->gid(), /*is_writer=*/true);  // ros2 node info
-    raw_publishers_.push_back([p = pub.get()](std::chrono::milliseconds t) { return p->wait_for_acknowledgments(t); });
+    raw_publishers_.push_back([p = pub.get()](std::chrono::milliseconds t) {
+      return p->wait_for_acknowledgments(t) ? std::string() : p->topic();
+    });
     return std::make_shared<LifecyclePublisher<T>>(std::move(pub), &state_);
   }
 
@@ -145,7 +147,9 @@ class Node {
   params::ParameterSet params_;
   NodeOptions options_;
   std::atomic<LifecycleState> state_{LifecycleState::Unconfigured};
-  std::vector<std::function<bool(std::chrono::milliseconds)>> raw_publishers_;
+  // Per publisher: waits for its remote readers' acknowledgements; its DDS topic if they
+  // did not all come within the time, else empty.
+  std::vector<std::function<std::string(std::chrono::milliseconds)>> raw_publishers_;
   bool finished_ = false;
   std::function<void()> on_finished_;
 };

@@ -397,6 +397,10 @@ class Context {
   void spin();                                       // until shutdown()
   bool spin_once(std::chrono::nanoseconds timeout);  // run at most one queued item; false on timeout or shutdown
   void post(std::function<void()> task);             // thread-safe; dropped after shutdown()
+  // The same for a task that may block on DDS (e.g. wait_for_acknowledgments): it runs on
+  // the thread in spin(), never inline on a Fast DDS receive thread under dispatch on
+  // receive, which would then wait for the very messages it has to take in.
+  void post_blocking(std::function<void()> task);
   void shutdown();                                   // thread-safe; spin() returns; final
   bool ok() const;
   // Matching, by event instead of polling: graph_generation() counts the changes of this
