@@ -61,6 +61,18 @@
               <sec>1</sec>
               <nanosec>0</nanosec>
             </leaseAnnouncement>
+            <!-- The first ten announcements 10 ms apart (Fast DDS: five, 100 ms apart). On
+                 this host a participant's first announcement often reaches a port nobody
+                 listens on yet (its peers are still starting); the next one used to come
+                 100 ms later, and so did the graph's first step (four processes: launch to
+                 step 0, median of 8, 133 -> 99 ms). 10 x 32 ports x ~100 bytes over 0.1 s. -->
+            <initialAnnouncements>
+              <count>10</count>
+              <period>
+                <sec>0</sec>
+                <nanosec>10000000</nanosec>
+              </period>
+            </initialAnnouncements>
           </discovery_config>
           <metatrafficUnicastLocatorList>
             <locator>
