@@ -226,9 +226,13 @@ void set_deadline_and_liveliness(Q& q, const QosProfile& qos, bool writer) {
 // Samples (payloads and cache changes) reserved when an endpoint is created. A profile
 // that asks for PREALLOCATED_MEMORY_MODE (config/fastdds_realtime.xml) gets the whole
 // KEEP_LAST depth up front, so the history never grows (allocates) while it fills;
-// otherwise up to 100, grown on demand.
+// otherwise up to 16, grown on demand.
 int32_t preallocated_samples(rtps::MemoryManagementPolicy_t policy, int depth) {
-  return policy == rtps::PREALLOCATED_MEMORY_MODE ? depth : std::min(depth, 100);
+  // Growing pools start with 16 cache changes and payloads (they grow on demand): every
+  // endpoint used to reserve 100, which a container's start-up paid in page faults
+  // (~240 of them for the paper's four components: 49.0 -> 45.6 ms for the whole
+  // command, perf stat -r 8), although a lockstep or realtime hop has one or two in flight.
+  return policy == rtps::PREALLOCATED_MEMORY_MODE ? depth : std::min(depth, 16);
 }
 Duration_t ms(int32_t milliseconds) {
   return Duration_t(milliseconds / 1000, static_cast<uint32_t>(milliseconds % 1000) * 1000000u);
