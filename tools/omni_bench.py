@@ -98,24 +98,30 @@ def lockstep(build, tmp):
                                          "--log-dir", tmp],
     }
     # The same with DDS writers on demand (OMNI_DDS_WRITERS=on_demand): a writer only for a
-    # topic that a reader in another process wants.
+    # topic that a reader in another process wants; and four processes with every sample
+    # handed to the executor's thread (OMNI_DISPATCH=executor) instead of the default
+    # dispatch on receive (the callback runs on Fast DDS's receive thread).
     for name in list(cases):
         if name != "direct runner (no DDS)":
             cases[name + ", writers on demand"] = cases[name]
-    rows = []
+    cases["four processes (omni launch), dispatch: executor"] = cases["four processes (omni launch)"]
     env = dds_env(92)
     env["OMNI_DEBUG_COUNTERS"] = "1"  # omni-timing: each process's first and last step
-    for name, cmd in cases.items():
-        walls, runs = [], []
-        case_env = dict(env, OMNI_DDS_WRITERS="on_demand" if name.endswith("writers on demand") else "eager")
-        for _ in range(5):
-            out, wall = run(cmd, env=case_env)
-            walls.append(wall)
+    names = list(cases)
+    walls = {n: [] for n in names}
+    runs = {n: [] for n in names}
+    # Five rounds, every case once per round, every other round backwards: a case is
+    # compared with the others at the same moment of the VM's drift.
+    for i in range(5):
+        for name in (names if i % 2 == 0 else names[::-1]):
+            case_env = dict(env, OMNI_DDS_WRITERS="on_demand" if name.endswith("writers on demand") else "eager",
+                            OMNI_DISPATCH="executor" if name.endswith("dispatch: executor") else "receive")
+            out, wall = run(cases[name], env=case_env)
+            walls[name].append(wall)
             spans = timing_spans(out)
             if spans:
-                runs.append(run_span(spans))
-        rows.append((name, statistics.median(walls), statistics.median(runs) if runs else float("nan")))
-    return rows
+                runs[name].append(run_span(spans))
+    return [(n, statistics.median(walls[n]), statistics.median(runs[n]) if runs[n] else float("nan")) for n in names]
 
 
 MISSES = re.compile(r"^(\S+) (?:wheel_command|inputs): (\d+) periods, .* (\d+) deadline misses", re.M)

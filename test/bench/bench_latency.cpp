@@ -616,19 +616,21 @@ int main(int argc, char** argv) {
               rounds > 1 ? (", " + std::to_string(rounds) + " rounds (medians over the rounds; differences and ratios "
                             "within a round, then their median)").c_str()
                          : "");
-  std::printf("(our layer: Publisher::publish -> subscription callback on the executor; raw: DataWriter::write -> on_data_available)\n\n");
+  std::printf("(our layer: Publisher::publish -> subscription callback, by default run on Fast DDS's receive thread (dispatch on "
+              "receive), or on the executor's thread (dispatch: executor); raw: DataWriter::write -> on_data_available, or a "
+              "WaitSet thread's take)\n\n");
   std::printf("| hop | ours p50 us | ours p99 us | raw Fast DDS p50 us | raw p99 us | ours/raw p50 | ours-raw p50 us "
               "| raw WaitSet p50 us | raw WaitSet p99 us | ours-WaitSet p50 us |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   struct Row { const char* label; const char* ours; const char* raw; const char* ws; };
   const Row rows[] = {
       {"inside a container (ours: intra-process; raw: Fast DDS intra-process, one participant)", "omni_intra", "raw_intra", ""},
-      {"between processes, data sharing (fastdds_datasharing.xml), RTT/2", "omni_datasharing", "raw_datasharing", "rawws_datasharing"},
-      {"between processes, shared memory transport (fastdds_loopback.xml), RTT/2", "omni_shm", "raw_shm", "rawws_shm"},
-      {"between processes, UDP on 127.0.0.1 (fastdds_udp_loopback.xml), RTT/2", "omni_udp", "raw_udp", "rawws_udp"},
-      {"between processes, data sharing, ours with dispatch on receive, RTT/2", "omnirx_datasharing", "raw_datasharing", "rawws_datasharing"},
-      {"between processes, shared memory transport, ours with dispatch on receive, RTT/2", "omnirx_shm", "raw_shm", "rawws_shm"},
-      {"between processes, UDP on 127.0.0.1, ours with dispatch on receive, RTT/2", "omnirx_udp", "raw_udp", "rawws_udp"},
+      {"between processes, data sharing (fastdds_datasharing.xml), RTT/2", "omnirx_datasharing", "raw_datasharing", "rawws_datasharing"},
+      {"between processes, shared memory transport (fastdds_loopback.xml), RTT/2", "omnirx_shm", "raw_shm", "rawws_shm"},
+      {"between processes, UDP on 127.0.0.1 (fastdds_udp_loopback.xml), RTT/2", "omnirx_udp", "raw_udp", "rawws_udp"},
+      {"between processes, data sharing, ours with dispatch: executor, RTT/2", "omni_datasharing", "raw_datasharing", "rawws_datasharing"},
+      {"between processes, shared memory transport, ours with dispatch: executor, RTT/2", "omni_shm", "raw_shm", "rawws_shm"},
+      {"between processes, UDP on 127.0.0.1, ours with dispatch: executor, RTT/2", "omni_udp", "raw_udp", "rawws_udp"},
       {"DDS Security (ours secured vs ours plain), shared memory transport, RTT/2", "omnisec_shm", "omni_shm", ""},
       {"DDS Security (ours secured vs ours plain), UDP on 127.0.0.1, RTT/2", "omnisec_udp", "omni_udp", ""},
   };

@@ -71,17 +71,20 @@ TEST_P(GraphEquivalence, DirectContainerAndProcessesGiveByteIdenticalLogs) {
 
 INSTANTIATE_TEST_SUITE_P(Controllers, GraphEquivalence, ::testing::Values("intelligent", "conventional"));
 
-// Dispatch on receive (OMNI_DISPATCH=receive) across processes over the default transport
-// (shared memory): the same log, and every component's end-of-run wait for its readers'
-// acknowledgements succeeds. That wait once ran inside the callback that ended the run,
-// on Fast DDS's receive thread, which then could not take in the ACKNACKs it waited for:
-// every process ran into the 2 s timeout (and warned, as checked here).
-TEST(GraphEquivalence, DispatchOnReceiveAcrossProcessesGivesTheIdenticalLogAndEveryAcknowledgement) {
-  const std::string dir = fresh_dir("receive");
+// Both dispatch modes (OMNI_DISPATCH: receive, the default, and executor) across processes
+// over the default transport (shared memory): the same log, and every component's
+// end-of-run wait for its readers' acknowledgements succeeds. Under dispatch on receive
+// that wait once ran inside the callback that ended the run, on Fast DDS's receive thread,
+// which then could not take in the ACKNACKs it waited for: every process ran into the 2 s
+// timeout (and warned, as checked here).
+class DispatchModes : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(DispatchModes, AcrossProcessesGiveTheIdenticalLogAndEveryAcknowledgement) {
+  const std::string dir = fresh_dir("dispatch_" + GetParam());
   auto r = run_command(kOmni + " simulate --quiet --scenario " + kPaper + " --log " + dir + "/direct.log");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   run_command("mkdir -p " + dir + "/processes");
-  r = run_command(graph_env() + "OMNI_DISPATCH=receive " + kOmni + " launch " + kSrc +
+  r = run_command(graph_env() + "OMNI_DISPATCH=" + GetParam() + " " + kOmni + " launch " + kSrc +
                   "/bringup/paper_processes.yaml --log-dir " + dir + "/processes");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output.find("not acknowledged"), std::string::npos) << r.output;
@@ -89,6 +92,8 @@ TEST(GraphEquivalence, DispatchOnReceiveAcrossProcessesGivesTheIdenticalLogAndEv
   ASSERT_GT(direct.size(), 100000u);
   EXPECT_TRUE(direct == slurp(dir + "/processes/omni.log")) << "multi-process log differs from the direct runner's";
 }
+
+INSTANTIATE_TEST_SUITE_P(Dispatch, DispatchModes, ::testing::Values("receive", "executor"));
 
 // Lockstep deadlines count in simulation time: a participant slowed down on the wall clock
 // (the observer process frozen with SIGSTOP for 250 ms out of every 400 ms, longer than the

@@ -111,8 +111,9 @@ const char* const kNotPermitted =
 
 TEST(Scheduling, FifoPriorityForTheExecutorThreadAndAffinityForTheProcess) {
   Policies p;
+  // Callbacks stay on that thread (not on Fast DDS's receive threads, the default).
   if (!run_and_read_policies("executor", "    scheduling: {fifo_priority: 10, cpus: [0]}\n",
-                             "runs SCHED_FIFO priority 10", true, p))
+                             "runs SCHED_FIFO priority 10; every callback runs on it (dispatch: executor)", true, p))
     GTEST_SKIP() << kNotPermitted;
   EXPECT_EQ(p.main_policy, 1) << "the executor (main) thread is not SCHED_FIFO";
   EXPECT_EQ(p.fifo, 1) << "only the executor thread runs SCHED_FIFO";

@@ -57,6 +57,14 @@ gtest_discover_tests(middleware_test
 
 # And with DDS writers on demand (ContextOptions::writers_on_demand, OMNI_DDS_WRITERS):
 # every sample must arrive although the writers appear only with the remote readers.
+# And with every sample from another process run by the executor's thread
+# (OMNI_DISPATCH=executor; the default runs it on Fast DDS's receive thread).
+gtest_discover_tests(middleware_test
+  TEST_PREFIX "middleware.executor."
+  TEST_FILTER "${_cross}:MultiProcess.*:QosEvents.*"
+  PROPERTIES TIMEOUT 30 LABELS middleware ENVIRONMENT "OMNI_DISPATCH=executor"
+  DISCOVERY_TIMEOUT 30)
+
 gtest_discover_tests(middleware_test
   TEST_PREFIX "middleware.on_demand."
   TEST_FILTER "${_cross}:MultiProcess.*:QosEvents.*"

@@ -3,6 +3,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
+#include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -158,7 +161,7 @@ TEST(MultiProcess, DispatchOnReceiveRunsCallbacksOnTheReceiveThreadInOrder) {
   EXPECT_GT(on.on_receive_thread, static_cast<size_t>(kCount) / 2) << "most samples skip the executor hand-off";
   const DispatchRun off = receive_from_child(false, "dispatch_executor");
   ASSERT_EQ(off.seqs.size(), static_cast<size_t>(kCount));
-  EXPECT_EQ(off.on_receive_thread, 0u) << "by default every callback runs in spin()";
+  EXPECT_EQ(off.on_receive_thread, 0u) << "with dispatch_on_receive = 0 every callback runs in spin()";
   EXPECT_FALSE(off.overlapped);
   std::printf("dispatch on receive: %zu of %d callbacks on the receive thread\n", on.on_receive_thread, kCount);
 }
@@ -191,4 +194,81 @@ TEST(MultiProcess, DispatchOnReceiveExceptionComesOutOfSpin) {
   ctx.shutdown();
   executor.join();
   EXPECT_EQ(caught, "callback failed at seq 3");
+}
+
+// The default is dispatch on receive; OMNI_DISPATCH chooses, and a wrong value is refused
+// naming the variable and both values.
+TEST(MultiProcess, DispatchOnReceiveIsTheDefaultAndOmniDispatchChooses) {
+  const char* saved = std::getenv("OMNI_DISPATCH");
+  const std::string before = saved ? saved : "";
+  ::unsetenv("OMNI_DISPATCH");
+  EXPECT_TRUE(Context(omni::test::test_options("dispatch_default")).dispatch_on_receive());
+  ::setenv("OMNI_DISPATCH", "executor", 1);
+  EXPECT_FALSE(Context(omni::test::test_options("dispatch_env")).dispatch_on_receive());
+  ::setenv("OMNI_DISPATCH", "receive", 1);
+  EXPECT_TRUE(Context(omni::test::test_options("dispatch_env")).dispatch_on_receive());
+  ::setenv("OMNI_DISPATCH", "inline", 1);
+  try {
+    Context ctx(omni::test::test_options("dispatch_env"));
+    ADD_FAILURE() << "OMNI_DISPATCH=inline was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("OMNI_DISPATCH='inline' is not 'executor' or 'receive'"), std::string::npos)
+        << e.what();
+  }
+  if (saved) ::setenv("OMNI_DISPATCH", before.c_str(), 1); else ::unsetenv("OMNI_DISPATCH");
+}
+
+// Under dispatch on receive, what a receive-thread callback post()s runs right after it on
+// that thread, but a post_blocking() task (an acknowledgement wait, a lifecycle transition)
+// always on the thread in spin(), after what was posted before it.
+TEST(MultiProcess, PostBlockingFromAReceiveThreadCallbackRunsOnTheExecutorThread) {
+  auto options = omni::test::test_options("post_blocking");
+  options.dispatch_on_receive = 1;
+  Context ctx(options);
+  const std::string topic = omni::test::unique_topic("post_blocking");
+  std::mutex m;
+  std::vector<std::pair<std::string, std::thread::id>> ran;  // what ran, on which thread
+  size_t on_receive = 0;
+  std::atomic<std::thread::id> executor_thread{};
+  auto sub = ctx.create_subscription<Reference>(topic, [&](const Reference& msg, const MessageInfo&) {
+    if (std::this_thread::get_id() == executor_thread.load()) return;  // only callbacks on a receive thread
+    std::lock_guard<std::mutex> lk(m);
+    if (on_receive++ >= 20) return;
+    const std::string n = std::to_string(msg.seq());
+    ctx.post([&, n] { std::lock_guard<std::mutex> l(m); ran.emplace_back("post " + n, std::this_thread::get_id()); });
+    ctx.post_blocking([&, n] { std::lock_guard<std::mutex> l(m); ran.emplace_back("blocking " + n, std::this_thread::get_id()); });
+  });
+  std::thread executor([&] {
+    executor_thread.store(std::this_thread::get_id());
+    ctx.spin();
+  });
+  omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "pub", topic, std::to_string(kCount),
+                                 std::to_string(omni::test::test_domain_id())});
+  EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("matched"));
+  EXPECT_TRUE(sub->wait_for_publishers(1, 5s));
+  EXPECT_TRUE(peer.write_line("go"));
+  EXPECT_EQ(peer.wait_exit(15s), std::optional<int>(0));
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lk(m);
+      if (ran.size() >= 2 * std::min<size_t>(on_receive, 20) || std::chrono::steady_clock::now() > deadline) break;
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  ctx.shutdown();
+  executor.join();
+  ASSERT_GT(on_receive, 0u) << "no callback ran on a receive thread";
+  ASSERT_EQ(ran.size(), 2 * std::min<size_t>(on_receive, 20));
+  size_t blocking = 0, posted_inline = 0;
+  for (const auto& [what, thread] : ran) {
+    if (what.rfind("blocking", 0) == 0) {
+      ++blocking;
+      EXPECT_EQ(thread, executor_thread.load()) << what << " ran on a receive thread";
+    } else if (thread != executor_thread.load()) {
+      ++posted_inline;
+    }
+  }
+  EXPECT_EQ(blocking, std::min<size_t>(on_receive, 20));
+  EXPECT_GT(posted_inline, 0u) << "a plain post() from a receive-thread callback runs there, right after it";
 }

@@ -186,7 +186,7 @@ struct Loaded {
 // SCHED_FIFO at priority N. Called once the participant exists, so Fast DDS's own threads
 // (created with it) keep the normal policy. Not permitted (no CAP_SYS_NICE, RLIMIT_RTPRIO
 // too low): a warning, and the run goes on at normal priority.
-static void apply_control_path_priority(const std::string& who) {
+static void apply_control_path_priority(const std::string& who, bool dispatch_on_receive) {
   const char* env = std::getenv("OMNI_SCHED_FIFO_PRIORITY");
   if (!env || !*env) return;
   char* end = nullptr;
@@ -202,7 +202,10 @@ static void apply_control_path_priority(const std::string& who) {
                  "CAP_SYS_NICE or RLIMIT_RTPRIO >= %ld): running at normal priority\n",
                  who.c_str(), prio, std::strerror(rc), prio);
   else
-    std::fprintf(stderr, "%s: executor thread (the control path) runs SCHED_FIFO priority %ld\n", who.c_str(), prio);
+    std::fprintf(stderr, "%s: executor thread (the control path) runs SCHED_FIFO priority %ld%s\n", who.c_str(), prio,
+                 dispatch_on_receive ? "; samples from other processes run their callbacks on Fast DDS's receive "
+                                       "threads (OMNI_DISPATCH=receive)"
+                                     : "; every callback runs on it (dispatch: executor)");
 }
 
 int run_container(const ContainerOptions& options) {
@@ -211,6 +214,14 @@ int run_container(const ContainerOptions& options) {
   SignalWatcher signals;
   ContextOptions co;
   co.participant_name = options.name;
+  // The executor thread alone under SCHED_FIFO (launch `scheduling: {threads: executor}`:
+  // the priority is in the environment, this process's threads run the normal policy):
+  // callbacks run on the executor, at its priority, not on Fast DDS's receive threads.
+  // OMNI_DISPATCH, when set, decides.
+  if (const char* prio = std::getenv("OMNI_SCHED_FIFO_PRIORITY"); prio != nullptr && *prio != '\0') {
+    const char* d = std::getenv("OMNI_DISPATCH");
+    if ((d == nullptr || *d == '\0') && ::sched_getscheduler(0) != SCHED_FIFO) co.dispatch_on_receive = 0;
+  }
   co.profile_file = options.profile_file;
   {
     // DDS Security: the enclave this process uses unless ROS_SECURITY_ENCLAVE_OVERRIDE
@@ -254,14 +265,19 @@ int run_container(const ContainerOptions& options) {
   for (auto& l : loaded) {
     Loaded* target = &l;  // `loaded` does not change size from here on
     lifecycle_subs.push_back(l.node->create_subscription<lifecycle_msgs::msg::Transition>(
-        l.node->name() + "/lifecycle", [target](const lifecycle_msgs::msg::Transition& t) {
-          std::string error;
-          const std::string who = target->node->fully_qualified_name();
-          if (apply_transition(*target->node, *target->component, t.id(), &error))
-            std::fprintf(stderr, "%s: lifecycle transition %u: now %s\n", who.c_str(), unsigned(t.id()),
-                         state_name(target->node->state()));
-          else
-            std::fprintf(stderr, "%s: lifecycle transition %u refused: %s\n", who.c_str(), unsigned(t.id()), error.c_str());
+        l.node->name() + "/lifecycle", [target, &context](const lifecycle_msgs::msg::Transition& t) {
+          // On the executor thread in any case: a transition creates and deletes DDS
+          // entities and may talk to hardware, neither of which may happen on a Fast DDS
+          // receive thread (dispatch on receive runs callbacks there).
+          context.post_blocking([target, id = t.id()] {
+            std::string error;
+            const std::string who = target->node->fully_qualified_name();
+            if (apply_transition(*target->node, *target->component, id, &error))
+              std::fprintf(stderr, "%s: lifecycle transition %u: now %s\n", who.c_str(), unsigned(id),
+                           state_name(target->node->state()));
+            else
+              std::fprintf(stderr, "%s: lifecycle transition %u refused: %s\n", who.c_str(), unsigned(id), error.c_str());
+          });
         }));
   }
   context.hold_ros_graph_announcements(false);
@@ -274,7 +290,7 @@ int run_container(const ContainerOptions& options) {
       }
     });
   }
-  apply_control_path_priority(options.name);
+  apply_control_path_priority(options.name, context.dispatch_on_receive());
   const auto t_spin = std::chrono::steady_clock::now();
   context.spin();
   signals.join();

@@ -324,12 +324,14 @@ int resolve_spin_us(int requested) {
 }
 
 // ContextOptions' -1 ("from the environment") for a two-valued option (dispatch_on_receive:
-// OMNI_DISPATCH, writers_on_demand: OMNI_DDS_WRITERS): env `name` unset, empty or `off` ->
-// false, `on` -> true, anything else std::invalid_argument naming the variable and both values.
-bool resolve_env_choice(int requested, const char* name, const char* off, const char* on) {
+// OMNI_DISPATCH, writers_on_demand: OMNI_DDS_WRITERS): env `name` unset or empty ->
+// `fallback`, `off` -> false, `on` -> true, anything else std::invalid_argument naming the
+// variable and both values.
+bool resolve_env_choice(int requested, const char* name, const char* off, const char* on, bool fallback) {
   if (requested >= 0) return requested != 0;
   const char* env = std::getenv(name);
-  if (env == nullptr || *env == '\0' || std::strcmp(env, off) == 0) return false;
+  if (env == nullptr || *env == '\0') return fallback;
+  if (std::strcmp(env, off) == 0) return false;
   if (std::strcmp(env, on) == 0) return true;
   throw std::invalid_argument(std::string(name) + "='" + env + "' is not '" + off + "' or '" + on + "'");
 }
@@ -431,9 +433,9 @@ void await_reader_gate(dds::DomainParticipantListener* gate);
 ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.intra_process) {
   domain_id = resolve_domain_id(options.domain_id);
   spin_us = resolve_spin_us(options.executor_spin_us);
-  receive_dispatch = resolve_env_choice(options.dispatch_on_receive, "OMNI_DISPATCH", "executor", "receive");
+  receive_dispatch = resolve_env_choice(options.dispatch_on_receive, "OMNI_DISPATCH", "executor", "receive", true);
   writers_on_demand =
-      resolve_env_choice(options.writers_on_demand, "OMNI_DDS_WRITERS", "eager", "on_demand") && intra_process;
+      resolve_env_choice(options.writers_on_demand, "OMNI_DDS_WRITERS", "eager", "on_demand", false) && intra_process;
   auto* factory = dds::DomainParticipantFactory::get_instance();
 
   std::string profile_file = options.profile_file;
@@ -865,6 +867,8 @@ void Context::post_on_graph_change(uint64_t seen, std::function<void()> task) {
   core_->post(std::move(task));  // changed already
 }
 void Context::shutdown() { core_->shutdown(); }
+
+bool Context::dispatch_on_receive() const { return core_->receive_dispatch; }
 
 bool Context::ok() const {
   std::lock_guard<std::mutex> q(core_->queue_mutex);

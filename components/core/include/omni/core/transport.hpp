@@ -160,15 +160,17 @@ struct ContextOptions {
   // much as the hop itself on a small machine. -1: env OMNI_EXECUTOR_SPIN_US,
   // else the default (kDefaultExecutorSpinUs); 0: always block.
   int executor_spin_us = -1;
-  // Where a sample from another process meets its callback. false ("executor"): Fast
-  // DDS's receive thread queues it and the thread in spin() runs the callback (a thread
-  // hand-off per hop: ~10-20 us on a small VM). true ("receive"): while spin() runs and
-  // no other callback does, the receive thread runs the callback itself and then the
-  // work it queued (intra-process deliveries), holding the executor's callback lock, so
-  // callbacks still run one at a time and in order per subscription; otherwise it queues
-  // as before. Exceptions are rethrown from spin(). Give the receive threads the
-  // executor's priority (launch `scheduling: {threads: all}`). -1: env OMNI_DISPATCH
-  // ("receive" or "executor"), else false.
+  // Where a sample from another process meets its callback. true ("receive", the
+  // default): while spin() runs and no other callback does, Fast DDS's receive thread
+  // runs the callback itself and then the work it queued (intra-process deliveries),
+  // holding the executor's callback lock, so callbacks still run one at a time and in
+  // order per subscription; otherwise it queues it for the thread in spin(). Tasks posted
+  // with post_blocking() (waits on DDS, lifecycle transitions) always run on the thread in
+  // spin(). Exceptions are rethrown from spin(). false ("executor"): every sample is
+  // queued and the thread in spin() runs its callback (a thread hand-off per hop: ~10-20
+  // us on a small VM). A container whose executor thread alone runs under SCHED_FIFO
+  // (launch `scheduling: {threads: executor}`) uses "executor", so that its callbacks run
+  // at that priority. -1: env OMNI_DISPATCH ("receive" or "executor"), else true.
   int dispatch_on_receive = -1;
   // When a publisher's DDS writer is created. false ("eager"): with the publisher. true
   // ("on_demand"): only once a reader of its topic in another participant has been
@@ -403,6 +405,7 @@ class Context {
   void post_blocking(std::function<void()> task);
   void shutdown();                                   // thread-safe; spin() returns; final
   bool ok() const;
+  bool dispatch_on_receive() const;  // as resolved from ContextOptions::dispatch_on_receive
   // Matching, by event instead of polling: graph_generation() counts the changes of this
   // Context's matched endpoints (a remote reader or writer matched or gone, an endpoint
   // created or deleted). post_on_graph_change(seen, task) posts `task` to the executor at
