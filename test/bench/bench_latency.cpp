@@ -148,7 +148,7 @@ fdds::DataWriterQos writer_qos(fdds::Publisher* p) {
   w.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
   w.reliable_writer_qos().times.heartbeatPeriod = ms(50);
   w.reliable_writer_qos().times.nackResponseDelay = ms(0);
-  w.reliable_writer_qos().times.nackSupressionDuration = ms(0);
+  w.reliable_writer_qos().times.nackSupressionDuration = ms(5);
   w.reliable_writer_qos().times.initialHeartbeatDelay = ms(0);
   return w;
 }

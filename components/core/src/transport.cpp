@@ -263,7 +263,13 @@ dds::DataWriterQos make_writer_qos(dds::Publisher* publisher, const QosProfile& 
   // few periods. Heartbeat 50 ms, immediate NACK response.
   w.reliable_writer_qos().times.heartbeatPeriod = ms(50);
   w.reliable_writer_qos().times.nackResponseDelay = ms(0);
-  w.reliable_writer_qos().times.nackSupressionDuration = ms(0);
+  // NACK suppression 5 ms, not 0: Fast DDS restarts this timer at every write to a remote
+  // reader, and at 0 it fired at once, waking the event thread (and its locks) after every
+  // sample: half of a four-process lockstep run's context switches (14,095 -> 4,580, CPU
+  // 419 -> 296 ms) and 4-15 us per hop. The cost: a NACK that comes within 5 ms of the
+  // sample's sending is ignored, and the next heartbeat (on a later sample, or the 50 ms
+  // periodic one) brings it again; a lost sample is repaired up to ~5 ms later than before.
+  w.reliable_writer_qos().times.nackSupressionDuration = ms(5);
   w.reliable_writer_qos().times.initialHeartbeatDelay = ms(0);
   set_deadline_and_liveliness(w, qos, /*writer=*/true);
   return w;
