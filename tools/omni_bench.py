@@ -3,13 +3,15 @@
 costs and how the cost grows.
 
     /usr/bin/python3 tools/omni_bench.py [--build build] [--out out/bench] [--quick]
+        [--sections steps,hops,lockstep,realtime,fleet] [--hop-rounds 5] [--lockstep-rounds 11]
+        [--max-robots 1000]
 
 Sections (each measured here, now, on this machine):
   steps      controller / observer / plant step (omni_bench_algorithms, Google Benchmark)
   hops       one-way hop p50 / p99: in a container, across processes with data sharing,
              shared memory, UDP (omni_bench_latency)
-  lockstep   the paper's 60 s scenario: direct runner, one container, four processes
-             (median wall time of 3)
+  lockstep   the paper's 60 s scenario: direct runner, one container, four processes (both
+             dispatch modes, writers on demand, pinned to CPUs): median of interleaved runs
   realtime   deadline misses at 100, 500 and 1000 Hz control (plant at 4x the rate),
              four processes, wall clock
   fleet      lockstep fleet (bringup/fleet.yaml) for N = 1, 10, 100, 1000 in three layouts
@@ -32,13 +34,30 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def run(cmd, env=None, timeout=900):
+class RunFailed(Exception):
+    def __init__(self, cmd, code, out):
+        super().__init__("%s failed (exit %d)" % (" ".join(cmd), code))
+        self.code, self.out = code, out
+
+
+def run(cmd, env=None, timeout=900, raise_on_failure=False):
     t0 = time.monotonic()
     p = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=timeout)
     wall = time.monotonic() - t0
     if p.returncode != 0:
+        if raise_on_failure:
+            raise RunFailed(cmd, p.returncode, p.stdout)
         sys.exit("omni_bench: %s failed (exit %d):\n%s" % (" ".join(cmd), p.returncode, p.stdout[-3000:]))
     return p.stdout, wall
+
+
+def why_failed(out):
+    """The first line of a failed launch that names its cause (a Fast DDS assertion, a signal)."""
+    for line in out.splitlines():
+        if "Assertion" in line or "killed by signal" in line or "exited with status" in line and "status 0" not in line \
+                and "status 143" not in line:
+            return line.strip()
+    return "no cause printed"
 
 
 def dds_env(domain):
@@ -86,7 +105,7 @@ def run_span(spans):
     return max(l for _, l in spans) - min(f for f, _ in spans)
 
 
-def lockstep(build, tmp):
+def lockstep(build, tmp, rounds=11):
     omni = os.path.join(build, "bin", "omni")
     params = os.path.join(ROOT, "config", "paper_scenario.yaml")
     cases = {
@@ -105,14 +124,30 @@ def lockstep(build, tmp):
         if name != "direct runner (no DDS)":
             cases[name + ", writers on demand"] = cases[name]
     cases["four processes (omni launch), dispatch: executor"] = cases["four processes (omni launch)"]
+    # And pinned (the launch file's `scheduling: {cpus: [...]}`): plant and controller on CPU 0,
+    # trajectory and observer on CPU 1, the pairing that ran fastest of the three on 2 cores.
+    if (os.cpu_count() or 1) >= 2:
+        pins = {"trajectory": 1, "plant": 0, "observer": 1, "controller": 0}
+        lines = []
+        with open(os.path.join(ROOT, "bringup", "paper_processes.yaml")) as f:
+            for line in f.read().splitlines():
+                lines.append(line)
+                m = re.match(r"  - name: (\w+)$", line)
+                if m and m.group(1) in pins:
+                    lines.append("    scheduling: {cpus: [%d]}" % pins[m.group(1)])
+        pinned = os.path.join(tmp, "paper_processes_pinned.yaml")
+        with open(pinned, "w") as f:
+            f.write("\n".join(lines) + "\n")
+        cases["four processes (omni launch), pinned: plant + controller on CPU 0, trajectory + observer on CPU 1"] = [
+            omni, "launch", pinned, "--arg", "params=" + params, "--log-dir", tmp]
     env = dds_env(92)
     env["OMNI_DEBUG_COUNTERS"] = "1"  # omni-timing: each process's first and last step
     names = list(cases)
     walls = {n: [] for n in names}
     runs = {n: [] for n in names}
-    # Five rounds, every case once per round, every other round backwards: a case is
+    # `rounds` rounds, every case once per round, every other round backwards: a case is
     # compared with the others at the same moment of the VM's drift.
-    for i in range(5):
+    for i in range(rounds):
         for name in (names if i % 2 == 0 else names[::-1]):
             case_env = dict(env, OMNI_DDS_WRITERS="on_demand" if name.endswith("writers on demand") else "eager",
                             OMNI_DISPATCH="executor" if name.endswith("dispatch: executor") else "receive")
@@ -155,10 +190,10 @@ def realtime(build, tmp, quick):
         rows.append((rate, "four processes, normal priority", duration, rate * duration, pp, pm, cp, cm))
     # 1 kHz over two processes (simulator; trajectory + observer + controller container) with
     # every thread SCHED_FIFO (bringup/paper_1khz.yaml).
-    # The same with dispatch on receive (OMNI_DISPATCH=receive: callbacks on Fast DDS's
-    # receive threads, no hand-off to the executor thread per hop).
-    for dispatch, layout in (("executor", "two processes, SCHED_FIFO all threads"),
-                             ("receive", "two processes, SCHED_FIFO all threads, dispatch on receive")):
+    # Both dispatch modes (OMNI_DISPATCH: executor, or receive, the default: callbacks on Fast
+    # DDS's receive threads, no hand-off to the executor thread per hop).
+    for dispatch, layout in (("executor", "two processes, SCHED_FIFO all threads, dispatch: executor"),
+                             ("receive", "two processes, SCHED_FIFO all threads (dispatch on receive)")):
         d = os.path.join(tmp, "rt1khz_" + dispatch)
         os.makedirs(d, exist_ok=True)
         env = dds_env(93)
@@ -189,7 +224,7 @@ LAYOUTS = (("one container", lambda n: 1), ("2 processes", lambda n: min(2, n)),
 PER_ROBOT_MAX = 100
 
 
-def fleet_launch(build, n, processes, d, extra=(), env_extra=None, timeout=1800):
+def fleet_launch(build, n, processes, d, extra=(), env_extra=None, timeout=1800, raise_on_failure=False):
     omni = os.path.join(build, "bin", "omni")
     env = dds_env(94)
     env["OMNI_DEBUG_COUNTERS"] = "1"  # omni-timing: each process's first step on CLOCK_MONOTONIC
@@ -197,7 +232,8 @@ def fleet_launch(build, n, processes, d, extra=(), env_extra=None, timeout=1800)
     os.makedirs(d, exist_ok=True)
     t0 = time.monotonic()
     out, wall = run([omni, "launch", os.path.join(ROOT, "bringup", "fleet.yaml"), "--arg", "robots=%d" % n,
-                     "--arg", "processes=%d" % processes, "--log-dir", d] + list(extra), env=env, timeout=timeout)
+                     "--arg", "processes=%d" % processes, "--log-dir", d] + list(extra), env=env, timeout=timeout,
+                    raise_on_failure=raise_on_failure)
     spans = timing_spans(out)
     if len(spans) != processes:
         return out, wall, float("nan"), float("nan")
@@ -233,7 +269,12 @@ def fleet_lockstep(build, tmp, quick, max_robots=1000):
 
 
 def fleet_realtime(build, tmp, quick):
-    rows = []
+    """Rows, and the runs that failed (layout, robots, cause): a failed run is tried once more.
+    Fast DDS 2.9.1 can abort in PDP::check_remote_participant_liveliness when a remote
+    participant's lease check runs while that participant is being removed, which 100
+    processes ending together 20 s (the default participant lease) after discovering each
+    other make likely (README, "A fleet")."""
+    rows, failures = [], []
     duration = 10 if quick else 20
     sizes = (10, 50) if quick else (50, 100, 200)
     for layout, procs in LAYOUTS[:2] + ((LAYOUTS[2],) if not quick else ()):
@@ -241,13 +282,22 @@ def fleet_realtime(build, tmp, quick):
             if layout == "one process per robot" and n > PER_ROBOT_MAX:
                 continue
             d = os.path.join(tmp, "rtfleet_%d_%d" % (n, procs(n)))
-            out, wall, _, _ = fleet_launch(build, n, procs(n), d,
-                                        ["--arg", "time_mode=realtime", "--arg", "duration=%d" % duration])
+            out = None
+            for _ in range(2):
+                try:
+                    out, wall, _, _ = fleet_launch(build, n, procs(n), d,
+                                                ["--arg", "time_mode=realtime", "--arg", "duration=%d" % duration],
+                                                raise_on_failure=True)
+                    break
+                except RunFailed as e:
+                    failures.append((layout, n, "exit %d: %s" % (e.code, why_failed(e.out))))
+            if out is None:
+                continue
             periods, missed = misses_of(out, "plant")
             rows.append((layout, n, procs(n), duration, periods, missed, wall))
             if periods and missed / periods > 0.01:
                 break  # far past the limit: larger fleets only take longer to fail
-    return rows
+    return rows, failures
 
 
 def main():
@@ -256,6 +306,8 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench"))
     ap.add_argument("--quick", action="store_true", help="shorter runs, fewer fleet sizes (a smoke run)")
     ap.add_argument("--hop-rounds", type=int, default=5, help="rounds of the hop cases (default 5; --quick: 1)")
+    ap.add_argument("--lockstep-rounds", type=int, default=11,
+                    help="runs of each lockstep case, interleaved (default 11; --quick: 3); the median is reported")
     ap.add_argument("--sections", default="steps,hops,lockstep,realtime,fleet",
                     help="comma-separated subset of steps,hops,lockstep,realtime,fleet (default: all)")
     ap.add_argument("--max-robots", type=int, default=1000,
@@ -293,8 +345,8 @@ def main():
             md.append("| %s | %s |" % (r[0], " | ".join(fmt(v) for v in r[1:])))
     if "lockstep" in want:
         print("omni_bench: lockstep ...", file=sys.stderr)
-        ls = lockstep(a.build, tmp)
-        md.append("\n## The paper's 60 s scenario in lockstep (median of 5)\n\n| mode | whole command s | vs direct |"
+        ls = lockstep(a.build, tmp, 3 if a.quick else a.lockstep_rounds)
+        md.append("\n## The paper's 60 s scenario in lockstep (median of %d interleaved runs)" % (3 if a.quick else a.lockstep_rounds) + "\n\n| mode | whole command s | vs direct |"
                   " scenario s (first to last step) |\n|---|---:|---:|---:|")
         for name, wall, run_s in ls:
             md.append("| %s | %.3f | %.0fx | %s |" % (name, wall, wall / ls[0][1],
@@ -336,7 +388,7 @@ def main():
             md.append("| %s | %d | %d | %.3f | %s | %s |" % (layout, n, k, od, "-" if eg != eg else "%.3f" % eg,
                                                             "-" if eg != eg or od != od else "%.1fx" % (eg / od)))
         print("omni_bench: realtime fleet ...", file=sys.stderr)
-        fr = fleet_realtime(a.build, tmp, a.quick)
+        fr, fr_failed = fleet_realtime(a.build, tmp, a.quick)
         md.append("\n## Realtime fleet (10 Hz control, 400 Hz plant)\n\n| layout | robots | processes | run s | plant"
                   " periods | misses | miss rate |\n|---|---:|---:|---:|---:|---:|---:|")
         largest = {}
@@ -347,6 +399,8 @@ def main():
                 largest[layout] = max(largest.get(layout, 0), n)
         md.append("\nLargest realtime fleet under 0.1 %% deadline misses (of the sizes tried): %s." % ", ".join(
             "%s **%d robots**" % (layout, n) for layout, n in largest.items()) if largest else "\nNo size tried stayed under 0.1 %.")
+        for layout, n, cause in fr_failed:
+            md.append("\nFailed run (tried again): %s, %d robots: %s" % (layout, n, cause))
     text = "\n".join(md) + "\n"
     with open(os.path.join(a.out, "bench.md") + ".tmp", "w") as f:
         f.write(text)
