@@ -540,6 +540,10 @@ TEST(HardwareGraph, BumperEstopAndHttp500ReachControllerStatusLatchedUntilReset)
   ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus& x) { return x.hardware_errors() >= 2; },
                               3s, &s)) << g.bridge->output();
   EXPECT_EQ(s.hardware_fault(), 0);
+  // The bridge's hardware_status reaches this observer directly and the controller, whose
+  // status above counts them, too: two writers, so no order between the two topics here
+  // (DDS orders each writer's samples only). Wait for it instead of expecting it first.
+  for (int i = 0; i < 200 && obs.last_hardware().http_errors() < 2u; ++i) std::this_thread::sleep_for(10ms);
   EXPECT_GE(obs.last_hardware().http_errors(), 2u);
   // The bumper, pressed for 0.4 s robot time: zero, and fault 1 in every status after.
   const double t_bumper = mono_now();

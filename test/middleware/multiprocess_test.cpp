@@ -272,3 +272,67 @@ TEST(MultiProcess, PostBlockingFromAReceiveThreadCallbackRunsOnTheExecutorThread
   EXPECT_EQ(blocking, std::min<size_t>(on_receive, 20));
   EXPECT_GT(posted_inline, 0u) << "a plain post() from a receive-thread callback runs there, right after it";
 }
+
+// Samples of two topics from one writer process, a0 b0 a1 b1 ... (paced: DDS orders
+// samples per writer only, and a burst lost by a busy reader would be repaired out of
+// order): their callbacks run in that order in both dispatch modes, also while the
+// executor is kept busy by tasks (a sample that found it busy is queued, and a later
+// sample of the other topic must not run on the receive thread before it).
+TEST(MultiProcess, CallbacksKeepTheArrivalOrderAcrossTopicsWhileTheExecutorIsBusy) {
+  for (const int dispatch : {1, 0}) {
+    auto options = omni::test::test_options("order_two");
+    options.dispatch_on_receive = dispatch;
+    Context ctx(options);
+    const std::string prefix = omni::test::unique_topic("order_two");
+    std::mutex m;
+    std::vector<std::pair<char, uint64_t>> seen;
+    auto on = [&](char which) {
+      return [&, which](const Reference& msg, const MessageInfo&) {
+        std::lock_guard<std::mutex> lk(m);
+        seen.emplace_back(which, msg.seq());
+      };
+    };
+    auto sub_a = ctx.create_subscription<Reference>(prefix + "/a", on('a'));
+    auto sub_b = ctx.create_subscription<Reference>(prefix + "/b", on('b'));
+    std::atomic<bool> stop{false};
+    // Keeps the executor busy part of the time: 40 us of work about every 100 us, so that
+    // a often finds it busy (queued) and b, 30 us later, free.
+    std::thread ticker([&] {
+      while (!stop) {
+        ctx.post([] {
+          const auto until = std::chrono::steady_clock::now() + 40us;
+          while (std::chrono::steady_clock::now() < until) {
+          }
+        });
+        std::this_thread::sleep_for(60us);
+      }
+    });
+    std::thread executor([&] { ctx.spin(); });
+    omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "pub-two", prefix, std::to_string(kCount),
+                                   std::to_string(omni::test::test_domain_id())});
+    EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("matched"));
+    EXPECT_TRUE(sub_a->wait_for_publishers(1, 5s));
+    EXPECT_TRUE(sub_b->wait_for_publishers(1, 5s));
+    EXPECT_TRUE(peer.write_line("go"));
+    EXPECT_EQ(peer.read_line(15s), std::optional<std::string>("published " + std::to_string(2 * kCount)));
+    EXPECT_EQ(peer.wait_exit(10s), std::optional<int>(0));
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> lk(m);
+        if (seen.size() >= 2u * kCount || std::chrono::steady_clock::now() > deadline) break;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    stop = true;
+    ticker.join();
+    ctx.shutdown();
+    executor.join();
+    std::lock_guard<std::mutex> lk(m);
+    ASSERT_EQ(seen.size(), 2u * kCount) << "dispatch_on_receive=" << dispatch;
+    for (size_t i = 0; i < seen.size(); ++i) {
+      ASSERT_EQ(seen[i].first, i % 2 == 0 ? 'a' : 'b') << "dispatch_on_receive=" << dispatch << ", callback " << i;
+      ASSERT_EQ(seen[i].second, i / 2) << "dispatch_on_receive=" << dispatch << ", callback " << i;
+    }
+  }
+}

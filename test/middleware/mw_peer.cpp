@@ -14,6 +14,11 @@
 //                                          receive n samples, exit 0 iff they
 //                                          are seq 0..n-1 in order, no gap,
 //                                          no duplicate; print "ok <n>".
+//   mw_peer pub-two <prefix> <n> <domain>  like pub, on <prefix>/a and <prefix>/b in turn:
+//                                          a seq 0, b seq 0, a seq 1, b seq 1, ..., b 30 us
+//                                          after a, a pair every ~250 us (no burst that a
+//                                          slow reader could lose and have repaired out
+//                                          of order)
 //   mw_peer listen <dds_topic> 0 <domain>  print "ready" once a writer matched and
 //                                          "received <seq>" at the first sample, then
 //                                          keep receiving until killed (the parent
@@ -27,6 +32,7 @@
 #include <iostream>
 #include <functional>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -60,6 +66,27 @@ int run_pub(const std::string& topic, uint64_t n, int domain) {
   }
   if (!pub->wait_for_acknowledgments(10s)) return fail("samples not acknowledged");
   std::cout << "published " << pub->published() << std::endl;
+  return 0;
+}
+
+int run_pub_two(const std::string& prefix, uint64_t n, int domain) {
+  Context ctx(omni::test::test_options("mw_peer_pub_two", domain));
+  auto a = ctx.create_publisher<Reference>(prefix + "/a");
+  auto b = ctx.create_publisher<Reference>(prefix + "/b");
+  if (!a->wait_for_subscriptions(1, 10s) || !b->wait_for_subscriptions(1, 10s)) return fail("no subscription matched");
+  std::cout << "matched" << std::endl;
+  std::string line;
+  if (!std::getline(std::cin, line) || line != "go") return fail("expected 'go' on stdin, got '" + line + "'");
+  for (uint64_t seq = 0; seq < n; ++seq) {
+    Reference msg;
+    omni::test::fill_header(msg.stamp(), msg.seq(), seq);
+    a->publish(msg);
+    std::this_thread::sleep_for(30us);
+    b->publish(msg);
+    std::this_thread::sleep_for(200us);
+  }
+  if (!a->wait_for_acknowledgments(10s) || !b->wait_for_acknowledgments(10s)) return fail("samples not acknowledged");
+  std::cout << "published " << a->published() + b->published() << std::endl;
   return 0;
 }
 
@@ -161,7 +188,7 @@ int run_listen(const std::string& topic, int domain) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 5) return fail("usage: mw_peer pub|pub-all|sub|listen <dds_topic> <n> <domain>");
+  if (argc != 5) return fail("usage: mw_peer pub|pub-all|pub-two|sub|listen <dds_topic> <n> <domain>");
   const std::string mode = argv[1];
   const std::string topic = argv[2];
   const uint64_t n = std::strtoull(argv[3], nullptr, 10);
@@ -171,6 +198,7 @@ int main(int argc, char** argv) {
     if (mode == "sub") return run_sub(topic, n, domain);
     if (mode == "listen") return run_listen(topic, domain);
     if (mode == "pub-all") return run_pub_all(topic, n, domain);
+    if (mode == "pub-two") return run_pub_two(topic, n, domain);
   } catch (const std::exception& e) {
     return fail(std::string("exception: ") + e.what());
   }

@@ -713,15 +713,19 @@ class SubscriptionImpl : public SubscriptionBase,
   }
 
   // A sample from another participant (Fast DDS's receive thread): with dispatch on
-  // receive, run the callback on this thread when the executor is idle and nothing of
-  // this subscription waits ahead of it; else queue it for the executor.
+  // receive, run the callback on this thread when the executor is idle and nothing at all
+  // waits in its queue; else queue it for the executor. "Nothing at all", not only nothing
+  // of this subscription: a sample queued on another topic a moment ago (the executor was
+  // busy) runs first, so callbacks keep the order in which their samples arrived, across
+  // topics too, as with dispatch: executor (a status that arrived before the report it
+  // caused is seen before it).
   template <class M>
   void receive(M&& msg, const MessageInfo& info) {
     if (core_->receive_dispatch && core_->callback_mutex.try_lock()) {
       bool direct = false;
       if (core_->executor_spinning()) {
         std::lock_guard<std::mutex> q(core_->queue_mutex);
-        direct = !core_->is_shutdown && pending_.empty();
+        direct = !core_->is_shutdown && core_->queue.empty() && pending_.empty();
       }
       if (direct) {
         last_sample_steady_ns_.store(steady_ns(), std::memory_order_relaxed);

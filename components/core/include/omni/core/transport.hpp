@@ -161,10 +161,11 @@ struct ContextOptions {
   // else the default (kDefaultExecutorSpinUs); 0: always block.
   int executor_spin_us = -1;
   // Where a sample from another process meets its callback. true ("receive", the
-  // default): while spin() runs and no other callback does, Fast DDS's receive thread
-  // runs the callback itself and then the work it queued (intra-process deliveries),
-  // holding the executor's callback lock, so callbacks still run one at a time and in
-  // order per subscription; otherwise it queues it for the thread in spin(). Tasks posted
+  // default): while spin() runs, no other callback does and nothing waits in the
+  // executor's queue, Fast DDS's receive thread runs the callback itself and then the work
+  // it queued (intra-process deliveries), holding the executor's callback lock, so
+  // callbacks still run one at a time and in the order their samples arrived, across
+  // topics too; otherwise it queues it for the thread in spin(). Tasks posted
   // with post_blocking() (waits on DDS, lifecycle transitions) always run on the thread in
   // spin(). Exceptions are rethrown from spin(). false ("executor"): every sample is
   // queued and the thread in spin() runs its callback (a thread hand-off per hop: ~10-20
