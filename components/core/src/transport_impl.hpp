@@ -725,7 +725,9 @@ class SubscriptionImpl : public SubscriptionBase,
       bool direct = false;
       if (core_->executor_spinning()) {
         std::lock_guard<std::mutex> q(core_->queue_mutex);
-        direct = !core_->is_shutdown && core_->queue.empty() && pending_.empty();
+        // Every pending sample has its token in the queue: an empty queue means nothing
+        // of this subscription waits either.
+        direct = !core_->is_shutdown && core_->queue.empty();
       }
       if (direct) {
         last_sample_steady_ns_.store(steady_ns(), std::memory_order_relaxed);
