@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <initializer_list>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -20,6 +21,14 @@ using omni_msgs::msg::Reference;
 
 namespace {
 constexpr int kCount = 500;
+
+// The peer (mw_peer pub or pub-two) says "matched"; once `subs` see its writers too, it
+// may publish ("go").
+void let_peer_publish(omni::test::ChildProcess& peer, std::initializer_list<const omni::core::Subscription<Reference>*> subs) {
+  EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("matched"));
+  for (const auto* sub : subs) EXPECT_TRUE(sub->wait_for_publishers(1, 5s));
+  EXPECT_TRUE(peer.write_line("go"));
+}
 }
 
 TEST(MultiProcess, ChildPublishesParentReceivesAllInOrder) {
@@ -139,9 +148,7 @@ DispatchRun receive_from_child(bool dispatch_on_receive, const std::string& name
   });
   omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "pub", topic, std::to_string(kCount),
                                  std::to_string(omni::test::test_domain_id())});
-  EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("matched"));
-  EXPECT_TRUE(sub->wait_for_publishers(1, 5s));
-  EXPECT_TRUE(peer.write_line("go"));
+  let_peer_publish(peer, {sub.get()});
   EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("published " + std::to_string(kCount)));
   EXPECT_EQ(peer.wait_exit(10s), std::optional<int>(0));
   std::this_thread::sleep_for(200ms);
@@ -185,9 +192,7 @@ TEST(MultiProcess, DispatchOnReceiveExceptionComesOutOfSpin) {
     spin_ended = true;
   });
   omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "pub", topic, "10", std::to_string(omni::test::test_domain_id())});
-  EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("matched"));
-  EXPECT_TRUE(sub->wait_for_publishers(1, 5s));
-  EXPECT_TRUE(peer.write_line("go"));
+  let_peer_publish(peer, {sub.get()});
   EXPECT_EQ(peer.wait_exit(15s), std::optional<int>(0));
   const auto deadline = std::chrono::steady_clock::now() + 5s;
   while (!spin_ended && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
@@ -207,14 +212,7 @@ TEST(MultiProcess, DispatchOnReceiveIsTheDefaultAndOmniDispatchChooses) {
   EXPECT_FALSE(Context(omni::test::test_options("dispatch_env")).dispatch_on_receive());
   ::setenv("OMNI_DISPATCH", "receive", 1);
   EXPECT_TRUE(Context(omni::test::test_options("dispatch_env")).dispatch_on_receive());
-  ::setenv("OMNI_DISPATCH", "inline", 1);
-  try {
-    Context ctx(omni::test::test_options("dispatch_env"));
-    ADD_FAILURE() << "OMNI_DISPATCH=inline was accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("OMNI_DISPATCH='inline' is not 'executor' or 'receive'"), std::string::npos)
-        << e.what();
-  }
+  omni::test::expect_context_refuses_env("OMNI_DISPATCH", "inline", "OMNI_DISPATCH='inline' is not 'executor' or 'receive'");
   if (saved) ::setenv("OMNI_DISPATCH", before.c_str(), 1); else ::unsetenv("OMNI_DISPATCH");
 }
 
@@ -244,9 +242,7 @@ TEST(MultiProcess, PostBlockingFromAReceiveThreadCallbackRunsOnTheExecutorThread
   });
   omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "pub", topic, std::to_string(kCount),
                                  std::to_string(omni::test::test_domain_id())});
-  EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("matched"));
-  EXPECT_TRUE(sub->wait_for_publishers(1, 5s));
-  EXPECT_TRUE(peer.write_line("go"));
+  let_peer_publish(peer, {sub.get()});
   EXPECT_EQ(peer.wait_exit(15s), std::optional<int>(0));
   const auto deadline = std::chrono::steady_clock::now() + 5s;
   for (;;) {
@@ -310,10 +306,7 @@ TEST(MultiProcess, CallbacksKeepTheArrivalOrderAcrossTopicsWhileTheExecutorIsBus
     std::thread executor([&] { ctx.spin(); });
     omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "pub-two", prefix, std::to_string(kCount),
                                    std::to_string(omni::test::test_domain_id())});
-    EXPECT_EQ(peer.read_line(10s), std::optional<std::string>("matched"));
-    EXPECT_TRUE(sub_a->wait_for_publishers(1, 5s));
-    EXPECT_TRUE(sub_b->wait_for_publishers(1, 5s));
-    EXPECT_TRUE(peer.write_line("go"));
+    let_peer_publish(peer, {sub_a.get(), sub_b.get()});
     EXPECT_EQ(peer.read_line(15s), std::optional<std::string>("published " + std::to_string(2 * kCount)));
     EXPECT_EQ(peer.wait_exit(10s), std::optional<int>(0));
     const auto deadline = std::chrono::steady_clock::now() + 5s;

@@ -50,13 +50,19 @@ int fail(const std::string& what) {
   return 2;
 }
 
+// Says "matched" and waits for the parent's "go" on stdin: "" or what went wrong.
+std::string announce_matched_and_await_go() {
+  std::cout << "matched" << std::endl;
+  std::string line;
+  if (!std::getline(std::cin, line) || line != "go") return "expected 'go' on stdin, got '" + line + "'";
+  return "";
+}
+
 int run_pub(const std::string& topic, uint64_t n, int domain) {
   Context ctx(omni::test::test_options("mw_peer_pub", domain));
   auto pub = ctx.create_publisher<Reference>(topic);
   if (!pub->wait_for_subscriptions(1, 10s)) return fail("no subscription matched");
-  std::cout << "matched" << std::endl;
-  std::string line;
-  if (!std::getline(std::cin, line) || line != "go") return fail("expected 'go' on stdin, got '" + line + "'");
+  if (const std::string e = announce_matched_and_await_go(); !e.empty()) return fail(e);
   for (uint64_t seq = 0; seq < n; ++seq) {
     Reference msg;
     omni::test::fill_header(msg.stamp(), msg.seq(), seq);
@@ -74,9 +80,7 @@ int run_pub_two(const std::string& prefix, uint64_t n, int domain) {
   auto a = ctx.create_publisher<Reference>(prefix + "/a");
   auto b = ctx.create_publisher<Reference>(prefix + "/b");
   if (!a->wait_for_subscriptions(1, 10s) || !b->wait_for_subscriptions(1, 10s)) return fail("no subscription matched");
-  std::cout << "matched" << std::endl;
-  std::string line;
-  if (!std::getline(std::cin, line) || line != "go") return fail("expected 'go' on stdin, got '" + line + "'");
+  if (const std::string e = announce_matched_and_await_go(); !e.empty()) return fail(e);
   for (uint64_t seq = 0; seq < n; ++seq) {
     Reference msg;
     omni::test::fill_header(msg.stamp(), msg.seq(), seq);
@@ -133,11 +137,10 @@ int run_pub_all(const std::string& prefix, uint64_t n, int domain) {
   pubs.push_back(make_any_pub<rosgraph_msgs::msg::Clock>(ctx, prefix + "/clock"));
   for (auto& p : pubs)
     if (!p.matched(10s)) return fail("no subscription matched on " + p.topic);
-  std::cout << "matched" << std::endl;
-  std::string line;
-  if (!std::getline(std::cin, line) || line != "go") return fail("expected 'go' on stdin, got '" + line + "'");
+  if (const std::string e = announce_matched_and_await_go(); !e.empty()) return fail(e);
   for (uint64_t seq = 0; seq < n; ++seq)
     for (auto& p : pubs) p.publish(seq);
+  std::string line;
   if (!std::getline(std::cin, line) || line != "received") return fail("expected 'received', got '" + line + "'");
   for (auto& p : pubs) std::cout << "loaned " << p.topic << " " << p.loaned() << "\n";
   std::cout << "published " << n << std::endl;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "mw_test_util.hpp"
@@ -212,6 +214,17 @@ inline std::vector<uint64_t> iota(uint64_t begin, uint64_t end) {
   std::vector<uint64_t> v;
   for (uint64_t i = begin; i < end; ++i) v.push_back(i);
   return v;
+}
+
+// With `name`=`value` in the environment a Context refuses to start, saying `message`.
+inline void expect_context_refuses_env(const char* name, const char* value, const std::string& message) {
+  ::setenv(name, value, 1);
+  try {
+    omni::core::Context ctx(test_options("env_refused"));
+    ADD_FAILURE() << name << "=" << value << " was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace omni::test

@@ -133,13 +133,6 @@ TEST(WritersOnDemand, EnvironmentChoosesAndBadValuesAreRefused) {
     auto pub = ctx.create_publisher<Reference>(omni::test::unique_topic("on_demand_env"));
     EXPECT_TRUE(has_writer(pub->gid()));
   }
-  ::setenv("OMNI_DDS_WRITERS", "lazy", 1);
-  try {
-    Context ctx(omni::test::test_options("on_demand_env"));
-    ADD_FAILURE() << "OMNI_DDS_WRITERS=lazy was accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("OMNI_DDS_WRITERS='lazy' is not 'eager' or 'on_demand'"), std::string::npos)
-        << e.what();
-  }
+  omni::test::expect_context_refuses_env("OMNI_DDS_WRITERS", "lazy", "OMNI_DDS_WRITERS='lazy' is not 'eager' or 'on_demand'");
   ::unsetenv("OMNI_DDS_WRITERS");
 }
