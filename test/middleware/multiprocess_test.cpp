@@ -10,6 +10,12 @@
 #include <thread>
 #include <vector>
 
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
 #include "child_process.hpp"
 #include "mw_samples.hpp"
 #include "mw_spin.hpp"
@@ -105,6 +111,76 @@ TEST(MultiProcess, SubscriberKilledAndRestartedReceivesAgain) {
   }  // ~ChildProcess: SIGKILL
   stop = true;
   publisher.join();
+}
+
+// The SHM locator that unique_shm_user_port gives a participant must be one its peers use.
+// Fast DDS keeps a remote participant's SHM locators only when their address says "this
+// host" ('U' and the host id), and then drops its other transports' locators; the first
+// version of that function left the address zero, so peers dropped the SHM locator and sent
+// every sample (and every data-sharing ACKNACK) over UDP on 127.0.0.1. A raw Fast DDS
+// participant here sees the peer process's user-data locators as Fast DDS will use them.
+namespace {
+class LocatorProbe : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
+        info.info.m_participantName.to_string() != name)
+      return;
+    std::lock_guard<std::mutex> lk(mutex);
+    kinds.clear();
+    for (const auto& l : info.info.default_locators.unicast) kinds.push_back(l.kind);
+    seen = true;
+  }
+  std::string name;
+  std::mutex mutex;
+  std::vector<int32_t> kinds;  // of the peer's user-data unicast locators, as kept by Fast DDS
+  bool seen = false;
+};
+}  // namespace
+
+TEST(MultiProcess, PeersReachAParticipantThroughItsSharedMemoryLocator) {
+  namespace dds = eprosima::fastdds::dds;
+  Context ctx(omni::test::test_options("mp_locators"));  // loads the run's profile into the factory
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos pqos;
+  factory->get_default_participant_qos(pqos);
+  bool shm = pqos.transport().use_builtin_transports;
+  for (const auto& t : pqos.transport().user_transports)
+    shm |= std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t) != nullptr;
+  LocatorProbe probe;
+  probe.name = "mw_peer_listen";
+  pqos.name("mp_locator_probe");
+  dds::DomainParticipant* raw = factory->create_participant(static_cast<dds::DomainId_t>(ctx.domain_id()), pqos, &probe,
+                                                             dds::StatusMask::none());
+  ASSERT_NE(raw, nullptr);
+  {
+    const std::string topic = omni::test::unique_topic("locators");
+    auto pub = ctx.create_publisher<Reference>(topic);  // mw_peer listen is ready once it matched one
+    omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "listen", topic, "0", std::to_string(omni::test::test_domain_id())});
+    ASSERT_EQ(peer.read_line(10s), std::optional<std::string>("ready"));
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> lk(probe.mutex);
+        if (probe.seen || std::chrono::steady_clock::now() > deadline) break;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+  }
+  raw->set_listener(nullptr);
+  factory->delete_participant(raw);
+  std::lock_guard<std::mutex> lk(probe.mutex);
+  ASSERT_TRUE(probe.seen) << "the peer's participant was not discovered";
+  ASSERT_FALSE(probe.kinds.empty());
+  for (int32_t kind : probe.kinds) {
+    if (shm) {
+      EXPECT_EQ(kind, LOCATOR_KIND_SHM) << "a profile with the SHM transport: the peer must be reached through its "
+                                           "shared-memory locator alone (kind " << kind << " kept)";
+    } else {
+      EXPECT_EQ(kind, LOCATOR_KIND_UDPv4) << "a UDP-only profile";
+    }
+  }
 }
 
 // ContextOptions::dispatch_on_receive: a sample from another process runs its callback on
