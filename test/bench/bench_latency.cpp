@@ -142,7 +142,7 @@ fdds::DataWriterQos writer_qos(fdds::Publisher* p) {
   w.resource_limits().max_instances = 1;
   w.resource_limits().max_samples_per_instance = 1000;
   w.resource_limits().max_samples = 1000;
-  w.resource_limits().allocated_samples = 100;
+  w.resource_limits().allocated_samples = 16;
   w.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   w.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   w.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
@@ -159,7 +159,7 @@ fdds::DataReaderQos reader_qos(fdds::Subscriber* s) {
   r.resource_limits().max_instances = 1;
   r.resource_limits().max_samples_per_instance = 1000;
   r.resource_limits().max_samples = 1000;
-  r.resource_limits().allocated_samples = 100;
+  r.resource_limits().allocated_samples = 16;
   r.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   r.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   r.reliable_reader_qos().times.heartbeatResponseDelay = ms(0);
