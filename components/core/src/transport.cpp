@@ -400,7 +400,7 @@ void load_profile_file(dds::DomainParticipantFactory* factory, const std::string
 // so a port is never reopened by another process while others hold it; UDP keeps its
 // well-known port (port 0: Fast DDS calculates it, address 0: every allowed interface).
 // Transports other than UDPv4 and SHM leave Fast DDS's defaults alone.
-uint16_t fastdds_host_id() {
+uint16_t compute_fastdds_host_id() {
   // As Fast DDS 2.9's Host::id() (src/cpp/utils/Host.hpp, not installed): the MD5 digest of
   // the host's IPv4 interface addresses (16-byte locator addresses), folded to 16 bits by
   // XOR; 127.0.0.1 as two bytes when the host has none. Checked against the host id in the
@@ -414,6 +414,12 @@ uint16_t fastdds_host_id() {
   uint16_t id = 0;
   for (size_t i = 0; i < sizeof md5.digest; i += 2)
     id = static_cast<uint16_t>(id ^ ((static_cast<unsigned>(md5.digest[i]) << 8) | md5.digest[i + 1]));
+  return id;
+}
+
+// Once per process (the interface list is read through getifaddrs: ~0.3 ms here).
+uint16_t fastdds_host_id() {
+  static const uint16_t id = compute_fastdds_host_id();
   return id;
 }
 
@@ -585,6 +591,11 @@ TopicEntry& ContextCore::acquire_topic_locked(const std::string& name, dds::Type
     return it->second;
   }
   if (registered_types.count(type_name) == 0) {
+    // No TypeObject / TypeInformation in the endpoints' discovery data (as rmw_fastrtps): the
+    // generated types register none, and filling them in created Fast DDS's TypeObjectFactory
+    // with its builtin annotation types at the first endpoint, ~2 ms of every process's start.
+    type->auto_fill_type_object(false);
+    type->auto_fill_type_information(false);
     if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("omni::core: cannot register type " + type_name);
     }
