@@ -19,3 +19,11 @@ endif()
 add_executable(omni_bench_timer_floor bench_timer_floor.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(omni_bench_timer_floor PRIVATE Threads::Threads)
+
+# Raw Fast DDS discovery between processes started together (no project code on the path):
+# the floor under a graph's start-up across processes.
+if(TARGET omni_msgs_cpp)
+  add_executable(omni_bench_discovery bench_discovery.cpp)
+  target_link_libraries(omni_bench_discovery PRIVATE omni_msgs_cpp fastrtps fastcdr)
+  target_compile_definitions(omni_bench_discovery PRIVATE OMNI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
