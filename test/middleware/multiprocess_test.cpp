@@ -159,14 +159,12 @@ TEST(MultiProcess, PeersReachAParticipantThroughItsSharedMemoryLocator) {
     auto pub = ctx.create_publisher<Reference>(topic);  // mw_peer listen is ready once it matched one
     omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "listen", topic, "0", std::to_string(omni::test::test_domain_id())});
     ASSERT_EQ(peer.read_line(10s), std::optional<std::string>("ready"));
-    const auto deadline = std::chrono::steady_clock::now() + 10s;
-    for (;;) {
-      {
-        std::lock_guard<std::mutex> lk(probe.mutex);
-        if (probe.seen || std::chrono::steady_clock::now() > deadline) break;
-      }
-      std::this_thread::sleep_for(10ms);
-    }
+    omni::test::wait_until(
+        [&] {
+          std::lock_guard<std::mutex> lk(probe.mutex);
+          return probe.seen;
+        },
+        10s);
   }
   raw->set_listener(nullptr);
   factory->delete_participant(raw);
@@ -270,8 +268,7 @@ TEST(MultiProcess, DispatchOnReceiveExceptionComesOutOfSpin) {
   omni::test::ChildProcess peer({OMNI_TEST_MW_PEER, "pub", topic, "10", std::to_string(omni::test::test_domain_id())});
   let_peer_publish(peer, {sub.get()});
   EXPECT_EQ(peer.wait_exit(15s), std::optional<int>(0));
-  const auto deadline = std::chrono::steady_clock::now() + 5s;
-  while (!spin_ended && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+  omni::test::wait_until([&] { return spin_ended.load(); });
   ctx.shutdown();
   executor.join();
   EXPECT_EQ(caught, "callback failed at seq 3");
@@ -320,14 +317,10 @@ TEST(MultiProcess, PostBlockingFromAReceiveThreadCallbackRunsOnTheExecutorThread
                                  std::to_string(omni::test::test_domain_id())});
   let_peer_publish(peer, {sub.get()});
   EXPECT_EQ(peer.wait_exit(15s), std::optional<int>(0));
-  const auto deadline = std::chrono::steady_clock::now() + 5s;
-  for (;;) {
-    {
-      std::lock_guard<std::mutex> lk(m);
-      if (ran.size() >= 2 * std::min<size_t>(on_receive, 20) || std::chrono::steady_clock::now() > deadline) break;
-    }
-    std::this_thread::sleep_for(10ms);
-  }
+  omni::test::wait_until([&] {
+    std::lock_guard<std::mutex> lk(m);
+    return ran.size() >= 2 * std::min<size_t>(on_receive, 20);
+  });
   ctx.shutdown();
   executor.join();
   ASSERT_GT(on_receive, 0u) << "no callback ran on a receive thread";
@@ -385,14 +378,10 @@ TEST(MultiProcess, CallbacksKeepTheArrivalOrderAcrossTopicsWhileTheExecutorIsBus
     let_peer_publish(peer, {sub_a.get(), sub_b.get()});
     EXPECT_EQ(peer.read_line(15s), std::optional<std::string>("published " + std::to_string(2 * kCount)));
     EXPECT_EQ(peer.wait_exit(10s), std::optional<int>(0));
-    const auto deadline = std::chrono::steady_clock::now() + 5s;
-    for (;;) {
-      {
-        std::lock_guard<std::mutex> lk(m);
-        if (seen.size() >= 2u * kCount || std::chrono::steady_clock::now() > deadline) break;
-      }
-      std::this_thread::sleep_for(10ms);
-    }
+    omni::test::wait_until([&] {
+      std::lock_guard<std::mutex> lk(m);
+      return seen.size() >= 2u * kCount;
+    });
     stop = true;
     ticker.join();
     ctx.shutdown();
