@@ -54,8 +54,8 @@ def run(cmd, env=None, timeout=900, raise_on_failure=False):
 def why_failed(out):
     """The first line of a failed launch that names its cause (a Fast DDS assertion, a signal)."""
     for line in out.splitlines():
-        if "Assertion" in line or "killed by signal" in line or "exited with status" in line and "status 0" not in line \
-                and "status 143" not in line:
+        if "Assertion" in line or "killed by signal" in line or (
+                "exited with status" in line and "status 0" not in line and "status 143" not in line):
             return line.strip()
     return "no cause printed"
 
@@ -345,8 +345,9 @@ def main():
             md.append("| %s | %s |" % (r[0], " | ".join(fmt(v) for v in r[1:])))
     if "lockstep" in want:
         print("omni_bench: lockstep ...", file=sys.stderr)
-        ls = lockstep(a.build, tmp, 3 if a.quick else a.lockstep_rounds)
-        md.append("\n## The paper's 60 s scenario in lockstep (median of %d interleaved runs)" % (3 if a.quick else a.lockstep_rounds) + "\n\n| mode | whole command s | vs direct |"
+        lockstep_rounds = 3 if a.quick else a.lockstep_rounds
+        ls = lockstep(a.build, tmp, lockstep_rounds)
+        md.append("\n## The paper's 60 s scenario in lockstep (median of %d interleaved runs)" % lockstep_rounds + "\n\n| mode | whole command s | vs direct |"
                   " scenario s (first to last step) |\n|---|---:|---:|---:|")
         for name, wall, run_s in ls:
             md.append("| %s | %.3f | %.0fx | %s |" % (name, wall, wall / ls[0][1],
