@@ -2,7 +2,7 @@
 // that start together, without any of this project's code on the path: the floor under the
 // start-up of a graph across processes (README "Scaling study", four processes).
 //
-//   omni_bench_discovery [--processes 4] [--runs 8] [--profile FILE]...
+//   omni_bench_discovery [--processes 4] [--runs 8] [--profile FILE]... [--barrier]
 //
 // Each run forks N processes at once. Process i creates a participant (the profile file's
 // default participant), one RELIABLE writer on topic i and one RELIABLE reader on topic
@@ -11,10 +11,15 @@
 // run the table gives, in ms since the fork: the last participant created, the first and
 // the last endpoint matched, and "lag", the last match less the median match of that run.
 // Several --profile options run the runs of each profile in turn, and print one table.
+// --barrier: each process creates its endpoints only once it has discovered the N-1 other
+// participants and every process has (a pipe barrier through the parent), as `omni launch`
+// does (components/core/src/launch_barrier.cpp); "last participant created" is then the
+// time its endpoints were created.
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -25,6 +30,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -42,15 +48,33 @@ namespace {
 
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
+// Counts the other participants this one has discovered (--barrier).
+class PeerCounter : public fdds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    if (info.status == eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) ++peers;
+  }
+  std::atomic<int> peers{0};
+};
+
+// --barrier: once this participant has discovered the n-1 others, one byte on `ready`; then
+// wait until the parent closes `go` (when every process has written its byte).
+struct Barrier {
+  int ready = -1, go = -1;
+};
+
 // One process of the ring: writes "created writer_matched reader_matched" (ms) to `out`.
-int ring_member(int index, int n, int domain, const std::string& profile, Clock::time_point t0, int out) {
+int ring_member(int index, int n, int domain, const std::string& profile, Clock::time_point t0, int out,
+                Barrier barrier) {
   auto* f = fdds::DomainParticipantFactory::get_instance();
   f->load_profiles();
   if (f->load_XML_profiles_file(profile) != ReturnCode_t::RETCODE_OK) return 2;
   f->set_default_participant_qos(fdds::PARTICIPANT_QOS_DEFAULT);
   fdds::DomainParticipantQos pq;
   f->get_default_participant_qos(pq);
-  fdds::DomainParticipant* p = f->create_participant(domain, pq);
+  PeerCounter counter;
+  fdds::DomainParticipant* p = f->create_participant(domain, pq, barrier.ready >= 0 ? &counter : nullptr,
+                                                     fdds::StatusMask::none());
   if (p == nullptr) return 3;
   fdds::TypeSupport type(new omni_msgs::msg::ReferencePubSubType());
   type->auto_fill_type_object(false);  // as the middleware registers its types
@@ -65,6 +89,13 @@ int ring_member(int index, int n, int domain, const std::string& profile, Clock:
   wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   fdds::DataReaderQos rq = sub->get_default_datareader_qos();
   rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  if (barrier.ready >= 0) {
+    while (counter.peers.load() < n - 1 && ms_since(t0) < 1000) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    if (::write(barrier.ready, "r", 1) != 1) return 6;
+    char c;
+    while (::read(barrier.go, &c, 1) > 0) {
+    }
+  }
   fdds::DataWriter* w = pub->create_datawriter(tw, wq);
   fdds::DataReader* r = sub->create_datareader(tr, rq);
   if (w == nullptr || r == nullptr) return 4;
@@ -97,9 +128,10 @@ struct Run {
   bool ok = true;
 };
 
-Run one_run(int n, int domain, const std::string& profile) {
-  int fds[2];
+Run one_run(int n, int domain, const std::string& profile, bool use_barrier) {
+  int fds[2], ready[2] = {-1, -1}, go[2] = {-1, -1};
   if (::pipe(fds) != 0) return Run{0, 0, 0, 0, 0, false};
+  if (use_barrier && (::pipe(ready) != 0 || ::pipe(go) != 0)) return Run{0, 0, 0, 0, 0, false};
   std::fflush(nullptr);
   const auto t0 = Clock::now();
   std::vector<pid_t> kids;
@@ -107,11 +139,23 @@ Run one_run(int n, int domain, const std::string& profile) {
     const pid_t pid = ::fork();
     if (pid == 0) {
       ::close(fds[0]);
-      ::_exit(ring_member(i, n, domain, profile, t0, fds[1]));
+      if (use_barrier) {
+        ::close(ready[0]);
+        ::close(go[1]);
+      }
+      ::_exit(ring_member(i, n, domain, profile, t0, fds[1], Barrier{ready[1], go[0]}));
     }
     kids.push_back(pid);
   }
   ::close(fds[1]);
+  if (use_barrier) {
+    ::close(ready[1]);
+    ::close(go[0]);
+    char c;
+    for (int got = 0; got < n && ::read(ready[0], &c, 1) == 1;) ++got;
+    ::close(go[1]);  // every process goes on
+    ::close(ready[0]);
+  }
   Run run;
   for (pid_t k : kids) {
     int status = 0;
@@ -151,6 +195,7 @@ Run one_run(int n, int domain, const std::string& profile) {
 
 int main(int argc, char** argv) {
   int n = 4, runs = 8;
+  bool barrier = false;
   std::vector<std::string> profiles;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -158,8 +203,9 @@ int main(int argc, char** argv) {
     if (a == "--processes" && has_value) n = std::atoi(argv[++i]);
     else if (a == "--runs" && has_value) runs = std::atoi(argv[++i]);
     else if (a == "--profile" && has_value) profiles.emplace_back(argv[++i]);
+    else if (a == "--barrier") barrier = true;
     else {
-      std::fprintf(stderr, "usage: omni_bench_discovery [--processes 2..32] [--runs 1..1000] [--profile FILE]...\n");
+      std::fprintf(stderr, "usage: omni_bench_discovery [--processes 2..32] [--runs 1..1000] [--profile FILE]... [--barrier]\n");
       return 2;
     }
   }
@@ -178,7 +224,7 @@ int main(int argc, char** argv) {
     std::vector<double> lags;
     for (int k = 0; k < runs; ++k) {
       // A domain of its own per run: a run's processes never see the previous run's.
-      const Run r = one_run(n, 100 + (static_cast<int>(::getpid()) + k) % 100, profile);
+      const Run r = one_run(n, 100 + (static_cast<int>(::getpid()) + k) % 100, profile, barrier);
       if (!r.ok) ++failed;
       lags.push_back(r.lag);
       std::printf("| %s | %d | %.1f | %.1f | %.1f | %.1f | %d%s |\n", name.c_str(), k + 1, r.last_created, r.first_match,
