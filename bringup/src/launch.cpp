@@ -611,7 +611,23 @@ bool single_threaded() {
   return n == 1;
 }
 
-pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& original_mask, bool respawned = false) {
+// The start barrier of a launch (components/core/src/launch_barrier.cpp): every process
+// creates its endpoints only once it knows every other process's participant, and once
+// every other process knows it. Otherwise an endpoint announced to a peer that does not yet
+// know its sender is dropped there, and Fast DDS repairs it only ~65 ms later (README,
+// "Scaling study"). Each process writes one byte on `ready` and closes it when it knows its
+// peers (or exits); the launcher closes `go` when `ready` reads EOF.
+// Only processes that share a namespace (a robot's topics) wait for each other: the
+// robots of a fleet, one per process, start as soon as each is up.
+struct StartBarrier {
+  std::string token;
+  int ready[2] = {-1, -1};
+  int go[2] = {-1, -1};
+  std::vector<std::string> peers;  // per process: its peers' indices, comma-separated ("": none, no barrier)
+};
+
+pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& original_mask, bool respawned = false,
+            const StartBarrier* barrier = nullptr, size_t index = 0) {
   const auto cmd = process_command(p, o, respawned);
   const bool in_process = o.run_in_child && single_threaded();
   std::fflush(nullptr);  // nothing buffered is written twice, by the launcher and by its child
@@ -632,6 +648,21 @@ pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& orig
       ::close(fd);
     }
     for (const auto& [k, v] : p.env) ::setenv(k.c_str(), v.c_str(), 1);
+    ::unsetenv("OMNI_LAUNCH_BARRIER");
+    if (barrier != nullptr) {
+      ::close(barrier->ready[0]);  // the launcher's ends (a child that does not exec keeps its fds)
+      ::close(barrier->go[1]);
+      if (barrier->peers[index].empty()) {  // it waits for nobody, and nobody waits for it
+        ::close(barrier->ready[1]);
+        ::close(barrier->go[0]);
+      } else {
+        ::fcntl(barrier->ready[1], F_SETFD, 0);  // these two survive exec
+        ::fcntl(barrier->go[0], F_SETFD, 0);
+        const std::string v = barrier->token + ":" + std::to_string(index) + ":" + barrier->peers[index] + ":" +
+                              std::to_string(barrier->ready[1]) + ":" + std::to_string(barrier->go[0]);
+        ::setenv("OMNI_LAUNCH_BARRIER", v.c_str(), 1);
+      }
+    }
     if (!p.cpus.empty()) {  // every thread the process makes inherits the mask
       cpu_set_t set;
       CPU_ZERO(&set);
@@ -730,6 +761,39 @@ pid_t start_recorder(const LaunchDescription& d, const LaunchOptions& o, const s
 void wait_for_recorder(LaunchDescription& d, size_t readers) {
   for (auto& p : d.processes) p.env["OMNI_WAIT_FOR_READERS"] = "omni_record:" + std::to_string(readers);
 }
+
+// After the processes are started: waits until each has closed the ready pipe (it knows its
+// peers, or it exited), at most 10 s; then lets them all go on. Also at once when a process
+// has exited (its peers would wait for it in vain; the main loop reaps it) or SIGINT/SIGTERM
+// is pending (the main loop then stops the launch).
+void release_start_barrier(StartBarrier& b, bool verbose) {
+  ::close(b.ready[1]);
+  ::close(b.go[0]);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto deadline = t0 + std::chrono::seconds(10);
+  bool eof = false;
+  while (!eof) {
+    sigset_t pending;
+    sigpending(&pending);
+    if (sigismember(&pending, SIGINT) || sigismember(&pending, SIGTERM)) break;
+    siginfo_t ended{};
+    if (::waitid(P_ALL, 0, &ended, WEXITED | WNOHANG | WNOWAIT) == 0 && ended.si_pid != 0) break;  // not reaped
+    if (std::chrono::steady_clock::now() > deadline) {
+      std::fprintf(stderr, "omni launch: not every process knew its peers within 10 s; letting them all start\n");
+      break;
+    }
+    pollfd pfd{b.ready[0], POLLIN, 0};
+    if (::poll(&pfd, 1, 20) <= 0) continue;
+    char buf[64];
+    const ssize_t got = ::read(b.ready[0], buf, sizeof buf);
+    eof = got == 0 || (got < 0 && errno != EINTR && errno != EAGAIN);
+  }
+  ::close(b.go[1]);  // EOF in every process: go
+  ::close(b.ready[0]);
+  if (verbose)
+    std::fprintf(stderr, "omni launch: start barrier released %.1f ms after the processes were started\n",
+                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+}
 }  // namespace
 
 int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
@@ -775,17 +839,46 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
     if (o.verbose) std::fprintf(stderr, "omni launch: recording into %s (pid %d)\n", o.record.c_str(), recorder);
   }
 
+  // The start barrier, between processes that share a namespace (a respawned process does
+  // without: its peers are running, and they go on without waiting for it).
+  StartBarrier barrier;
+  bool use_barrier = false;
+  {
+    std::vector<std::set<std::string>> namespaces(d.processes.size());
+    for (size_t i = 0; i < d.processes.size(); ++i)
+      for (const auto& c : d.processes[i].options.components)
+        namespaces[i].insert(core::component_namespace(d.processes[i].options, c));
+    barrier.peers.resize(d.processes.size());
+    for (size_t i = 0; i < d.processes.size(); ++i)
+      for (size_t j = 0; j < d.processes.size(); ++j) {
+        if (i == j || std::none_of(namespaces[i].begin(), namespaces[i].end(),
+                                   [&](const std::string& ns) { return namespaces[j].count(ns) != 0; }))
+          continue;
+        barrier.peers[i] += (barrier.peers[i].empty() ? "" : ",") + std::to_string(j);
+        use_barrier = true;
+      }
+  }
+  if (use_barrier) {
+    barrier.token = std::to_string(::getpid()) + "-" +
+                    std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
+    if (::pipe2(barrier.ready, O_CLOEXEC) != 0 || ::pipe2(barrier.go, O_CLOEXEC) != 0) {
+      ::sigprocmask(SIG_SETMASK, &original, nullptr);
+      throw std::runtime_error(std::string("pipe failed: ") + std::strerror(errno));
+    }
+  }
   std::vector<Child> children;
-  for (const auto& p : d.processes) {
+  for (size_t i = 0; i < d.processes.size(); ++i) {
+    const auto& p = d.processes[i];
     Child c;
     c.process = &p;
-    c.pid = spawn(p, o, original);
+    c.pid = spawn(p, o, original, false, use_barrier ? &barrier : nullptr, i);
     c.running = true;
     if (o.verbose)
       std::fprintf(stderr, "omni launch: started '%s' (pid %d)%s\n", p.name.c_str(), c.pid,
                    p.host.empty() ? "" : (" on host " + p.host + (p.netns.empty() ? "" : " (netns " + p.netns + ")")).c_str());
     children.push_back(c);
   }
+  if (use_barrier) release_start_barrier(barrier, o.verbose);
 
   int exit_code = 0;
   bool stopping = false;

@@ -83,6 +83,7 @@ add_library(omni_middleware STATIC
   src/transport.cpp
   src/message_types.cpp
   src/raw_transport.cpp
+  src/launch_barrier.cpp
   src/ros_graph.cpp
   src/security.cpp)
 set_target_properties(omni_middleware PROPERTIES POSITION_INDEPENDENT_CODE ON)

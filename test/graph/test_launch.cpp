@@ -4,10 +4,21 @@
 #include <dirent.h>
 #include <signal.h>
 
+#include <algorithm>
+#include <chrono>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <regex>
 #include <set>
 #include <sstream>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+
+#include "omni/core/transport.hpp"
 
 #include "../support/child.hpp"
 #include "../support/run_command.hpp"
@@ -138,11 +149,85 @@ TEST(LaunchSupervision, AFailingProcessIsReportedAndStopsTheLaunch) {
   // process (a missing log directory is refused by the container before DDS starts).
   const std::string file = write("failing", "processes:\n"
       "  - name: graph\n    type: container\n    namespace: /omni\n    parameters: [" + kPaper + "]\n" +
-      kComponents + "  - name: crasher\n    type: component\n    plugin: trajectory\n    node: other\n    namespace: /elsewhere\n"
+      kComponents + "  - name: crasher\n    type: component\n    plugin: trajectory\n    node: other\n    namespace: /omni\n"
       "    parameters: [" + kPaper + "]\n    env: {OMNI_FASTDDS_PROFILE: /nonexistent/profile.xml}\n");
   const auto r = run_command(graph_env() + kOmni + " launch " + file + " --verbose");
   EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("process 'crasher'"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("exited with status"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("stopping the launch (on_exit: shutdown)"), std::string::npos) << r.output;
+  // The crasher shares the graph's namespace, so they wait for each other at start (the
+  // start barrier); it exits before it is ready, and the launcher lets the graph go at once.
+  EXPECT_NE(r.output.find("start barrier released"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("within 10 s"), std::string::npos) << r.output;
+}
+
+// The start barrier (components/core/src/launch_barrier.cpp): every process of a launch
+// creates its endpoints only once every other process of it knows its participant, so that
+// no endpoint announcement reaches a peer that would drop it (README "Scaling study"). A
+// participant watching the domain from before the launch sees the launch's four
+// participants before the first endpoint of any of them; the crasher above shows a process
+// that exits before it is ready does not hold the others.
+namespace {
+namespace fdds = eprosima::fastdds::dds;
+class DiscoveryLog : public fdds::DomainParticipantListener {
+ public:
+  using Clock = std::chrono::steady_clock;
+  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) return;
+    std::lock_guard<std::mutex> lk(mutex);
+    participants.emplace(info.info.m_guid.guidPrefix, Clock::now());
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    if (info.status == eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER) endpoint(info.info.guid().guidPrefix);
+  }
+  void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) endpoint(info.info.guid().guidPrefix);
+  }
+  void endpoint(const eprosima::fastrtps::rtps::GuidPrefix_t& p) {
+    std::lock_guard<std::mutex> lk(mutex);
+    auto it = first_endpoint.find(p);
+    if (it == first_endpoint.end()) first_endpoint.emplace(p, Clock::now());
+  }
+  std::mutex mutex;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, Clock::time_point> participants, first_endpoint;
+};
+}  // namespace
+
+TEST(LaunchStart, EveryProcessKnowsItsPeersBeforeAnyEndpointExists) {
+  const int domain = omni::test::claim_domain();  // graph_env()'s
+  {
+    omni::core::ContextOptions o;  // loads the loopback profile into the factory
+    o.domain_id = domain;
+    o.profile_file = OMNI_LOOPBACK_PROFILE;
+    omni::core::Context loader(o);
+  }
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos q;
+  factory->get_default_participant_qos(q);
+  q.name("launch_start_watcher");
+  DiscoveryLog log;
+  fdds::DomainParticipant* watcher = factory->create_participant(static_cast<fdds::DomainId_t>(domain), q, &log,
+                                                                  fdds::StatusMask::none());
+  ASSERT_NE(watcher, nullptr);
+  const std::string logs = ::testing::TempDir() + "omni_launch_start_" + std::to_string(::getpid());
+  run_command("rm -rf " + logs + " && mkdir -p " + logs);
+  const auto r = run_command(graph_env() + kOmni + " launch " + kSrc + "/bringup/paper_processes.yaml --verbose --log-dir " + logs);
+  watcher->set_listener(nullptr);
+  factory->delete_participant(watcher);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("start barrier released"), std::string::npos) << r.output;
+  std::lock_guard<std::mutex> lk(log.mutex);
+  ASSERT_EQ(log.first_endpoint.size(), 4u) << "endpoints of the four processes";
+  auto last_participant = DiscoveryLog::Clock::time_point::min();
+  auto first_endpoint = DiscoveryLog::Clock::time_point::max();
+  for (const auto& [prefix, t] : log.first_endpoint) {
+    ASSERT_EQ(log.participants.count(prefix), 1u) << "an endpoint of a participant never discovered";
+    last_participant = std::max(last_participant, log.participants.at(prefix));
+    first_endpoint = std::min(first_endpoint, t);
+  }
+  EXPECT_LE(last_participant, first_endpoint)
+      << "an endpoint appeared "
+      << std::chrono::duration<double, std::milli>(last_participant - first_endpoint).count()
+      << " ms before the launch's last participant";
 }

@@ -344,14 +344,19 @@ bool resolve_env_choice(int requested, const char* name, const char* off, const 
   throw std::invalid_argument(std::string(name) + "='" + env + "' is not '" + off + "' or '" + on + "'");
 }
 
-// The participant's listener: remote readers for writers on demand, and the
-// OMNI_WAIT_FOR_READERS gate (raw_transport.cpp), which it forwards to. Fast DDS calls it on
-// its discovery threads with its own locks held: it only records and wakes the demand thread.
+// The participant's listener: remote readers for writers on demand, and the start gates it
+// forwards to, OMNI_WAIT_FOR_READERS (raw_transport.cpp) and OMNI_LAUNCH_BARRIER
+// (launch_barrier.cpp). Fast DDS calls it on its discovery threads with its own locks held:
+// it only records and wakes the demand thread.
 class DiscoveryListener : public dds::DomainParticipantListener {
  public:
-  DiscoveryListener(ContextCore& core, dds::DomainParticipantListener* gate) : core_(core), gate_(gate) {}
+  DiscoveryListener(ContextCore& core, std::vector<dds::DomainParticipantListener*> gates)
+      : core_(core), gates_(std::move(gates)) {}
   void on_participant_discovery(dds::DomainParticipant* p, rtps::ParticipantDiscoveryInfo&& info) override {
-    if (gate_ != nullptr) gate_->on_participant_discovery(p, std::move(info));
+    for (auto* g : gates_) {
+      rtps::ParticipantDiscoveryInfo copy(info);
+      g->on_participant_discovery(p, std::move(copy));
+    }
   }
   void on_subscriber_discovery(dds::DomainParticipant* p, rtps::ReaderDiscoveryInfo&& info) override {
     if (core_.writers_on_demand &&
@@ -359,12 +364,15 @@ class DiscoveryListener : public dds::DomainParticipantListener {
          info.status == rtps::ReaderDiscoveryInfo::CHANGED_QOS_READER) &&
         info.info.guid().guidPrefix != p->guid().guidPrefix)
       core_.remote_reader_discovered(info.info.topicName().to_string());
-    if (gate_ != nullptr) gate_->on_subscriber_discovery(p, std::move(info));
+    for (auto* g : gates_) {
+      rtps::ReaderDiscoveryInfo copy(info);
+      g->on_subscriber_discovery(p, std::move(copy));
+    }
   }
 
  private:
   ContextCore& core_;
-  dds::DomainParticipantListener* const gate_;
+  const std::vector<dds::DomainParticipantListener*> gates_;
 };
 
 // Profile files are loaded once per process: the factory is a singleton and
@@ -471,6 +479,9 @@ bool unique_shm_user_port(dds::DomainParticipantQos& pqos) {
 // raw_transport.cpp
 dds::DomainParticipantListener* reader_gate_from_env();
 void await_reader_gate(dds::DomainParticipantListener* gate);
+// launch_barrier.cpp
+dds::DomainParticipantListener* launch_barrier_from_env(dds::DomainParticipantQos& pqos);
+void pass_launch_barrier(dds::DomainParticipantListener* barrier);
 
 ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.intra_process) {
   domain_id = resolve_domain_id(options.domain_id);
@@ -523,11 +534,16 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
     writers_on_demand = false;
   }
 
-  // OMNI_WAIT_FOR_READERS (raw_transport.cpp): a listener that sees discovery from the start.
+  // OMNI_WAIT_FOR_READERS (raw_transport.cpp) and OMNI_LAUNCH_BARRIER (launch_barrier.cpp):
+  // listeners that see discovery from the start.
   dds::DomainParticipantListener* reader_gate = reader_gate_from_env();
-  dds::DomainParticipantListener* listener = reader_gate;
-  if (writers_on_demand) {
-    discovery_listener = std::make_unique<DiscoveryListener>(*this, reader_gate);
+  dds::DomainParticipantListener* launch_barrier = launch_barrier_from_env(pqos);
+  std::vector<dds::DomainParticipantListener*> gates;
+  for (auto* g : {reader_gate, launch_barrier})
+    if (g != nullptr) gates.push_back(g);
+  dds::DomainParticipantListener* listener = nullptr;
+  if (writers_on_demand || !gates.empty()) {
+    discovery_listener = std::make_unique<DiscoveryListener>(*this, std::move(gates));
     listener = discovery_listener.get();
   }
   participant = factory->create_participant(static_cast<dds::DomainId_t>(domain_id), pqos, listener,
@@ -561,7 +577,10 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
     rq.data_sharing().off();
     subscriber->set_default_datareader_qos(rq);
   }
-  if (reader_gate != nullptr) await_reader_gate(reader_gate);  // before any writer exists
+  // Before any endpoint exists: the launch's other processes know this participant, and the
+  // recorder's readers are known here.
+  if (launch_barrier != nullptr) pass_launch_barrier(launch_barrier);
+  if (reader_gate != nullptr) await_reader_gate(reader_gate);
   // Last: a constructor that throws must not leave it running (readers discovered before
   // it starts are in `demanded` already).
   if (writers_on_demand) demand_thread = std::thread([this] { demand_loop(); });

@@ -300,6 +300,11 @@ class Subscription {
 // discovered the participant NAME with at least N readers, so that the writers it creates
 // afterwards are matched with them at creation. `omni launch --record` sets it to the
 // recorder ("omni_record:<readers>") in every process of the graph.
+//
+// Starting together: a Context whose environment has OMNI_LAUNCH_BARRIER (set by `omni
+// launch` in processes that share a namespace) waits in its constructor, before any
+// endpoint exists, until its launch peers know its participant and it knows theirs
+// (components/core/src/launch_barrier.cpp).
 
 struct WireType {
   std::string ros_name;   // "omni_msgs/msg/Reference"
