@@ -375,6 +375,9 @@ TEST_F(SeveralHosts, PaperScenarioOverThreeHostsSurvivesThePrimaryDiscoveryServe
     const auto t0 = Clock::now();
     auto launch = start_launch("multicast", 0.0, "");
     ASSERT_EQ(launch->wait(std::chrono::seconds(40)), 0) << launch->output();
+    // The launch's start barrier (its processes share /omni) completes across the links.
+    EXPECT_NE(launch->output().find("start barrier released"), std::string::npos) << launch->output();
+    EXPECT_EQ(launch->output().find("starting anyway"), std::string::npos) << launch->output();
     const double took = seconds_since(t0);
     expect_same_log(direct, "multicast");
     const long m = capture_->multicast_rtps() - m0;
@@ -404,6 +407,9 @@ TEST_F(SeveralHosts, PaperScenarioOverThreeHostsSurvivesThePrimaryDiscoveryServe
     EXPECT_EQ(capture_->multicast_rtps() - m0, 0) << "RTPS multicast was sent with ROS_DISCOVERY_SERVER set";
     launch->signal(SIGTERM);
     EXPECT_NE(launch->wait(std::chrono::seconds(15)), -1) << "the launch did not stop on SIGTERM";
+    // Discovery-server clients do not wait for peers at the start barrier (they could not
+    // know them before their endpoints exist).
+    EXPECT_EQ(launch->output().find("starting anyway"), std::string::npos) << launch->output();
   }
 
   // 2. Both servers; the primary is SIGKILLed once the controller's log is partly written.
@@ -434,6 +440,7 @@ TEST_F(SeveralHosts, PaperScenarioOverThreeHostsSurvivesThePrimaryDiscoveryServe
     const int code = launch->wait(std::chrono::seconds(40));
     const double total = seconds_since(t0), after_kill = seconds_since(t_kill);
     ASSERT_EQ(code, 0) << launch->output();
+    EXPECT_EQ(launch->output().find("starting anyway"), std::string::npos) << launch->output();
     expect_same_log(direct, "redundant");
     const auto after = net_.all_counters();
     std::printf("primary server killed %.2f s into the run, the log %ld of %zu bytes written; the run completed "
@@ -469,6 +476,7 @@ TEST_F(SeveralHosts, PaperScenarioOverThreeHostsSurvivesThePrimaryDiscoveryServe
     auto launch = start_launch("second_only", 0.0);
     const int code = launch->wait(std::chrono::seconds(40));
     ASSERT_EQ(code, 0) << launch->output();
+    EXPECT_EQ(launch->output().find("starting anyway"), std::string::npos) << launch->output();
     std::printf("second server only: the run took %.2f s; %ld UDP datagrams into the bridge\n", seconds_since(t0),
                 capture_->udp() - u0);
     expect_same_log(direct, "second_only");

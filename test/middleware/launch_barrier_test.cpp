@@ -189,3 +189,29 @@ TEST(LaunchBarrier, TheLaunchersEarlyReleaseEndsTheWaitForPeers) {
   EXPECT_LT(after, 2.0) << "it waited " << after << " s after the release (its own bound is 3 s from its start)";
   ::close(ready[0]);
 }
+
+// A discovery-server client is told of other clients only once they share a topic: before
+// its endpoints exist it could not know its peers, so it says ready at once (no server runs
+// at the address: the client only pings it, on loopback).
+TEST(LaunchBarrier, ADiscoveryServerClientIsReadyAtOnce) {
+  const int domain = omni::test::test_domain_id();
+  int ready[2], go[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  ASSERT_EQ(::pipe(go), 0);
+  const std::string env = "ds" + std::to_string(::getpid()) + ":0:1,2:" + std::to_string(ready[1]) + ":" + std::to_string(go[0]);
+  ASSERT_EQ(::setenv("OMNI_LAUNCH_BARRIER", env.c_str(), 1), 0);
+  const std::string server = "127.0.0.1:" + std::to_string(21000 + domain);
+  ASSERT_EQ(::setenv("ROS_DISCOVERY_SERVER", server.c_str(), 1), 0);
+  std::atomic<bool> constructed{false};
+  std::thread member([&] {
+    Context ctx(omni::test::test_options("barrier_ds_client", domain));
+    constructed = true;
+  });
+  EXPECT_EQ(read_within(ready[0], 2s), 1) << "a client must not wait for peers it cannot know yet";
+  EXPECT_FALSE(omni::test::wait_until([&] { return constructed.load(); }, 200ms)) << "it still waits for the launcher";
+  ::close(go[1]);
+  EXPECT_TRUE(omni::test::wait_until([&] { return constructed.load(); }, 10s));
+  member.join();
+  ::unsetenv("ROS_DISCOVERY_SERVER");
+  ::close(ready[0]);
+}

@@ -20,7 +20,8 @@
 // the launcher closes GO_FD's other end: the launcher does so once every process has
 // closed READY_FD (written its byte, or exited), or at once when one of them has exited
 // (its peers would wait for it in vain). Only then does the Context return and its
-// components create their endpoints. Each wait is bounded (a warning, then on).
+// components create their endpoints. Each wait is bounded (a warning, then on). With a
+// discovery server there is no peer wait (see launch_barrier_from_env).
 #include <fcntl.h>
 #include <poll.h>
 #include <unistd.h>
@@ -56,8 +57,10 @@ constexpr int kGoTimeoutMs = 15000;
 
 class LaunchBarrier : public dds::DomainParticipantListener {
  public:
-  LaunchBarrier(std::string token, long index, std::set<long> wanted, int ready_fd, int go_fd)
-      : token_(std::move(token)), index_(index), wanted_(std::move(wanted)), ready_fd_(ready_fd), go_fd_(go_fd) {}
+  // `wait_for_peers` false: ready at once (a discovery-server client, below).
+  LaunchBarrier(std::string token, long index, std::set<long> wanted, int ready_fd, int go_fd, bool wait_for_peers)
+      : token_(std::move(token)), index_(index), wanted_(std::move(wanted)), ready_fd_(ready_fd), go_fd_(go_fd),
+        wait_for_peers_(wait_for_peers) {}
 
   void on_participant_discovery(dds::DomainParticipant*, rtps::ParticipantDiscoveryInfo&& info) override {
     if (info.status != rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) return;
@@ -86,7 +89,7 @@ class LaunchBarrier : public dds::DomainParticipantListener {
     {
       std::unique_lock<std::mutex> lk(mutex_);
       const auto deadline = t0 + kPeerTimeout;
-      while (!(all = peers_.size() == wanted_.size()) && std::chrono::steady_clock::now() < deadline) {
+      while (wait_for_peers_ && !(all = peers_.size() == wanted_.size()) && std::chrono::steady_clock::now() < deadline) {
         // The peers wake it at once; the launcher's early release is looked at every 2 ms.
         cv_.wait_for(lk, std::chrono::milliseconds(2));
         pollfd pfd{go_fd_, POLLIN, 0};
@@ -97,7 +100,7 @@ class LaunchBarrier : public dds::DomainParticipantListener {
       }
       seen = peers_.size();
     }
-    if (!all && !released)
+    if (wait_for_peers_ && !all && !released)
       std::fprintf(stderr, "omni: launch process %ld knows %zu of its %zu peers after %lld s (%s); starting anyway\n",
                    index_, seen, wanted_.size(), static_cast<long long>(kPeerTimeout.count()), kEnv);
     const char byte = 'r';
@@ -130,6 +133,7 @@ class LaunchBarrier : public dds::DomainParticipantListener {
   const long index_;
   const std::set<long> wanted_;  // the indices of its peers
   const int ready_fd_, go_fd_;
+  const bool wait_for_peers_;
   std::mutex mutex_;
   std::condition_variable cv_;
   std::set<long> peers_;
@@ -175,8 +179,17 @@ dds::DomainParticipantListener* launch_barrier_from_env(dds::DomainParticipantQo
   if (!ok) throw std::invalid_argument(std::string(kEnv) + "='" + v + shape);
   if (!open_fd(ready) || !open_fd(go))
     throw std::invalid_argument(std::string(kEnv) + "='" + v + "': READY_FD or GO_FD is not an open file descriptor");
+  // A discovery-server client (ROS_DISCOVERY_SERVER turns Fast DDS's SIMPLE discovery into
+  // CLIENT at creation, or a profile's protocol) is told of another client only once they
+  // share a topic (Fast DDS's discovery server v2): with the servers up, no process of the
+  // three-host test (test/hosts) knew any peer before its endpoints existed, and each waited
+  // out its 3 s. It says ready at once and only waits for the launcher.
+  const char* server = std::getenv("ROS_DISCOVERY_SERVER");
+  const bool simple = pqos.wire_protocol().builtin.discovery_config.discoveryProtocol ==
+                          rtps::DiscoveryProtocol_t::SIMPLE &&
+                      (server == nullptr || *server == '\0');
   barriers.push_back(std::make_unique<LaunchBarrier>(parts[0], index, std::move(peers), static_cast<int>(ready),
-                                                     static_cast<int>(go)));
+                                                     static_cast<int>(go), simple));
   pqos.properties().properties().emplace_back(kProperty, barriers.back()->property_value(), true);  // propagated
   return barriers.back().get();
 }
