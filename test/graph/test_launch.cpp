@@ -218,12 +218,16 @@ TEST(LaunchStart, EveryProcessKnowsItsPeersBeforeAnyEndpointExists) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("start barrier released"), std::string::npos) << r.output;
   std::lock_guard<std::mutex> lk(log.mutex);
-  ASSERT_EQ(log.first_endpoint.size(), 4u) << "endpoints of the four processes";
+  // The watcher is not in the barrier: it may itself miss a process's endpoints for a while
+  // (the race the barrier removes inside the launch), so it needs all four participants and
+  // the endpoints of at least one process.
+  ASSERT_EQ(log.participants.size(), 4u) << "the four processes' participants";
+  ASSERT_GE(log.first_endpoint.size(), 1u) << "no endpoint of the launch seen";
   auto last_participant = DiscoveryLog::Clock::time_point::min();
   auto first_endpoint = DiscoveryLog::Clock::time_point::max();
+  for (const auto& [prefix, t] : log.participants) last_participant = std::max(last_participant, t);
   for (const auto& [prefix, t] : log.first_endpoint) {
-    ASSERT_EQ(log.participants.count(prefix), 1u) << "an endpoint of a participant never discovered";
-    last_participant = std::max(last_participant, log.participants.at(prefix));
+    EXPECT_EQ(log.participants.count(prefix), 1u) << "an endpoint of a participant never discovered";
     first_endpoint = std::min(first_endpoint, t);
   }
   EXPECT_LE(last_participant, first_endpoint)
