@@ -138,6 +138,35 @@ bool first_zero_after(const std::string& log, double since, Line* out, std::chro
   return false;
 }
 
+// The zero that starts a latch (estop, bumper, move timeout): the first zero command at or
+// after `since` that no non-zero command follows, once it has stood for 100 ms. Under load
+// the bridge's own watchdog may send a zero first (a move or control period came late: "no
+// fresh wheel command for 0.3 s"), and the next command moves the robot again before the
+// latch: that zero is not the latch's (seen once in a full suite, 21:40: the bridge process
+// got no CPU for ~0.4 s, and the estop came in with the late move step). The callers then
+// check that every later command is zero.
+bool latched_zero_after(const std::string& log, double since, Line* out, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    bool have = false;
+    Line candidate;
+    for (const auto& l : read_log(log)) {
+      if (l.kind != "cmd" || l.mono < since) continue;
+      if (!l.zero()) have = false;
+      else if (!have) {
+        candidate = l;
+        have = true;
+      }
+    }
+    if (have && mono_now() - candidate.mono >= 0.1) {
+      *out = candidate;
+      return true;
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+  return false;
+}
+
 // The test's own view of the graph over DDS: the controller's and the bridge's status, and
 // the estop / reset_fault / lifecycle topics.
 struct Observer {
@@ -396,9 +425,12 @@ TEST(HardwareGraph, EstopLatchesUntilResetAndSigtermStops) {
   ASSERT_TRUE(wait_until_moving(emu.log, 20s)) << g.bridge->output();
   const double t_estop = publish_trigger(domain, "estop");
   ASSERT_GT(t_estop, 0.0);
-  Line zero;
-  ASSERT_TRUE(first_zero_after(emu.log, t_estop, &zero, 3s)) << g.bridge->output();
-  EXPECT_LT(zero.mono - t_estop, 0.3);
+  // Stopped within 0.3 s (by the latch, or by the bridge's watchdog first when a starved
+  // process sent no command in time), and from the latch's zero on, nothing but zeros.
+  Line stopped, zero;
+  ASSERT_TRUE(first_zero_after(emu.log, t_estop, &stopped, 3s)) << g.bridge->output();
+  EXPECT_LT(stopped.mono - t_estop, 0.3);
+  ASSERT_TRUE(latched_zero_after(emu.log, t_estop, &zero, 3s)) << g.bridge->output();
   EXPECT_TRUE(g.bridge->wait_for_output("fault estop", 2s)) << g.bridge->output();
   std::this_thread::sleep_for(800ms);  // the controller keeps commanding: the latch holds
   const double t_check = mono_now();
@@ -485,9 +517,12 @@ TEST(HardwareGraph, MoveToStartPausesOnEstopAndStartsTheClockOnlyWhenThere) {
   ASSERT_TRUE(wait_until_moving(emu.log, 10s)) << g.bridge->output();
   // An estop during the move: zero at once, latched; no step 0 meanwhile.
   const double t_estop = obs.trigger(*obs.estop);
-  Line zero;
-  ASSERT_TRUE(first_zero_after(emu.log, t_estop, &zero, 3s)) << g.bridge->output();
-  EXPECT_LT(zero.mono - t_estop, 0.3);
+  // Stopped within 0.3 s (by the latch, or first by the watchdog: see latched_zero_after),
+  // and from the latch's zero on, nothing but zeros.
+  Line stopped, zero;
+  ASSERT_TRUE(first_zero_after(emu.log, t_estop, &stopped, 3s)) << g.bridge->output();
+  EXPECT_LT(stopped.mono - t_estop, 0.3);
+  ASSERT_TRUE(latched_zero_after(emu.log, t_estop, &zero, 3s)) << g.bridge->output();
   std::this_thread::sleep_for(500ms);
   for (const auto& l : read_log(emu.log))
     if (l.kind == "cmd" && l.mono > zero.mono) {
@@ -552,7 +587,7 @@ TEST(HardwareGraph, BumperEstopAndHttp500ReachControllerStatusLatchedUntilReset)
   ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus& x) { return x.hardware_fault() == 1; },
                               3s)) << g.bridge->output();
   Line zero;
-  ASSERT_TRUE(first_zero_after(emu.log, t_bumper, &zero, 3s));
+  ASSERT_TRUE(latched_zero_after(emu.log, t_bumper, &zero, 3s));
   std::this_thread::sleep_for(600ms);  // released after 0.1 s wall: the latch holds
   from = obs.status_count();
   ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus&) { return true; }, 2s, &s));
@@ -626,12 +661,16 @@ TEST(HardwareGraph, MoveToStartNotThereInTimeStopsAndLatches) {
   ASSERT_TRUE(g.bridge->wait_for_output("move_to_start: not within tolerance after 1 s", 20s)) << g.bridge->output();
   const double t_fault = mono_now();
   Line zero;
-  ASSERT_TRUE(first_zero_after(emu.log, t_fault - 0.05, &zero, 3s)) << g.bridge->output();
+  ASSERT_TRUE(latched_zero_after(emu.log, t_fault - 0.05, &zero, 3s)) << g.bridge->output();
   std::this_thread::sleep_for(500ms);
   for (const auto& l : read_log(emu.log))
     if (l.kind == "cmd" && l.mono > zero.mono) {
       EXPECT_TRUE(l.zero()) << "moved after the timeout at " << l.t;
     }
+  // The bridge publishes its status every period. This observer's reader may match the
+  // bridge's writer only after the fault (nothing waited for it: it saw no status at all
+  // once in three -j2 runs of these tests, 21:55); its first status then carries the latch.
+  for (int i = 0; i < 500 && obs.last_hardware().fault() != 5; ++i) std::this_thread::sleep_for(10ms);
   const auto h = obs.last_hardware();
   EXPECT_EQ(h.fault(), 5);
   EXPECT_EQ(h.phase(), 1);
