@@ -581,6 +581,13 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
   // recorder's readers are known here.
   if (launch_barrier != nullptr) pass_launch_barrier(launch_barrier);
   if (reader_gate != nullptr) await_reader_gate(reader_gate);
+  // The gates are passed: without writers on demand nothing needs the participant's
+  // listener any more, and it goes, as in a Context without gates. Left on, it slowed this
+  // participant's matching of a peer that joins later: the plant of a launch took a
+  // respawned controller's commands only from step 69 instead of 62, in each of the 4
+  // fast restarts of Supervision.KilledControllerIsStoppedRespawned... (Fast DDS 2.9.1; the
+  // cause inside it not found). The listeners themselves live on (a callback may be running).
+  if (!writers_on_demand && listener != nullptr) participant->set_listener(nullptr, dds::StatusMask::none());
   // Last: a constructor that throws must not leave it running (readers discovered before
   // it starts are in `demanded` already).
   if (writers_on_demand) demand_thread = std::thread([this] { demand_loop(); });
