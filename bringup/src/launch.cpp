@@ -611,6 +611,13 @@ bool single_threaded() {
   return n == 1;
 }
 
+// The namespaces of a process's components (its robots' topics).
+std::set<std::string> namespaces_of(const LaunchProcess& p) {
+  std::set<std::string> out;
+  for (const auto& c : p.options.components) out.insert(core::component_namespace(p.options, c));
+  return out;
+}
+
 // The start barrier of a launch (components/core/src/launch_barrier.cpp): every process
 // creates its endpoints only once it knows every other process's participant, and once
 // every other process knows it. Otherwise an endpoint announced to a peer that does not yet
@@ -711,8 +718,7 @@ pid_t start_recorder(const LaunchDescription& d, const LaunchOptions& o, const s
                      size_t& readers) {
   std::vector<std::string> cmd = {o.self_exe, "record", o.record, "--quiet"};
   std::set<std::string> namespaces;
-  for (const auto& p : d.processes)
-    for (const auto& c : p.options.components) namespaces.insert(core::component_namespace(p.options, c));
+  for (const auto& p : d.processes) namespaces.merge(namespaces_of(p));
   for (const auto& ns : namespaces) { cmd.push_back("--ns"); cmd.push_back(ns); }
   if (!o.profile_file.empty()) { cmd.push_back("--profile"); cmd.push_back(o.profile_file); }
   int fds[2];
@@ -844,10 +850,8 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
   StartBarrier barrier;
   bool use_barrier = false;
   {
-    std::vector<std::set<std::string>> namespaces(d.processes.size());
-    for (size_t i = 0; i < d.processes.size(); ++i)
-      for (const auto& c : d.processes[i].options.components)
-        namespaces[i].insert(core::component_namespace(d.processes[i].options, c));
+    std::vector<std::set<std::string>> namespaces;
+    for (const auto& p : d.processes) namespaces.push_back(namespaces_of(p));
     barrier.peers.resize(d.processes.size());
     for (size_t i = 0; i < d.processes.size(); ++i)
       for (size_t j = 0; j < d.processes.size(); ++j) {

@@ -26,13 +26,12 @@
 #include <poll.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -55,6 +54,13 @@ constexpr const char* kProperty = "omni.launch";
 constexpr auto kPeerTimeout = std::chrono::seconds(3);
 constexpr int kGoTimeoutMs = 15000;
 
+// A process index or file descriptor of OMNI_LAUNCH_BARRIER: decimal, 0-99999.
+bool parse_number(const std::string& t, long& out) {
+  char* end = nullptr;
+  out = std::strtol(t.c_str(), &end, 10);
+  return !t.empty() && *end == '\0' && out >= 0 && out <= 99999;
+}
+
 class LaunchBarrier : public dds::DomainParticipantListener {
  public:
   // `wait_for_peers` false: ready at once (a discovery-server client, below).
@@ -69,9 +75,8 @@ class LaunchBarrier : public dds::DomainParticipantListener {
       const std::string v = it->second();
       const auto colon = v.rfind(':');
       if (colon == std::string::npos || v.compare(0, colon, token_) != 0) return;  // another launch's
-      char* end = nullptr;
-      const long peer = std::strtol(v.c_str() + colon + 1, &end, 10);
-      if (end == v.c_str() + colon + 1 || *end != '\0' || wanted_.count(peer) == 0) return;
+      long peer = -1;
+      if (!parse_number(v.substr(colon + 1), peer) || wanted_.count(peer) == 0) return;
       std::lock_guard<std::mutex> lk(mutex_);
       peers_.insert(peer);
       cv_.notify_all();
@@ -161,21 +166,16 @@ dds::DomainParticipantListener* launch_barrier_from_env(dds::DomainParticipantQo
   }
   const std::string shape = "' is not TOKEN:INDEX:PEERS:READY_FD:GO_FD (PEERS: the other processes' indices, "
                             "comma-separated, 0-99999, not INDEX)";
-  auto number = [](const std::string& t, long& out) {
-    char* end = nullptr;
-    out = std::strtol(t.c_str(), &end, 10);
-    return !t.empty() && *end == '\0' && out >= 0 && out <= 99999;
-  };
   long index = -1, ready = -1, go = -1;
   std::set<long> peers;
-  bool ok = parts.size() == 5 && !parts[0].empty() && number(parts[1], index) && !parts[2].empty();
+  bool ok = parts.size() == 5 && !parts[0].empty() && parse_number(parts[1], index) && !parts[2].empty();
   for (size_t pos = 0; ok && pos <= parts[2].size();) {
     const size_t c = std::min(parts[2].find(',', pos), parts[2].size());
     long peer = -1;
-    ok = number(parts[2].substr(pos, c - pos), peer) && peer != index && peers.insert(peer).second;
+    ok = parse_number(parts[2].substr(pos, c - pos), peer) && peer != index && peers.insert(peer).second;
     pos = c + 1;
   }
-  ok = ok && number(parts[3], ready) && number(parts[4], go);
+  ok = ok && parse_number(parts[3], ready) && parse_number(parts[4], go);
   if (!ok) throw std::invalid_argument(std::string(kEnv) + "='" + v + shape);
   if (!open_fd(ready) || !open_fd(go))
     throw std::invalid_argument(std::string(kEnv) + "='" + v + "': READY_FD or GO_FD is not an open file descriptor");
