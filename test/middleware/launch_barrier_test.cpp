@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -80,18 +81,62 @@ int read_within(int fd, std::chrono::milliseconds timeout) {
   char buf[16];
   return static_cast<int>(::read(fd, buf, sizeof buf));
 }
+
+// A process of a launch as `omni launch` starts it: OMNI_LAUNCH_BARRIER makes it index 0 of
+// launch `token`, with peers 1 and 2 and this test's pipes, and its Context (participant
+// `name`) is built on a thread of its own. The Context closes its ends of the pipes (the
+// write end of `ready`, the read end of `go`); the test holds the others.
+class BarrierMember {
+ public:
+  BarrierMember(const std::string& token, const std::string& name, int domain) {
+    if (::pipe(ready_) != 0 || ::pipe(go_) != 0) throw std::runtime_error("pipe failed");
+    const std::string env = token + ":0:1,2:" + std::to_string(ready_[1]) + ":" + std::to_string(go_[0]);
+    ::setenv("OMNI_LAUNCH_BARRIER", env.c_str(), 1);
+    thread_ = std::thread([this, name, domain] {
+      try {
+        Context ctx(omni::test::test_options(name, domain));
+        constructed_ = true;
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lk(mutex_);
+        error_ = e.what();
+      }
+    });
+  }
+  ~BarrierMember() {
+    if (go_[1] >= 0) release();
+    if (thread_.joinable()) thread_.join();
+    ::close(ready_[0]);
+  }
+  // Bytes on the ready pipe within `timeout` (read_within).
+  int ready_within(std::chrono::milliseconds timeout) { return read_within(ready_[0], timeout); }
+  // The launcher lets it go (closes the write end of `go`).
+  void release() {
+    ::close(go_[1]);
+    go_[1] = -1;
+  }
+  bool constructed_within(std::chrono::milliseconds timeout) {
+    return omni::test::wait_until([&] { return constructed_.load(); }, timeout);
+  }
+  // Joins the thread; what its Context threw ("" for nothing).
+  std::string join() {
+    thread_.join();
+    std::lock_guard<std::mutex> lk(mutex_);
+    return error_;
+  }
+
+ private:
+  int ready_[2] = {-1, -1}, go_[2] = {-1, -1};
+  std::atomic<bool> constructed_{false};
+  std::mutex mutex_;
+  std::string error_;
+  std::thread thread_;
+};
 }  // namespace
 
 TEST(LaunchBarrier, AContextWaitsForItsLaunchPeersThenForTheLauncher) {
   const int domain = omni::test::test_domain_id();
-  auto options = omni::test::test_options("barrier_member", domain);
   { Context loader(omni::test::test_options("barrier_loader", domain)); }  // loads the profile into the factory
-  int ready[2], go[2];
-  ASSERT_EQ(::pipe(ready), 0);
-  ASSERT_EQ(::pipe(go), 0);
   const std::string token = "t" + std::to_string(::getpid());
-  const std::string env = token + ":0:1,2:" + std::to_string(ready[1]) + ":" + std::to_string(go[0]);
-  ASSERT_EQ(::setenv("OMNI_LAUNCH_BARRIER", env.c_str(), 1), 0);
 
   // Participants that are not its launch peers: no property, another launch's, itself.
   FakePeer plain(domain, "barrier_plain", "", "barrier_member");
@@ -100,36 +145,25 @@ TEST(LaunchBarrier, AContextWaitsForItsLaunchPeersThenForTheLauncher) {
   FakePeer other_robot(domain, "barrier_other_robot", token + ":3", "barrier_member");  // of its launch, not its peer
   ASSERT_TRUE(plain.ok() && stranger.ok() && twin.ok() && other_robot.ok());
 
-  std::atomic<bool> constructed{false};
-  std::string error;
-  std::thread member([&] {
-    try {
-      Context ctx(options);
-      constructed = true;
-    } catch (const std::exception& e) {
-      error = e.what();
-    }
-  });
+  BarrierMember member(token, "barrier_member", domain);
   EXPECT_TRUE(omni::test::wait_until([&] { return stranger.seen(); }, 10s)) << "the member's participant never appeared";
   EXPECT_EQ(stranger.property_seen(), token + ":0") << "its discovery data must name its launch and index";
   EXPECT_EQ(std::getenv("OMNI_LAUNCH_BARRIER"), nullptr) << "only the process's first Context takes part";
   // It knows four participants, none a peer: not ready.
-  EXPECT_EQ(read_within(ready[0], 500ms), -1) << "ready without any launch peer";
+  EXPECT_EQ(member.ready_within(500ms), -1) << "ready without any launch peer";
   {
     FakePeer peer1(domain, "barrier_peer1", token + ":1", "barrier_member");
     ASSERT_TRUE(peer1.ok());
-    EXPECT_EQ(read_within(ready[0], 500ms), -1) << "ready with one of its two launch peers";
+    EXPECT_EQ(member.ready_within(500ms), -1) << "ready with one of its two launch peers";
     FakePeer peer2(domain, "barrier_peer2", token + ":2", "barrier_member");
     ASSERT_TRUE(peer2.ok());
-    EXPECT_EQ(read_within(ready[0], 10s), 1) << "one byte once it knows both peers";
-    EXPECT_EQ(read_within(ready[0], 5s), 0) << "and its end of the ready pipe closed";
+    EXPECT_EQ(member.ready_within(10s), 1) << "one byte once it knows both peers";
+    EXPECT_EQ(member.ready_within(5s), 0) << "and its end of the ready pipe closed";
   }
-  ::close(ready[0]);  // (the member closed ready[1], the only write end: hence the EOF)
-  EXPECT_FALSE(omni::test::wait_until([&] { return constructed.load(); }, 300ms)) << "it must wait for the launcher";
-  ::close(go[1]);  // the launcher lets every process go
-  EXPECT_TRUE(omni::test::wait_until([&] { return constructed.load(); }, 10s));
-  member.join();
-  EXPECT_EQ(error, "");  // (and it closed go[0])
+  EXPECT_FALSE(member.constructed_within(300ms)) << "it must wait for the launcher";
+  member.release();  // the launcher lets every process go
+  EXPECT_TRUE(member.constructed_within(10s));
+  EXPECT_EQ(member.join(), "");
 }
 
 TEST(LaunchBarrier, ABadValueIsRefusedNamingTheVariable) {
@@ -168,26 +202,15 @@ TEST(LaunchBarrier, ABadValueIsRefusedNamingTheVariable) {
 // The launcher lets every process go early when one of them has exited: a process still
 // waiting for that peer stops waiting at once, instead of after its 3 s bound.
 TEST(LaunchBarrier, TheLaunchersEarlyReleaseEndsTheWaitForPeers) {
-  const int domain = omni::test::test_domain_id();
-  int ready[2], go[2];
-  ASSERT_EQ(::pipe(ready), 0);
-  ASSERT_EQ(::pipe(go), 0);
-  const std::string env = "early" + std::to_string(::getpid()) + ":0:1,2:" + std::to_string(ready[1]) + ":" + std::to_string(go[0]);
-  ASSERT_EQ(::setenv("OMNI_LAUNCH_BARRIER", env.c_str(), 1), 0);
-  std::atomic<bool> constructed{false};
-  std::thread member([&] {
-    Context ctx(omni::test::test_options("barrier_early", domain));
-    constructed = true;
-  });
-  EXPECT_FALSE(omni::test::wait_until([&] { return constructed.load(); }, 300ms)) << "no peer known, not released";
+  BarrierMember member("early" + std::to_string(::getpid()), "barrier_early", omni::test::test_domain_id());
+  EXPECT_FALSE(member.constructed_within(300ms)) << "no peer known, not released";
   const auto released = std::chrono::steady_clock::now();
-  ::close(go[1]);
-  EXPECT_EQ(read_within(ready[0], 2s), 1) << "it still says ready";
-  EXPECT_TRUE(omni::test::wait_until([&] { return constructed.load(); }, 2s));
-  member.join();
+  member.release();
+  EXPECT_EQ(member.ready_within(2s), 1) << "it still says ready";
+  EXPECT_TRUE(member.constructed_within(2s));
+  EXPECT_EQ(member.join(), "");
   const double after = std::chrono::duration<double>(std::chrono::steady_clock::now() - released).count();
   EXPECT_LT(after, 2.0) << "it waited " << after << " s after the release (its own bound is 3 s from its start)";
-  ::close(ready[0]);
 }
 
 // A discovery-server client is told of other clients only once they share a topic: before
@@ -195,23 +218,15 @@ TEST(LaunchBarrier, TheLaunchersEarlyReleaseEndsTheWaitForPeers) {
 // at the address: the client only pings it, on loopback).
 TEST(LaunchBarrier, ADiscoveryServerClientIsReadyAtOnce) {
   const int domain = omni::test::test_domain_id();
-  int ready[2], go[2];
-  ASSERT_EQ(::pipe(ready), 0);
-  ASSERT_EQ(::pipe(go), 0);
-  const std::string env = "ds" + std::to_string(::getpid()) + ":0:1,2:" + std::to_string(ready[1]) + ":" + std::to_string(go[0]);
-  ASSERT_EQ(::setenv("OMNI_LAUNCH_BARRIER", env.c_str(), 1), 0);
   const std::string server = "127.0.0.1:" + std::to_string(21000 + domain);
   ASSERT_EQ(::setenv("ROS_DISCOVERY_SERVER", server.c_str(), 1), 0);
-  std::atomic<bool> constructed{false};
-  std::thread member([&] {
-    Context ctx(omni::test::test_options("barrier_ds_client", domain));
-    constructed = true;
-  });
-  EXPECT_EQ(read_within(ready[0], 2s), 1) << "a client must not wait for peers it cannot know yet";
-  EXPECT_FALSE(omni::test::wait_until([&] { return constructed.load(); }, 200ms)) << "it still waits for the launcher";
-  ::close(go[1]);
-  EXPECT_TRUE(omni::test::wait_until([&] { return constructed.load(); }, 10s));
-  member.join();
+  {
+    BarrierMember member("ds" + std::to_string(::getpid()), "barrier_ds_client", domain);
+    EXPECT_EQ(member.ready_within(2s), 1) << "a client must not wait for peers it cannot know yet";
+    EXPECT_FALSE(member.constructed_within(200ms)) << "it still waits for the launcher";
+    member.release();
+    EXPECT_TRUE(member.constructed_within(10s));
+    EXPECT_EQ(member.join(), "");
+  }
   ::unsetenv("ROS_DISCOVERY_SERVER");
-  ::close(ready[0]);
 }
