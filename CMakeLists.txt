@@ -15,13 +15,16 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(OMNI_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(OMNI_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
 option(OMNI_WITH_DDS "Build the Fast DDS middleware, components and graph tools" ON)
+option(OMNI_WITH_PYTHON "Build the native module omni_native and test the Python tools" ON)
+option(OMNI_WITH_INTEROP "Test against a second DDS vendor (Cyclone DDS)" ON)
+option(OMNI_WITH_ROSIDL "Test idl/omni_msgs with ROS 2's rosidl" ON)
+option(OMNI_WITH_NODE "Test recordings and IDL with Foxglove's npm packages (Node.js)" ON)
 
 # Debian's /usr/bin/python3 carries numpy and matplotlib; the python3 on PATH may not.
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python with numpy/matplotlib")
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(yaml-cpp REQUIRED)
-find_package(Threads REQUIRED)
+# Every outside dependency, each naming its Debian package when missing.
+include(cmake/OmniDependencies.cmake)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # No fused multiply-add contraction anywhere: GCC contracts a*b+c by default even in C++17
@@ -73,6 +76,11 @@ endif()
 
 # --- Layer 3/4: components, container, launcher, the omni CLI ---
 add_subdirectory(bringup)
+
+# --- Layer 7: the Python tools' native backend (pybind11 over the middleware) ---
+if(OMNI_WITH_DDS AND OMNI_WITH_PYTHON)
+  add_subdirectory(tools/native)
+endif()
 
 if(OMNI_BUILD_TESTS)
   enable_testing()

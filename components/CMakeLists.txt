@@ -18,5 +18,4 @@ target_link_libraries(omni_components PUBLIC omni_bridges)
 add_dependencies(omni_components omni_robotino_http)
 # ROS 2 interop (components/ros): standard ROS 2 messages (odom, /tf, path).
 target_sources(omni_components PRIVATE ros/src/ros_adapter_component.cpp)
-# Python tools' native backend (tools/native): pybind11 over the middleware.
-add_subdirectory(${PROJECT_SOURCE_DIR}/tools/native ${CMAKE_BINARY_DIR}/tools/native)
+

@@ -6,12 +6,9 @@
 #                                  rt/ name by RELIABLE KEEP_ALL, RELIABLE
 #                                  depth-10 (rclpy default) and BEST_EFFORT
 #                                  (ros2 topic echo) readers; values == log
-find_package(CycloneDDS CONFIG)
-find_program(OMNI_CYCLONE_IDLC idlc)
-if(NOT CycloneDDS_FOUND OR NOT OMNI_CYCLONE_IDLC)
-  # Not skipped silently: the test exists and says what is missing.
-  add_test(NAME interop.cyclone_control_path
-    COMMAND sh -c "echo 'ERROR: Cyclone DDS not found: apt-get install cyclonedds-dev cyclonedds-tools'; exit 1")
+# Cyclone DDS is found (or configure stops) in cmake/OmniDependencies.cmake; these tests are
+# left out only with -DOMNI_WITH_INTEROP=OFF.
+if(NOT OMNI_WITH_INTEROP)
   return()
 endif()
 
@@ -179,16 +176,3 @@ add_test(NAME interop.ros_adapter
           -- $<TARGET_FILE:cyclone_ros_adapter> /omni @LOG@ @READY@)
 set_tests_properties(interop.ros_adapter PROPERTIES TIMEOUT 120
   ENVIRONMENT "ROS_DOMAIN_ID=76;CYCLONEDDS_URI=${OMNI_CYCLONE_LOOPBACK_URI};OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
-
-# --- Python tools (tools/omni_tools) through the native backend -------------
-if(TARGET omni_native)
-  add_test(NAME tools.python
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_tools_test.sh
-            ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/omni ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python_tools
-            ${Python3_EXECUTABLE})
-  set_tests_properties(tools.python PROPERTIES TIMEOUT 180
-    ENVIRONMENT "ROS_DOMAIN_ID=77;OMNI_NATIVE_PATH=${CMAKE_BINARY_DIR}/python;OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
-else()
-  add_test(NAME tools.python
-    COMMAND sh -c "echo 'ERROR: omni_native not built (apt-get install pybind11-dev python3-dev)'; exit 1")
-endif()

@@ -2,8 +2,10 @@
 # @mcap/core, @foxglove/ros2idl-parser and @foxglove/rosmsg2-serialization (npm), run by
 # node. The packages are installed at configure time into the build tree (gitignored);
 # if that fails the tests still run and fail, saying why - they are never skipped.
-find_program(OMNI_NODE node)
-find_program(OMNI_NPM npm)
+# node and npm: cmake/OmniDependencies.cmake (these tests need OMNI_WITH_NODE).
+if(OMNI_WITH_NODE)
+set(OMNI_NODE "${OMNI_NODE_EXECUTABLE}")
+set(OMNI_NPM "${OMNI_NPM_EXECUTABLE}")
 set(_npm_prefix "${CMAKE_CURRENT_BINARY_DIR}/npm")
 set(_pkg "${CMAKE_CURRENT_SOURCE_DIR}/package.json")
 set(_stamp "${_npm_prefix}/.installed")
@@ -19,14 +21,9 @@ if(OMNI_NPM AND (NOT EXISTS "${_stamp}" OR "${_pkg}" IS_NEWER_THAN "${_stamp}"))
     message(WARNING "test/recording: npm install failed (${_npm_rc}): ${_npm_err}\n"
                     "The recording.* tests will fail until it succeeds.")
   endif()
-elseif(NOT OMNI_NPM)
-  message(WARNING "test/recording: npm not found; the recording.* tests will fail")
 endif()
 
 set(_node "${OMNI_NODE}")
-if(NOT _node)
-  set(_node node)  # the test then fails with "not found", which says what is missing
-endif()
 foreach(_mode launch_record report_reference sigterm replay)
   add_test(NAME recording.${_mode}
            COMMAND "${_node}" "${CMAKE_CURRENT_SOURCE_DIR}/check_recording.js" ${_mode}
@@ -40,6 +37,7 @@ endforeach()
 # Each test starts DDS graphs; run them one at a time so discovery and timing do not
 # compete with each other on a 2-core machine.
 set_tests_properties(recording.launch_record recording.sigterm recording.replay PROPERTIES RESOURCE_LOCK omni_dds_graph)
+endif()
 
 # MCAP writer/reader unit tests (format details no external reader checks for us).
 add_executable(omni_mcap_tests test_mcap.cpp "${PROJECT_SOURCE_DIR}/bringup/src/mcap.cpp")

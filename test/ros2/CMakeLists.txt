@@ -3,16 +3,17 @@
 #                           real rosidl (Debian), C++ program compiles against it
 #   ros2.npm_install        installs @foxglove/ros2idl-parser under the build dir
 #   ros2.idl_parse          that parser reads every idl/ file
-find_program(OMNI_NODE_EXECUTABLE node)
-find_program(OMNI_NPM_EXECUTABLE npm)
-
-add_test(NAME ros2.omni_msgs_rosidl
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/build_omni_msgs.sh
-          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/omni_msgs_ws ${Python3_EXECUTABLE})
-set_tests_properties(ros2.omni_msgs_rosidl PROPERTIES TIMEOUT 300)
+# rosidl, node and npm are found (or configure stops) in cmake/OmniDependencies.cmake; a
+# test is left out only with -DOMNI_WITH_ROSIDL=OFF / -DOMNI_WITH_NODE=OFF.
+if(OMNI_WITH_ROSIDL)
+  add_test(NAME ros2.omni_msgs_rosidl
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/build_omni_msgs.sh
+            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/omni_msgs_ws ${Python3_EXECUTABLE})
+  set_tests_properties(ros2.omni_msgs_rosidl PROPERTIES TIMEOUT 300)
+endif()
 
 set(OMNI_NPM_DIR ${CMAKE_CURRENT_BINARY_DIR}/npm)  # under build/: gitignored
-if(OMNI_NODE_EXECUTABLE AND OMNI_NPM_EXECUTABLE)
+if(OMNI_WITH_NODE)
   add_test(NAME ros2.npm_install
     COMMAND ${OMNI_NPM_EXECUTABLE} install --prefix ${OMNI_NPM_DIR} --no-audit --no-fund
             --no-save @foxglove/ros2idl-parser@0.3.5)
@@ -22,8 +23,4 @@ if(OMNI_NODE_EXECUTABLE AND OMNI_NPM_EXECUTABLE)
             ${PROJECT_SOURCE_DIR}/idl ${OMNI_NPM_DIR}/node_modules)
   set_tests_properties(ros2.idl_parse PROPERTIES FIXTURES_REQUIRED omni_npm
                        PASS_REGULAR_EXPRESSION "IDL files, 0 failed")
-else()
-  # Fail loudly instead of skipping: the IDL parse check is part of the suite.
-  add_test(NAME ros2.idl_parse
-    COMMAND sh -c "echo 'ERROR: node/npm not found; apt-get install nodejs npm'; exit 1")
 endif()
