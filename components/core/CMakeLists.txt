@@ -85,6 +85,7 @@ add_library(omni_middleware STATIC
   src/raw_transport.cpp
   src/launch_barrier.cpp
   src/ros_graph.cpp
+  src/graph_observer.cpp
   src/security.cpp)
 set_target_properties(omni_middleware PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_features(omni_middleware PUBLIC cxx_std_17)

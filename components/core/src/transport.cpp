@@ -344,7 +344,8 @@ bool resolve_env_choice(int requested, const char* name, const char* off, const 
   throw std::invalid_argument(std::string(name) + "='" + env + "' is not '" + off + "' or '" + on + "'");
 }
 
-// The participant's listener: remote readers for writers on demand, and the start gates it
+// The participant's listener: remote readers for writers on demand, every remote endpoint
+// for ContextOptions::observe_graph, and the start gates it
 // forwards to, OMNI_WAIT_FOR_READERS (raw_transport.cpp) and OMNI_LAUNCH_BARRIER
 // (launch_barrier.cpp). Fast DDS calls it on its discovery threads with its own locks held:
 // it only records and wakes the demand thread.
@@ -353,12 +354,17 @@ class DiscoveryListener : public dds::DomainParticipantListener {
   DiscoveryListener(ContextCore& core, std::vector<dds::DomainParticipantListener*> gates)
       : core_(core), gates_(std::move(gates)) {}
   void on_participant_discovery(dds::DomainParticipant* p, rtps::ParticipantDiscoveryInfo&& info) override {
+    if (core_.observe_graph) core_.observe_participant(info);
     for (auto* g : gates_) {
       rtps::ParticipantDiscoveryInfo copy(info);
       g->on_participant_discovery(p, std::move(copy));
     }
   }
+  void on_publisher_discovery(dds::DomainParticipant* p, rtps::WriterDiscoveryInfo&& info) override {
+    if (core_.observe_graph && info.info.guid().guidPrefix != p->guid().guidPrefix) core_.observe_writer(info);
+  }
   void on_subscriber_discovery(dds::DomainParticipant* p, rtps::ReaderDiscoveryInfo&& info) override {
+    if (core_.observe_graph && info.info.guid().guidPrefix != p->guid().guidPrefix) core_.observe_reader(info);
     if (core_.writers_on_demand &&
         (info.status == rtps::ReaderDiscoveryInfo::DISCOVERED_READER ||
          info.status == rtps::ReaderDiscoveryInfo::CHANGED_QOS_READER) &&
@@ -483,7 +489,8 @@ void await_reader_gate(dds::DomainParticipantListener* gate);
 dds::DomainParticipantListener* launch_barrier_from_env(dds::DomainParticipantQos& pqos);
 void pass_launch_barrier(dds::DomainParticipantListener* barrier);
 
-ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.intra_process) {
+ContextCore::ContextCore(const ContextOptions& options)
+    : intra_process(options.intra_process), observe_graph(options.observe_graph) {
   domain_id = resolve_domain_id(options.domain_id);
   spin_us = resolve_spin_us(options.executor_spin_us);
   receive_dispatch = resolve_env_choice(options.dispatch_on_receive, "OMNI_DISPATCH", "executor", "receive", true);
@@ -542,7 +549,7 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
   for (auto* g : {reader_gate, launch_barrier})
     if (g != nullptr) gates.push_back(g);
   dds::DomainParticipantListener* listener = nullptr;
-  if (writers_on_demand || !gates.empty()) {
+  if (writers_on_demand || observe_graph || !gates.empty()) {
     discovery_listener = std::make_unique<DiscoveryListener>(*this, std::move(gates));
     listener = discovery_listener.get();
   }
@@ -587,7 +594,8 @@ ContextCore::ContextCore(const ContextOptions& options) : intra_process(options.
   // respawned controller's commands only from step 69 instead of 62, in each of the 4
   // fast restarts of Supervision.KilledControllerIsStoppedRespawned... (Fast DDS 2.9.1; the
   // cause inside it not found). The listeners themselves live on (a callback may be running).
-  if (!writers_on_demand && listener != nullptr) participant->set_listener(nullptr, dds::StatusMask::none());
+  if (!writers_on_demand && !observe_graph && listener != nullptr)
+    participant->set_listener(nullptr, dds::StatusMask::none());
   // Last: a constructor that throws must not leave it running (readers discovered before
   // it starts are in `demanded` already).
   if (writers_on_demand) demand_thread = std::thread([this] { demand_loop(); });

@@ -37,6 +37,9 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/common/Guid.h>
 #include <fastdds/rtps/common/InstanceHandle.h>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/reader/ReaderDiscoveryInfo.h>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 
 #include "omni/core/transport.hpp"
 
@@ -346,6 +349,15 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   std::thread demand_thread;
   uint64_t lazy_ids = 0;  // entity_mutex: placeholder publisher ids until the writer exists
   std::unique_ptr<dds::DomainParticipantListener> discovery_listener;
+
+  // --- the domain's endpoints (ContextOptions::observe_graph; graph_observer.cpp) ---
+  // Called by the discovery listener on Fast DDS's threads; observed_mutex is a leaf lock.
+  bool observe_graph = false;
+  mutable std::mutex observed_mutex;
+  std::map<Gid, DiscoveredEndpoint> observed;
+  void observe_writer(const rtps::WriterDiscoveryInfo& info);
+  void observe_reader(const rtps::ReaderDiscoveryInfo& info);
+  void observe_participant(const rtps::ParticipantDiscoveryInfo& info);
   bool remote_reader_known(const std::string& topic);  // takes demand_mutex
   void remote_reader_discovered(const std::string& topic);
   void demand_loop();

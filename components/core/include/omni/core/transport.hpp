@@ -203,6 +203,22 @@ struct ContextOptions {
   // signed file before any participant exists.
   std::string security_keystore;
   std::string security_enclave;
+  // Keep the participant's discovery listener on and record every endpoint of other
+  // participants (Context::discovered_endpoints()): for tools that list the domain's topics
+  // with their types and QoS (omni-topic, omni-echo), as ROS 2's graph cache does.
+  bool observe_graph = false;
+};
+
+// An endpoint of another participant, as DDS discovery announced it.
+struct DiscoveredEndpoint {
+  std::string dds_topic;  // "rt/omni/reference"
+  std::string dds_type;   // "omni_msgs::msg::dds_::Reference_"
+  bool is_writer = false;
+  Gid gid{};              // the endpoint's GUID
+  Gid participant{};      // its participant's GUID
+  // Reliability, durability, deadline and liveliness as announced; depth is not announced
+  // by DDS discovery (0 here, "UNKNOWN" in ros2 topic info).
+  QosProfile qos;
 };
 
 namespace detail {
@@ -434,6 +450,9 @@ class Context {
   // the growing list after each one would cost O(endpoints^2)).
   void hold_ros_graph_announcements(bool hold);
   std::string ros_distro() const;  // "humble", "jazzy" or "off" (resolved)
+  // The endpoints of other participants discovered so far and not gone, sorted by topic;
+  // empty unless ContextOptions::observe_graph. Thread-safe.
+  std::vector<DiscoveredEndpoint> discovered_endpoints() const;
   Gid gid() const;                 // the participant's GUID
 
   int domain_id() const;
