@@ -6,17 +6,18 @@
 set -uo pipefail
 omni=$1 src=$2 work=$3 py=$4
 here=$(cd "$(dirname "$0")" && pwd)
-launch="$here/interop_graph.yaml"
+interop="$src/test/interop"
+launch="$interop/interop_graph.yaml"
 bin="$src/tools/omni_tools/bin"
 rm -rf "$work" && mkdir -p "$work"
 fail() { echo "FAIL: $*"; exit 1; }
 
-# 1. omni-echo prints samples (JSON lines), and names its backend.
-bash "$here/run_with_graph.sh" "$omni" "$launch" 2 "$work/echo" -- \
-  sh -c "'$py' '$bin/omni-echo' /omni/controller_status --count 5 >'$work/echo.out' 2>'$work/echo.err'" ||
+# 1. omni-echo prints samples (--json: one JSON object per line), and names its backend.
+bash "$interop/run_with_graph.sh" "$omni" "$launch" 2 "$work/echo" -- \
+  sh -c "'$py' '$bin/omni-echo' /omni/controller_status --count 5 --json --lockstep >'$work/echo.out' 2>'$work/echo.err'" ||
   { cat "$work/echo.err"; fail "omni-echo run"; }
 cat "$work/echo.err"
-grep -q "backend native" "$work/echo.err" || fail "omni-echo did not name the native backend"
+grep -q "using the bundled native module" "$work/echo.err" || fail "omni-echo did not name the native backend"
 if ! "$py" -c "import rclpy" 2>/dev/null; then
   grep -q "rclpy is not importable" "$work/echo.err" || fail "omni-echo did not say that rclpy is missing"
 fi
@@ -26,7 +27,7 @@ head -2 "$work/echo.out"
 
 # 2. omni-log writes the 34-column log; it equals the controller's own log
 #    byte for byte and `omni report` reads it.
-bash "$here/run_with_graph.sh" "$omni" "$launch" 2 "$work/log" -- \
+bash "$interop/run_with_graph.sh" "$omni" "$launch" 2 "$work/log" -- \
   sh -c "'$py' '$bin/omni-log' '$work/omni-log.log' 2>'$work/log.err'" || { cat "$work/log.err"; fail "omni-log run"; }
 cat "$work/log.err"
 [ -f "$work/log/omni.log" ] || fail "the graph wrote no log"
@@ -35,7 +36,7 @@ cmp "$work/log/omni.log" "$work/omni-log.log" || fail "omni-log's log differs fr
 head -5 "$work/report.out"
 
 # 3. omni-monitor --save: a 1200x900 PNG with four panels.
-bash "$here/run_with_graph.sh" "$omni" "$launch" 2 "$work/monitor" -- \
+bash "$interop/run_with_graph.sh" "$omni" "$launch" 2 "$work/monitor" -- \
   sh -c "'$py' '$bin/omni-monitor' --save '$work/monitor.png' 2>'$work/monitor.err'" ||
   { cat "$work/monitor.err"; fail "omni-monitor run"; }
 cat "$work/monitor.err"

@@ -10,6 +10,12 @@
 //   g.subscribe("/clock")                         # last: the lockstep plant waits for clock readers
 //   for msg in s.take(): ...                      # dicts, one per sample, in arrival order
 //
+// Any topic of the domain, whatever its type (omni-echo, omni-topic):
+//   g.endpoints()                                 # DDS discovery: topic, type, QoS of each endpoint
+//   r = g.subscribe_raw("rt/tf", "tf2_msgs/msg/TFMessage")
+//   r.wait(1.0); r.take()                         # [(cdr bytes, source stamp ns), ...]
+//   omni_native.idl_texts()                       # {"tf2_msgs/msg/TFMessage": IDL text, ...}
+//
 // DDS callbacks run on the Context's executor thread (started here) and only
 // append C++ structs to a locked queue; take() converts to Python with the GIL
 // held, so no callback ever needs the GIL.
@@ -25,9 +31,19 @@
 #include <string>
 #include <thread>
 #include <variant>
+#include <limits>
 #include <vector>
 
+#include <condition_variable>
+#include <cstdio>
+#include <map>
+
 #include "omni/core/transport.hpp"
+
+namespace omni::bringup::detail {
+// The IDL files of idl/, compiled in at build time (bringup/CMakeLists.txt): "pkg/msg/Type" -> text.
+const std::map<std::string, std::string>& idl_texts();
+}  // namespace omni::bringup::detail
 
 namespace py = pybind11;
 using namespace omni::core;
@@ -149,6 +165,74 @@ class Sub {
   uint64_t received_ = 0;
 };
 
+// A raw (CDR) subscription: samples exactly as on the wire, for decoding in Python. The
+// callback runs on a Fast DDS listener thread and only queues the bytes.
+class RawSub {
+ public:
+  RawSub(std::string topic, std::string type) : topic_(std::move(topic)), type_(std::move(type)) {}
+  void push(const std::vector<uint8_t>& cdr, const MessageInfo& info) {
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      q_.emplace_back(cdr, info.source_timestamp_ns);
+      ++received_;
+    }
+    cv_.notify_all();
+  }
+  // True when a sample is waiting (returns at once if one is), false after `timeout_s`.
+  bool wait(double timeout_s) {
+    py::gil_scoped_release nogil;
+    std::unique_lock<std::mutex> lk(m_);
+    return cv_.wait_for(lk, std::chrono::duration<double>(timeout_s), [this] { return !q_.empty() || closed_; }) &&
+           !q_.empty();
+  }
+  py::list take() {
+    std::deque<std::pair<std::vector<uint8_t>, int64_t>> out;
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      out.swap(q_);
+    }
+    py::list l;
+    for (auto& [bytes, stamp] : out)
+      l.append(py::make_tuple(py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size()), stamp));
+    return l;
+  }
+  void close() {
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      closed_ = true;
+    }
+    cv_.notify_all();
+  }
+  uint64_t received() const {
+    std::lock_guard<std::mutex> lk(m_);
+    return received_;
+  }
+  std::shared_ptr<RawSubscription> sub;
+  const std::string topic_, type_;
+
+ private:
+  mutable std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<std::pair<std::vector<uint8_t>, int64_t>> q_;
+  uint64_t received_ = 0;
+  bool closed_ = false;
+};
+
+std::string hex(const Gid& g) {
+  std::string s;
+  char b[3];
+  for (size_t i = 0; i < g.size(); ++i) {
+    std::snprintf(b, sizeof b, "%02x", g[i]);
+    s += b;
+    if (i == 3 || i == 7 || i == 11) s += '.';
+  }
+  return s;
+}
+
+double seconds_or_inf(std::chrono::nanoseconds d) {
+  return d.count() == 0 ? std::numeric_limits<double>::infinity() : 1e-9 * static_cast<double>(d.count());
+}
+
 class Graph {
  public:
   Graph(int domain_id, const std::string& profile) {
@@ -157,12 +241,18 @@ class Graph {
     o.profile_file = profile;
     o.participant_name = "omni_native";
     o.intra_process = false;
+    o.observe_graph = true;
     ctx_ = std::make_unique<Context>(o);
     spinner_ = std::thread([this] { ctx_->spin(); });
   }
   ~Graph() { close(); }
   void close() {
     if (!ctx_) return;
+    for (auto& r : raw_) {
+      r->close();
+      r->sub.reset();  // no callback runs after this
+    }
+    raw_.clear();
     ctx_->shutdown();
     if (spinner_.joinable()) spinner_.join();
     subs_.clear();
@@ -208,10 +298,58 @@ class Graph {
   }
   int domain_id() const { return ctx_ ? ctx_->domain_id() : -1; }
 
+  // Every endpoint of the other participants that discovery reported, as dicts.
+  py::list endpoints() const {
+    if (!ctx_) throw std::runtime_error("omni_native: Graph is closed");
+    std::vector<DiscoveredEndpoint> eps;
+    {
+      py::gil_scoped_release nogil;
+      eps = ctx_->discovered_endpoints();
+    }
+    py::list l;
+    for (const auto& e : eps) {
+      py::dict d;
+      d["dds_topic"] = e.dds_topic;
+      d["dds_type"] = e.dds_type;
+      d["is_writer"] = e.is_writer;
+      d["gid"] = hex(e.gid);
+      d["participant"] = hex(e.participant);
+      d["reliability"] = e.qos.reliability == QosProfile::Reliability::Reliable ? "RELIABLE" : "BEST_EFFORT";
+      d["durability"] = e.qos.durability == QosProfile::Durability::Volatile ? "VOLATILE" : "TRANSIENT_LOCAL";
+      d["deadline"] = seconds_or_inf(e.qos.deadline);
+      d["liveliness"] = e.qos.liveliness == QosProfile::Liveliness::Automatic ? "AUTOMATIC" : "MANUAL_BY_TOPIC";
+      d["liveliness_lease_duration"] = seconds_or_inf(e.qos.liveliness_lease);
+      l.append(d);
+    }
+    return l;
+  }
+
+  // A subscription that hands over each sample's CDR bytes; `ros_type` must be a wire type.
+  std::shared_ptr<RawSub> subscribe_raw(const std::string& dds_topic, const std::string& ros_type, bool reliable,
+                                        bool transient_local, int depth) {
+    if (!ctx_) throw std::runtime_error("omni_native: Graph is closed");
+    if (find_wire_type(ros_type) == nullptr)
+      throw std::invalid_argument("omni_native: cannot decode type '" + ros_type + "': not one of this build's " +
+                                  std::to_string(wire_types().size()) + " wire types");
+    QosProfile qos = control_path_qos();
+    qos.reliability = reliable ? QosProfile::Reliability::Reliable : QosProfile::Reliability::BestEffort;
+    qos.durability = transient_local ? QosProfile::Durability::TransientLocal : QosProfile::Durability::Volatile;
+    qos.depth = depth;
+    qos.payloads_on_demand = true;  // unbounded types (/diagnostics, /tf) reserve no megabytes
+    auto r = std::make_shared<RawSub>(dds_topic, ros_type);
+    RawSub* raw = r.get();
+    r->sub = ctx_->create_raw_subscription(
+        dds_topic, ros_type, [raw](const std::vector<uint8_t>& cdr, const MessageInfo& info) { raw->push(cdr, info); },
+        qos);
+    raw_.push_back(r);
+    return r;
+  }
+
  private:
   std::unique_ptr<Context> ctx_;
   std::thread spinner_;
   std::vector<std::shared_ptr<Sub>> subs_;
+  std::vector<std::shared_ptr<RawSub>> raw_;
 };
 
 }  // namespace
@@ -224,11 +362,27 @@ PYBIND11_MODULE(omni_native, m) {
       .def("matched_publishers", [](const Sub& s) { return s.matched(); })
       .def_readonly("topic", &Sub::topic_)
       .def_readonly("type", &Sub::type_);
+  py::class_<RawSub, std::shared_ptr<RawSub>>(m, "RawSubscription")
+      .def("take", &RawSub::take, "[(cdr bytes, source timestamp ns), ...] received since the last take()")
+      .def("wait", &RawSub::wait, py::arg("timeout"), "True once a sample waits; False after timeout seconds")
+      .def("received", &RawSub::received)
+      .def("matched_publishers", [](const RawSub& s) { return s.sub ? s.sub->matched_publishers() : 0; })
+      .def_readonly("topic", &RawSub::topic_)
+      .def_readonly("type", &RawSub::type_);
   py::class_<Graph>(m, "Graph")
       .def(py::init<int, const std::string&>(), py::arg("domain_id") = -1, py::arg("profile") = "")
       .def("subscribe", &Graph::subscribe, py::arg("topic"), py::arg("best_effort") = false)
       .def("wait_for_publishers", &Graph::wait_for_publishers, py::arg("timeout"))
       .def("domain_id", &Graph::domain_id)
+      .def("endpoints", &Graph::endpoints, "endpoints of other participants, from DDS discovery")
+      .def("subscribe_raw", &Graph::subscribe_raw, py::arg("dds_topic"), py::arg("ros_type"),
+           py::arg("reliable") = true, py::arg("transient_local") = false, py::arg("depth") = 1000)
       .def("close", &Graph::close);
   m.def("type_for", &type_for, "the ROS type of a topic name");
+  m.def("idl_texts", [] { return omni::bringup::detail::idl_texts(); }, "the IDL of every type of idl/: name -> text");
+  m.def("wire_types", [] {
+    std::vector<std::pair<std::string, std::string>> out;
+    for (const auto& w : wire_types()) out.emplace_back(w.ros_name, w.dds_name);
+    return out;
+  }, "(ROS name, DDS name) of every type this build can receive");
 }

@@ -18,13 +18,41 @@ _LEAF_TYPE = {"reference": "Reference", "measured_pose": "MeasuredPose", "state_
               "ground_truth": "GroundTruth", "clock": "Clock"}
 
 
+_NATIVE_HELP = ("omni_native is built by the README's commands (bringup/setup.sh builds the target omni_native, "
+                "which needs the Debian packages pybind11-dev and python3-dev) into <build>/python; "
+                "`pip install --no-build-isolation ./tools` copies it into the installed package; "
+                "OMNI_NATIVE_PATH=<build>/python names another build")
+
+
+def _native_candidates():
+    """Where omni_native may be: OMNI_NATIVE_PATH, the installed package, then build trees."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    dirs = [p for p in os.environ.get("OMNI_NATIVE_PATH", "").split(os.pathsep) if p]
+    dirs.append(here)  # the copy `pip install ./tools` put into the package
+    recorded = os.path.join(here, "native_build_dir.txt")  # the build the package was installed from
+    if os.path.exists(recorded):
+        with open(recorded, encoding="utf-8") as f:
+            dirs.append(f.read().strip())
+    if os.environ.get("OMNI_BUILD_DIR"):
+        dirs.append(os.path.join(os.environ["OMNI_BUILD_DIR"], "python"))
+    dirs.append(os.path.join(here, "..", "..", "build", "python"))  # tools/ of a source tree
+    return dirs
+
+
 def _import_native():
-    # The build writes omni_native into <build>/python; OMNI_NATIVE_PATH names it.
-    for p in filter(None, os.environ.get("OMNI_NATIVE_PATH", "").split(os.pathsep)):
-        if p not in sys.path:
-            sys.path.insert(0, p)
-    import omni_native  # noqa: E402
-    return omni_native
+    import importlib.machinery
+    import importlib.util
+    tried = []
+    for d in _native_candidates():
+        spec = importlib.machinery.PathFinder.find_spec("omni_native", [d])
+        if spec is None:
+            tried.append(d)
+            continue
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        sys.modules["omni_native"] = module
+        return module
+    raise ImportError("no omni_native module in " + ", ".join(os.path.normpath(d) for d in tried))
 
 
 class NativeBackend:
@@ -119,26 +147,42 @@ class RclpyBackend:
         self._rclpy.shutdown()
 
 
-def open_backend(prefer=None):
-    """prefer: None (rclpy if importable), "rclpy" or "native". Prints the choice to stderr."""
+def _choose(prefer, make_rclpy, make_native):
+    """rclpy when importable (or asked for), else the bundled native module; says which, once."""
     if prefer in (None, "rclpy"):
         try:
             import rclpy  # noqa: F401
-            b = RclpyBackend()
-            print(f"omni_tools: backend {b.name}", file=sys.stderr)
-            return b
         except ImportError as e:
             if prefer == "rclpy":
                 raise SystemExit(f"omni_tools: rclpy requested but not importable: {e}")
-            print(f"omni_tools: rclpy is not importable ({e}); falling back to the native module",
-                  file=sys.stderr)
+            rclpy_error = e
+        else:
+            b = make_rclpy()
+            print("omni_tools: using rclpy", file=sys.stderr)
+            return b
+    else:
+        rclpy_error = None
     try:
-        b = NativeBackend()
+        b = make_native()
     except ImportError as e:
-        raise SystemExit(f"omni_tools: neither rclpy nor omni_native is importable ({e}); build the project "
-                         "(target omni_native) and set OMNI_NATIVE_PATH=<build>/python")
-    print(f"omni_tools: backend {b.name}", file=sys.stderr)
+        why = f"rclpy is not importable ({rclpy_error}) and " if rclpy_error else ""
+        raise SystemExit(f"omni_tools: {why}the native module cannot be loaded ({e}). {_NATIVE_HELP}. "
+                         "On a ROS 2 machine, source the workspace that has omni_msgs instead.")
+    where = os.path.dirname(os.path.abspath(sys.modules["omni_native"].__file__))
+    note = "rclpy is not importable, so " if rclpy_error else ""
+    print(f"omni_tools: {note}using the bundled native module omni_native (Fast DDS) from {where}", file=sys.stderr)
     return b
+
+
+def open_backend(prefer=None):
+    """prefer: None (rclpy if importable), "rclpy" or "native". Prints the choice to stderr."""
+    return _choose(prefer, RclpyBackend, NativeBackend)
+
+
+def open_graph(prefer=None):
+    """The domain as omni-topic and omni-echo see it (omni_tools.graph)."""
+    from omni_tools import graph
+    return _choose(prefer, graph.RclpyGraph, graph.NativeGraph)
 
 
 def collect(backend, subs, idle, max_time, until=None):
