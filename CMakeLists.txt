@@ -59,6 +59,8 @@ add_library(omni_params STATIC
   bringup/src/timing.cpp
   bringup/src/validation.cpp
   bringup/src/checkpoint.cpp
+  bringup/src/sha256.cpp
+  bringup/src/scenario_fingerprint.cpp
 )
 target_include_directories(omni_params PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/components/core/include

@@ -18,6 +18,7 @@ add_executable(omni_unit_tests
   unit/test_report.cpp
   unit/test_timing.cpp
   unit/test_study_algorithms.cpp
+  unit/test_scenario_fingerprint.cpp
   unit/test_checkpoint.cpp
   unit/test_teleop.cpp
 )
