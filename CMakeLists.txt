@@ -61,7 +61,20 @@ add_library(omni_params STATIC
   bringup/src/checkpoint.cpp
   bringup/src/sha256.cpp
   bringup/src/scenario_fingerprint.cpp
+  ${CMAKE_BINARY_DIR}/generated/omni_build_version.cpp
 )
+# The build's version (omni/bringup/build_version.hpp), from the sources' git commit: written
+# on every build, rewritten only when it changes (omni study records it beside each run).
+find_package(Git QUIET)
+add_custom_target(omni_build_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_BINARY_DIR}/generated/omni_build_version.cpp
+          -DPROJECT_VERSION=${PROJECT_VERSION} -DGIT_EXECUTABLE=${GIT_EXECUTABLE}
+          -P ${PROJECT_SOURCE_DIR}/cmake/OmniBuildVersion.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/omni_build_version.cpp
+  COMMENT "omni build version"
+  VERBATIM)
+add_dependencies(omni_params omni_build_version)
 target_include_directories(omni_params PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/components/core/include
   ${CMAKE_CURRENT_SOURCE_DIR}/bringup/include)

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "omni/bringup/build_version.hpp"
 #include "omni/bringup/cli.hpp"
 #include "omni/bringup/log_format.hpp"
 #include "omni/core/params.hpp"
@@ -16,7 +17,7 @@ namespace {
 void print_help() {
   std::printf("usage: omni COMMAND [ARGS...]\n\ncommands:\n");
   for (const auto& c : omni::cli::commands()) std::printf("  %-18s %s\n", c.name.c_str(), c.summary.c_str());
-  std::printf("\n'omni COMMAND --help' describes one command.\n");
+  std::printf("\n'omni COMMAND --help' describes one command; 'omni --version' prints the build's version.\n");
 }
 
 // One sub-command, its errors reported the same way for main() and for omni launch's
@@ -57,6 +58,10 @@ int main(int argc, char** argv) {
       std::string(argv[1]) == "help") {
     print_help();
     return argc < 2 ? omni::cli::kExitUsage : omni::cli::kExitOk;
+  }
+  if (std::string(argv[1]) == "--version") {
+    std::printf("omni %s\n", omni::bringup::build_version());
+    return omni::cli::kExitOk;
   }
   omni::cli::g_command_runner = &run_command;
   return run_command(argv[1], std::vector<std::string>(argv + 2, argv + argc));
