@@ -1,9 +1,11 @@
 // omni study FILE: every combination of a study's axes, in parallel, resumable.
 //
 // Output directory (--out, default out/study/<name>):
-//   journal.csv   one line per finished run, appended and fsynced as each run ends; on a
-//                 restart the runs named there are skipped (an interrupted study resumes)
-//   study.csv     the journal sorted in matrix order, written when every run is done
+//   journal.csv   one line per finished run, appended and fsynced as each run ends, with what
+//                 the run was computed from (params_hash, study_hash, omni_version). On a
+//                 restart a journaled run is reused only when all three equal the current run's
+//                 (an interrupted study resumes; a changed study recomputes what changed)
+//   study.csv     the current run of every id, in matrix order, written when every run is done
 //   summary.md    tables: every axis value's mean metrics, and the first axis against each other axis
 //   *.png         heatmaps and box plots (tools/study_plots.py, run with /usr/bin/python3)
 // SIGINT (Ctrl-C) stops cleanly: runs in flight finish and are journaled, exit code 130.
@@ -11,9 +13,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <exception>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -38,9 +42,12 @@ constexpr const char* kHelp =
     "usage: omni study FILE [--out DIR] [--jobs N] [--no-plots] [--quiet] [--fresh]\n\n"
     "Runs every combination of the study's axes (each axis a named list of override sets\n"
     "\"node.key=value\" over the base scenario) in the direct runner, on all cores. Each\n"
-    "finished run is appended to DIR/journal.csv; rerunning the same command after an\n"
-    "interruption (Ctrl-C) skips the runs already there. At the end writes DIR/study.csv\n"
-    "(one row per run, matrix order), DIR/summary.md and plots (tools/study_plots.py).\n"
+    "finished run is appended to DIR/journal.csv with what it was computed from: the hash of\n"
+    "its resolved parameters, the hash of its part of the study file and omni's version.\n"
+    "Rerunning into DIR reuses a journaled run only when all three are unchanged: after an\n"
+    "interruption (Ctrl-C) it resumes; after an edit of the study or its scenario files it\n"
+    "recomputes the runs the edit changed. At the end writes DIR/study.csv (one row per run,\n"
+    "matrix order), DIR/summary.md and plots (tools/study_plots.py).\n"
     "--fresh discards an existing journal. Default DIR: out/study/<name>.\n";
 
 // Set by the SIGINT handler on the main thread, read by the worker threads: a lock-free
@@ -84,14 +91,37 @@ std::vector<std::string> split_csv(const std::string& line) {
   return out;
 }
 
-// Reads the journal: run id -> line. A torn last line (power cut mid-write) is dropped and
-// the file truncated to its last complete line; a journal of another study is an error.
-std::map<std::string, std::string> read_journal(const std::string& path, const std::string& header) {
-  std::map<std::string, std::string> done;
+// One journaled run: its line and what it was computed from.
+struct JournalRow {
+  std::string line;
+  bringup::RunProvenance provenance;
+};
+
+// Reads the journal: run id -> its rows in file order (a run whose inputs changed has one row
+// per version; the one that matches is reused). A torn last line (power cut mid-write) is
+// dropped and the file truncated to its last complete line; a journal of another study, or of
+// an omni that did not record provenance, is an error (nothing is reused or changed then).
+std::map<std::string, std::vector<JournalRow>> read_journal(const std::string& path, const std::string& header) {
+  std::map<std::string, std::vector<JournalRow>> rows;
   std::ifstream in(path, std::ios::binary);
-  if (!in) return done;
+  if (!in) return rows;
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   in.close();
+  // Checked before the torn-line repair, so that a foreign file is left exactly as it is. A
+  // header cut short (killed while writing it) is torn like any last line.
+  const size_t eol = text.find('\n');
+  const std::string first_line = text.substr(0, eol);
+  const bool torn_header = eol == std::string::npos && header.compare(0, text.size(), text) == 0;
+  if (!text.empty() && first_line != header && !torn_header) {
+    const auto old = split_csv(first_line);
+    if (std::find(old.begin(), old.end(), "params_hash") == old.end() && !old.empty() && old[0] == "run_id")
+      throw params::ConfigError(path + ":1", "params_hash",
+                                "this journal was written by an omni that did not record what each run was "
+                                "computed from, so none of its runs can be checked against this study "
+                                "(use --fresh or another --out)");
+    throw params::ConfigError(path + ":1", "", "this journal belongs to a study with other axes or columns "
+                                               "(use --fresh or another --out)");
+  }
   size_t complete = text.rfind('\n');
   complete = complete == std::string::npos ? 0 : complete + 1;
   if (complete != text.size()) {
@@ -99,23 +129,20 @@ std::map<std::string, std::string> read_journal(const std::string& path, const s
       throw std::runtime_error(path + ": cannot drop the torn last line: " + std::strerror(errno));
     text.resize(complete);
   }
+  const auto columns = split_csv(header);
+  auto column = [&](const char* name) {
+    return static_cast<size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+  };
+  const size_t params_col = column("params_hash"), study_col = column("study_hash"), version_col = column("omni_version");
   std::stringstream ss(text);
   std::string line;
-  bool first = true;
-  const size_t fields = split_csv(header).size();
+  std::getline(ss, line);  // the header
   while (std::getline(ss, line)) {
-    if (first) {
-      if (line != header)
-        throw params::ConfigError(path, "", "this journal belongs to a study with other axes or columns "
-                                            "(use --fresh or another --out)");
-      first = false;
-      continue;
-    }
     const auto f = split_csv(line);
-    if (f.size() != fields) continue;  // not a complete row: run it again
-    done[f[0]] = line;
+    if (f.size() != columns.size()) continue;  // not a complete row: run it again
+    rows[f[0]].push_back({line, {f[params_col], f[study_col], f[version_col]}});
   }
-  return done;
+  return rows;
 }
 
 void append_synced(int fd, const std::string& line) {
@@ -217,6 +244,78 @@ std::string summary_markdown(const bringup::StudySpec& spec, const std::vector<s
   return md;
 }
 
+// What the rerun does with each run of the study: how many journaled runs it reuses, and why
+// the others are computed again.
+struct Plan {
+  std::vector<const bringup::StudyRun*> todo;
+  std::map<std::string, std::string> done;  // run id -> reused journal line
+  size_t reused = 0, recomputed = 0, never_run = 0;
+  size_t changed_params = 0, changed_study = 0, changed_version = 0;  // of the recomputed
+};
+
+Plan plan(const std::vector<bringup::StudyRun>& runs, const std::vector<bringup::RunProvenance>& provenance,
+          const std::map<std::string, std::vector<JournalRow>>& journal) {
+  Plan p;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const auto it = journal.find(runs[i].id);
+    if (it == journal.end()) {
+      ++p.never_run;
+      p.todo.push_back(&runs[i]);
+      continue;
+    }
+    const JournalRow* match = nullptr;
+    for (const auto& row : it->second)
+      if (row.provenance == provenance[i]) match = &row;  // the last one that matches
+    if (match) {
+      ++p.reused;
+      p.done[runs[i].id] = match->line;
+      continue;
+    }
+    const bringup::RunProvenance& last = it->second.back().provenance;
+    ++p.recomputed;
+    p.changed_params += last.params_hash != provenance[i].params_hash;
+    p.changed_study += last.study_hash != provenance[i].study_hash;
+    p.changed_version += last.version != provenance[i].version;
+    p.todo.push_back(&runs[i]);
+  }
+  return p;
+}
+
+// The provenance of every run, on `jobs` threads (a scenario loads in about 0.1 ms). Every
+// combination is loaded here, before anything is run or written: one that does not load
+// (a conflict between two axes' overrides) is a configuration error naming the run.
+std::vector<bringup::RunProvenance> provenance_of(const bringup::StudySpec& spec,
+                                                  const std::vector<bringup::StudyRun>& runs, unsigned jobs) {
+  std::vector<bringup::RunProvenance> out(runs.size());
+  std::atomic<size_t> next{0};
+  std::mutex mutex;
+  std::exception_ptr error;
+  auto worker = [&] {
+    for (;;) {
+      const size_t i = next.fetch_add(1);
+      if (i >= runs.size()) return;
+      try {
+        out[i] = bringup::provenance(spec, runs[i], bringup::load_run_scenario(spec, runs[i]));
+      } catch (const params::ConfigError& e) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error)
+          error = std::make_exception_ptr(
+              params::ConfigError(spec.file, "run " + runs[i].id, std::string("does not load: ") + e.what()));
+        next = runs.size();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        next = runs.size();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned j = 0; j < std::min<size_t>(jobs, std::max<size_t>(runs.size(), 1)); ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  return out;
+}
+
 int study(const std::vector<std::string>& argv) {
   Args args("study", argv);
   if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
@@ -235,25 +334,35 @@ int study(const std::vector<std::string>& argv) {
   }
   const bringup::StudySpec spec = bringup::load_study(pos[0]);
   if (out.empty()) out = "out/study/" + spec.name;
-  if (!mkdirs(out)) throw std::runtime_error(out + ": cannot create the output directory");
   const std::vector<bringup::StudyRun> runs = bringup::expand(spec);
+  const std::vector<bringup::RunProvenance> provenance = provenance_of(spec, runs, jobs);
+  if (!mkdirs(out)) throw std::runtime_error(out + ": cannot create the output directory");
   const std::string header = bringup::csv_header(spec);
   const std::string journal = out + "/journal.csv";
   if (fresh) std::remove(journal.c_str());
-  std::map<std::string, std::string> done = read_journal(journal, header);
+  Plan p = plan(runs, provenance, read_journal(journal, header));
   const int fd = ::open(journal.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
   if (fd < 0) throw std::runtime_error(journal + ": cannot open: " + std::strerror(errno));
   struct stat st{};
   ::fstat(fd, &st);
   if (st.st_size == 0) append_synced(fd, header);
 
-  std::vector<const bringup::StudyRun*> todo;
-  for (const auto& r : runs)
-    if (!done.count(r.id)) todo.push_back(&r);
-  const size_t skipped = runs.size() - todo.size();
-  if (!quiet && skipped)
-    std::fprintf(stderr, "resuming %s: %zu of %zu runs already in %s\n", spec.name.c_str(), skipped, runs.size(),
-                 journal.c_str());
+  const std::vector<const bringup::StudyRun*>& todo = p.todo;
+  std::map<std::string, std::string>& done = p.done;
+  const size_t skipped = p.reused;
+  if (!quiet && (p.reused || p.recomputed)) {
+    std::string why;
+    if (p.recomputed) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "; %zu recomputed: what they are computed from changed (parameters: %zu, "
+                    "study file: %zu, omni version: %zu)", p.recomputed, p.changed_params, p.changed_study,
+                    p.changed_version);
+      why = buf;
+    }
+    if (p.never_run) why += "; " + std::to_string(p.never_run) + " not run before";
+    std::fprintf(stderr, "resuming %s: %zu of %zu runs reused from %s%s\n", spec.name.c_str(), p.reused,
+                 runs.size(), journal.c_str(), why.c_str());
+  }
 
   g_stop = 0;
   struct sigaction sa{}, old_int{}, old_term{};
@@ -278,8 +387,10 @@ int study(const std::vector<std::string>& argv) {
       std::string line;
       double wall = 0;
       try {
-        const bringup::RunResult r = bringup::run_one(spec, run);
-        line = bringup::csv_row(spec, run, r);
+        // The row records the provenance of the very scenario that ran.
+        const bringup::Scenario scenario = bringup::load_run_scenario(spec, run);
+        const bringup::RunResult r = bringup::run_one(spec, scenario);
+        line = bringup::csv_row(spec, run, r, bringup::provenance(spec, run, scenario));
         wall = r.wall_time;
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mutex);
@@ -338,8 +449,9 @@ int study(const std::vector<std::string>& argv) {
     if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "omni study: plotting failed (%s)\n", cmd.c_str());
   }
   if (!quiet)
-    std::printf("study %s: %zu runs (%zu new) in %.2f s on %u threads; %s, %s/summary.md\n", spec.name.c_str(),
-                runs.size(), runs.size() - skipped, elapsed, jobs, csv.c_str(), out.c_str());
+    std::printf("study %s: %zu runs (%zu reused, %zu recomputed, %zu new) in %.2f s on %u threads; %s, %s/summary.md\n",
+                spec.name.c_str(), runs.size(), p.reused, p.recomputed, p.never_run, elapsed, jobs, csv.c_str(),
+                out.c_str());
   return kExitOk;
 }
 

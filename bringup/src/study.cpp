@@ -6,7 +6,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "omni/bringup/build_version.hpp"
 #include "omni/bringup/direct_runner.hpp"
+#include "omni/bringup/scenario_fingerprint.hpp"
+#include "omni/bringup/sha256.hpp"
 #include "omni/core/params.hpp"
 
 namespace omni::bringup {
@@ -138,13 +141,19 @@ std::vector<StudyRun> expand(const StudySpec& spec) {
   return runs;
 }
 
-RunResult run_one(const StudySpec& spec, const StudyRun& run) {
+Scenario load_run_scenario(const StudySpec& spec, const StudyRun& run) { return load_scenario(spec.base, run.overrides); }
+
+Window window_of(const StudySpec& spec, const Scenario& s) {
+  return spec.has_window ? Window{spec.from, spec.to} : Window{s.run.duration / 2.0, s.run.duration};
+}
+
+RunResult run_one(const StudySpec& spec, const Scenario& s) {
   const auto start = std::chrono::steady_clock::now();
-  const Scenario s = load_scenario(spec.base, run.overrides);
   const std::vector<LogRow> rows = run_direct(s);
   RunResult r;
-  r.from = spec.has_window ? spec.from : s.run.duration / 2.0;
-  r.to = spec.has_window ? spec.to : s.run.duration;
+  const Window window = window_of(spec, s);
+  r.from = window.from;
+  r.to = window.to;
   r.metrics = compute_metrics(rows, r.from, r.to);
   const PlantStepper plant(s.plant, s.run);
   const double eps = 1e-9;
@@ -171,11 +180,12 @@ RunResult run_one(const StudySpec& spec, const StudyRun& run) {
 
 namespace {
 const char* kCoord[3] = {"x", "y", "phi"};
-void num(std::string& out, double v) {
+std::string round_trip(double v) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, ",%.17g", v);
-  out += buf;
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
 }
+void num(std::string& out, double v) { out += "," + round_trip(v); }
 std::string quoted(const std::string& v) {
   std::string o = "\"";
   for (char c : v) {
@@ -185,6 +195,23 @@ std::string quoted(const std::string& v) {
   return o + "\"";
 }
 }  // namespace
+
+RunProvenance provenance(const StudySpec& spec, const StudyRun& run, const Scenario& scenario) {
+  // Everything of the study file that reaches this run's row, one line each, in order (the
+  // order of the overrides matters: a later one wins). Not the rest of the file: another
+  // axis value, a comment or the order of the values leave this run alone.
+  std::string text = "run_id=" + run.id + "\n";
+  for (size_t a = 0; a < run.values.size() && a < spec.axes.size(); ++a)
+    text += "value." + spec.axes[a].name + "=" + run.values[a] + "\n";
+  for (size_t i = 0; i < run.overrides.size(); ++i) text += "override." + std::to_string(i) + "=" + run.overrides[i] + "\n";
+  const Window window = window_of(spec, scenario);
+  text += "window=" + round_trip(window.from) + "," + round_trip(window.to) + "\n";
+  RunProvenance p;
+  p.params_hash = parameters_hash(scenario);
+  p.study_hash = sha256_hex(text).substr(0, 16);
+  p.version = build_version();
+  return p;
+}
 
 std::string csv_header(const StudySpec& spec) {
   std::string h = "run_id";
@@ -196,11 +223,11 @@ std::string csv_header(const StudySpec& spec) {
   for (int i = 1; i <= 3; ++i) h += ",torque_peak_" + std::to_string(i);
   h += ",torque_variation,saturation_time";
   for (const char* c : kCoord) h += std::string(",max_abs_d_hat_") + c;
-  h += ",overrides,wall_time";
+  h += ",params_hash,study_hash,omni_version,overrides,wall_time";
   return h;
 }
 
-std::string csv_row(const StudySpec& spec, const StudyRun& run, const RunResult& r) {
+std::string csv_row(const StudySpec& spec, const StudyRun& run, const RunResult& r, const RunProvenance& p) {
   (void)spec;
   std::string line = run.id;
   for (const auto& v : run.values) line += "," + v;
@@ -214,6 +241,7 @@ std::string csv_row(const StudySpec& spec, const StudyRun& run, const RunResult&
   num(line, r.torque_variation);
   num(line, r.saturation_time);
   for (double v : r.max_abs_d_hat) num(line, v);
+  line += "," + p.params_hash + "," + p.study_hash + "," + p.version;  // no commas in any of them
   std::string joined;
   for (const auto& o : run.overrides) joined += (joined.empty() ? "" : ";") + o;
   line += "," + quoted(joined);

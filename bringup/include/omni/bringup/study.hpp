@@ -15,12 +15,16 @@
 //
 // A run's overrides are `set`, then each axis's value in axis order; `omni simulate
 // --scenario BASE --set O1 --set O2 ...` with the same list gives the same bits.
+//
+// Each row records what the run was computed from (RunProvenance): a rerun into the same
+// directory reuses a journaled run only when all of it still agrees (docs/study.md).
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "omni/bringup/report.hpp"
+#include "omni/bringup/scenario.hpp"
 
 namespace omni::bringup {
 
@@ -62,10 +66,34 @@ struct RunResult {
   double max_abs_d_hat[3] = {0, 0, 0};  // over the window
   double wall_time = 0.0;          // s
 };
-RunResult run_one(const StudySpec& spec, const StudyRun& run);
+// A run's scenario: the base files with the run's overrides (throws params::ConfigError).
+Scenario load_run_scenario(const StudySpec& spec, const StudyRun& run);
+RunResult run_one(const StudySpec& spec, const Scenario& scenario);
+
+// The metrics window of a run, s: the study's `window`, else the second half of the run.
+struct Window {
+  double from = 0.0, to = 0.0;
+};
+Window window_of(const StudySpec& spec, const Scenario& scenario);
+
+// What a run is computed from, in three parts; the journal keeps them in the columns
+// params_hash, study_hash and omni_version, and a journaled run is reused only when all three
+// equal the current run's.
+struct RunProvenance {
+  std::string params_hash;  // parameters_hash(): every parameter of the resolved scenario
+  // The run's part of the study file (its id, axis values, overrides in order and window),
+  // hashed like params_hash (the first 16 hex digits of a SHA-256).
+  std::string study_hash;
+  std::string version;      // build_version() of the omni that ran it
+  bool operator==(const RunProvenance& o) const {
+    return params_hash == o.params_hash && study_hash == o.study_hash && version == o.version;
+  }
+  bool operator!=(const RunProvenance& o) const { return !(*this == o); }
+};
+RunProvenance provenance(const StudySpec& spec, const StudyRun& run, const Scenario& scenario);
 
 // The CSV header and one row (numbers with 17 significant digits).
 std::string csv_header(const StudySpec& spec);
-std::string csv_row(const StudySpec& spec, const StudyRun& run, const RunResult& r);
+std::string csv_row(const StudySpec& spec, const StudyRun& run, const RunResult& r, const RunProvenance& p);
 
 }  // namespace omni::bringup
