@@ -297,10 +297,14 @@ std::vector<bringup::RunProvenance> provenance_of(const bringup::StudySpec& spec
       try {
         out[i] = bringup::provenance(spec, runs[i], bringup::load_run_scenario(spec, runs[i]));
       } catch (const params::ConfigError& e) {
+        std::string lines;
+        for (int l : runs[i].lines)
+          if (l > 0) lines += (lines.empty() ? " (lines " : ", ") + std::to_string(l);
+        if (!lines.empty()) lines += ")";
         std::lock_guard<std::mutex> lock(mutex);
         if (!error)
-          error = std::make_exception_ptr(
-              params::ConfigError(spec.file, "run " + runs[i].id, std::string("does not load: ") + e.what()));
+          error = std::make_exception_ptr(params::ConfigError(spec.file, "run " + runs[i].id,
+                                                              "does not load" + lines + ": " + e.what()));
         next = runs.size();
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);

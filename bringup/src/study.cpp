@@ -27,13 +27,18 @@ std::string stem_of(const std::string& file) {
   const auto dot = name.find_last_of('.');
   return dot == std::string::npos ? name : name.substr(0, dot);
 }
+// " (line N)" of a node of the study file, for messages (as the params loader writes it).
+std::string line_of(const YAML::Node& n) {
+  const int line = n ? n.Mark().line : -1;
+  return line >= 0 ? " (line " + std::to_string(line + 1) + ")" : "";
+}
 std::vector<std::string> strings(const YAML::Node& n, const std::string& file, const std::string& key) {
   std::vector<std::string> out;
   if (!n || n.IsNull()) return out;
   if (n.IsScalar()) return {n.Scalar()};
-  if (!n.IsSequence()) throw ConfigError(file, key, "expected a list of strings \"node.key=value\"");
+  if (!n.IsSequence()) throw ConfigError(file, key, "expected a list of strings \"node.key=value\"" + line_of(n));
   for (const auto& e : n) {
-    if (!e.IsScalar()) throw ConfigError(file, key, "expected a list of strings \"node.key=value\"");
+    if (!e.IsScalar()) throw ConfigError(file, key, "expected a list of strings \"node.key=value\"" + line_of(e));
     out.push_back(e.Scalar());
   }
   return out;
@@ -61,24 +66,26 @@ StudySpec load_study(const std::string& file) {
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
     if (k != "name" && k != "base" && k != "set" && k != "window" && k != "axes")
-      throw ConfigError(file, k, "unknown key (one of name|base|set|window|axes)");
+      throw ConfigError(file, k, "unknown key (one of name|base|set|window|axes)" + line_of(kv.first));
   }
   s.name = root["name"] ? root["name"].as<std::string>() : stem_of(file);
-  if (!valid_name(s.name)) throw ConfigError(file, "name", "must be a plain name (no spaces , / = \")");
+  if (!valid_name(s.name))
+    throw ConfigError(file, "name", "must be a plain name (no spaces , / = \")" + line_of(root["name"]));
   for (const auto& b : strings(root["base"], file, "base"))
     s.base.push_back(!b.empty() && b[0] == '/' ? b : directory_of(file) + b);
   if (s.base.empty()) throw ConfigError(file, "base", "missing (a list of scenario files)");
   s.common = strings(root["set"], file, "set");
   if (root["window"]) {
     const YAML::Node w = root["window"];
-    if (!w.IsSequence() || w.size() != 2) throw ConfigError(file, "window", "expected [from, to] in seconds");
+    if (!w.IsSequence() || w.size() != 2)
+      throw ConfigError(file, "window", "expected [from, to] in seconds" + line_of(w));
     try {
       s.from = w[0].as<double>();
       s.to = w[1].as<double>();
     } catch (const YAML::Exception&) {
-      throw ConfigError(file, "window", "expected [from, to] in seconds");
+      throw ConfigError(file, "window", "expected [from, to] in seconds" + line_of(w));
     }
-    if (!(s.from >= 0.0 && s.to > s.from)) throw ConfigError(file, "window", "expected 0 <= from < to");
+    if (!(s.from >= 0.0 && s.to > s.from)) throw ConfigError(file, "window", "expected 0 <= from < to" + line_of(w));
     s.has_window = true;
   }
   const YAML::Node axes = root["axes"];
@@ -88,21 +95,24 @@ StudySpec load_study(const std::string& file) {
     StudyAxis axis;
     axis.name = a.first.as<std::string>();
     const std::string key = "axes." + axis.name;
-    if (!valid_name(axis.name)) throw ConfigError(file, key, "axis names must be plain names (no spaces , / = \")");
+    if (!valid_name(axis.name))
+      throw ConfigError(file, key, "axis names must be plain names (no spaces , / = \")" + line_of(a.first));
     if (!a.second.IsMap() || a.second.size() == 0)
-      throw ConfigError(file, key, "expected a map of value name -> [overrides]");
+      throw ConfigError(file, key, "expected a map of value name -> [overrides]" + line_of(a.first));
     for (const auto& v : a.second) {
       StudyAxisValue value;
       value.name = v.first.as<std::string>();
+      value.line = v.first.Mark().line >= 0 ? v.first.Mark().line + 1 : 0;
       if (!valid_name(value.name))
-        throw ConfigError(file, key + "." + value.name, "value names must be plain names (no spaces , / = \")");
+        throw ConfigError(file, key + "." + value.name,
+                          "value names must be plain names (no spaces , / = \")" + line_of(v.first));
       value.overrides = strings(v.second, file, key + "." + value.name);
       axis.values.push_back(value);
     }
     s.axes.push_back(axis);
   }
-  // Every combination must load: check each axis value once against the base (cheap and
-  // names the culprit before hours of runs).
+  // Each axis value must load: check it once against the base (cheap, and names the culprit;
+  // omni study then loads every combination before it runs one).
   for (const auto& axis : s.axes) {
     for (const auto& v : axis.values) {
       std::vector<std::string> o = s.common;
@@ -110,7 +120,9 @@ StudySpec load_study(const std::string& file) {
       try {
         load_scenario(s.base, o);
       } catch (const ConfigError& e) {
-        throw ConfigError(file, "axes." + axis.name + "." + v.name, std::string("does not load: ") + e.what());
+        throw ConfigError(file, "axes." + axis.name + "." + v.name,
+                          "does not load" + (v.line ? " (line " + std::to_string(v.line) + ")" : std::string()) +
+                              ": " + e.what());
       }
     }
   }
@@ -126,6 +138,7 @@ std::vector<StudyRun> expand(const StudySpec& spec) {
         StudyRun n = r;
         n.id += (n.id.empty() ? "" : "/") + axis.name + "=" + v.name;
         n.values.push_back(v.name);
+        n.lines.push_back(v.line);
         n.overrides.insert(n.overrides.end(), v.overrides.begin(), v.overrides.end());
         next.push_back(n);
       }

@@ -231,13 +231,14 @@ TEST(StudyCli, BadStudyFileExitsWithCode2NamingTheAxisValue) {
   std::ofstream(bad) << "base: [" << kPaper << "]\naxes:\n  controller:\n    fuzzy: [controller.type=fuzzy]\n";
   const auto r = run_command(kOmni + " study " + bad + " --out " + tmp("bad_out") + " --no-plots");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("axes.controller.fuzzy"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("axes.controller.fuzzy': does not load (line 4)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("intelligent|conventional|pid|smc"), std::string::npos) << r.output;
   const std::string typo = tmp("typo.yaml");
   std::ofstream(typo) << "base: [" << kPaper << "]\naxis: {}\n";
   const auto t = run_command(kOmni + " study " + typo + " --no-plots");
   EXPECT_EQ(t.exit_code, 2);
-  EXPECT_NE(t.output.find("axis"), std::string::npos) << t.output;
+  EXPECT_NE(t.output.find("key 'axis': unknown key (one of name|base|set|window|axes) (line 2)"), std::string::npos)
+      << t.output;
 }
 
 // The reproduction at a small scale: edit the study's `set:` (the noise of every run),
@@ -397,7 +398,7 @@ TEST(StudyCli, ACombinationThatDoesNotLoadIsAConfigurationErrorBeforeAnyRun) {
                     "  plant:\n    p400: []\n    p250: [plant.rate=250]\n");
   const auto r = run_command(kOmni + " study " + study + " --out " + dir + " --no-plots");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("run rate=r20/plant=p250': does not load: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("run rate=r20/plant=p250': does not load (lines 5, 8)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("whole multiple of control_rate"), std::string::npos) << r.output;
   EXPECT_NE(::access(dir.c_str(), F_OK), 0) << "nothing written";
 }

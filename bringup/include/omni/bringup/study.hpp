@@ -31,6 +31,7 @@ namespace omni::bringup {
 struct StudyAxisValue {
   std::string name;
   std::vector<std::string> overrides;
+  int line = 0;  // of its name in the study file (0: unknown), for messages
 };
 struct StudyAxis {
   std::string name;
@@ -51,6 +52,7 @@ struct StudyRun {
   std::string id;                      // "axis=value/axis=value..."
   std::vector<std::string> values;     // one per axis
   std::vector<std::string> overrides;  // common + the axes' values
+  std::vector<int> lines;              // the study file's line of each axis value (for messages)
 };
 
 // Throws params::ConfigError naming the file and key on a malformed study file.
