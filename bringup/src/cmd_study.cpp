@@ -145,18 +145,38 @@ std::map<std::string, std::vector<JournalRow>> read_journal(const std::string& p
   return rows;
 }
 
-void append_synced(int fd, const std::string& line) {
-  const std::string data = line + "\n";
+void write_all(int fd, const std::string& data, const std::string& what) {
   size_t off = 0;
   while (off < data.size()) {
     const ssize_t n = ::write(fd, data.data() + off, data.size() - off);
     if (n < 0) {
       if (errno == EINTR) continue;
-      throw std::runtime_error(std::string("journal write failed: ") + std::strerror(errno));
+      throw std::runtime_error(what + ": write failed: " + std::strerror(errno));
     }
     off += static_cast<size_t>(n);
   }
+}
+
+void append_synced(int fd, const std::string& line) {
+  write_all(fd, line + "\n", "journal");
   ::fsync(fd);
+}
+
+// Replaces `path` with `text` as a whole: written to path.tmp, fsynced, renamed over it, so a
+// crash leaves the old file or the new one, never half of one.
+void replace_file(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw std::runtime_error(tmp + ": cannot open: " + std::strerror(errno));
+  try {
+    write_all(fd, text, tmp);
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  const bool synced = ::fsync(fd) == 0;
+  if (::close(fd) != 0 || !synced || std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
 }
 
 std::string fmt_seconds(double s) {
@@ -434,17 +454,12 @@ int study(const std::vector<std::string>& argv) {
 
   // study.csv: matrix order.
   const std::string csv = out + "/study.csv";
-  {
-    std::ofstream f(csv + ".tmp", std::ios::binary);
-    f << header << "\n";
-    for (const auto& r : runs) f << done[r.id] << "\n";
-    f.close();
-    if (!f || std::rename((csv + ".tmp").c_str(), csv.c_str()) != 0)
-      throw std::runtime_error(csv + ": cannot write");
-  }
+  std::string text = header + "\n";
+  for (const auto& r : runs) text += done[r.id] + "\n";
+  replace_file(csv, text);
   std::vector<std::vector<std::string>> rows;
   for (const auto& r : runs) rows.push_back(split_csv(done[r.id]));
-  std::ofstream(out + "/summary.md") << summary_markdown(spec, rows, split_csv(header), wall_sum);
+  replace_file(out + "/summary.md", summary_markdown(spec, rows, split_csv(header), wall_sum));
   if (!no_plots) {
     std::string axes;
     for (const auto& a : spec.axes) axes += (axes.empty() ? "" : ",") + a.name;
