@@ -38,6 +38,7 @@ add_library(omni_algo STATIC
   sim/src/robot_model.cpp
   sim/src/plant.cpp
   sim/src/teleop.cpp
+  sim/src/steppers.cpp
   components/trajectory/src/trajectory.cpp
   components/observer/src/observer.cpp
   components/controller/src/controller.cpp
@@ -52,16 +53,30 @@ target_link_libraries(omni_algo PUBLIC Eigen3::Eigen)
 # rounded either way (same bits); it lets the projection's sqrt stay one instruction.
 target_compile_options(omni_algo PRIVATE -fno-math-errno)
 
-# --- Parameters (ROS 2 params YAML) and the scenario loader: YAML, no DDS ---
-add_library(omni_params STATIC
-  components/core/src/params.cpp
-  bringup/src/scenario.cpp
-  bringup/src/log_format.cpp
+# --- Layer 2: scenario and parameters (ROS 2 params YAML, validation ranges, scenario files,
+# logs, checkpoints): YAML, no DDS ---
+add_library(omni_scenario STATIC
+  components/scenario/src/params.cpp
+  components/scenario/src/scenario.cpp
+  components/scenario/src/log_format.cpp
+  components/scenario/src/checkpoint.cpp
+  components/scenario/src/limits.cpp
+  components/scenario/src/timing.cpp)
+target_include_directories(omni_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/components/scenario/include)
+target_link_libraries(omni_scenario PUBLIC omni_algo yaml-cpp)
+
+# --- Layer 4: the runtime's DDS-free pieces (input guard, deadline accounting); its
+# headers that use the middleware (diagnostics) need omni_middleware, linked by their users ---
+add_library(omni_runtime STATIC
+  components/runtime/src/input_guard.cpp
+  components/runtime/src/deadline.cpp)
+target_include_directories(omni_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/components/runtime/include)
+target_link_libraries(omni_runtime PUBLIC omni_scenario)
+
+# --- Layer 6, without DDS: the direct runner, Table 1 reports, study fingerprints ---
+add_library(omni_direct STATIC
   bringup/src/direct_runner.cpp
   bringup/src/report.cpp
-  bringup/src/timing.cpp
-  bringup/src/validation.cpp
-  bringup/src/checkpoint.cpp
   bringup/src/sha256.cpp
   bringup/src/scenario_fingerprint.cpp
   ${CMAKE_BINARY_DIR}/generated/omni_build_version.cpp
@@ -77,11 +92,10 @@ add_custom_target(omni_build_version
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/omni_build_version.cpp
   COMMENT "omni build version"
   VERBATIM)
-add_dependencies(omni_params omni_build_version)
-target_include_directories(omni_params PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/components/core/include
+add_dependencies(omni_direct omni_build_version)
+target_include_directories(omni_direct PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/bringup/include)
-target_link_libraries(omni_params PUBLIC omni_algo yaml-cpp)
+target_link_libraries(omni_direct PUBLIC omni_scenario omni_runtime)
 
 # --- Layer 2: middleware over Fast DDS ---
 if(OMNI_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/components/core/CMakeLists.txt)

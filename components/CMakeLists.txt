@@ -1,15 +1,13 @@
-# Layer 3: the component base (lifecycle, registry, container) and the components.
-# An OBJECT library, so that every component's one-line registration is linked in.
+# Layer 5: the components (inputs -> algorithm -> outputs), over the runtime (layer 4) and the
+# middleware (layer 3, whose library holds the component base, lifecycle, registry and
+# container). An OBJECT library, so that every component's one-line registration is linked in.
 add_library(omni_components OBJECT
-  core/src/component.cpp
-  core/src/container.cpp
   trajectory/src/trajectory_component.cpp
   observer/src/observer_component.cpp
   controller/src/controller_component.cpp
-  ${PROJECT_SOURCE_DIR}/sim/src/plant_component.cpp
+  plant/src/plant_component.cpp
 )
-target_include_directories(omni_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
-target_link_libraries(omni_components PUBLIC omni_params omni_middleware Threads::Threads)
+target_link_libraries(omni_components PUBLIC omni_runtime omni_middleware Threads::Threads)
 # Hardware bridges (components/bridges): the library and the bridge component.
 add_subdirectory(bridges)
 target_sources(omni_components PRIVATE bridges/src/hardware_component.cpp)

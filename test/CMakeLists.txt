@@ -22,7 +22,7 @@ add_executable(omni_unit_tests
   unit/test_checkpoint.cpp
   unit/test_teleop.cpp
 )
-target_link_libraries(omni_unit_tests PRIVATE omni_params GTest::gtest_main)
+target_link_libraries(omni_unit_tests PRIVATE omni_direct GTest::gtest_main)
 target_compile_definitions(omni_unit_tests PRIVATE ${OMNI_TEST_DEFS})
 gtest_discover_tests(omni_unit_tests DISCOVERY_TIMEOUT 60)
 
@@ -33,7 +33,7 @@ add_executable(omni_scenario_tests
   integration/test_study_scenarios.cpp
   integration/test_study_cli.cpp
 )
-target_link_libraries(omni_scenario_tests PRIVATE omni_params GTest::gtest_main)
+target_link_libraries(omni_scenario_tests PRIVATE omni_direct GTest::gtest_main)
 target_compile_definitions(omni_scenario_tests PRIVATE ${OMNI_TEST_DEFS})
 add_dependencies(omni_scenario_tests omni)
 gtest_discover_tests(omni_scenario_tests DISCOVERY_TIMEOUT 60)
@@ -71,7 +71,7 @@ add_subdirectory(hosts)
 
 # Nothing on the control path allocates after activation (global operator new counted).
 add_executable(omni_alloc_tests alloc/test_no_allocation.cpp)
-target_link_libraries(omni_alloc_tests PRIVATE omni_params GTest::gtest_main)
+target_link_libraries(omni_alloc_tests PRIVATE omni_direct GTest::gtest_main)
 target_compile_definitions(omni_alloc_tests PRIVATE ${OMNI_TEST_DEFS})
 gtest_discover_tests(omni_alloc_tests DISCOVERY_TIMEOUT 60)
 
@@ -101,3 +101,7 @@ if(TARGET omni_middleware)
     alloc.hop.inter_process_realtime_qos alloc.hop.inter_process_best_effort_qos
     PROPERTIES TIMEOUT 60 LABELS "alloc;middleware")
 endif()
+
+# Layers only point down (docs/design.md): the include lines of every source file.
+add_test(NAME layers.include_lines COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layers.self_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.py --self-test)

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Draws the paper's Fig. 5 / Fig. 7 panels for `omni report --out DIR`.
 
-Reads two 34-column logs (the layout of bringup/include/omni/bringup/log_format.hpp; the
+Reads two 34-column logs (the layout of components/scenario/include/omni/scenario/log_format.hpp; the
 C++ command writes them, decoded from recordings if needed) and writes into DIR:
 
   fig5a_trajectory.png      x-y path of both controllers with the reference

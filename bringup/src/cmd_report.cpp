@@ -49,7 +49,7 @@ double number(Args& args, const std::string& name, double fallback) {
 
 // A log, or a recording ("x.mcap", "x.mcap:/ns", or a crashed recorder's "x.mcap.active")
 // decoded into log rows.
-std::vector<bringup::LogRow> load_rows(const std::string& spec) {
+std::vector<scenario::LogRow> load_rows(const std::string& spec) {
   size_t end = std::string::npos;
   for (const std::string suffix : {".mcap.active", ".mcap"}) {
     const auto pos = spec.rfind(suffix);
@@ -58,7 +58,7 @@ std::vector<bringup::LogRow> load_rows(const std::string& spec) {
       break;
     }
   }
-  if (end == std::string::npos) return bringup::read_log(spec);
+  if (end == std::string::npos) return scenario::read_log(spec);
 #ifdef OMNI_WITH_RECORDINGS
   const std::string path = spec.substr(0, end);
   const std::string ns = end < spec.size() ? spec.substr(end + 1) : "";
@@ -72,8 +72,8 @@ std::vector<bringup::LogRow> load_rows(const std::string& spec) {
 #endif
 }
 
-void write_log(const std::string& path, const std::vector<bringup::LogRow>& rows) {
-  bringup::LogWriter w(path);
+void write_log(const std::string& path, const std::vector<scenario::LogRow>& rows) {
+  scenario::LogWriter w(path);
   for (const auto& r : rows) w.add(r);
   w.commit();
 }

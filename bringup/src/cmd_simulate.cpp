@@ -4,6 +4,7 @@
 
 #include "omni/bringup/cli.hpp"
 #include "omni/bringup/direct_runner.hpp"
+#include "omni/scenario/scenario.hpp"
 #include "omni/bringup/report.hpp"
 
 namespace omni::cli {
@@ -32,12 +33,12 @@ int simulate(const std::vector<std::string>& argv) {
       args.usage_error("--controller must be intelligent, conventional, pid or smc, got '" + controller + "'");
     overrides.push_back("controller.type=" + controller);
   }
-  const bringup::Scenario scenario = bringup::load_scenario(files, overrides);
+  const sim::Scenario scenario = scenario::load_scenario(files, overrides);
   const auto start = std::chrono::steady_clock::now();
   const auto rows = bringup::run_direct(scenario);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!log.empty()) {
-    bringup::LogWriter writer(log);
+    scenario::LogWriter writer(log);
     for (const auto& r : rows) writer.add(r);
     writer.commit();
   }

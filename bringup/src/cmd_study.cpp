@@ -29,7 +29,7 @@
 
 #include "omni/bringup/cli.hpp"
 #include "omni/bringup/study.hpp"
-#include "omni/core/params.hpp"
+#include "omni/scenario/params.hpp"
 
 #ifndef OMNI_SOURCE_DIR_FOR_TOOLS
 #define OMNI_SOURCE_DIR_FOR_TOOLS "."
@@ -412,7 +412,7 @@ int study(const std::vector<std::string>& argv) {
       double wall = 0;
       try {
         // The row records the provenance of the very scenario that ran.
-        const bringup::Scenario scenario = bringup::load_run_scenario(spec, run);
+        const sim::Scenario scenario = bringup::load_run_scenario(spec, run);
         const bringup::RunResult r = bringup::run_one(spec, scenario);
         line = bringup::csv_row(spec, run, r, bringup::provenance(spec, run, scenario));
         wall = r.wall_time;

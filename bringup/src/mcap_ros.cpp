@@ -9,6 +9,9 @@
 
 namespace omni::bringup {
 
+using scenario::LogRow;
+namespace col = scenario::col;
+
 namespace detail {
 // Generated at configure time from idl/*/msg/*.idl (bringup/CMakeLists.txt):
 // "pkg/msg/Type" -> the file's text.

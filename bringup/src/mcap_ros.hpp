@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "omni/bringup/log_format.hpp"
+#include "omni/scenario/log_format.hpp"
 #include "omni/bringup/mcap.hpp"
 
 namespace omni::bringup {
@@ -37,6 +37,6 @@ std::string ros2idl_schema(const std::string& ros_type);
 // copy of each seq; lockstep retransmissions repeat them). `ns` "" picks the only
 // namespace that has /<ns>/controller_status. Throws McapError naming the file when a
 // topic is missing, a seq has a gap, or the namespace is ambiguous.
-std::vector<LogRow> rows_from_recording(const mcap::Recording& rec, const std::string& path, std::string ns);
+std::vector<scenario::LogRow> rows_from_recording(const mcap::Recording& rec, const std::string& path, std::string ns);
 
 }  // namespace omni::bringup

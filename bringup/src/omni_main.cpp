@@ -6,8 +6,8 @@
 
 #include "omni/bringup/build_version.hpp"
 #include "omni/bringup/cli.hpp"
-#include "omni/bringup/log_format.hpp"
-#include "omni/core/params.hpp"
+#include "omni/scenario/log_format.hpp"
+#include "omni/scenario/params.hpp"
 #if __has_include("omni/core/security.hpp")
 #include "omni/core/security.hpp"
 #define OMNI_WITH_SECURITY 1
@@ -39,7 +39,7 @@ int run_command(const std::string& name, const std::vector<std::string>& args) {
       std::fprintf(stderr, "omni %s: DDS Security: %s\n", name.c_str(), e.what());
       return omni::cli::kExitUsage;
 #endif
-    } catch (const omni::bringup::LogError& e) {
+    } catch (const omni::scenario::LogError& e) {
       std::fprintf(stderr, "omni %s: %s\n", name.c_str(), e.what());
       return omni::cli::kExitUsage;
     } catch (const std::exception& e) {

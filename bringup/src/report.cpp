@@ -6,6 +6,9 @@
 
 namespace omni::bringup {
 
+using scenario::LogRow;
+namespace col = scenario::col;
+
 LogMetrics compute_metrics(const std::vector<LogRow>& rows, double from, double to) {
   LogMetrics m;
   std::array<double, 3> sq{}, tsq{};

@@ -9,6 +9,13 @@
 
 namespace omni::bringup {
 
+using sim::PlantKind;
+using sim::InitialState;
+using sim::PlantConfig;
+using sim::ObserverKind;
+using sim::ObserverConfig;
+using sim::Scenario;
+
 namespace {
 
 // Collects "key=value" lines under a key prefix; the text is sorted at the end, so the order

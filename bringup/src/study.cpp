@@ -1,5 +1,7 @@
 #include "omni/bringup/study.hpp"
 
+#include "omni/sim/steppers.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
@@ -10,9 +12,21 @@
 #include "omni/bringup/direct_runner.hpp"
 #include "omni/bringup/scenario_fingerprint.hpp"
 #include "omni/bringup/sha256.hpp"
-#include "omni/core/params.hpp"
+#include "omni/scenario/params.hpp"
 
 namespace omni::bringup {
+
+using sim::Scenario;
+using sim::PlantStepper;
+using scenario::load_scenario;
+using scenario::LogRow;
+namespace col = scenario::col;
+
+using sim::Scenario;
+using sim::PlantStepper;
+using scenario::load_scenario;
+using scenario::LogRow;
+namespace col = scenario::col;
 
 using params::ConfigError;
 

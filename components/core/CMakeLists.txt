@@ -86,7 +86,9 @@ add_library(omni_middleware STATIC
   src/launch_barrier.cpp
   src/ros_graph.cpp
   src/graph_observer.cpp
-  src/security.cpp)
+  src/security.cpp
+  src/component.cpp
+  src/container.cpp)
 set_target_properties(omni_middleware PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_features(omni_middleware PUBLIC cxx_std_17)
 target_include_directories(omni_middleware
@@ -94,7 +96,7 @@ target_include_directories(omni_middleware
   PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 # omni_msgs_cpp is PUBLIC: the public headers expose the message structs.
 # fastrtps is linked through it (the generated TypeSupport code needs it).
-target_link_libraries(omni_middleware PUBLIC omni_ros_msgs_cpp)
+target_link_libraries(omni_middleware PUBLIC omni_ros_msgs_cpp omni_scenario)
 target_link_libraries(omni_middleware PUBLIC omni_msgs_cpp Threads::Threads PRIVATE fastrtps fastcdr)
 # DDS Security: the enclave's files are checked with OpenSSL before Fast DDS sees them.
 find_package(OpenSSL REQUIRED)

@@ -10,7 +10,8 @@
 #include <new>
 
 #include "omni/bringup/direct_runner.hpp"
-#include "omni/bringup/scenario.hpp"
+#include "omni/scenario/scenario.hpp"
+#include "omni/sim/steppers.hpp"
 #include "omni/controller/controller.hpp"
 #include "omni/trajectory/trajectory.hpp"
 
@@ -60,16 +61,16 @@ class NoAllocation : public ::testing::TestWithParam<Case> {};
 
 TEST_P(NoAllocation, ControllerObserverAndPlantStepsDoNotAllocate) {
   const Case c = GetParam();
-  const bringup::Scenario s = bringup::load_scenario(
+  const sim::Scenario s = scenario::load_scenario(
       {std::string(OMNI_SOURCE_DIR) + "/config/paper_scenario.yaml"},
       {std::string("controller.type=") + c.controller, std::string("observer.type=") + c.observer,
        std::string("plant.model=") + c.plant});
   // Activation: everything is built and sized here.
-  bringup::PlantStepper plant(s.plant, s.run);
-  bringup::ObserverStepper observer(s.observer, s.run);
+  sim::PlantStepper plant(s.plant, s.run);
+  sim::ObserverStepper observer(s.observer, s.run);
   const control::Controller controller(s.controller);
   control::ControllerState cstate;
-  sim::PlantState state = bringup::initial_state(s);
+  sim::PlantState state = sim::initial_state(s);
   const double dt = s.run.period();
   auto one_period = [&](long k) {
     const trajectory::ReferencePoint ref = trajectory::evaluate(s.trajectory, s.run.time_of(k));

@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 add_executable(omni_bench_algorithms bench_algorithms.cpp)
-target_link_libraries(omni_bench_algorithms PRIVATE omni_params benchmark::benchmark)
+target_link_libraries(omni_bench_algorithms PRIVATE omni_direct benchmark::benchmark)
 target_compile_definitions(omni_bench_algorithms PRIVATE OMNI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One-way hop latency (ours next to raw Fast DDS, in a container and between
@@ -26,4 +26,14 @@ if(TARGET omni_msgs_cpp)
   add_executable(omni_bench_discovery bench_discovery.cpp)
   target_link_libraries(omni_bench_discovery PRIVATE omni_msgs_cpp fastrtps fastcdr)
   target_compile_definitions(omni_bench_discovery PRIVATE OMNI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+# omni record on a 100-robot realtime fleet per chunk compression mode (msg/s with zero
+# drops, CPU %, bytes per message), side by side in one run; reports, asserts no speed.
+if(TARGET omni)
+  add_test(NAME bench.record
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_record.py --omni $<TARGET_FILE:omni>
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/bench_record)
+  set_tests_properties(bench.record PROPERTIES LABELS bench TIMEOUT 1800 RESOURCE_LOCK omni_dds_graph
+    ENVIRONMENT "ROS_DOMAIN_ID=49;OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
 endif()

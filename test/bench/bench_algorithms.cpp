@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include "omni/bringup/direct_runner.hpp"
+#include "omni/scenario/scenario.hpp"
 
 using namespace omni;
 
@@ -78,7 +79,7 @@ void BM_WheelSpeedPlantRk4Step(benchmark::State& state) {
 BENCHMARK(BM_WheelSpeedPlantRk4Step);
 
 void BM_PaperScenario60s(benchmark::State& state) {
-  const auto scenario = bringup::load_scenario({kPaper}, {state.range(0) ? "controller.type=intelligent" : "controller.type=conventional"});
+  const auto scenario = scenario::load_scenario({kPaper}, {state.range(0) ? "controller.type=intelligent" : "controller.type=conventional"});
   for (auto _ : state) {
     auto rows = bringup::run_direct(scenario);
     benchmark::DoNotOptimize(rows.data());

@@ -31,8 +31,8 @@
 #include <thread>
 
 #include "mutator.hpp"
-#include "omni/bringup/scenario.hpp"
-#include "omni/core/params.hpp"
+#include "omni/scenario/scenario.hpp"
+#include "omni/scenario/params.hpp"
 #ifdef OMNI_FUZZ_LAUNCH
 #include "omni/bringup/launch.hpp"
 #endif
@@ -150,7 +150,7 @@ bool names_one_of(const std::string& message, const std::vector<std::string>& fi
 Outcome scenario_case(const std::vector<std::string>& files, std::string& problem) {
   Outcome o;
   try {
-    const auto s = omni::bringup::load_scenario(files);
+    const auto s = omni::scenario::load_scenario(files);
     o.cost = s.run.steps() * static_cast<long>(s.plant.substeps);
   } catch (const omni::params::ConfigError& e) {
     o.verdict = Verdict::Refused;

@@ -19,7 +19,7 @@ gtest_discover_tests(omni_graph_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 12
 # Realtime runs measure wall-clock behaviour: they run alone (RUN_SERIAL), so that other
 # tests starting processes on the two cores do not starve them.
 add_executable(omni_realtime_tests test_realtime.cpp)
-target_link_libraries(omni_realtime_tests PRIVATE omni_params GTest::gtest_main)
+target_link_libraries(omni_realtime_tests PRIVATE omni_direct GTest::gtest_main)
 target_compile_definitions(omni_realtime_tests PRIVATE ${OMNI_TEST_DEFS}
   OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}")
 add_dependencies(omni_realtime_tests omni)

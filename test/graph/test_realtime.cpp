@@ -55,9 +55,9 @@ TEST(Realtime, PaperScenarioAcrossProcessesTracksLikeLockstep) {
   }
   auto r = run_command(kOmni + " simulate --quiet --scenario " + params + " --controller conventional --log " + dir + "/lockstep_conv.log");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto lockstep = bringup::compute_metrics(bringup::read_log(dir + "/lockstep_conv.log"), 20, 40);
-  const auto rt_conv = bringup::compute_metrics(bringup::read_log(dir + "/conventional/omni.log"), 20, 40);
-  const auto rt_intel = bringup::compute_metrics(bringup::read_log(dir + "/intelligent/omni.log"), 20, 40);
+  const auto lockstep = bringup::compute_metrics(scenario::read_log(dir + "/lockstep_conv.log"), 20, 40);
+  const auto rt_conv = bringup::compute_metrics(scenario::read_log(dir + "/conventional/omni.log"), 20, 40);
+  const auto rt_intel = bringup::compute_metrics(scenario::read_log(dir + "/intelligent/omni.log"), 20, 40);
   EXPECT_GT(rt_conv.samples, 150);  // most of the 200 periods of 20..40 s were controlled
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(rt_conv.sum_abs[i], lockstep.sum_abs[i], 0.10 * lockstep.sum_abs[i]) << "coordinate " << i;
@@ -192,14 +192,14 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
   // The respawned controller's log: tracking again within 2 s of its restart (it resumed
   // its learnt weights), well under computed torque's steady error (0.28 m on x/y and
   // 2.2 rad on phi), despite the ~0.5 s the robot stood still.
-  const auto rows = bringup::read_log(dir + "/omni.log");
+  const auto rows = scenario::read_log(dir + "/omni.log");
   ASSERT_GT(rows.size(), 30u);
   const double restart = rows.front()[0];
   double worst_phi = 0, worst_xy = 0;
   for (const auto& r : rows) {
     if (r[0] < restart + 2.0) continue;
-    worst_phi = std::max(worst_phi, std::fabs(r[bringup::col::error + 2]));
-    worst_xy = std::max({worst_xy, std::fabs(r[bringup::col::error]), std::fabs(r[bringup::col::error + 1])});
+    worst_phi = std::max(worst_phi, std::fabs(r[scenario::col::error + 2]));
+    worst_xy = std::max({worst_xy, std::fabs(r[scenario::col::error]), std::fabs(r[scenario::col::error + 1])});
   }
   EXPECT_LT(worst_phi, 0.3) << "restart at t = " << restart;
   EXPECT_LT(worst_xy, 0.1) << "restart at t = " << restart;
@@ -226,7 +226,7 @@ TEST(Realtime, OneKilohertzAcrossProcessesCompletesAndReportsItsMisses) {
   EXPECT_GT(periods, 9000) << out;  // of the 10,000
   ASSERT_TRUE(std::regex_search(out, m, std::regex("/omni/controller inputs: ([0-9]+) periods, .* ([0-9]+) deadline misses")))
       << out;
-  const auto rows = bringup::read_log(dir + "/omni.log");
+  const auto rows = scenario::read_log(dir + "/omni.log");
   EXPECT_GT(rows.size(), 9000u);
   std::printf("1 kHz for 10 s: plant %ld periods, %ld deadline misses (%.2f %%); controller %s periods, %s misses; %zu log rows\n",
               periods, misses, 100.0 * misses / periods, m[1].str().c_str(), m[2].str().c_str(), rows.size());

@@ -5,14 +5,14 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OMNI_TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_executable(omni_hardware_unit_tests test_hardware_unit.cpp)
 add_dependencies(omni_hardware_unit_tests omni_robotino_http)  # loaded at run time
-target_link_libraries(omni_hardware_unit_tests PRIVATE omni_bridges omni_params PkgConfig::OMNI_TEST_HTTPLIB GTest::gtest_main)
+target_link_libraries(omni_hardware_unit_tests PRIVATE omni_bridges omni_direct PkgConfig::OMNI_TEST_HTTPLIB GTest::gtest_main)
 add_dependencies(omni_hardware_unit_tests omni)
 target_compile_definitions(omni_hardware_unit_tests PRIVATE ${OMNI_TEST_DEFS})
 gtest_discover_tests(omni_hardware_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS hardware)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_hardware_graph.cpp)
   add_executable(omni_hardware_graph_tests test_hardware_graph.cpp)
-  target_link_libraries(omni_hardware_graph_tests PRIVATE omni_components PkgConfig::OMNI_TEST_HTTPLIB GTest::gtest_main)
+  target_link_libraries(omni_hardware_graph_tests PRIVATE omni_components omni_direct PkgConfig::OMNI_TEST_HTTPLIB GTest::gtest_main)
   target_compile_definitions(omni_hardware_graph_tests PRIVATE ${OMNI_TEST_DEFS}
     OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}")
   add_dependencies(omni_hardware_graph_tests omni)

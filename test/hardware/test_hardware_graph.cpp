@@ -483,13 +483,13 @@ TEST(HardwareGraph, PaperCircleAt5HzAgainstTheEmulator) {
   EXPECT_LT(move_summary(conv.output()).seconds, 0.2) << "already on the start: step 0 at once";
   EXPECT_LT(move_summary(conv.output()).distance, 0.001);
   expect_move_to_start(intel.output(), emu_i.log, "intelligent run", 100);
-  const auto log_c = bringup::read_log(dir + "/conventional/omni.log"), log_i = bringup::read_log(dir + "/intelligent/omni.log");
+  const auto log_c = scenario::read_log(dir + "/conventional/omni.log"), log_i = scenario::read_log(dir + "/intelligent/omni.log");
   for (const auto* log : {&log_c, &log_i}) {  // step 0 found the robot on the reference's start
     ASSERT_FALSE(log->empty());
     const auto& row = log->front();
-    EXPECT_EQ(row[bringup::col::t], 0.0);
-    EXPECT_LT(std::hypot(row[bringup::col::q] - row[bringup::col::q_d], row[bringup::col::q + 1] - row[bringup::col::q_d + 1]), 0.012);
-    EXPECT_LT(std::abs(row[bringup::col::q + 2] - row[bringup::col::q_d + 2]), 0.025);
+    EXPECT_EQ(row[scenario::col::t], 0.0);
+    EXPECT_LT(std::hypot(row[scenario::col::q] - row[scenario::col::q_d], row[scenario::col::q + 1] - row[scenario::col::q_d + 1]), 0.012);
+    EXPECT_LT(std::abs(row[scenario::col::q + 2] - row[scenario::col::q_d + 2]), 0.025);
   }
   const auto c = bringup::compute_metrics(log_c, 30, 60);
   const auto i = bringup::compute_metrics(log_i, 30, 60);

@@ -4,7 +4,7 @@
 #include <fstream>
 
 #include "../support/run_command.hpp"
-#include "omni/bringup/log_format.hpp"
+#include "omni/scenario/log_format.hpp"
 
 using omni::test::run_command;
 
@@ -36,7 +36,7 @@ TEST(Cli, SimulateWritesLogsThatRoundTripThroughReport) {
     const auto r = run_command(kOmni + " simulate --scenario " + kPaper + " --controller " + name + " --log " + path);
     ASSERT_EQ(r.exit_code, 0) << r.output;
   }
-  const auto rows = omni::bringup::read_log(intel);
+  const auto rows = omni::scenario::read_log(intel);
   EXPECT_EQ(rows.size(), 600u);
   // Round-trip precision: re-simulating gives the same bytes.
   const auto again = run_command(kOmni + " simulate --quiet --scenario " + kPaper + " --controller intelligent --log " + intel + ".2");

@@ -3,9 +3,11 @@
 
 #include "omni/bringup/direct_runner.hpp"
 #include "omni/bringup/report.hpp"
+#include "omni/scenario/scenario.hpp"
 
 using namespace omni;
 using namespace omni::bringup;
+using namespace omni::scenario;
 
 namespace {
 const std::string kPaper = std::string(OMNI_SOURCE_DIR) + "/config/paper_scenario.yaml";

@@ -17,7 +17,7 @@
 #include <thread>
 
 #include "../support/run_command.hpp"
-#include "omni/bringup/log_format.hpp"
+#include "omni/scenario/log_format.hpp"
 #include "omni/bringup/report.hpp"
 
 using omni::test::run_command;
@@ -146,7 +146,7 @@ TEST(StudyCli, RowsEqualOmniSimulateBitForBit) {
     while (std::getline(ss, o, ';')) cmd += " --set '" + o + "'";
     const auto sim = run_command(cmd);
     ASSERT_EQ(sim.exit_code, 0) << sim.output;
-    const auto m = omni::bringup::compute_metrics(omni::bringup::read_log(out + "/rerun.log"), 10, 20);
+    const auto m = omni::bringup::compute_metrics(omni::scenario::read_log(out + "/rerun.log"), 10, 20);
     const char* xyz[3] = {"x", "y", "phi"};
     for (int i = 0; i < 3; ++i) {
       EXPECT_EQ(std::strtod(f[col(std::string("sum_abs_") + xyz[i])].c_str(), nullptr), m.sum_abs[i]) << f[0];

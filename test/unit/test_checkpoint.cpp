@@ -1,4 +1,4 @@
-// Controller checkpoints (bringup/include/omni/bringup/checkpoint.hpp): bit-exact round trip,
+// Controller checkpoints (components/scenario/include/omni/scenario/checkpoint.hpp): bit-exact round trip,
 // refusal of truncated, bit-flipped and mismatched files, atomic save.
 #include <gtest/gtest.h>
 
@@ -15,11 +15,11 @@
 #include <limits>
 #include <random>
 
-#include "omni/bringup/checkpoint.hpp"
-#include "omni/bringup/scenario.hpp"
+#include "omni/scenario/checkpoint.hpp"
+#include "omni/scenario/scenario.hpp"
 
 using namespace omni;
-namespace ck = omni::bringup::checkpoint;
+namespace ck = omni::scenario::checkpoint;
 
 namespace {
 const std::string kPaper = std::string(OMNI_SOURCE_DIR) + "/config/paper_scenario.yaml";
@@ -50,7 +50,7 @@ std::vector<std::string> list_dir(const std::string& dir) {
 }
 
 control::Controller paper_controller(const std::vector<std::string>& overrides = {}) {
-  return control::Controller(bringup::load_scenario({kPaper}, overrides).controller);
+  return control::Controller(scenario::load_scenario({kPaper}, overrides).controller);
 }
 
 // A learnt state with awkward doubles: subnormals, -0, NaN with payload, infinities, extremes.

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <string>
 
-#include "omni/bringup/scenario.hpp"
+#include "omni/scenario/scenario.hpp"
 
 using namespace omni;
 
@@ -73,7 +73,7 @@ TEST_P(BadParameterFile, IsRejectedNamingFileKeyAndRange) {
   const BadCase& c = GetParam();
   const std::string path = write_temp(c.name, c.yaml);
   try {
-    bringup::load_scenario({kPaper, path});
+    scenario::load_scenario({kPaper, path});
     FAIL() << c.name << " was accepted";
   } catch (const params::ConfigError& e) {
     const std::string msg = e.what();
@@ -88,7 +88,7 @@ INSTANTIATE_TEST_SUITE_P(Mistakes, BadParameterFile, ::testing::ValuesIn(kBadCas
 
 TEST(Params, MissingFileIsNamed) {
   try {
-    bringup::load_scenario({"/nonexistent/omni.yaml"});
+    scenario::load_scenario({"/nonexistent/omni.yaml"});
     FAIL();
   } catch (const params::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/omni.yaml"), std::string::npos);
@@ -96,7 +96,7 @@ TEST(Params, MissingFileIsNamed) {
 }
 
 TEST(Params, PaperFileLoadsThePaperValues) {
-  const auto s = bringup::load_scenario({kPaper});
+  const auto s = scenario::load_scenario({kPaper});
   EXPECT_EQ(s.run.control_rate, 10.0);
   EXPECT_EQ(s.run.steps(), 600);
   EXPECT_EQ(s.plant.substeps, 40);
@@ -109,22 +109,22 @@ TEST(Params, PaperFileLoadsThePaperValues) {
 
 TEST(Params, LaterFilesAndOverridesWin) {
   const std::string extra = write_temp("later", "controller:\n  ros__parameters:\n    rbf: {eta: [1.0, 2.0, 3.0]}\n");
-  auto s = bringup::load_scenario({kPaper, extra}, {"controller.type=conventional", "plant.rate:=800.0"});
+  auto s = scenario::load_scenario({kPaper, extra}, {"controller.type=conventional", "plant.rate:=800.0"});
   EXPECT_EQ(s.controller.eta, model::Vec3(1, 2, 3));
   EXPECT_EQ(s.controller.kind, control::ControllerKind::Conventional);
   EXPECT_EQ(s.plant.substeps, 80);
-  EXPECT_THROW(bringup::load_scenario({kPaper}, {"nonode.type=x"}), params::ConfigError);
-  EXPECT_THROW(bringup::load_scenario({kPaper}, {"controller.lambda=[1, 2]"}), params::ConfigError);
+  EXPECT_THROW(scenario::load_scenario({kPaper}, {"nonode.type=x"}), params::ConfigError);
+  EXPECT_THROW(scenario::load_scenario({kPaper}, {"controller.lambda=[1, 2]"}), params::ConfigError);
 }
 
 TEST(Params, NamespacedSectionsApply) {
   const std::string f = write_temp("ns", "/robot_1/controller:\n  ros__parameters:\n    type: conventional\n");
-  EXPECT_EQ(bringup::load_scenario({kPaper, f}, {}, "/robot_1").controller.kind, control::ControllerKind::Conventional);
-  EXPECT_EQ(bringup::load_scenario({kPaper, f}, {}, "/robot_2").controller.kind, control::ControllerKind::Intelligent);
+  EXPECT_EQ(scenario::load_scenario({kPaper, f}, {}, "/robot_1").controller.kind, control::ControllerKind::Conventional);
+  EXPECT_EQ(scenario::load_scenario({kPaper, f}, {}, "/robot_2").controller.kind, control::ControllerKind::Intelligent);
 }
 
 TEST(Params, StudyConditionsLoad) {
-  const auto s = bringup::load_scenario(
+  const auto s = scenario::load_scenario(
       {kPaper}, {"plant.friction.scale=2.0", "plant.step_change.time=30", "plant.step_change.friction_scale=3.0",
                  "plant.step_change.payload_mass=4.0", "observer.measurement.rate=5", "observer.measurement.delay=2",
                  "controller.type=smc", "controller.rbf.layout=even", "controller.rbf.neurons=9", "run.control_rate=20",
@@ -138,7 +138,7 @@ TEST(Params, StudyConditionsLoad) {
   EXPECT_EQ(s.controller.kind, control::ControllerKind::SlidingMode);
   EXPECT_EQ(s.controller.shape.neurons, 9);
   EXPECT_EQ(s.run.control_rate, 20.0);
-  EXPECT_THROW(bringup::load_scenario({kPaper}, {"run.mass=3"}), params::ConfigError);
+  EXPECT_THROW(scenario::load_scenario({kPaper}, {"run.mass=3"}), params::ConfigError);
 }
 
 // A process parses a parameter file once (params.cpp caches the document per path): an

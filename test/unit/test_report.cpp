@@ -9,8 +9,10 @@
 #include "omni/bringup/report.hpp"
 
 using namespace omni::bringup;
+using namespace omni::scenario;
 
 namespace {
+
 const std::string kRef = OMNI_REFERENCE_DIR;
 double round2(double v) { return std::round(v * 100.0) / 100.0; }
 }  // namespace

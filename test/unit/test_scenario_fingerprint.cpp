@@ -14,8 +14,11 @@
 #include "omni/bringup/sha256.hpp"
 
 using namespace omni::bringup;
+using namespace omni::scenario;
+using namespace omni::sim;
 
 namespace {
+
 const std::string kPaper = std::string(OMNI_SOURCE_DIR) + "/config/paper_scenario.yaml";
 std::string hash_of(const std::vector<std::string>& overrides) { return parameters_hash(load_scenario({kPaper}, overrides)); }
 }  // namespace
@@ -76,7 +79,7 @@ TEST(ScenarioFingerprint, TheSameNumbersGiveTheSameHashHoweverTheyAreSpelled) {
   EXPECT_NE(hash_of({"observer.measurement.seed=3"}), hash_of({"observer.measurement.seed=4"}));
 }
 
-// Every key the loader reads (bringup/src/scenario.cpp), changed to another valid value, changes
+// Every key the loader reads (components/scenario/src/scenario.cpp), changed to another valid value, changes
 // the hash. The table must name every key found in the loader's source: a parameter added there
 // but not to canonical_text() fails this test instead of reusing stale study runs.
 TEST(ScenarioFingerprint, EveryParameterTheLoaderReadsChangesTheHash) {
@@ -195,7 +198,7 @@ TEST(ScenarioFingerprint, EveryParameterTheLoaderReadsChangesTheHash) {
     EXPECT_NE(base, changed) << c.key << " (" << c.changed.back() << ") does not reach canonical_text()";
     covered.insert(c.key);
   }
-  std::ifstream in(std::string(OMNI_SOURCE_DIR) + "/bringup/src/scenario.cpp");
+  std::ifstream in(std::string(OMNI_SOURCE_DIR) + "/components/scenario/src/scenario.cpp");
   ASSERT_TRUE(in);
   const std::string source((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::regex getter(R"re(get_(double|int|bool|string|doubles)\("([^"]+)")re");

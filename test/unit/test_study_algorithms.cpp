@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "omni/bringup/direct_runner.hpp"
+#include "omni/scenario/scenario.hpp"
+#include "omni/sim/steppers.hpp"
 #include "omni/controller/controller.hpp"
 #include "omni/sim/plant.hpp"
 #include "omni/trajectory/trajectory.hpp"
@@ -107,21 +109,21 @@ TEST(StudySensor, CounterBasedNoiseIsDeterministicAndStandardNormal) {
   double sum = 0, sum2 = 0;
   const int n = 200000;
   for (int k = 0; k < n; ++k) {
-    const double z = bringup::MeasurementStage::normal(7, static_cast<unsigned long long>(k));
-    EXPECT_EQ(z, bringup::MeasurementStage::normal(7, static_cast<unsigned long long>(k)));
+    const double z = sim::MeasurementStage::normal(7, static_cast<unsigned long long>(k));
+    EXPECT_EQ(z, sim::MeasurementStage::normal(7, static_cast<unsigned long long>(k)));
     sum += z;
     sum2 += z * z;
   }
   EXPECT_NEAR(sum / n, 0.0, 0.01);
   EXPECT_NEAR(sum2 / n, 1.0, 0.01);
-  EXPECT_NE(bringup::MeasurementStage::normal(7, 3), bringup::MeasurementStage::normal(8, 3));
+  EXPECT_NE(sim::MeasurementStage::normal(7, 3), sim::MeasurementStage::normal(8, 3));
 }
 
 TEST(StudySensor, DelayAndSampleAndHold) {
-  bringup::MeasurementConfig c;
+  sim::MeasurementConfig c;
   c.hold_periods = 2;
   c.delay_periods = 3;
-  bringup::MeasurementStage stage(c);
+  sim::MeasurementStage stage(c);
   for (long k = 0; k < 12; ++k) {
     Vec3 q(static_cast<double>(k), 0, 0), v(0, static_cast<double>(k), 0);
     stage.apply(q, v);

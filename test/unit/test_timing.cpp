@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
-#include "omni/bringup/timing.hpp"
+#include "omni/runtime/deadline.hpp"
+#include "omni/runtime/input_guard.hpp"
 
-using namespace omni::bringup;
+using namespace omni::scenario;
+using namespace omni::runtime;
 using namespace std::chrono;
 
 TEST(DeadlineMonitor, LatenessIsMeasuredAgainstTheSchedulesPhase) {
+
   DeadlineMonitor m("test", 0.1);
   const auto t0 = steady_clock::now();
   auto at = [&](double s) { return t0 + duration_cast<steady_clock::duration>(duration<double>(s)); };
@@ -22,7 +25,7 @@ TEST(DeadlineMonitor, LatenessIsMeasuredAgainstTheSchedulesPhase) {
   EXPECT_NE(m.summary().find("max 60.000 ms"), std::string::npos) << m.summary();
 }
 
-#include "omni/bringup/validation.hpp"
+#include "omni/runtime/input_guard.hpp"
 
 TEST(InputGuard, ClassifiesEveryBadKind) {
   InputGuard g("topic");

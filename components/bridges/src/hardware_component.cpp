@@ -29,10 +29,10 @@
 #include <memory>
 #include <optional>
 
-#include "omni/bringup/lockstep.hpp"
-#include "omni/bringup/scenario.hpp"
-#include "omni/bringup/timing.hpp"
-#include "omni/bringup/wire.hpp"
+#include "omni/runtime/lockstep.hpp"
+#include "omni/scenario/scenario.hpp"
+#include "omni/runtime/deadline.hpp"
+#include "omni/runtime/wire.hpp"
 #include "omni/core/component.hpp"
 #include "omni/core/messages.hpp"
 #include "omni/hardware/hardware_interface.hpp"
@@ -52,12 +52,12 @@ struct BridgeConfig {
   double command_timeout_periods = 1.5;
   bool start_on_reference = true;
   hardware::MoveToStartParams move;
-  std::string clock_topic = bringup::kDefaultClockTopic;
+  std::string clock_topic = runtime::kDefaultClockTopic;
 };
 
-BridgeConfig load_bridge(const params::ParameterSet& p, const bringup::RunParams& run,
-                         const bringup::TimingParams& timing) {
-  if (timing.mode != bringup::TimeMode::Realtime)
+BridgeConfig load_bridge(const params::ParameterSet& p, const sim::RunParams& run,
+                         const scenario::TimingParams& timing) {
+  if (timing.mode != scenario::TimeMode::Realtime)
     throw params::ConfigError(p.origin("time_mode"), "time_mode",
                               "the hardware bridge runs on the wall clock: set time_mode: realtime");
   BridgeConfig c;
@@ -73,7 +73,7 @@ BridgeConfig load_bridge(const params::ParameterSet& p, const bringup::RunParams
   r.use_bumper = p.get_bool("robotino.use_bumper", r.use_bumper);
   r.use_distance_sensors = p.get_bool("robotino.use_distance_sensors", r.use_distance_sensors);
   r.min_distance = p.get_double("robotino.min_distance", Range::closed(0.0, 2.0), r.min_distance);
-  r.kinematics.robot = bringup::load_robot(p);
+  r.kinematics.robot = scenario::load_robot(p);
   r.kinematics.gear_ratio = p.get_double("robotino.gear_ratio", Range::open_closed(0.0, 1000.0), r.kinematics.gear_ratio);
   r.kinematics.max_motor_rpm = p.get_double("robotino.max_motor_rpm", Range::open_closed(0.0, 100000.0), r.kinematics.max_motor_rpm);
   r.limits.max_linear_speed = p.get_double("limits.max_linear_speed", Range::open_closed(0.0, 5.0), r.limits.max_linear_speed);
@@ -99,7 +99,7 @@ BridgeConfig load_bridge(const params::ParameterSet& p, const bringup::RunParams
                               "move_to_start drives the robot onto the reference in the odometry frame: "
                               "initial_pose must be odometry (or unset) when move_to_start.enabled is true");
   c.start_on_reference = initial == "on_reference";
-  c.clock_topic = p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
+  c.clock_topic = p.get_string("clock_topic", {}, runtime::kDefaultClockTopic);
   r.time_scale = timing.time_scale;
   r.command_timeout = c.command_timeout_periods * run.period();
   return c;
@@ -109,12 +109,12 @@ class HardwareBridge final : public core::Component {
  public:
   void on_configure(core::Node& node) override {
     node_ = &node;
-    run_ = bringup::load_run(node.params());
-    timing_ = bringup::load_timing(node.params());
+    run_ = scenario::load_run(node.params());
+    timing_ = scenario::load_timing(node.params());
     config_ = load_bridge(node.params(), run_, timing_);
     node.params().check_all_used();
     if (config_.start_on_reference || config_.move.enabled) {
-      const auto traj = bringup::load_trajectory(node.options().sibling_params("trajectory"));
+      const auto traj = scenario::load_trajectory(node.options().sibling_params("trajectory"));
       reference_start_ = trajectory::evaluate(traj, 0.0).q;
     }
     if (config_.type == "mock") {
@@ -136,7 +136,7 @@ class HardwareBridge final : public core::Component {
     command_events.liveliness_changed = [this](const core::LivelinessChangedStatus& st) { on_command_liveliness(st); };
     command_sub_ = node.create_subscription<omni_msgs::msg::WheelCommand>(
         "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); },
-        core::realtime_qos(bringup::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease), command_events);
+        core::realtime_qos(runtime::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease), command_events);
     estop_sub_ = node.create_subscription<omni_msgs::msg::Trigger>("estop", [this](const omni_msgs::msg::Trigger&) {
       std::fprintf(stderr, "%s: emergency stop\n", node_->fully_qualified_name().c_str());
       ++estops_;
@@ -169,7 +169,7 @@ class HardwareBridge final : public core::Component {
     last_command_ = std::chrono::steady_clock::now();
     watchdog_tripped_ = false;
     if (!started_) {
-      startup_deadline_ = std::chrono::steady_clock::now() + bringup::kStartupMatchTimeout;
+      startup_deadline_ = std::chrono::steady_clock::now() + runtime::kStartupMatchTimeout;
       if (phase_ == Phase::MovingToStart) {
         begin_move_to_start();  // interrupted by a deactivation: plan again from here
       } else {
@@ -213,7 +213,7 @@ class HardwareBridge final : public core::Component {
   void wait_for_graph() {
     if (!node_->active()) return;
     const auto now = std::chrono::steady_clock::now();
-    if (start_gate_.ready(graph_present(), now, bringup::kRealtimeStartSettle) || now > startup_deadline_) {
+    if (start_gate_.ready(graph_present(), now, runtime::kRealtimeStartSettle) || now > startup_deadline_) {
       if (config_.move.enabled && phase_ == Phase::WaitingForGraph) {
         begin_move_to_start();
         return;
@@ -517,13 +517,13 @@ class HardwareBridge final : public core::Component {
   bool pose_from_move_ = false;
   uint64_t status_generation_ = 0, status_seq_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::HardwareStatus>> status_pub_;
-  bringup::RunParams run_;
-  bringup::TimingParams timing_;
+  sim::RunParams run_;
+  scenario::TimingParams timing_;
   BridgeConfig config_;
   std::unique_ptr<hardware::HardwareInterface> hardware_;
   bool hardware_active_ = false;
   uint64_t activation_failures_ = 0;
-  std::optional<bringup::DeadlineMonitor> deadlines_;
+  std::optional<runtime::DeadlineMonitor> deadlines_;
   hardware::Vec3 reference_start_ = hardware::Vec3::Zero(), origin_ = hardware::Vec3::Zero(),
                  last_pose_ = hardware::Vec3::Zero();
   bool have_origin_ = false;
@@ -536,7 +536,7 @@ class HardwareBridge final : public core::Component {
   bool have_command_ = false;
   long last_command_seq_ = -1;
   bool watchdog_tripped_ = false;
-  bringup::StartGate start_gate_;
+  runtime::StartGate start_gate_;
   uint64_t skipped_ = 0, estops_ = 0, watchdog_stops_ = 0, bad_commands_ = 0, liveliness_stops_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> pose_pub_;
   std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;
@@ -545,8 +545,8 @@ class HardwareBridge final : public core::Component {
 };
 
 void validate(const params::ParameterSet& p) {
-  const auto run = bringup::load_run(p);
-  const auto timing = bringup::load_timing(p);
+  const auto run = scenario::load_run(p);
+  const auto timing = scenario::load_timing(p);
   load_bridge(p, run, timing);
   p.check_all_used();
 }

@@ -7,13 +7,13 @@
 #include <memory>
 #include <optional>
 
-#include "omni/bringup/checkpoint.hpp"
-#include "omni/bringup/diagnostics.hpp"
-#include "omni/bringup/log_format.hpp"
-#include "omni/bringup/scenario.hpp"
-#include "omni/bringup/timing.hpp"
-#include "omni/bringup/validation.hpp"
-#include "omni/bringup/wire.hpp"
+#include "omni/scenario/checkpoint.hpp"
+#include "omni/runtime/diagnostics.hpp"
+#include "omni/scenario/log_format.hpp"
+#include "omni/scenario/scenario.hpp"
+#include "omni/runtime/deadline.hpp"
+#include "omni/runtime/input_guard.hpp"
+#include "omni/runtime/wire.hpp"
 #include "omni/core/component.hpp"
 
 namespace omni::components {
@@ -30,12 +30,12 @@ class ControllerComponent final : public core::Component {
  public:
   void on_configure(core::Node& node) override {
     node_ = &node;
-    run_ = bringup::load_run(node.params());
-    controller_.emplace(bringup::load_controller(node.params()));
-    timing_ = bringup::load_timing(node.params());
-    limits_ = bringup::load_limits(node.params());
-    reference_guard_ = bringup::InputGuard(node.resolve("reference"));
-    estimate_guard_ = bringup::InputGuard(node.resolve("state_estimate"));
+    run_ = scenario::load_run(node.params());
+    controller_.emplace(scenario::load_controller(node.params()));
+    timing_ = scenario::load_timing(node.params());
+    limits_ = scenario::load_limits(node.params());
+    reference_guard_ = runtime::InputGuard(node.resolve("reference"));
+    estimate_guard_ = runtime::InputGuard(node.resolve("state_estimate"));
     checkpoint_file_ = node.params().get_string("checkpoint.file", {}, "");
     checkpoint_every_ = node.params().get_int("checkpoint.every", params::Range::closed(1, 1000000), 50);
     const bool resume = node.params().get_bool("checkpoint.resume", false);
@@ -53,26 +53,26 @@ class ControllerComponent final : public core::Component {
                        node.fully_qualified_name().c_str(), checkpoint_file_.c_str());
           throw std::logic_error("none");
         }
-        const auto k = bringup::checkpoint::load_controller(checkpoint_file_, *controller_, state_);
+        const auto k = scenario::checkpoint::load_controller(checkpoint_file_, *controller_, state_);
         std::fprintf(stderr, "%s: resumed from %s (saved at step %llu)\n", node.fully_qualified_name().c_str(),
                      checkpoint_file_.c_str(), static_cast<unsigned long long>(k));
-      } catch (const bringup::checkpoint::CheckpointError& e) {
+      } catch (const scenario::checkpoint::CheckpointError& e) {
         throw params::ConfigError(checkpoint_file_, node.name() + ".checkpoint.resume",
                                   std::string("cannot resume: ") + e.what());
       } catch (const std::logic_error&) {
       }
     }
-    if (timing_.mode == bringup::TimeMode::Realtime)
+    if (timing_.mode == scenario::TimeMode::Realtime)
       deadlines_.emplace(node.fully_qualified_name() + " inputs", timing_.wall(run_.period()).count() * 1e-9);
-    // Realtime: DDS DEADLINE on state_estimate (bringup::input_deadline: 1.5 periods of wall
+    // Realtime: DDS DEADLINE on state_estimate (runtime::input_deadline: 1.5 periods of wall
     // clock), and the wheel_command writer's liveliness lease that the plant side watches.
     // Lockstep arms no wall-clock deadline: there, time is the simulator's steps.
     core::QosProfile command_qos = core::control_path_qos(), estimate_qos = core::control_path_qos();
     command_qos.liveliness_lease = core::kCommandLivelinessLease;
     core::SubscriptionEvents estimate_events;
-    if (timing_.mode == bringup::TimeMode::Realtime) {
-      command_qos = core::realtime_qos(bringup::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease);
-      estimate_qos = core::realtime_qos(bringup::input_deadline(timing_, run_.period()));
+    if (timing_.mode == scenario::TimeMode::Realtime) {
+      command_qos = core::realtime_qos(runtime::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease);
+      estimate_qos = core::realtime_qos(runtime::input_deadline(timing_, run_.period()));
       estimate_events.deadline_missed = [this](const core::DeadlineMissedStatus& st) { on_estimate_deadline(st); };
     }
     command_pub_ = node.create_publisher<omni_msgs::msg::WheelCommand>("wheel_command", command_qos);
@@ -82,7 +82,7 @@ class ControllerComponent final : public core::Component {
     estimate_sub_ = node.create_subscription<omni_msgs::msg::StateEstimate>(
         "state_estimate", [this](const omni_msgs::msg::StateEstimate& e) { on_estimate(e); }, estimate_qos,
         estimate_events);
-    diagnostics_.configure(node, [this](bringup::DiagnosticStatus& s) { fill_diagnostics(s); });
+    diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { fill_diagnostics(s); });
     // Optional: a hardware bridge's latched fault and error count, folded into every status.
     hardware_sub_ = node.create_subscription<omni_msgs::msg::HardwareStatus>(
         "hardware_status", [this](const omni_msgs::msg::HardwareStatus& h) {
@@ -90,7 +90,7 @@ class ControllerComponent final : public core::Component {
           hardware_errors_ = h.timeouts() + h.http_errors() + h.connection_errors() + h.malformed() + h.non_finite();
         });
     if (!node.options().log_dir.empty()) {
-      log_ = std::make_unique<bringup::LogWriter>(node.options().log_dir + "/" + log_name_for(node.ns()));
+      log_ = std::make_unique<scenario::LogWriter>(node.options().log_dir + "/" + log_name_for(node.ns()));
     }
   }
 
@@ -115,14 +115,14 @@ class ControllerComponent final : public core::Component {
  private:
   void on_reference(const omni_msgs::msg::Reference& r) {
     if (!node_->active()) return;  // not consumed: the lockstep retransmission brings it again
-    const bringup::Verdict v = reference_guard_.check(
+    const runtime::Verdict v = reference_guard_.check(
         r.seq(), wire::to_seconds(r.stamp()),
         {{&r.q(), limits_.max_position, limits_.max_angle},
          {&r.q_dot(), limits_.max_velocity, limits_.max_velocity},
          {&r.q_ddot(), limits_.max_acceleration, limits_.max_acceleration}},
         limits_.max_age);
-    if (v == bringup::Verdict::Drop) return;  // counted, never used
-    if (v == bringup::Verdict::Repeat || static_cast<long>(r.seq()) < next_k_) {
+    if (v == runtime::Verdict::Drop) return;  // counted, never used
+    if (v == runtime::Verdict::Repeat || static_cast<long>(r.seq()) < next_k_) {
       try_step();
       return;
     }
@@ -133,12 +133,12 @@ class ControllerComponent final : public core::Component {
   void on_estimate(const omni_msgs::msg::StateEstimate& e) {
     if (!node_->active()) return;
     const long k = static_cast<long>(e.seq());
-    const bringup::Verdict v = estimate_guard_.check(
+    const runtime::Verdict v = estimate_guard_.check(
         e.seq(), wire::to_seconds(e.stamp()),
         {{&e.q(), limits_.max_position, limits_.max_angle}, {&e.q_dot(), limits_.max_velocity, limits_.max_velocity}},
         limits_.max_age);
-    if (v == bringup::Verdict::Drop) return;  // counted, never used
-    if (v == bringup::Verdict::Repeat) {
+    if (v == runtime::Verdict::Drop) return;  // counted, never used
+    if (v == runtime::Verdict::Repeat) {
       if (k == next_k_ - 1 && last_command_) command_pub_->publish(*last_command_);  // retransmission
       else try_step();
       return;
@@ -197,7 +197,7 @@ class ControllerComponent final : public core::Component {
       std::fprintf(stderr, "%s: FAULT at step %ld: non-finite or out-of-range value; commanding zero\n",
                    node_->fully_qualified_name().c_str(), k);
     }
-    if (log_) log_->add(bringup::make_row(t, est, ref, out));
+    if (log_) log_->add(scenario::make_row(t, est, ref, out));
     status_pub_->publish(status);
     command_pub_->publish(cmd);
     last_command_ = cmd;
@@ -209,8 +209,8 @@ class ControllerComponent final : public core::Component {
   void save_checkpoint() {
     if (checkpoint_file_.empty() || next_k_ == 0) return;
     try {
-      bringup::checkpoint::save_controller(checkpoint_file_, *controller_, state_, static_cast<uint64_t>(next_k_));
-    } catch (const bringup::checkpoint::CheckpointError& e) {
+      scenario::checkpoint::save_controller(checkpoint_file_, *controller_, state_, static_cast<uint64_t>(next_k_));
+    } catch (const scenario::checkpoint::CheckpointError& e) {
       std::fprintf(stderr, "%s: checkpoint not saved: %s\n", node_->fully_qualified_name().c_str(), e.what());
     }
   }
@@ -258,18 +258,18 @@ class ControllerComponent final : public core::Component {
     last_fault_ = fault;
   }
 
-  void fill_diagnostics(bringup::DiagnosticStatus& s) {
-    bringup::add_guard(s, reference_guard_);
-    bringup::add_guard(s, estimate_guard_);
-    bringup::add_value(s, "deadline_misses", deadlines_ ? deadlines_->misses() : 0);
-    bringup::add_value(s, "state_estimate dds_deadline_misses", estimate_deadline_misses_);
+  void fill_diagnostics(runtime::DiagnosticStatus& s) {
+    runtime::add_guard(s, reference_guard_);
+    runtime::add_guard(s, estimate_guard_);
+    runtime::add_value(s, "deadline_misses", deadlines_ ? deadlines_->misses() : 0);
+    runtime::add_value(s, "state_estimate dds_deadline_misses", estimate_deadline_misses_);
     const uint8_t fault = fault_reported_ ? 2 : stopped_ ? last_fault_ : 0;
-    bringup::add_value(s, "fault", fault);
-    bringup::add_value(s, "steps", static_cast<uint64_t>(next_k_));
-    if (deadlines_ && deadlines_->misses() > 0) bringup::raise_level(s, bringup::diagnostic_level::WARN, "deadlines missed");
-    if (fault == 1) bringup::raise_level(s, bringup::diagnostic_level::ERROR, "inputs stale: commanding zero");
-    if (fault == 2) bringup::raise_level(s, bringup::diagnostic_level::ERROR, "fault: non-finite or out-of-range value, commanding zero");
-    if (fault == 3) bringup::raise_level(s, bringup::diagnostic_level::ERROR, "state_estimate deadline missed: commanding zero");
+    runtime::add_value(s, "fault", fault);
+    runtime::add_value(s, "steps", static_cast<uint64_t>(next_k_));
+    if (deadlines_ && deadlines_->misses() > 0) runtime::raise_level(s, runtime::diagnostic_level::WARN, "deadlines missed");
+    if (fault == 1) runtime::raise_level(s, runtime::diagnostic_level::ERROR, "inputs stale: commanding zero");
+    if (fault == 2) runtime::raise_level(s, runtime::diagnostic_level::ERROR, "fault: non-finite or out-of-range value, commanding zero");
+    if (fault == 3) runtime::raise_level(s, runtime::diagnostic_level::ERROR, "state_estimate deadline missed: commanding zero");
   }
 
   // Realtime: when inputs stop coming for watchdog_periods, command zero and say so.
@@ -298,27 +298,27 @@ class ControllerComponent final : public core::Component {
   }
 
   core::Node* node_ = nullptr;
-  bringup::RunParams run_;
+  sim::RunParams run_;
   std::optional<control::Controller> controller_;
   control::ControllerState state_;
   long next_k_ = 0;
   std::optional<omni_msgs::msg::Reference> reference_;
   std::optional<omni_msgs::msg::StateEstimate> estimate_;
   std::optional<omni_msgs::msg::WheelCommand> last_command_;
-  std::unique_ptr<bringup::LogWriter> log_;
-  bringup::TimingParams timing_;
-  bringup::InputLimits limits_;
-  bringup::InputGuard reference_guard_{"reference"}, estimate_guard_{"state_estimate"};
+  std::unique_ptr<scenario::LogWriter> log_;
+  scenario::TimingParams timing_;
+  scenario::InputLimits limits_;
+  runtime::InputGuard reference_guard_{"reference"}, estimate_guard_{"state_estimate"};
   bool fault_reported_ = false;
   std::string checkpoint_file_;
   int checkpoint_every_ = 50;
-  std::optional<bringup::DeadlineMonitor> deadlines_;
+  std::optional<runtime::DeadlineMonitor> deadlines_;
   std::chrono::steady_clock::time_point last_input_;
   bool stopped_ = false;
   bool deadline_stop_ = false;             // stopped by the state_estimate DDS deadline
   uint8_t last_fault_ = 0;                 // fault code of the latest stop
   uint64_t estimate_deadline_misses_ = 0;  // DDS deadline misses on state_estimate
-  bringup::DiagnosticsPublisher diagnostics_;
+  runtime::DiagnosticsPublisher diagnostics_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::WheelCommand>> command_pub_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::ControllerStatus>> status_pub_;
   std::shared_ptr<core::Subscription<omni_msgs::msg::Reference>> reference_sub_;
@@ -329,10 +329,10 @@ class ControllerComponent final : public core::Component {
 };
 
 void validate(const params::ParameterSet& p) {
-  bringup::load_run(p);
-  bringup::load_controller(p);
-  bringup::load_timing(p);
-  bringup::load_limits(p);
+  scenario::load_run(p);
+  scenario::load_controller(p);
+  scenario::load_timing(p);
+  scenario::load_limits(p);
   p.get_string("checkpoint.file", {}, "");
   p.get_int("checkpoint.every", params::Range::closed(1, 1000000), 50);
   p.get_bool("checkpoint.resume", false);

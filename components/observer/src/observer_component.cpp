@@ -3,11 +3,12 @@
 
 #include <cstdio>
 
-#include "omni/bringup/diagnostics.hpp"
-#include "omni/bringup/direct_runner.hpp"
-#include "omni/bringup/timing.hpp"
-#include "omni/bringup/validation.hpp"
-#include "omni/bringup/wire.hpp"
+#include "omni/runtime/diagnostics.hpp"
+#include "omni/scenario/scenario.hpp"
+#include "omni/sim/steppers.hpp"
+#include "omni/runtime/deadline.hpp"
+#include "omni/runtime/input_guard.hpp"
+#include "omni/runtime/wire.hpp"
 #include "omni/core/component.hpp"
 
 namespace omni::components {
@@ -17,19 +18,19 @@ class Observer final : public core::Component {
  public:
   void on_configure(core::Node& node) override {
     node_ = &node;
-    run_ = bringup::load_run(node.params());
-    config_ = bringup::load_observer(node.params());
-    limits_ = bringup::load_limits(node.params());
-    const bringup::TimingParams timing = bringup::load_timing(node.params());
+    run_ = scenario::load_run(node.params());
+    config_ = scenario::load_observer(node.params());
+    limits_ = scenario::load_limits(node.params());
+    const scenario::TimingParams timing = scenario::load_timing(node.params());
     node.params().check_all_used();
     stepper_.emplace(config_, run_);
     // Realtime: the DDS DEADLINE the controller's reader requests must be offered here too.
     estimate_pub_ = node.create_publisher<omni_msgs::msg::StateEstimate>(
-        "state_estimate", timing.mode == bringup::TimeMode::Realtime
-                              ? core::realtime_qos(bringup::input_deadline(timing, run_.period()))
+        "state_estimate", timing.mode == scenario::TimeMode::Realtime
+                              ? core::realtime_qos(runtime::input_deadline(timing, run_.period()))
                               : core::control_path_qos());
-    diagnostics_.configure(node, [this](bringup::DiagnosticStatus& s) {
-      if (guard_) bringup::add_guard(s, *guard_);
+    diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) {
+      if (guard_) runtime::add_guard(s, *guard_);
     });
     guard_.emplace(node.resolve(stepper_->needs_truth() ? "ground_truth" : "measured_pose"));
     if (stepper_->needs_truth()) {
@@ -52,12 +53,12 @@ class Observer final : public core::Component {
     const long k = static_cast<long>(seq);
     if (!node_->active()) return;
     const auto q_arr = wire::to_array(q), q_dot_arr = wire::to_array(q_dot);
-    const bringup::Verdict verdict =
+    const runtime::Verdict verdict =
         guard_->check(seq, wire::to_seconds(stamp),
                       {{&q_arr, limits_.max_position, limits_.max_angle}, {&q_dot_arr, limits_.max_velocity, limits_.max_velocity}},
                       limits_.max_age);
-    if (verdict == bringup::Verdict::Drop) return;  // counted, never used
-    if (verdict == bringup::Verdict::Repeat) {      // a retransmission of a step already estimated
+    if (verdict == runtime::Verdict::Drop) return;  // counted, never used
+    if (verdict == runtime::Verdict::Repeat) {      // a retransmission of a step already estimated
       if (k == last_k_) estimate_pub_->publish(last_);
       return;
     }
@@ -85,17 +86,17 @@ class Observer final : public core::Component {
   }
 
   core::Node* node_ = nullptr;
-  bringup::RunParams run_;
-  bringup::ObserverConfig config_;
-  std::optional<bringup::ObserverStepper> stepper_;
+  sim::RunParams run_;
+  sim::ObserverConfig config_;
+  std::optional<sim::ObserverStepper> stepper_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::StateEstimate>> estimate_pub_;
   std::shared_ptr<core::Subscription<omni_msgs::msg::GroundTruth>> truth_sub_;
   std::shared_ptr<core::Subscription<omni_msgs::msg::MeasuredPose>> pose_sub_;
   omni_msgs::msg::StateEstimate last_;
   long last_k_ = -1;
-  bringup::InputLimits limits_;
-  std::optional<bringup::InputGuard> guard_;
-  bringup::DiagnosticsPublisher diagnostics_;
+  scenario::InputLimits limits_;
+  std::optional<runtime::InputGuard> guard_;
+  runtime::DiagnosticsPublisher diagnostics_;
 
  public:
   void on_activate() override { diagnostics_.start(); }
@@ -106,10 +107,10 @@ class Observer final : public core::Component {
 };
 
 void validate(const params::ParameterSet& p) {
-  bringup::load_run(p);
-  bringup::load_observer(p);
-  bringup::load_limits(p);
-  bringup::load_timing(p);
+  scenario::load_run(p);
+  scenario::load_observer(p);
+  scenario::load_limits(p);
+  scenario::load_timing(p);
   p.check_all_used();
 }
 

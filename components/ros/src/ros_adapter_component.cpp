@@ -14,7 +14,7 @@
 #include <cmath>
 #include <string>
 
-#include "omni/bringup/direct_runner.hpp"
+#include "omni/scenario/scenario.hpp"
 #include "omni/core/component.hpp"
 
 namespace omni::components {
@@ -48,7 +48,7 @@ class RosAdapter final : public core::Component {
  public:
   void on_configure(core::Node& node) override {
     node_ = &node;
-    run_ = bringup::load_run(node.params());
+    run_ = scenario::load_run(node.params());
     frames_ = load_frames(node.params(), node.ns());
     path_every_ = node.params().get_int("path_every", params::Range::closed(1, 1000000), 10);
     path_max_ = node.params().get_int("path_max_poses", params::Range::closed(1, 1000000), 10000);
@@ -125,7 +125,7 @@ class RosAdapter final : public core::Component {
   }
 
   core::Node* node_ = nullptr;
-  bringup::RunParams run_;
+  sim::RunParams run_;
   Frames frames_;
   int path_every_ = 10, path_max_ = 10000;
   long last_estimate_ = -1, last_reference_ = -1;
@@ -139,7 +139,7 @@ class RosAdapter final : public core::Component {
 };
 
 void validate(const params::ParameterSet& p) {
-  bringup::load_run(p);
+  scenario::load_run(p);
   load_frames(p, "/omni");
   p.get_int("path_every", params::Range::closed(1, 1000000), 10);
   p.get_int("path_max_poses", params::Range::closed(1, 1000000), 10000);

@@ -2,9 +2,9 @@
 // of that control step (q_d, q_d_dot, q_d_ddot), see lockstep.hpp.
 #include <cmath>
 
-#include "omni/bringup/lockstep.hpp"
-#include "omni/bringup/scenario.hpp"
-#include "omni/bringup/wire.hpp"
+#include "omni/runtime/lockstep.hpp"
+#include "omni/scenario/scenario.hpp"
+#include "omni/runtime/wire.hpp"
 #include "omni/core/component.hpp"
 
 namespace omni::components {
@@ -14,9 +14,9 @@ class TrajectorySource final : public core::Component {
  public:
   void on_configure(core::Node& node) override {
     node_ = &node;
-    run_ = bringup::load_run(node.params());
-    params_ = bringup::load_trajectory(node.params());
-    clock_topic_ = node.params().get_string("clock_topic", {}, bringup::kDefaultClockTopic);
+    run_ = scenario::load_run(node.params());
+    params_ = scenario::load_trajectory(node.params());
+    clock_topic_ = node.params().get_string("clock_topic", {}, runtime::kDefaultClockTopic);
     node.params().check_all_used();
     reference_pub_ = node.create_publisher<omni_msgs::msg::Reference>("reference");
     clock_sub_ = node.create_subscription<rosgraph_msgs::msg::Clock>(
@@ -53,7 +53,7 @@ class TrajectorySource final : public core::Component {
 
   core::Node* node_ = nullptr;
   std::string clock_topic_;
-  bringup::RunParams run_;
+  sim::RunParams run_;
   trajectory::TrajectoryParams params_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::Reference>> reference_pub_;
   std::shared_ptr<core::Subscription<rosgraph_msgs::msg::Clock>> clock_sub_;
@@ -62,9 +62,9 @@ class TrajectorySource final : public core::Component {
 };
 
 void validate(const params::ParameterSet& p) {
-  p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
-  bringup::load_run(p);
-  bringup::load_trajectory(p);
+  p.get_string("clock_topic", {}, runtime::kDefaultClockTopic);
+  scenario::load_run(p);
+  scenario::load_trajectory(p);
   p.check_all_used();
 }
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "omni/bringup/log_format.hpp"
+#include "omni/scenario/log_format.hpp"
 
 namespace omni::bringup {
 
@@ -19,7 +19,7 @@ struct LogMetrics {
   std::array<double, 3> torque_peak{};  // per wheel, max |tau|
 };
 
-LogMetrics compute_metrics(const std::vector<LogRow>& rows, double from, double to);
+LogMetrics compute_metrics(const std::vector<scenario::LogRow>& rows, double from, double to);
 
 // 100 (1 - b / a); the paper rounds a and b to two decimals first.
 double reduction_percent(double conventional, double intelligent, bool paper_rounding);

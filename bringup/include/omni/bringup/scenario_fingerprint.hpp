@@ -9,14 +9,14 @@
 
 #include <string>
 
-#include "omni/bringup/scenario.hpp"
+#include "omni/scenario/scenario.hpp"
 
 namespace omni::bringup {
 
 // "plant.torque.friction.viscous[0]=5\n...", sorted, one line per parameter.
-std::string canonical_text(const Scenario& s);
+std::string canonical_text(const sim::Scenario& s);
 
 // The first 16 hex digits (64 bits) of the SHA-256 of canonical_text(s).
-std::string parameters_hash(const Scenario& s);
+std::string parameters_hash(const sim::Scenario& s);
 
 }  // namespace omni::bringup

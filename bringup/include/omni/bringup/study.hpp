@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "omni/bringup/report.hpp"
-#include "omni/bringup/scenario.hpp"
+#include "omni/scenario/scenario.hpp"
 
 namespace omni::bringup {
 
@@ -69,14 +69,14 @@ struct RunResult {
   double wall_time = 0.0;          // s
 };
 // A run's scenario: the base files with the run's overrides (throws params::ConfigError).
-Scenario load_run_scenario(const StudySpec& spec, const StudyRun& run);
-RunResult run_one(const StudySpec& spec, const Scenario& scenario);
+sim::Scenario load_run_scenario(const StudySpec& spec, const StudyRun& run);
+RunResult run_one(const StudySpec& spec, const sim::Scenario& scenario);
 
 // The metrics window of a run, s: the study's `window`, else the second half of the run.
 struct Window {
   double from = 0.0, to = 0.0;
 };
-Window window_of(const StudySpec& spec, const Scenario& scenario);
+Window window_of(const StudySpec& spec, const sim::Scenario& scenario);
 
 // What a run is computed from, in three parts; the journal keeps them in the columns
 // params_hash, study_hash and omni_version, and a journaled run is reused only when all three
@@ -92,7 +92,7 @@ struct RunProvenance {
   }
   bool operator!=(const RunProvenance& o) const { return !(*this == o); }
 };
-RunProvenance provenance(const StudySpec& spec, const StudyRun& run, const Scenario& scenario);
+RunProvenance provenance(const StudySpec& spec, const StudyRun& run, const sim::Scenario& scenario);
 
 // The CSV header and one row (numbers with 17 significant digits).
 std::string csv_header(const StudySpec& spec);

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "omni/core/params.hpp"
+#include "omni/scenario/params.hpp"
 #include "omni/core/transport.hpp"
 
 namespace omni::core {

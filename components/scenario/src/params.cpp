@@ -1,4 +1,4 @@
-#include "omni/core/params.hpp"
+#include "omni/scenario/params.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -18,12 +18,13 @@
 #include <cstdio>
 #include <optional>
 
-#include "omni/bringup/diagnostics.hpp"
-#include "omni/bringup/direct_runner.hpp"
-#include "omni/bringup/lockstep.hpp"
-#include "omni/bringup/timing.hpp"
-#include "omni/bringup/validation.hpp"
-#include "omni/bringup/wire.hpp"
+#include "omni/runtime/diagnostics.hpp"
+#include "omni/scenario/scenario.hpp"
+#include "omni/sim/steppers.hpp"
+#include "omni/runtime/lockstep.hpp"
+#include "omni/runtime/deadline.hpp"
+#include "omni/runtime/input_guard.hpp"
+#include "omni/runtime/wire.hpp"
 #include "omni/core/component.hpp"
 #include "omni/sim/teleop.hpp"
 
@@ -39,14 +40,14 @@ struct TeleopConfig {
   double gain = 5.0;     // 1/s: the torque plant's velocity servo
 };
 
-TeleopConfig load_teleop(const params::ParameterSet& p, const bringup::TimingParams& timing) {
+TeleopConfig load_teleop(const params::ParameterSet& p, const scenario::TimingParams& timing) {
   TeleopConfig t;
   t.enabled = p.get_bool("teleop.enabled", false);
   t.timeout = p.get_double("teleop.timeout", Range::open_closed(0.0, 60.0), t.timeout);
   t.gain = p.get_double("teleop.gain", Range::open_closed(0.0, 100.0), t.gain);
   t.limits.max_linear_speed = p.get_double("teleop.max_linear_speed", Range::open_closed(0.0, 5.0), t.limits.max_linear_speed);
   t.limits.max_angular_speed = p.get_double("teleop.max_angular_speed", Range::open_closed(0.0, 20.0), t.limits.max_angular_speed);
-  if (t.enabled && timing.mode != bringup::TimeMode::Realtime)
+  if (t.enabled && timing.mode != scenario::TimeMode::Realtime)
     throw params::ConfigError(p.origin("teleop.enabled"), "teleop.enabled",
                               "teleoperation needs time_mode: realtime (a lockstep plant advances only on wheel commands)");
   return t;
@@ -56,29 +57,29 @@ class PlantSimulator final : public core::Component {
  public:
   void on_configure(core::Node& node) override {
     node_ = &node;
-    run_ = bringup::load_run(node.params());
-    config_ = bringup::load_plant(node.params(), run_);
+    run_ = scenario::load_run(node.params());
+    config_ = scenario::load_plant(node.params(), run_);
     retransmit_ = std::chrono::microseconds(static_cast<long>(
         1000.0 * node.params().get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0),
-                                          bringup::kDefaultRetransmitMs)));
-    clock_topic_ = node.params().get_string("clock_topic", {}, bringup::kDefaultClockTopic);
+                                          runtime::kDefaultRetransmitMs)));
+    clock_topic_ = node.params().get_string("clock_topic", {}, runtime::kDefaultClockTopic);
     min_clock_readers_ = node.params().get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
     max_speed_ = node.params().get_double("lockstep.max_speed", Range::closed(0.0, 1e6), 0.0);
-    timing_ = bringup::load_timing(node.params());
-    limits_ = bringup::load_limits(node.params());
-    guard_ = bringup::InputGuard(node.resolve("wheel_command"));
+    timing_ = scenario::load_timing(node.params());
+    limits_ = scenario::load_limits(node.params());
+    guard_ = runtime::InputGuard(node.resolve("wheel_command"));
     teleop_ = load_teleop(node.params(), timing_);
-    if (timing_.mode == bringup::TimeMode::Realtime && !teleop_.enabled)
+    if (timing_.mode == scenario::TimeMode::Realtime && !teleop_.enabled)
       deadlines_.emplace(node.fully_qualified_name() + " wheel_command", timing_.wall(run_.period()).count() * 1e-9);
     node.params().check_all_used();
     trajectory::TrajectoryParams traj;
-    if (config_.initial == bringup::InitialState::OnReference) {
+    if (config_.initial == sim::InitialState::OnReference) {
       // The paper starts on the reference: read the trajectory's own section.
       const params::ParameterSet tp = node.options().sibling_params("trajectory");
-      traj = bringup::load_trajectory(tp);
+      traj = scenario::load_trajectory(tp);
     }
     stepper_.emplace(config_, run_);
-    state_ = bringup::initial_state(config_, traj);
+    state_ = sim::initial_state(config_, traj);
     measured_pub_ = node.create_publisher<omni_msgs::msg::MeasuredPose>("measured_pose");
     truth_pub_ = node.create_publisher<omni_msgs::msg::GroundTruth>("ground_truth");
     clock_pub_ = node.create_publisher<rosgraph_msgs::msg::Clock>(clock_topic_);
@@ -89,12 +90,12 @@ class PlantSimulator final : public core::Component {
     core::QosProfile command_qos = core::control_path_qos();
     core::SubscriptionEvents command_events;
     if (deadlines_) {
-      command_qos = core::realtime_qos(bringup::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease);
+      command_qos = core::realtime_qos(runtime::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease);
       command_events.liveliness_changed = [this](const core::LivelinessChangedStatus& st) { on_command_liveliness(st); };
     }
     command_sub_ = node.create_subscription<omni_msgs::msg::WheelCommand>(
         "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); }, command_qos, command_events);
-    diagnostics_.configure(node, [this](bringup::DiagnosticStatus& s) { fill_diagnostics(s); });
+    diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { fill_diagnostics(s); });
     if (teleop_.enabled) {
       teleop_torque_plant_.emplace(config_.torque);
       teleop_wheel_plant_.emplace(config_.wheel_speed);
@@ -120,7 +121,7 @@ class PlantSimulator final : public core::Component {
   void on_activate() override {
     diagnostics_.start();
     if (!started_) {
-      startup_deadline_ = std::chrono::steady_clock::now() + bringup::kStartupMatchTimeout;
+      startup_deadline_ = std::chrono::steady_clock::now() + runtime::kStartupMatchTimeout;
       wait_for_graph();
     } else if (realtime()) {
       // Resume on the wall clock from where we paused.
@@ -154,7 +155,7 @@ class PlantSimulator final : public core::Component {
     const auto now = std::chrono::steady_clock::now();
     const bool present = graph_present();
     // Lockstep retransmits a lost step; realtime waits for the rest of the graph to match.
-    const auto settle = realtime() ? std::chrono::milliseconds(bringup::kRealtimeStartSettle) : std::chrono::milliseconds(0);
+    const auto settle = realtime() ? std::chrono::milliseconds(runtime::kRealtimeStartSettle) : std::chrono::milliseconds(0);
     if (start_gate_.ready(present, now, settle) || now > startup_deadline_) {
       started_ = true;
       period_start_ = std::chrono::steady_clock::now();
@@ -228,7 +229,7 @@ class PlantSimulator final : public core::Component {
     });
   }
 
-  bool realtime() const { return timing_.mode == bringup::TimeMode::Realtime; }
+  bool realtime() const { return timing_.mode == scenario::TimeMode::Realtime; }
 
   void schedule_period_end() {
     const auto end = period_start_ + timing_.wall(run_.period());
@@ -272,7 +273,7 @@ class PlantSimulator final : public core::Component {
       held_torque_.setZero();
       held_rpm_.setZero();
       // The torque plant brakes actively (a velocity servo to zero), as a robot's drive does.
-      if (config_.kind == bringup::PlantKind::Torque)
+      if (config_.kind == sim::PlantKind::Torque)
         held_torque_ = sim::teleop_torque(*teleop_torque_plant_, state_, model::Vec3::Zero(), teleop_.gain);
       return;
     }
@@ -316,17 +317,17 @@ class PlantSimulator final : public core::Component {
     }
   }
 
-  void fill_diagnostics(bringup::DiagnosticStatus& s) {
-    bringup::add_guard(s, guard_);
-    bringup::add_value(s, "step", static_cast<uint64_t>(k_));
+  void fill_diagnostics(runtime::DiagnosticStatus& s) {
+    runtime::add_guard(s, guard_);
+    runtime::add_value(s, "step", static_cast<uint64_t>(k_));
     if (deadlines_) {
-      bringup::add_value(s, "deadline_misses", deadlines_->misses());
-      bringup::add_value(s, "wheel_command dds_deadline_misses", command_sub_->deadline_misses());
-      bringup::add_value(s, "wheel_command writers_alive", std::to_string(command_writers_alive_));
-      bringup::add_value(s, "liveliness_stops", liveliness_stops_);
-      bringup::add_value(s, "stopped", stopped_ ? "true" : "false");
-      if (deadlines_->misses() > 0) bringup::raise_level(s, bringup::diagnostic_level::WARN, "deadlines missed");
-      if (stopped_) bringup::raise_level(s, bringup::diagnostic_level::ERROR, "robot stopped: no live wheel command");
+      runtime::add_value(s, "deadline_misses", deadlines_->misses());
+      runtime::add_value(s, "wheel_command dds_deadline_misses", command_sub_->deadline_misses());
+      runtime::add_value(s, "wheel_command writers_alive", std::to_string(command_writers_alive_));
+      runtime::add_value(s, "liveliness_stops", liveliness_stops_);
+      runtime::add_value(s, "stopped", stopped_ ? "true" : "false");
+      if (deadlines_->misses() > 0) runtime::raise_level(s, runtime::diagnostic_level::WARN, "deadlines missed");
+      if (stopped_) runtime::raise_level(s, runtime::diagnostic_level::ERROR, "robot stopped: no live wheel command");
     }
   }
 
@@ -340,7 +341,7 @@ class PlantSimulator final : public core::Component {
     if (guard_.check(cmd.seq(), wire::to_seconds(cmd.stamp()),
                      {{&cmd.torque(), limits_.max_torque, limits_.max_torque},
                       {&cmd.wheel_speed_rpm(), limits_.max_rpm, limits_.max_rpm}},
-                     limits_.max_age) != bringup::Verdict::Accept)
+                     limits_.max_age) != runtime::Verdict::Accept)
       return;
     if (realtime()) {
       // The command for the current period latches until its end; a late one (for an
@@ -395,13 +396,13 @@ class PlantSimulator final : public core::Component {
   // last, once its other subscriptions are matched).
   int min_clock_readers_ = 1;
   double max_speed_ = 0.0;  // lockstep.max_speed; 0: as fast as the graph answers
-  bringup::RunParams run_;
-  bringup::PlantConfig config_;
-  std::optional<bringup::PlantStepper> stepper_;
+  sim::RunParams run_;
+  sim::PlantConfig config_;
+  std::optional<sim::PlantStepper> stepper_;
   sim::PlantState state_;
   long k_ = 0;
   bool started_ = false;
-  bringup::StartGate start_gate_;
+  runtime::StartGate start_gate_;
   bool graph_event_armed_ = false;                                       // a post_on_graph_change is pending
   std::optional<std::chrono::steady_clock::time_point> graph_timer_at_;  // the pending wait_for_graph timer
   uint64_t graph_timer_token_ = 0;
@@ -414,18 +415,18 @@ class PlantSimulator final : public core::Component {
   std::chrono::steady_clock::time_point startup_deadline_;
   std::optional<omni_msgs::msg::WheelCommand> pending_;
   // Realtime mode.
-  bringup::TimingParams timing_;
-  std::optional<bringup::DeadlineMonitor> deadlines_;
+  scenario::TimingParams timing_;
+  std::optional<runtime::DeadlineMonitor> deadlines_;
   std::chrono::steady_clock::time_point period_start_, published_at_;
   bool command_for_period_ = false;
   long periods_without_command_ = 0;
   bool stopped_ = false;
   model::Vec3 held_torque_ = model::Vec3::Zero(), held_rpm_ = model::Vec3::Zero();
-  bringup::InputLimits limits_;
-  bringup::InputGuard guard_{"wheel_command"};
+  scenario::InputLimits limits_;
+  runtime::InputGuard guard_{"wheel_command"};
   int command_writers_alive_ = 0;
   uint64_t liveliness_stops_ = 0;
-  bringup::DiagnosticsPublisher diagnostics_;
+  runtime::DiagnosticsPublisher diagnostics_;
   // Teleoperation.
   TeleopConfig teleop_;
   std::optional<sim::TorquePlant> teleop_torque_plant_;
@@ -442,14 +443,14 @@ class PlantSimulator final : public core::Component {
 };
 
 void validate(const params::ParameterSet& p) {
-  p.get_string("clock_topic", {}, bringup::kDefaultClockTopic);
+  p.get_string("clock_topic", {}, runtime::kDefaultClockTopic);
   p.get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
   p.get_double("lockstep.max_speed", Range::closed(0.0, 1e6), 0.0);
-  load_teleop(p, bringup::load_timing(p));
-  bringup::load_limits(p);
-  const auto run = bringup::load_run(p);
-  bringup::load_plant(p, run);
-  p.get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0), bringup::kDefaultRetransmitMs);
+  load_teleop(p, scenario::load_timing(p));
+  scenario::load_limits(p);
+  const auto run = scenario::load_run(p);
+  scenario::load_plant(p, run);
+  p.get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0), runtime::kDefaultRetransmitMs);
   p.check_all_used();
 }
 

@@ -16,7 +16,7 @@
 
 #include "omni/controller/controller.hpp"
 
-namespace omni::bringup {
+namespace omni::scenario {
 
 constexpr int kLogColumns = 34;
 using LogRow = std::array<double, kLogColumns>;
@@ -61,4 +61,4 @@ class LogError : public std::runtime_error {
 // Throws LogError naming the file and line of the first bad row.
 std::vector<LogRow> read_log(const std::string& path);
 
-}  // namespace omni::bringup
+}  // namespace omni::scenario

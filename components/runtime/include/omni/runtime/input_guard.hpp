@@ -9,22 +9,11 @@
 #include <cstdint>
 #include <string>
 
-#include "omni/core/params.hpp"
+#include "omni/scenario/limits.hpp"
 
-namespace omni::bringup {
+namespace omni::runtime {
 
-// Physical bounds of the samples ("/**" limits.*: every component reads the same).
-struct InputLimits {
-  double max_position = 1000.0;     // |x|, |y|, m
-  double max_angle = 1.0e6;         // |phi|, rad (unwrapped: many turns are fine)
-  double max_velocity = 20.0;       // |x_dot|, |y_dot| m/s and |phi_dot| rad/s
-  double max_acceleration = 200.0;  // reference accelerations
-  double max_torque = 100.0;        // wheel torque commands, N m
-  double max_rpm = 20000.0;         // motor set points
-  double max_age = 1.0;             // s of sim time: a sample this much older than the newest is stale
-};
-
-InputLimits load_limits(const params::ParameterSet& p);
+using scenario::InputLimits;
 
 enum class Verdict { Accept, Repeat, Drop };
 
@@ -60,4 +49,4 @@ class InputGuard {
   double newest_stamp_ = 0.0;
 };
 
-}  // namespace omni::bringup
+}  // namespace omni::runtime

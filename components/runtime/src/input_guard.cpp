@@ -1,21 +1,8 @@
-#include "omni/bringup/validation.hpp"
+#include "omni/runtime/input_guard.hpp"
 
 #include <cmath>
 
-namespace omni::bringup {
-
-InputLimits load_limits(const params::ParameterSet& p) {
-  using params::Range;
-  InputLimits l;
-  l.max_position = p.get_double("limits.max_position", Range::open_closed(0.0, 1e9), l.max_position);
-  l.max_angle = p.get_double("limits.max_angle", Range::open_closed(0.0, 1e12), l.max_angle);
-  l.max_velocity = p.get_double("limits.max_velocity", Range::open_closed(0.0, 1e6), l.max_velocity);
-  l.max_acceleration = p.get_double("limits.max_acceleration", Range::open_closed(0.0, 1e9), l.max_acceleration);
-  l.max_torque = p.get_double("limits.max_torque", Range::open_closed(0.0, 1e9), l.max_torque);
-  l.max_rpm = p.get_double("limits.max_rpm", Range::open_closed(0.0, 1e9), l.max_rpm);
-  l.max_age = p.get_double("limits.max_age", Range::open_closed(0.0, 1e9), l.max_age);
-  return l;
-}
+namespace omni::runtime {
 
 const char* InputGuard::reason_name(int r) {
   switch (r) {
@@ -69,4 +56,4 @@ std::string InputGuard::summary() const {
   return s;
 }
 
-}  // namespace omni::bringup
+}  // namespace omni::runtime

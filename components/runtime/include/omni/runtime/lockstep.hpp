@@ -18,7 +18,7 @@
 
 #include <chrono>
 
-namespace omni::bringup {
+namespace omni::runtime {
 
 // The topic the simulator's time goes out on: ROS 2's global /clock by default. Robots that
 // each run their own lockstep simulator in one DDS domain set `clock_topic: clock` (it
@@ -32,4 +32,4 @@ constexpr double kDefaultRetransmitMs = 200.0;
 // How long the simulator waits at start for its readers before the first step anyway.
 constexpr std::chrono::milliseconds kStartupMatchTimeout{10000};
 
-}  // namespace omni::bringup
+}  // namespace omni::runtime

@@ -1,8 +1,8 @@
-#include "omni/bringup/scenario.hpp"
+#include "omni/scenario/scenario.hpp"
 
 #include <cmath>
 
-namespace omni::bringup {
+namespace omni::scenario {
 
 using params::ConfigError;
 using params::ParameterSet;
@@ -14,7 +14,6 @@ std::vector<double> list(const model::Vec3& v) { return {v(0), v(1), v(2)}; }
 constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
-long RunParams::steps() const { return std::lround(duration * control_rate); }
 
 RunParams load_run(const ParameterSet& p) {
   RunParams r;
@@ -264,20 +263,4 @@ Scenario load_scenario(const std::vector<std::string>& files, const std::vector<
   return s;
 }
 
-sim::PlantState initial_state(const PlantConfig& plant, const trajectory::TrajectoryParams& traj) {
-  sim::PlantState st;
-  if (plant.initial == InitialState::OnReference) {
-    const auto ref = trajectory::evaluate(traj, 0.0);  // the paper starts on the reference
-    st.q = ref.q + plant.initial_offset;
-    st.q_dot = ref.q_dot;
-  } else {
-    st.q = plant.initial_q;
-    st.q_dot = plant.initial_q_dot;
-  }
-  st.wheel_speed = model::body_to_wheel(plant.torque.robot, st.q(2)) * st.q_dot;
-  return st;
-}
-
-sim::PlantState initial_state(const Scenario& s) { return initial_state(s.plant, s.trajectory); }
-
-}  // namespace omni::bringup
+}  // namespace omni::scenario

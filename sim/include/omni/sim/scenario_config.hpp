@@ -1,18 +1,15 @@
-// A scenario: every parameter of one run, read from ROS 2 params files and validated.
-// Each component reads its own part (the same functions serve the direct runner and
-// the DDS components, so both see exactly the same numbers).
+// The configuration of one run as plain structs: the clock, the plant with its scenario
+// conditions, the pose sensor, the observer and the controller. The scenario layer
+// (omni/scenario/scenario.hpp) fills them from parameter files; the steppers
+// (omni/sim/steppers.hpp), the direct runner and the components read them.
 #pragma once
 
-#include <string>
-#include <vector>
-
 #include "omni/controller/controller.hpp"
-#include "omni/core/params.hpp"
 #include "omni/observer/observer.hpp"
 #include "omni/sim/plant.hpp"
 #include "omni/trajectory/trajectory.hpp"
 
-namespace omni::bringup {
+namespace omni::sim {
 
 // Shared by every node ("/**"): the clock of the run.
 struct RunParams {
@@ -32,8 +29,8 @@ struct PlantConfig {
   PlantKind kind = PlantKind::Torque;
   double rate = 400.0;  // Hz (paper: 400 Hz)
   int substeps = 40;    // RK4 steps per control period = rate / control_rate
-  sim::TorquePlantParams torque;
-  sim::WheelSpeedPlantParams wheel_speed;
+  TorquePlantParams torque;
+  WheelSpeedPlantParams wheel_speed;
   InitialState initial = InitialState::OnReference;
   model::Vec3 initial_q = model::Vec3::Zero();
   model::Vec3 initial_q_dot = model::Vec3::Zero();
@@ -44,8 +41,8 @@ struct PlantConfig {
   // step_change: from the first control period starting at or after step_change.time the
   // plant runs with `torque_after` / `wheel_speed_after` (new friction scale, payload mass).
   long step_period = -1;        // -1: no step change
-  sim::TorquePlantParams torque_after;
-  sim::WheelSpeedPlantParams wheel_speed_after;
+  TorquePlantParams torque_after;
+  WheelSpeedPlantParams wheel_speed_after;
 };
 
 enum class ObserverKind { Ideal, SlidingMode };
@@ -76,28 +73,8 @@ struct Scenario {
   control::ControllerParams controller;
 };
 
-// Node names of the sections in a params file.
-inline constexpr const char* kTrajectoryNode = "trajectory";
-inline constexpr const char* kPlantNode = "plant";
-inline constexpr const char* kObserverNode = "observer";
-inline constexpr const char* kControllerNode = "controller";
+// Initial plant state of a run (on the reference, or given).
+PlantState initial_state(const Scenario& s);
+PlantState initial_state(const PlantConfig& plant, const trajectory::TrajectoryParams& traj);
 
-RunParams load_run(const params::ParameterSet& p);
-model::RobotParams load_robot(const params::ParameterSet& p);
-trajectory::TrajectoryParams load_trajectory(const params::ParameterSet& p);
-PlantConfig load_plant(const params::ParameterSet& p, const RunParams& run);
-ObserverConfig load_observer(const params::ParameterSet& p, const RunParams& run);
-ObserverConfig load_observer(const params::ParameterSet& p);  // run clock read from p
-control::ControllerParams load_controller(const params::ParameterSet& p);
-
-// The whole scenario from params files plus overrides "node.key=value" (e.g.
-// "controller.type=conventional"); every node's unknown keys are rejected.
-Scenario load_scenario(const std::vector<std::string>& files,
-                       const std::vector<std::string>& overrides = {},
-                       const std::string& ns = "");
-
-// Initial plant state for a scenario (on the reference, or given).
-sim::PlantState initial_state(const Scenario& s);
-sim::PlantState initial_state(const PlantConfig& plant, const trajectory::TrajectoryParams& traj);
-
-}  // namespace omni::bringup
+}  // namespace omni::sim

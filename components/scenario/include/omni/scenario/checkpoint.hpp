@@ -35,7 +35,7 @@
 
 #include "omni/controller/controller.hpp"
 
-namespace omni::bringup::checkpoint {
+namespace omni::scenario::checkpoint {
 
 inline constexpr std::uint32_t kFormatVersion = 1;
 
@@ -88,4 +88,4 @@ std::uint64_t load_controller(const std::string& path, const control::Controller
 std::string encode(const Checkpoint& data);
 Checkpoint decode(const std::string& bytes, const std::string& file_for_messages);
 
-}  // namespace omni::bringup::checkpoint
+}  // namespace omni::scenario::checkpoint

@@ -1,4 +1,4 @@
-#include "omni/bringup/log_format.hpp"
+#include "omni/scenario/log_format.hpp"
 
 #include <cerrno>
 #include <charconv>
@@ -8,7 +8,7 @@
 #include <fstream>
 #include <unistd.h>
 
-namespace omni::bringup {
+namespace omni::scenario {
 
 LogRow make_row(double t, const observer::Estimate& est, const trajectory::ReferencePoint& ref,
                 const control::ControllerOutput& out) {
@@ -122,4 +122,4 @@ std::vector<LogRow> read_log(const std::string& path) {
   return rows;
 }
 
-}  // namespace omni::bringup
+}  // namespace omni::scenario

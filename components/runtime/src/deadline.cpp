@@ -1,18 +1,9 @@
-#include "omni/bringup/timing.hpp"
+#include "omni/runtime/deadline.hpp"
 
 #include <algorithm>
 #include <cstdio>
 
-namespace omni::bringup {
-
-TimingParams load_timing(const params::ParameterSet& p) {
-  TimingParams t;
-  const std::string mode = p.get_string("time_mode", {"lockstep", "realtime"}, "lockstep");
-  t.mode = mode == "lockstep" ? TimeMode::Lockstep : TimeMode::Realtime;
-  t.time_scale = p.get_double("time_scale", params::Range::open_closed(0.0, 1000.0), 1.0);
-  t.watchdog_periods = p.get_double("watchdog_periods", params::Range::closed(1.0, 1000.0), 2.0);
-  return t;
-}
+namespace omni::runtime {
 
 double DeadlineMonitor::arrived(long k, std::chrono::steady_clock::time_point now) {
   if (!started_) {
@@ -44,4 +35,4 @@ std::string DeadlineMonitor::summary() const {
   return buf;
 }
 
-}  // namespace omni::bringup
+}  // namespace omni::runtime

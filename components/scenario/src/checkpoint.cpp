@@ -1,5 +1,5 @@
 // Controller checkpoints: see checkpoint.hpp for the format and the guarantees.
-#include "omni/bringup/checkpoint.hpp"
+#include "omni/scenario/checkpoint.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -13,7 +13,7 @@
 #include <iterator>
 #include <sstream>
 
-namespace omni::bringup::checkpoint {
+namespace omni::scenario::checkpoint {
 namespace {
 
 constexpr char kMagic[8] = {'O', 'M', 'N', 'I', 'C', 'K', 'P', 'T'};
@@ -296,4 +296,4 @@ std::uint64_t load_controller(const std::string& path, const control::Controller
   return d.step;
 }
 
-}  // namespace omni::bringup::checkpoint
+}  // namespace omni::scenario::checkpoint

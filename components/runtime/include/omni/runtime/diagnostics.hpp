@@ -23,10 +23,10 @@
 #include <memory>
 #include <string>
 
-#include "omni/bringup/validation.hpp"
+#include "omni/runtime/input_guard.hpp"
 #include "omni/core/component.hpp"
 
-namespace omni::bringup {
+namespace omni::runtime {
 
 using diagnostic_msgs::msg::DiagnosticStatus;
 namespace diagnostic_level = diagnostic_msgs::msg::DiagnosticStatus_Constants;
@@ -118,4 +118,4 @@ class DiagnosticsPublisher {
   uint64_t published_ = 0;
 };
 
-}  // namespace omni::bringup
+}  // namespace omni::runtime

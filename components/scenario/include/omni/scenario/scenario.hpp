@@ -1,0 +1,43 @@
+// A scenario: every parameter of one run, read from ROS 2 params files and validated.
+// Each component reads its own part (the same functions serve the direct runner and
+// the DDS components, so both see exactly the same numbers).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "omni/scenario/params.hpp"
+#include "omni/sim/scenario_config.hpp"
+
+namespace omni::scenario {
+
+using sim::InitialState;
+using sim::MeasurementConfig;
+using sim::ObserverConfig;
+using sim::ObserverKind;
+using sim::PlantConfig;
+using sim::PlantKind;
+using sim::RunParams;
+using sim::Scenario;
+
+// Node names of the sections in a params file.
+inline constexpr const char* kTrajectoryNode = "trajectory";
+inline constexpr const char* kPlantNode = "plant";
+inline constexpr const char* kObserverNode = "observer";
+inline constexpr const char* kControllerNode = "controller";
+
+RunParams load_run(const params::ParameterSet& p);
+model::RobotParams load_robot(const params::ParameterSet& p);
+trajectory::TrajectoryParams load_trajectory(const params::ParameterSet& p);
+PlantConfig load_plant(const params::ParameterSet& p, const RunParams& run);
+ObserverConfig load_observer(const params::ParameterSet& p, const RunParams& run);
+ObserverConfig load_observer(const params::ParameterSet& p);  // run clock read from p
+control::ControllerParams load_controller(const params::ParameterSet& p);
+
+// The whole scenario from params files plus overrides "node.key=value" (e.g.
+// "controller.type=conventional"); every node's unknown keys are rejected.
+Scenario load_scenario(const std::vector<std::string>& files,
+                       const std::vector<std::string>& overrides = {},
+                       const std::string& ns = "");
+
+}  // namespace omni::scenario
