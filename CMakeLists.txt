@@ -69,7 +69,8 @@ target_link_libraries(omni_scenario PUBLIC omni_algo yaml-cpp)
 # headers that use the middleware (diagnostics) need omni_middleware, linked by their users ---
 add_library(omni_runtime STATIC
   components/runtime/src/input_guard.cpp
-  components/runtime/src/deadline.cpp)
+  components/runtime/src/deadline.cpp
+  components/runtime/src/step_input.cpp)
 target_include_directories(omni_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/components/runtime/include)
 target_link_libraries(omni_runtime PUBLIC omni_scenario)
 

@@ -1,13 +1,19 @@
 # Layer 5: the components (inputs -> algorithm -> outputs), over the runtime (layer 4) and the
 # middleware (layer 3, whose library holds the component base, lifecycle, registry and
 # container). An OBJECT library, so that every component's one-line registration is linked in.
+# The runtime's pieces that use the middleware (run log, checkpoints of a node).
+add_library(omni_runtime_graph STATIC
+  runtime/src/run_log.cpp
+  runtime/src/checkpointing.cpp)
+target_link_libraries(omni_runtime_graph PUBLIC omni_runtime omni_middleware)
+
 add_library(omni_components OBJECT
   trajectory/src/trajectory_component.cpp
   observer/src/observer_component.cpp
   controller/src/controller_component.cpp
   plant/src/plant_component.cpp
 )
-target_link_libraries(omni_components PUBLIC omni_runtime omni_middleware Threads::Threads)
+target_link_libraries(omni_components PUBLIC omni_runtime_graph Threads::Threads)
 # Hardware bridges (components/bridges): the library and the bridge component.
 add_subdirectory(bridges)
 target_sources(omni_components PRIVATE bridges/src/hardware_component.cpp)

@@ -1,38 +1,48 @@
 // Observer component: measured pose (sliding mode) or ground truth (ideal) -> state estimate.
+// The step protocol (guard, repeats, end of run) is the runtime's (runtime/step_input.hpp).
+#include <cstdio>
 #include <optional>
 
-#include <cstdio>
-
+#include "omni/core/component.hpp"
+#include "omni/runtime/deadline.hpp"
 #include "omni/runtime/diagnostics.hpp"
+#include "omni/runtime/step_input.hpp"
+#include "omni/runtime/wire.hpp"
 #include "omni/scenario/scenario.hpp"
 #include "omni/sim/steppers.hpp"
-#include "omni/runtime/deadline.hpp"
-#include "omni/runtime/input_guard.hpp"
-#include "omni/runtime/wire.hpp"
-#include "omni/core/component.hpp"
 
 namespace omni::components {
 namespace {
+
+using runtime::Action;
+
+// Everything the observer reads, for on_configure and the validator alike.
+struct Config {
+  sim::RunParams run;
+  sim::ObserverConfig observer;
+  scenario::InputLimits limits;
+  scenario::TimingParams timing;
+};
+
+Config load_config(const params::ParameterSet& p) {
+  Config c{scenario::load_run(p), scenario::load_observer(p), scenario::load_limits(p), scenario::load_timing(p)};
+  p.check_all_used();
+  return c;
+}
 
 class Observer final : public core::Component {
  public:
   void on_configure(core::Node& node) override {
     node_ = &node;
-    run_ = scenario::load_run(node.params());
-    config_ = scenario::load_observer(node.params());
-    limits_ = scenario::load_limits(node.params());
-    const scenario::TimingParams timing = scenario::load_timing(node.params());
-    node.params().check_all_used();
-    stepper_.emplace(config_, run_);
+    cfg_ = load_config(node.params());
+    stepper_.emplace(cfg_.observer, cfg_.run);
     // Realtime: the DDS DEADLINE the controller's reader requests must be offered here too.
     estimate_pub_ = node.create_publisher<omni_msgs::msg::StateEstimate>(
-        "state_estimate", timing.mode == scenario::TimeMode::Realtime
-                              ? core::realtime_qos(runtime::input_deadline(timing, run_.period()))
+        "state_estimate", cfg_.timing.mode == scenario::TimeMode::Realtime
+                              ? core::realtime_qos(runtime::input_deadline(cfg_.timing, cfg_.run.period()))
                               : core::control_path_qos());
-    diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) {
-      if (guard_) runtime::add_guard(s, *guard_);
-    });
-    guard_.emplace(node.resolve(stepper_->needs_truth() ? "ground_truth" : "measured_pose"));
+    input_.emplace(node.resolve(stepper_->needs_truth() ? "ground_truth" : "measured_pose"), cfg_.run.steps());
+    diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { runtime::add_guard(s, input_->guard()); });
     if (stepper_->needs_truth()) {
       // Ideal observer (the paper's simulation): the truth, from the simulator.
       truth_sub_ = node.create_subscription<omni_msgs::msg::GroundTruth>(
@@ -47,72 +57,62 @@ class Observer final : public core::Component {
     }
   }
 
- private:
-  void on_input(uint64_t seq, const builtin_interfaces::msg::Time& stamp, const model::Vec3& q,
-                const model::Vec3& q_dot) {
-    const long k = static_cast<long>(seq);
-    if (!node_->active()) return;
-    const auto q_arr = wire::to_array(q), q_dot_arr = wire::to_array(q_dot);
-    const runtime::Verdict verdict =
-        guard_->check(seq, wire::to_seconds(stamp),
-                      {{&q_arr, limits_.max_position, limits_.max_angle}, {&q_dot_arr, limits_.max_velocity, limits_.max_velocity}},
-                      limits_.max_age);
-    if (verdict == runtime::Verdict::Drop) return;  // counted, never used
-    if (verdict == runtime::Verdict::Repeat) {      // a retransmission of a step already estimated
-      if (k == last_k_) estimate_pub_->publish(last_);
-      return;
-    }
-    if (k >= run_.steps()) {
-      // The end of the run: pass the final step on so that the controller learns it too
-      // (in realtime it may have missed the last step it would otherwise finish on).
-      omni_msgs::msg::StateEstimate end;
-      end.stamp(stamp);
-      end.seq(seq);
-      end.q(wire::to_array(q));
-      end.q_dot(wire::to_array(q_dot));
-      estimate_pub_->publish(end);
-      node_->finished();
-      return;
-    }
-    const observer::Estimate est = stepper_->step(q, q_dot);
-    omni_msgs::msg::StateEstimate msg;
-    msg.stamp(stamp);
-    msg.seq(seq);
-    msg.q(wire::to_array(est.q));
-    msg.q_dot(wire::to_array(est.q_dot));
-    estimate_pub_->publish(msg);
-    last_ = msg;
-    last_k_ = k;
-  }
-
-  core::Node* node_ = nullptr;
-  sim::RunParams run_;
-  sim::ObserverConfig config_;
-  std::optional<sim::ObserverStepper> stepper_;
-  std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::StateEstimate>> estimate_pub_;
-  std::shared_ptr<core::Subscription<omni_msgs::msg::GroundTruth>> truth_sub_;
-  std::shared_ptr<core::Subscription<omni_msgs::msg::MeasuredPose>> pose_sub_;
-  omni_msgs::msg::StateEstimate last_;
-  long last_k_ = -1;
-  scenario::InputLimits limits_;
-  std::optional<runtime::InputGuard> guard_;
-  runtime::DiagnosticsPublisher diagnostics_;
-
- public:
   void on_activate() override { diagnostics_.start(); }
   void on_shutdown() override {
     diagnostics_.shutdown();
-    if (guard_ && guard_->dropped() > 0) std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), guard_->summary().c_str());
+    if (input_ && input_->guard().dropped() > 0)
+      std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), input_->guard().summary().c_str());
   }
+
+ private:
+  void on_input(uint64_t seq, const builtin_interfaces::msg::Time& stamp, const model::Vec3& q,
+                const model::Vec3& q_dot) {
+    if (!node_->active()) return;
+    const auto q_arr = wire::to_array(q), q_dot_arr = wire::to_array(q_dot);
+    const Action a = input_->judge(seq, wire::to_seconds(stamp),
+                                   {{&q_arr, cfg_.limits.max_position, cfg_.limits.max_angle},
+                                    {&q_dot_arr, cfg_.limits.max_velocity, cfg_.limits.max_velocity}},
+                                   cfg_.limits.max_age, out_.next());
+    switch (a) {
+      case Action::Drop:  // counted, never used
+      case Action::Ignore: return;
+      case Action::Republish: estimate_pub_->publish(*out_.message()); return;  // a retransmission
+      case Action::EndOfRun:
+        // Pass the end of the run on, so that the controller learns it too (in realtime it
+        // may have missed the last step it would otherwise finish on).
+        estimate_pub_->publish(message(seq, stamp, q, q_dot));
+        node_->finished();
+        return;
+      case Action::Compute: break;
+    }
+    const observer::Estimate est = stepper_->step(q, q_dot);
+    const omni_msgs::msg::StateEstimate msg = message(seq, stamp, est.q, est.q_dot);
+    estimate_pub_->publish(msg);
+    out_.computed(static_cast<long>(seq), msg);
+  }
+
+  static omni_msgs::msg::StateEstimate message(uint64_t seq, const builtin_interfaces::msg::Time& stamp,
+                                               const model::Vec3& q, const model::Vec3& q_dot) {
+    omni_msgs::msg::StateEstimate m;
+    m.stamp(stamp);
+    m.seq(seq);
+    m.q(wire::to_array(q));
+    m.q_dot(wire::to_array(q_dot));
+    return m;
+  }
+
+  core::Node* node_ = nullptr;
+  Config cfg_;
+  std::optional<sim::ObserverStepper> stepper_;
+  std::optional<runtime::StepInput> input_;
+  runtime::StepOutput<omni_msgs::msg::StateEstimate> out_;
+  runtime::DiagnosticsPublisher diagnostics_;
+  std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::StateEstimate>> estimate_pub_;
+  std::shared_ptr<core::Subscription<omni_msgs::msg::GroundTruth>> truth_sub_;
+  std::shared_ptr<core::Subscription<omni_msgs::msg::MeasuredPose>> pose_sub_;
 };
 
-void validate(const params::ParameterSet& p) {
-  scenario::load_run(p);
-  scenario::load_observer(p);
-  scenario::load_limits(p);
-  scenario::load_timing(p);
-  p.check_all_used();
-}
+void validate(const params::ParameterSet& p) { load_config(p); }
 
 }  // namespace
 

@@ -1,43 +1,55 @@
-// Trajectory source: answers each /clock tick of the lockstep simulator with the reference
-// of that control step (q_d, q_d_dot, q_d_ddot), see lockstep.hpp.
+// Trajectory source: answers each /clock tick of the time owner with the reference of that
+// control step (q_d, q_d_dot, q_d_ddot). The step protocol (repeats, end of run) is the
+// runtime's (runtime/step_input.hpp).
 #include <cmath>
+#include <optional>
 
-#include "omni/runtime/lockstep.hpp"
-#include "omni/scenario/scenario.hpp"
-#include "omni/runtime/wire.hpp"
 #include "omni/core/component.hpp"
+#include "omni/runtime/lockstep.hpp"
+#include "omni/runtime/step_input.hpp"
+#include "omni/runtime/wire.hpp"
+#include "omni/scenario/scenario.hpp"
 
 namespace omni::components {
 namespace {
+
+// Everything the trajectory reads, for on_configure and the validator alike.
+struct Config {
+  sim::RunParams run;
+  trajectory::TrajectoryParams trajectory;
+  std::string clock_topic;
+};
+
+Config load_config(const params::ParameterSet& p) {
+  Config c{scenario::load_run(p), scenario::load_trajectory(p),
+           p.get_string("clock_topic", {}, runtime::kDefaultClockTopic)};
+  p.check_all_used();
+  return c;
+}
 
 class TrajectorySource final : public core::Component {
  public:
   void on_configure(core::Node& node) override {
     node_ = &node;
-    run_ = scenario::load_run(node.params());
-    params_ = scenario::load_trajectory(node.params());
-    clock_topic_ = node.params().get_string("clock_topic", {}, runtime::kDefaultClockTopic);
-    node.params().check_all_used();
+    cfg_ = load_config(node.params());
+    clock_in_.emplace(node.resolve(cfg_.clock_topic), cfg_.run.steps());
     reference_pub_ = node.create_publisher<omni_msgs::msg::Reference>("reference");
     clock_sub_ = node.create_subscription<rosgraph_msgs::msg::Clock>(
-        clock_topic_, [this](const rosgraph_msgs::msg::Clock& c) { on_clock(c); });
+        cfg_.clock_topic, [this](const rosgraph_msgs::msg::Clock& c) { on_clock(c); });
   }
 
  private:
   void on_clock(const rosgraph_msgs::msg::Clock& clock) {
     // Step index from sim time: the simulator publishes t_k = k / rate (to the ns).
-    const long k = std::lround(wire::to_seconds(clock.clock()) * run_.control_rate);
-    if (k >= run_.steps()) {
-      node_->finished();
-      return;
+    const long k = std::lround(wire::to_seconds(clock.clock()) * cfg_.run.control_rate);
+    switch (clock_in_->judge_step(k, out_.next())) {
+      case runtime::Action::EndOfRun: node_->finished(); return;
+      case runtime::Action::Republish: reference_pub_->publish(*out_.message()); return;  // a retransmission
+      case runtime::Action::Compute: break;
+      default: return;
     }
-    if (k == last_k_) {  // a retransmission: answer with the same sample
-      reference_pub_->publish(last_);
-      return;
-    }
-    if (k < last_k_) return;
-    const double t = run_.time_of(k);
-    const trajectory::ReferencePoint ref = trajectory::evaluate(params_, t);
+    const double t = cfg_.run.time_of(k);
+    const trajectory::ReferencePoint ref = trajectory::evaluate(cfg_.trajectory, t);
     omni_msgs::msg::Reference msg;
     msg.stamp(clock.clock());
     msg.seq(static_cast<uint64_t>(k));
@@ -45,28 +57,18 @@ class TrajectorySource final : public core::Component {
     msg.q(wire::to_array(ref.q));
     msg.q_dot(wire::to_array(ref.q_dot));
     msg.q_ddot(wire::to_array(ref.q_ddot));
-    if (reference_pub_->publish(msg)) {
-      last_ = msg;
-      last_k_ = k;
-    }
+    if (reference_pub_->publish(msg)) out_.computed(k, msg);  // not published while inactive: computed again
   }
 
   core::Node* node_ = nullptr;
-  std::string clock_topic_;
-  sim::RunParams run_;
-  trajectory::TrajectoryParams params_;
+  Config cfg_;
+  std::optional<runtime::StepInput> clock_in_;
+  runtime::StepOutput<omni_msgs::msg::Reference> out_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::Reference>> reference_pub_;
   std::shared_ptr<core::Subscription<rosgraph_msgs::msg::Clock>> clock_sub_;
-  omni_msgs::msg::Reference last_;
-  long last_k_ = -1;
 };
 
-void validate(const params::ParameterSet& p) {
-  p.get_string("clock_topic", {}, runtime::kDefaultClockTopic);
-  scenario::load_run(p);
-  scenario::load_trajectory(p);
-  p.check_all_used();
-}
+void validate(const params::ParameterSet& p) { load_config(p); }
 
 }  // namespace
 
