@@ -7,7 +7,7 @@
 // read it. The message, as rmw_dds_common defines it:
 //
 //   Gid.msg                      Humble (and Foxy/Galactic): char[24] data
-//                                Iron, Jazzy and later:      uint8[16] data
+//                                Iron, Jazzy and later:      char[16] data
 //   NodeEntitiesInfo.msg         string<=256 node_namespace
 //                                string<=256 node_name
 //                                Gid[] reader_gid_seq
