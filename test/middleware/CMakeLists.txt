@@ -26,6 +26,7 @@ add_executable(middleware_test
   zero_copy_test.cpp
   qos_events_test.cpp
   writers_on_demand_test.cpp
+  ros_graph_test.cpp
   launch_barrier_test.cpp)
 target_link_libraries(middleware_test PRIVATE omni_mw_test_support GTest::gtest_main)
 target_compile_definitions(middleware_test PRIVATE OMNI_TEST_MW_PEER="$<TARGET_FILE:mw_peer>")

@@ -296,6 +296,10 @@ int run_container(const ContainerOptions& options) {
   signals.join();
   const auto t_spin_end = std::chrono::steady_clock::now();
   timers.stop();
+  // The run is over: the writers that go with the components from here on are not taken
+  // out of ros_discovery_info one sample at a time (a fleet container has thousands, and
+  // its participant, record and all, leaves with the Context).
+  context.hold_ros_graph_announcements(true);
   for (auto& l : loaded) {
     if (l.node->state() == LifecycleState::Active) l.component->on_deactivate();
     l.component->on_shutdown();

@@ -84,6 +84,16 @@ std::shared_ptr<Subscription<T>> Context::create_subscription(const std::string&
   return std::shared_ptr<Subscription<T>>(new Subscription<T>(std::move(impl)));
 }
 
+template <class T>
+void Context::add_ros_node_publisher(const std::string& ns, const std::string& name, const Publisher<T>& publisher) {
+  // ros_graph_mutex is also what the demand thread holds while it creates writers: the
+  // writer is listed here if it exists now, else by the demand thread when it is created.
+  std::lock_guard<std::mutex> lk(core_->ros_graph_mutex);
+  if (!core_->ros_graph_ensure_locked()) return;  // ros_distro "off"
+  const bool new_node = core_->ros_graph_node_locked(ns, name);
+  if (publisher.impl_->set_ros_node_locked(ns, name) || new_node) core_->ros_graph_announce_locked();
+}
+
 // --- one block per type ---------------------------------------------------------
 
 #define OMNI_CORE_INSTANTIATE(pkg, Type)                                                          \
@@ -101,7 +111,9 @@ std::shared_ptr<Subscription<T>> Context::create_subscription(const std::string&
       const std::string&, const QosProfile&);                                                      \
   template std::shared_ptr<Subscription<pkg::msg::Type>> Context::create_subscription<pkg::msg::Type>( \
       const std::string&, std::function<void(const pkg::msg::Type&, const MessageInfo&)>, const QosProfile&, \
-      const SubscriptionEvents&);
+      const SubscriptionEvents&);                                                                  \
+  template void Context::add_ros_node_publisher<pkg::msg::Type>(const std::string&, const std::string&, \
+                                                                const Publisher<pkg::msg::Type>&);
 
 OMNI_CORE_MESSAGE_TYPES(OMNI_CORE_INSTANTIATE)
 #undef OMNI_CORE_INSTANTIATE

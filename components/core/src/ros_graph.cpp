@@ -148,35 +148,39 @@ class RosGraph : public EndpointBase {
     core_.release_topic_locked(kTopic);
   }
 
-  // Both with ContextCore::ros_graph_mutex held.
+  // All with ContextCore::ros_graph_mutex held.
   void add_node(const std::string& ns, const std::string& name) {
     node(ns, name);
     announce();
   }
   void add_endpoint(const std::string& ns, const std::string& name, const Gid& gid, bool is_writer) {
-    auto& list = is_writer ? node(ns, name).writers : node(ns, name).readers;
-    if (std::find(list.begin(), list.end(), gid) == list.end()) list.push_back(gid);
+    record(ns, name, gid, is_writer, /*listed=*/true);
     announce();
+  }
+  // Node (ns, name) exists in the record; true if it did not.
+  bool ensure_node(const std::string& ns, const std::string& name) {
+    const size_t before = nodes_.size();
+    node(ns, name);
+    return nodes_.size() != before;
+  }
+  // The record only (announce() publishes it): `gid` in or out of the node's readers or
+  // writers. True if that changed anything. A node stays listed when its last endpoint
+  // goes: it is still a node.
+  bool record(const std::string& ns, const std::string& name, const Gid& gid, bool is_writer, bool listed) {
+    NodeInfo& n = node(ns, name);
+    auto& list = is_writer ? n.writers : n.readers;
+    const auto at = std::find(list.begin(), list.end(), gid);
+    if (listed == (at != list.end())) return false;
+    if (listed) {
+      list.push_back(gid);
+    } else {
+      list.erase(at);
+    }
+    return true;
   }
   void hold(bool on) {
     held_ = on;
     if (!on && pending_) announce();
-  }
-
- private:
-  struct NodeInfo {
-    std::string ns, name;
-    std::vector<Gid> readers, writers;
-  };
-  NodeInfo& node(const std::string& ns, const std::string& name) {
-    // ROS 2 spells the root namespace "/".
-    const std::string n = ns.empty() ? "/" : ns;
-    const auto key = std::make_pair(n, name);
-    const auto found = index_.find(key);
-    if (found != index_.end()) return nodes_[found->second];
-    index_.emplace(key, nodes_.size());
-    nodes_.push_back(NodeInfo{n, name, {}, {}});
-    return nodes_.back();
   }
 
   void announce() {
@@ -203,6 +207,22 @@ class RosGraph : public EndpointBase {
     writer_->write(&w.bytes());
   }
 
+ private:
+  struct NodeInfo {
+    std::string ns, name;
+    std::vector<Gid> readers, writers;
+  };
+  NodeInfo& node(const std::string& ns, const std::string& name) {
+    // ROS 2 spells the root namespace "/".
+    const std::string n = ns.empty() ? "/" : ns;
+    const auto key = std::make_pair(n, name);
+    const auto found = index_.find(key);
+    if (found != index_.end()) return nodes_[found->second];
+    index_.emplace(key, nodes_.size());
+    nodes_.push_back(NodeInfo{n, name, {}, {}});
+    return nodes_.back();
+  }
+
   ContextCore& core_;  // owns this object
   const size_t gid_size_;
   Gid participant_gid_{};
@@ -225,6 +245,21 @@ RosGraph* ros_graph_locked(ContextCore& core) {
 }
 }  // namespace
 
+bool ContextCore::ros_graph_ensure_locked() { return ros_graph_locked(*this) != nullptr; }
+
+bool ContextCore::ros_graph_node_locked(const std::string& ns, const std::string& name) {
+  return ros_graph && ros_graph->ensure_node(ns, name);
+}
+
+bool ContextCore::ros_graph_record_locked(const std::string& ns, const std::string& name, const Gid& gid,
+                                          bool is_writer, bool listed) {
+  return ros_graph && ros_graph->record(ns, name, gid, is_writer, listed);
+}
+
+void ContextCore::ros_graph_announce_locked() {
+  if (ros_graph) ros_graph->announce();
+}
+
 }  // namespace detail
 
 void Context::add_ros_node(const std::string& ns, const std::string& name) {
@@ -233,7 +268,7 @@ void Context::add_ros_node(const std::string& ns, const std::string& name) {
 }
 
 void Context::add_ros_node_endpoint(const std::string& ns, const std::string& name, const Gid& gid, bool is_writer) {
-  if (gid == Gid{}) return;  // a publisher whose writer is created on demand has none (yet)
+  if (gid == Gid{}) return;  // no DDS entity (a Publisher's writer on demand: add_ros_node_publisher)
   std::lock_guard<std::mutex> lk(core_->ros_graph_mutex);
   if (auto* g = detail::ros_graph_locked(*core_)) g->add_endpoint(ns, name, gid, is_writer);
 }

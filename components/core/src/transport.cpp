@@ -670,8 +670,13 @@ void ContextCore::demand_loop() {
       if (demand_stop) return;
       topics_now.swap(demanded);
     }
-    std::lock_guard<std::mutex> lk(entity_mutex);
+    // ros_graph_mutex before entity_mutex (the lock order of add_ros_node): each new writer
+    // goes into its node's entry of ros_discovery_info while both are held, so a publisher
+    // destroyed meanwhile cannot leave its gid behind.
+    std::lock_guard<std::mutex> graph_lock(ros_graph_mutex);
+    std::unique_lock<std::mutex> lk(entity_mutex);
     if (participant == nullptr) return;
+    bool listed = false;
     for (const auto& topic : topics_now) {
       auto it = lazy_writers.find(topic);
       if (it == lazy_writers.end()) continue;  // no publisher of it (yet: its constructor will see the reader)
@@ -680,6 +685,7 @@ void ContextCore::demand_loop() {
       for (LazyWriter* w : waiting) {
         try {
           w->create_writer_locked();
+          listed = w->list_in_ros_graph_locked() || listed;
         } catch (const std::exception& e) {
           // Nobody to throw to: say it (the publisher goes on serving local subscriptions).
           std::fprintf(stderr, "omni::core: writer on demand: %s\n", e.what());
@@ -687,6 +693,16 @@ void ContextCore::demand_loop() {
       }
     }
     topics_now.clear();
+    lk.unlock();
+    // One sample for the writers of this round (the participant's whole record), written
+    // outside entity_mutex.
+    if (listed) {
+      try {
+        ros_graph_announce_locked();
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "omni::core: ros_discovery_info: %s\n", e.what());
+      }
+    }
   }
 }
 

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <thread>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <map>
@@ -317,19 +318,35 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   int domain_id = 0;
   bool intra_process = true;
   // ROS 2 graph presence (ros_graph.cpp); created by the first add_ros_node().
+  // Lock order: ros_graph_mutex before entity_mutex (the graph's writer is created with
+  // both held; the demand thread and ~PublisherImpl change the record with both held).
   std::mutex ros_graph_mutex;
-  std::shared_ptr<RosGraph> ros_graph;
+  std::shared_ptr<RosGraph> ros_graph;  // set with both mutexes held
   std::string ros_distro = "humble";
+  // ros_graph.cpp, each with ros_graph_mutex held. The graph (its writer created on first
+  // use); false when ros_distro is "off".
+  bool ros_graph_ensure_locked();
+  // Node (ns, name) in the record, without announcing; true if it was new.
+  bool ros_graph_node_locked(const std::string& ns, const std::string& name);
+  // Lists (`listed`) or takes out an endpoint of node (ns, name) in the record, without
+  // announcing; true if the record changed. No-op without a graph.
+  bool ros_graph_record_locked(const std::string& ns, const std::string& name, const Gid& gid, bool is_writer,
+                               bool listed);
+  // Publishes the record (while held: marks it pending). No-op without a graph.
+  void ros_graph_announce_locked();
   // DDS Security is on (ContextOptions::security_*); security_note explains a refused endpoint.
   bool secure = false;
   std::string security_note;
 
   // --- DDS writers on demand (ContextOptions::writers_on_demand) ---
-  // A publisher without its DDS writer yet. create_writer_locked() is called with
-  // entity_mutex held, by the demand thread, once a remote reader of its topic is known.
+  // A publisher without its DDS writer yet. The demand thread, once a remote reader of its
+  // topic is known, calls create_writer_locked() with ros_graph_mutex and entity_mutex
+  // held, then list_in_ros_graph_locked() (ros_graph_mutex held): the new writer goes into
+  // its node's entry of ros_discovery_info, if the publisher has a node (true then).
   class LazyWriter {
    public:
     virtual void create_writer_locked() = 0;
+    virtual bool list_in_ros_graph_locked() = 0;
 
    protected:
     ~LazyWriter() = default;
@@ -512,9 +529,47 @@ class PublisherImpl : public EndpointBase, public ContextCore::LazyWriter, publi
   }
 
   ~PublisherImpl() override {
-    std::lock_guard<std::mutex> lk(core_->entity_mutex);
-    detach_locked();
-    core_->endpoints.erase(this);
+    // ros_graph_mutex first (the lock order): the writer leaves its node's entry of
+    // ros_discovery_info as it is deleted, and no demand thread lists it in between.
+    std::lock_guard<std::mutex> graph_lock(core_->ros_graph_mutex);
+    bool context_alive = false;
+    {
+      std::lock_guard<std::mutex> lk(core_->entity_mutex);
+      context_alive = core_->participant != nullptr;  // else the participant left with its record
+      detach_locked();
+      core_->endpoints.erase(this);
+    }
+    if (!ros_listed_ || !context_alive) return;
+    try {
+      if (core_->ros_graph_record_locked(ros_ns_, ros_name_, ros_gid_, /*is_writer=*/true, /*listed=*/false))
+        core_->ros_graph_announce_locked();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "omni::core: ros_discovery_info: %s\n", e.what());
+    }
+  }
+
+  // ros_graph_mutex held, ros_graph not null (Context::add_ros_node_publisher): the writer
+  // belongs to node (ns, name); it is listed now if it exists. True if the record changed.
+  bool set_ros_node_locked(const std::string& ns, const std::string& name) {
+    bool changed = false;
+    if (ros_listed_ && (ns != ros_ns_ || name != ros_name_)) {  // moved to another node
+      changed = core_->ros_graph_record_locked(ros_ns_, ros_name_, ros_gid_, /*is_writer=*/true, /*listed=*/false);
+      ros_listed_ = false;
+    }
+    has_ros_node_ = true;
+    ros_ns_ = ns;
+    ros_name_ = name;
+    return list_in_ros_graph_locked() || changed;
+  }
+
+  // ros_graph_mutex held: a writer that exists now goes into its node's entry (once).
+  bool list_in_ros_graph_locked() override {
+    if (!has_ros_node_ || ros_listed_) return false;
+    const Gid writer = gid();
+    if (writer == Gid{}) return false;  // on demand, not created (yet)
+    ros_listed_ = true;
+    ros_gid_ = writer;
+    return core_->ros_graph_record_locked(ros_ns_, ros_name_, ros_gid_, /*is_writer=*/true, /*listed=*/true);
   }
 
   // entity_mutex held: the DDS writer (now, or on demand).
@@ -608,6 +663,11 @@ class PublisherImpl : public EndpointBase, public ContextCore::LazyWriter, publi
   std::atomic<uint64_t> loaned_{0};
   bool loans_ = false;
   std::shared_ptr<TopicCounters> counters_;
+  // Its node in ros_discovery_info (Context::add_ros_node_publisher); core_->ros_graph_mutex.
+  bool has_ros_node_ = false;
+  bool ros_listed_ = false;  // ros_gid_ is in the node's writers
+  std::string ros_ns_, ros_name_;
+  Gid ros_gid_{};
 
   // write_mutex_ held, writer_ != nullptr.
   void write_locked(const T& msg);

@@ -104,7 +104,9 @@ class Node {
   std::shared_ptr<LifecyclePublisher<T>> create_publisher(const std::string& topic,
                                                           const QosProfile& qos = control_path_qos()) {
     auto pub = context_.create_publisher<T>(dds_topic_name(ns_, topic), qos);
-    context_.add_ros_node_endpoint(ns_, name_, pub->gid(), /*is_writer=*/true);  // ros2 node info
+    // ros2 node info: listed while its DDS writer exists (with writers on demand, from the
+    // writer's creation on).
+    context_.add_ros_node_publisher(ns_, name_, *pub);
     raw_publishers_.push_back([p = pub.get()](std::chrono::milliseconds t) {
       return p->wait_for_acknowledgments(t) ? std::string() : p->topic();
     });

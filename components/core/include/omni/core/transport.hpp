@@ -182,10 +182,13 @@ struct ContextOptions {
   // robots paid N^2 at start-up (1000 robots: 104 s to the last step 0). Readers stay
   // eager, so the peers' on-demand writers see them. Only for VOLATILE topics with
   // intra_process on and no DDS Security (permissions are checked when a writer is
-  // created, which must not fail late); otherwise writers are eager. A writer is never
-  // deleted once created. What it costs: until a remote reader appears, ROS 2 tools see
-  // no publisher on the topic (`ros2 topic list` shows it once something subscribes, e.g.
-  // `ros2 topic echo TOPIC TYPE`), and ros_discovery_info lists only the node's readers.
+  // created, which must not fail late); otherwise writers are eager. A writer, once
+  // created, stays until its Publisher is destroyed (also when the remote readers go).
+  // ROS 2 tools see the DDS graph as it is: before a reader in another participant
+  // exists, the topic has no DDS writer, so `ros2 topic list` and `ros2 node info` do not
+  // show it as published. Once one exists (e.g. `ros2 topic echo TOPIC TYPE`), the writer
+  // is created and, for a publisher of a node (add_ros_node_publisher), listed in that
+  // node's entry of ros_discovery_info, with a new sample published at once.
   // -1: env OMNI_DDS_WRITERS ("eager" or "on_demand"), else false.
   int writers_on_demand = -1;
   // ROS 2 graph presence (ros_discovery_info, see Context::add_ros_node): which
@@ -239,7 +242,8 @@ class Publisher {
   // True if this publisher's DDS writes use loaned samples (the type is plain).
   bool loans_samples() const;
   const std::string& topic() const;
-  Gid gid() const;  // the DataWriter's GUID
+  // The DataWriter's GUID; all zero while a writer on demand does not exist yet.
+  Gid gid() const;
 
  private:
   friend class Context;
@@ -428,8 +432,17 @@ class Context {
   // Context without nodes announces nothing). Thread-safe; re-announces on
   // every change. No-op when ros_distro is "off".
   void add_ros_node(const std::string& ns, const std::string& name);
+  // An endpoint of node (ns, name) by its GUID, listed for the life of the Context (an
+  // all-zero gid is ignored). For a Publisher use add_ros_node_publisher.
   void add_ros_node_endpoint(const std::string& ns, const std::string& name, const Gid& gid, bool is_writer);
-  // While held, node and endpoint additions are collected and announced once when the
+  // The DDS writer of `publisher` as a writer of node (ns, name), listed for as long as the
+  // writer exists: at once if it exists, else when it is created (writers on demand: once a
+  // reader of its topic in another participant is discovered, on the Context's demand
+  // thread); removed when it is deleted (the Publisher destroyed while the Context lives).
+  // Every change publishes a new sample (collected while held, see below).
+  template <class T>
+  void add_ros_node_publisher(const std::string& ns, const std::string& name, const Publisher<T>& publisher);
+  // While held, changes of nodes and endpoints are collected and announced once when the
   // hold is released (a container of many robots adds thousands of endpoints; announcing
   // the growing list after each one would cost O(endpoints^2)).
   void hold_ros_graph_announcements(bool hold);
