@@ -75,6 +75,8 @@ set_tests_properties(interop.cyclone_control_path PROPERTIES TIMEOUT 120
 #   interop.ros_discovery_info_humble / _jazzy: the graph with OMNI_ROS_DISTRO
 #   set announces its nodes; a Cyclone reader generated from rmw_dds_common's
 #   IDL of that distribution decodes them (Gid 24 vs 16 bytes).
+#   interop.ros_discovery_info_on_demand_humble / _jazzy: the same with DDS writers
+#   on demand (below).
 set(_rmw_idls
   rmw_dds_common/msg/Gid.idl
   rmw_dds_common/msg/NodeEntitiesInfo.idl
@@ -83,9 +85,11 @@ foreach(distro humble jazzy)
   if(distro STREQUAL "humble")
     set(_gid_size 24)
     set(_domain 72)
+    set(_on_demand_domain 74)
   else()
     set(_gid_size 16)
     set(_domain 73)
+    set(_on_demand_domain 75)
   endif()
   set(_src_root ${CMAKE_CURRENT_SOURCE_DIR}/rmw_dds_common_${distro})
   set(_wrap_root ${CMAKE_CURRENT_BINARY_DIR}/dds_idl_${distro})
@@ -111,11 +115,13 @@ foreach(distro humble jazzy)
       COMMENT "idlc ${rel} (${distro})")
     list(APPEND _cs ${_out_root}/${_dir}/${_name}.c)
   endforeach()
-  add_executable(cyclone_ros_graph_${distro} cyclone_ros_graph.cpp ${_cs})
-  target_include_directories(cyclone_ros_graph_${distro} PRIVATE ${_out_root})
-  target_compile_definitions(cyclone_ros_graph_${distro} PRIVATE GID_SIZE=${_gid_size})
-  target_link_libraries(cyclone_ros_graph_${distro} PRIVATE omni_cyclone_types)
-  set_source_files_properties(${_cs} PROPERTIES COMPILE_OPTIONS -w)
+  add_library(omni_cyclone_rmw_${distro} STATIC ${_cs})
+  target_include_directories(omni_cyclone_rmw_${distro} PUBLIC ${_out_root})
+  target_compile_definitions(omni_cyclone_rmw_${distro} PUBLIC GID_SIZE=${_gid_size})
+  target_link_libraries(omni_cyclone_rmw_${distro} PUBLIC omni_cyclone_types)
+  target_compile_options(omni_cyclone_rmw_${distro} PRIVATE -w)
+  add_executable(cyclone_ros_graph_${distro} cyclone_ros_graph.cpp)
+  target_link_libraries(cyclone_ros_graph_${distro} PRIVATE omni_cyclone_rmw_${distro})
   add_test(NAME interop.ros_discovery_info_${distro}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_with_graph.sh
             ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/omni ${CMAKE_CURRENT_SOURCE_DIR}/interop_graph.yaml 2
@@ -123,6 +129,20 @@ foreach(distro humble jazzy)
             -- $<TARGET_FILE:cyclone_ros_graph_${distro}> /omni trajectory plant observer controller)
   set_tests_properties(interop.ros_discovery_info_${distro} PROPERTIES TIMEOUT 120
     ENVIRONMENT "ROS_DOMAIN_ID=${_domain};OMNI_ROS_DISTRO=${distro};CYCLONEDDS_URI=${OMNI_CYCLONE_LOOPBACK_URI};OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+
+  # interop.ros_discovery_info_on_demand_<distro>: the same graph with writers on demand
+  # (OMNI_DDS_WRITERS=on_demand). No writer of rt/omni/reference until the Cyclone process
+  # subscribes to it; then ros_discovery_info lists, under /omni/trajectory, the GUID of the
+  # writer that Cyclone's DCPSPublication reports, and the record equals DDS discovery.
+  add_executable(cyclone_writer_on_demand_${distro} cyclone_writer_on_demand.cpp)
+  target_link_libraries(cyclone_writer_on_demand_${distro} PRIVATE omni_cyclone_rmw_${distro})
+  add_test(NAME interop.ros_discovery_info_on_demand_${distro}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_with_graph.sh
+            ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/omni ${CMAKE_CURRENT_SOURCE_DIR}/interop_graph.yaml 2
+            ${CMAKE_CURRENT_BINARY_DIR}/ros_discovery_info_on_demand_${distro}
+            -- $<TARGET_FILE:cyclone_writer_on_demand_${distro}> /omni reference trajectory plant observer controller)
+  set_tests_properties(interop.ros_discovery_info_on_demand_${distro} PROPERTIES TIMEOUT 120
+    ENVIRONMENT "ROS_DOMAIN_ID=${_on_demand_domain};OMNI_DDS_WRITERS=on_demand;OMNI_ROS_DISTRO=${distro};CYCLONEDDS_URI=${OMNI_CYCLONE_LOOPBACK_URI};OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
 endforeach()
 
 # --- ros_adapter: standard ROS 2 messages (nav_msgs, tf2_msgs, geometry_msgs) --
