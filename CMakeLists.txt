@@ -71,7 +71,9 @@ add_library(omni_runtime STATIC
   components/runtime/src/input_guard.cpp
   components/runtime/src/deadline.cpp
   components/runtime/src/step_input.cpp)
-target_include_directories(omni_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/components/runtime/include)
+# runtime/faults.hpp names the hardware interface's fault codes (a header of layer 2).
+target_include_directories(omni_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/components/runtime/include
+                                                ${CMAKE_CURRENT_SOURCE_DIR}/components/bridges/include)
 target_link_libraries(omni_runtime PUBLIC omni_scenario)
 
 # --- Layer 6, without DDS: the direct runner, Table 1 reports, study fingerprints ---

@@ -21,6 +21,7 @@ add_executable(omni_unit_tests
   unit/test_scenario_fingerprint.cpp
   unit/test_checkpoint.cpp
   unit/test_teleop.cpp
+  unit/test_runtime.cpp
 )
 target_link_libraries(omni_unit_tests PRIVATE omni_direct GTest::gtest_main)
 target_compile_definitions(omni_unit_tests PRIVATE ${OMNI_TEST_DEFS})

@@ -1,0 +1,125 @@
+// The runtime's step protocol without DDS (components/runtime/include/omni/runtime/
+// step_input.hpp): repeats, the end of the run, out-of-order and bad input, and the join of
+// two inputs of one step.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "omni/runtime/faults.hpp"
+#include "omni/runtime/step_input.hpp"
+
+using namespace omni::runtime;
+
+namespace {
+
+const std::array<double, 3> kGood{0.1, 0.2, 0.3};
+const std::array<double, 3> kNaN{0.1, std::numeric_limits<double>::quiet_NaN(), 0.3};
+const std::array<double, 3> kHuge{1e9, 0.0, 0.0};
+constexpr double kPeriod = 0.1;
+constexpr double kMaxAge = 1.0;
+
+Action judge(StepInput& in, uint64_t seq, long next, const std::array<double, 3>& v = kGood, double stamp = -1) {
+  return in.judge(seq, stamp < 0 ? seq * kPeriod : stamp, {{&v, 100.0, 1e6}}, kMaxAge, next);
+}
+
+}  // namespace
+
+TEST(RuntimeStepInput, NewStepsAreComputedInOrder) {
+  StepInput in("/omni/state_estimate", 600);
+  EXPECT_EQ(judge(in, 0, 0), Action::Compute);
+  EXPECT_EQ(judge(in, 1, 1), Action::Compute);
+  EXPECT_EQ(judge(in, 2, 2), Action::Compute);
+  EXPECT_EQ(in.guard().accepted(), 3u);
+}
+
+TEST(RuntimeStepInput, ARepeatOfTheStepComputedLastIsRepublishedNeverComputed) {
+  StepInput in("/omni/state_estimate", 600);
+  ASSERT_EQ(judge(in, 0, 0), Action::Compute);
+  ASSERT_EQ(judge(in, 1, 1), Action::Compute);
+  // Step 1 was computed (next is 2): a retransmission of it gets the cached output.
+  EXPECT_EQ(judge(in, 1, 2), Action::Republish);
+  EXPECT_EQ(judge(in, 1, 2), Action::Republish);
+  EXPECT_EQ(in.guard().count(InputGuard::kRepeated), 2u);
+  EXPECT_EQ(in.guard().dropped(), 0u);  // repeats are the protocol, not bad input
+  // A repeat of a step accepted but not computed yet (waiting for the other input): ignored.
+  ASSERT_EQ(judge(in, 2, 2), Action::Compute);
+  EXPECT_EQ(judge(in, 2, 2), Action::Ignore);
+}
+
+TEST(RuntimeStepInput, TheEndOfTheRunIsTheTimeOwnersStepAtTheNumberOfSteps) {
+  StepInput in("/omni/state_estimate", 3);
+  for (long k = 0; k < 3; ++k) ASSERT_EQ(judge(in, k, k), Action::Compute);
+  EXPECT_EQ(judge(in, 3, 3), Action::EndOfRun);
+  // Its retransmission is a repeat of a step never computed: ignored, never a second end.
+  EXPECT_EQ(judge(in, 3, 3), Action::Ignore);
+}
+
+TEST(RuntimeStepInput, OutOfOrderAndBackwardSamplesAreNeverComputed) {
+  StepInput in("/omni/state_estimate", 600);
+  ASSERT_EQ(judge(in, 5, 0), Action::Compute);  // realtime may skip steps
+  EXPECT_EQ(judge(in, 3, 6), Action::Drop);     // backwards against the newest accepted
+  EXPECT_EQ(in.guard().count(InputGuard::kBackwards), 1u);
+  ASSERT_EQ(judge(in, 6, 6), Action::Compute);
+  EXPECT_EQ(judge(in, 6, 8), Action::Ignore);   // accepted earlier, older than the next step
+}
+
+TEST(RuntimeStepInput, BadValuesAreDroppedCountedAndNeverChangeTheNextVerdict) {
+  StepInput in("/omni/state_estimate", 600);
+  ASSERT_EQ(judge(in, 0, 0), Action::Compute);
+  EXPECT_EQ(judge(in, 1, 1, kNaN), Action::Drop);
+  EXPECT_EQ(judge(in, 1, 1, kHuge), Action::Drop);
+  EXPECT_EQ(judge(in, 1, 1, kGood, std::numeric_limits<double>::infinity()), Action::Drop);
+  EXPECT_EQ(in.guard().count(InputGuard::kNonFinite), 2u);
+  EXPECT_EQ(in.guard().count(InputGuard::kOutOfBounds), 1u);
+  // The dropped samples moved nothing: the good sample of step 1 is computed.
+  EXPECT_EQ(judge(in, 1, 1), Action::Compute);
+}
+
+TEST(RuntimeStepInput, AStepTickWithoutValues) {
+  StepInput clock("/clock", 10);
+  EXPECT_EQ(clock.judge_step(0, 0), Action::Compute);
+  EXPECT_EQ(clock.judge_step(0, 1), Action::Republish);
+  EXPECT_EQ(clock.judge_step(2, 1), Action::Compute);
+  EXPECT_EQ(clock.judge_step(1, 3), Action::Ignore);
+  EXPECT_EQ(clock.judge_step(10, 3), Action::EndOfRun);
+  EXPECT_STREQ(action_name(Action::Republish), "republish");
+}
+
+TEST(RuntimeStepOutput, KeepsTheStepComputedLast) {
+  StepOutput<std::string> out;
+  EXPECT_EQ(out.next(), 0);
+  EXPECT_FALSE(out.message().has_value());
+  out.computed(0, "step 0");
+  out.computed(1, "step 1");
+  EXPECT_EQ(out.next(), 2);
+  EXPECT_EQ(out.last(), 1);
+  EXPECT_EQ(*out.message(), "step 1");
+}
+
+TEST(RuntimeStepJoin, ReadyOnlyWhenBothInputsAreOfTheSameStepNotYetComputed) {
+  StepJoin<std::string, int> join;
+  EXPECT_FALSE(join.ready(0));
+  join.put_first(0, "ref 0");
+  EXPECT_FALSE(join.ready(0));  // the estimate of step 0 is missing
+  join.put_second(1, 10);
+  EXPECT_FALSE(join.ready(0));  // out of order: different steps
+  join.put_first(1, "ref 1");
+  ASSERT_TRUE(join.ready(0));
+  EXPECT_EQ(*join.ready(0), 1);
+  EXPECT_EQ(join.first(), "ref 1");
+  EXPECT_EQ(join.second(), 10);
+  EXPECT_FALSE(join.ready(2));  // step 1 computed already
+}
+
+TEST(RuntimeFaults, CodesOnTheWireAreNamed) {
+  EXPECT_EQ(code(ControllerFault::None), 0);
+  EXPECT_EQ(code(ControllerFault::InputsStale), 1);
+  EXPECT_EQ(code(ControllerFault::NonFinite), 2);
+  EXPECT_EQ(code(ControllerFault::EstimateDeadline), 3);
+  EXPECT_STREQ(fault_name(ControllerFault::EstimateDeadline), "state_estimate_deadline");
+  EXPECT_EQ(code(HardwareFault::EmergencyStop), 3);
+  EXPECT_STREQ(fault_name(HardwareFault::Communication), "communication");
+}
