@@ -39,7 +39,7 @@ namespace omni::cli {
 namespace {
 
 constexpr const char* kHelp =
-    "usage: omni study FILE [--out DIR] [--jobs N] [--no-plots] [--quiet] [--fresh]\n\n"
+    "usage: omni study FILE [--out DIR] [--jobs N] [--set NODE.KEY=VALUE]... [--no-plots] [--quiet] [--fresh]\n\n"
     "Runs every combination of the study's axes (each axis a named list of override sets\n"
     "\"node.key=value\" over the base scenario) in the direct runner, on all cores. Each\n"
     "finished run is appended to DIR/journal.csv with what it was computed from: the hash of\n"
@@ -48,7 +48,9 @@ constexpr const char* kHelp =
     "interruption (Ctrl-C) it resumes; after an edit of the study or its scenario files it\n"
     "recomputes the runs the edit changed. At the end writes DIR/study.csv (one row per run,\n"
     "matrix order), DIR/summary.md and plots (tools/study_plots.py).\n"
-    "--fresh discards an existing journal. Default DIR: out/study/<name>.\n";
+    "--set adds an override to every run, after the study's `set:` and before its axes' values\n"
+    "(it is part of what a run is computed from). --fresh discards an existing journal.\n"
+    "Default DIR: out/study/<name>.\n";
 
 // Set by the SIGINT handler on the main thread, read by the worker threads: a lock-free
 // atomic (signal-safe), not a volatile sig_atomic_t, which is safe against the handler only
@@ -346,9 +348,13 @@ int study(const std::vector<std::string>& argv) {
   std::string out = args.value("out");
   const std::string jobs_text = args.value("jobs");
   const bool no_plots = args.flag("no-plots"), quiet = args.flag("quiet"), fresh = args.flag("fresh");
+  const std::vector<std::string> sets = args.values("set");
   const auto pos = args.positionals();
   args.finish();
   if (pos.size() != 1) args.usage_error("expects exactly one study FILE");
+  for (const auto& s : sets)
+    if (s.find('=') == std::string::npos || s.find('.') > s.find('='))
+      args.usage_error("--set '" + s + "' is not NODE.KEY=VALUE");
   unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
   if (!jobs_text.empty()) {
     char* end = nullptr;
@@ -356,7 +362,9 @@ int study(const std::vector<std::string>& argv) {
     if (*end || j < 1 || j > 1024) args.usage_error("--jobs must be an integer in [1, 1024]");
     jobs = static_cast<unsigned>(j);
   }
-  const bringup::StudySpec spec = bringup::load_study(pos[0]);
+  bringup::StudySpec spec = bringup::load_study(pos[0]);
+  // --set: after the study's own `set:`, before the axes' values (bringup/study.hpp).
+  spec.common.insert(spec.common.end(), sets.begin(), sets.end());
   if (out.empty()) out = "out/study/" + spec.name;
   const std::vector<bringup::StudyRun> runs = bringup::expand(spec);
   const std::vector<bringup::RunProvenance> provenance = provenance_of(spec, runs, jobs);

@@ -277,6 +277,39 @@ TEST(StudyCli, EditedStudyRerunIntoItsOldFolderEqualsAFreshRun) {
   EXPECT_EQ(counts(run_study(study, dir)).reused, 18);
 }
 
+// --set is part of what every run is computed from: its overrides column, its parameters
+// hash; a rerun with another value recomputes every run it reaches, and equals a fresh run.
+TEST(StudyCli, SetOnTheCommandLineIsPartOfWhatARunIsComputedFrom) {
+  const std::string dir = tmp("cli_set"), fresh = tmp("cli_set_fresh");
+  run_command("rm -rf " + dir + " " + fresh);
+  const std::string study = small_study("cli_set");
+  run_study(study, dir, "--set controller.rbf.eta=[30,30,35]");
+  const auto before = rows_by_id(dir);
+  ASSERT_EQ(before.size(), 18u);
+  for (const auto& [id, row] : before)
+    EXPECT_NE(field(dir, row, "overrides").find("controller.rbf.eta=[30,30,35]"), std::string::npos) << id;
+  const std::string output = run_study(study, dir, "--set controller.rbf.eta=[20,20,35]");
+  const Counts c = counts(output);
+  // The conventional and smc controllers do not read rbf.eta: same parameters, but the
+  // overrides column changed, so every run is recomputed and says what it ran with.
+  EXPECT_EQ(c.reused, 0) << output;
+  EXPECT_EQ(c.recomputed, 18) << output;
+  run_study(study, fresh, "--fresh --set controller.rbf.eta=[20,20,35]");
+  expect_same_rows(dir, fresh);
+  for (const auto& [id, row] : rows_by_id(dir)) {
+    const bool intelligent = id.find("controller=intelligent") != std::string::npos;
+    if (intelligent) EXPECT_NE(field(dir, row, "params_hash"), field(dir, before.at(id), "params_hash")) << id;
+    if (intelligent) EXPECT_NE(field(dir, row, "sum_abs_x"), field(dir, before.at(id), "sum_abs_x")) << id;  // eta_x changed
+  }
+  EXPECT_EQ(counts(run_study(study, dir, "--set controller.rbf.eta=[20,20,35]")).reused, 18);
+  const auto bad = run_command(kOmni + " study " + study + " --out " + dir + " --set nonsense");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--set 'nonsense'"), std::string::npos) << bad.output;
+  const auto unknown = run_command(kOmni + " study " + study + " --out " + dir + " --set controller.no_such_key=1");
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("no_such_key"), std::string::npos) << unknown.output;
+}
+
 // An edit that only some runs see recomputes only those; the others keep their rows byte for
 // byte (wall time included). The journal keeps every version, so an edit undone reuses the
 // first rows again; a new axis value runs only its new runs; a comment changes nothing.
