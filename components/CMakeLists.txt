@@ -4,7 +4,8 @@
 # The runtime's pieces that use the middleware (run log, checkpoints of a node).
 add_library(omni_runtime_graph STATIC
   runtime/src/run_log.cpp
-  runtime/src/checkpointing.cpp)
+  runtime/src/checkpointing.cpp
+  runtime/src/time_owner.cpp)
 target_link_libraries(omni_runtime_graph PUBLIC omni_runtime omni_middleware)
 
 add_library(omni_components OBJECT

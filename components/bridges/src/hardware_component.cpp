@@ -30,6 +30,8 @@
 #include <optional>
 
 #include "omni/runtime/lockstep.hpp"
+#include "omni/runtime/time_owner.hpp"
+#include "omni/runtime/watchdog.hpp"
 #include "omni/scenario/scenario.hpp"
 #include "omni/runtime/deadline.hpp"
 #include "omni/runtime/wire.hpp"
@@ -137,6 +139,11 @@ class HardwareBridge final : public core::Component {
     command_sub_ = node.create_subscription<omni_msgs::msg::WheelCommand>(
         "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); },
         core::realtime_qos(runtime::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease), command_events);
+    time_.configure(node, [this] { return graph_present(); });
+    watchdog_.configure(node, timing_.wall(0.25 * run_.period()),
+                        timing_.wall(config_.command_timeout_periods * run_.period()),
+                        [this] { return have_command_ && !watchdog_tripped_ && hardware_active_; },
+                        [this] { on_commands_stale(); });
     estop_sub_ = node.create_subscription<omni_msgs::msg::Trigger>("estop", [this](const omni_msgs::msg::Trigger&) {
       std::fprintf(stderr, "%s: emergency stop\n", node_->fully_qualified_name().c_str());
       ++estops_;
@@ -166,25 +173,27 @@ class HardwareBridge final : public core::Component {
       clock_started_ = true;
       clock_origin_ = std::chrono::steady_clock::now();
     }
-    last_command_ = std::chrono::steady_clock::now();
     watchdog_tripped_ = false;
     if (!started_) {
-      startup_deadline_ = std::chrono::steady_clock::now() + runtime::kStartupMatchTimeout;
       if (phase_ == Phase::MovingToStart) {
         begin_move_to_start();  // interrupted by a deactivation: plan again from here
       } else {
-        wait_for_graph();
+        time_.wait_for_graph(runtime::kRealtimeStartSettle, [this] {
+          if (config_.move.enabled && phase_ == Phase::WaitingForGraph) begin_move_to_start();
+          else start_run();
+        });
       }
     } else {
       period_start_ = std::chrono::steady_clock::now();
-      schedule_period_end();
+      run_periods();
     }
-    watchdog();
+    watchdog_.start();
     status_tick(++status_generation_);
   }
 
   void on_deactivate() override {
     ++generation_;
+    time_.cancel();
     ++status_generation_;
     if (hardware_active_) hardware_->deactivate();  // zero velocity before returning
     hardware_active_ = false;
@@ -210,20 +219,6 @@ class HardwareBridge final : public core::Component {
            pose_pub_->raw().matched_subscriptions() > 0;
   }
 
-  void wait_for_graph() {
-    if (!node_->active()) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (start_gate_.ready(graph_present(), now, runtime::kRealtimeStartSettle) || now > startup_deadline_) {
-      if (config_.move.enabled && phase_ == Phase::WaitingForGraph) {
-        begin_move_to_start();
-        return;
-      }
-      start_run();
-      return;
-    }
-    node_->post_after(std::chrono::milliseconds(5), [this] { wait_for_graph(); });
-  }
-
   // Step 0: the trajectory's clock starts here.
   void start_run() {
     started_ = true;
@@ -232,7 +227,7 @@ class HardwareBridge final : public core::Component {
     period_start_ = std::chrono::steady_clock::now();
     publish_step();
     publish_status();
-    schedule_period_end();
+    run_periods();
   }
 
   // Robot seconds since the first activation (monotonic across the move and the run).
@@ -373,17 +368,14 @@ class HardwareBridge final : public core::Component {
     status_pub_->publish(m);
   }
 
-  void schedule_period_end() {
-    const auto end = period_start_ + timing_.wall(run_.period());
-    const uint64_t generation = ++generation_;
-    node_->post_at(end, [this, end, generation] {
-      if (generation != generation_ || !node_->active() || node_->is_finished()) return;
+  void run_periods() {
+    time_.run_periods(period_start_, timing_.wall(run_.period()), [this](std::chrono::steady_clock::time_point end) {
       if (!command_for_period_) deadlines_->missed();
       command_for_period_ = false;
       ++k_;
       period_start_ = end;
       publish_step();
-      if (!node_->is_finished()) schedule_period_end();
+      return true;
     });
   }
 
@@ -448,7 +440,7 @@ class HardwareBridge final : public core::Component {
     }
     have_command_ = true;
     last_command_seq_ = seq;
-    last_command_ = std::chrono::steady_clock::now();
+    watchdog_.feed(std::chrono::steady_clock::now());
     if (watchdog_tripped_) std::fprintf(stderr, "%s: wheel commands again\n", node_->fully_qualified_name().c_str());
     watchdog_tripped_ = false;
     hardware::HardwareCommand c;
@@ -470,10 +462,8 @@ class HardwareBridge final : public core::Component {
   // resumes, as after the watchdog.
   void on_command_liveliness(const core::LivelinessChangedStatus& st) {
     if (!node_->active() || node_->is_finished() || !hardware_active_) return;
-    if (st.not_alive_count_change > 0 || (st.alive_count == 0 && st.alive_count_change < 0)) {
+    if (runtime::TimeOwner::command_writer_lost(st, node_->fully_qualified_name(), false)) {
       ++liveliness_stops_;
-      std::fprintf(stderr, "%s: wheel_command writer lost liveliness (alive %d, not alive %d): commanding zero\n",
-                   node_->fully_qualified_name().c_str(), st.alive_count, st.not_alive_count);
       watchdog_tripped_ = true;
       hardware_->write(hardware::HardwareCommand{hardware::Vec3::Zero(), hardware::Vec3::Zero(), true});
       publish_status();
@@ -481,19 +471,13 @@ class HardwareBridge final : public core::Component {
   }
 
   // No fresh wheel command for command_timeout_periods: zero (and say so once).
-  void watchdog() {
-    if (!node_->active() || node_->is_finished() || !hardware_active_) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (have_command_ && !watchdog_tripped_ &&
-        now - last_command_ > timing_.wall(config_.command_timeout_periods * run_.period())) {
-      watchdog_tripped_ = true;
-      ++watchdog_stops_;
-      std::fprintf(stderr, "%s: no fresh wheel command for %.3g periods: commanding zero\n",
-                   node_->fully_qualified_name().c_str(), config_.command_timeout_periods);
-      hardware_->write(hardware::HardwareCommand{hardware::Vec3::Zero(), hardware::Vec3::Zero(), true});
-      publish_status();
-    }
-    node_->post_after(timing_.wall(0.25 * run_.period()), [this] { watchdog(); });
+  void on_commands_stale() {
+    watchdog_tripped_ = true;
+    ++watchdog_stops_;
+    std::fprintf(stderr, "%s: no fresh wheel command for %.3g periods: commanding zero\n",
+                 node_->fully_qualified_name().c_str(), config_.command_timeout_periods);
+    hardware_->write(hardware::HardwareCommand{hardware::Vec3::Zero(), hardware::Vec3::Zero(), true});
+    publish_status();
   }
 
   enum class Phase : uint8_t { WaitingForGraph = 0, MovingToStart = 1, Running = 2, Finished = 3 };
@@ -531,12 +515,13 @@ class HardwareBridge final : public core::Component {
   long k_ = 0;
   bool started_ = false;
   uint64_t generation_ = 0;
-  std::chrono::steady_clock::time_point startup_deadline_, period_start_, last_command_;
+  std::chrono::steady_clock::time_point period_start_;
   bool command_for_period_ = false;
   bool have_command_ = false;
   long last_command_seq_ = -1;
   bool watchdog_tripped_ = false;
-  runtime::StartGate start_gate_;
+  runtime::TimeOwner time_;
+  runtime::InputWatchdog watchdog_;
   uint64_t skipped_ = 0, estops_ = 0, watchdog_stops_ = 0, bad_commands_ = 0, liveliness_stops_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> pose_pub_;
   std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;

@@ -22,6 +22,7 @@
 #include "omni/scenario/scenario.hpp"
 #include "omni/sim/steppers.hpp"
 #include "omni/runtime/lockstep.hpp"
+#include "omni/runtime/time_owner.hpp"
 #include "omni/runtime/deadline.hpp"
 #include "omni/runtime/input_guard.hpp"
 #include "omni/runtime/wire.hpp"
@@ -78,6 +79,7 @@ class PlantSimulator final : public core::Component {
       const params::ParameterSet tp = node.options().sibling_params("trajectory");
       traj = scenario::load_trajectory(tp);
     }
+    time_.configure(node, [this] { return graph_present(); });
     stepper_.emplace(config_, run_);
     state_ = sim::initial_state(config_, traj);
     measured_pub_ = node.create_publisher<omni_msgs::msg::MeasuredPose>("measured_pose");
@@ -121,12 +123,18 @@ class PlantSimulator final : public core::Component {
   void on_activate() override {
     diagnostics_.start();
     if (!started_) {
-      startup_deadline_ = std::chrono::steady_clock::now() + runtime::kStartupMatchTimeout;
-      wait_for_graph();
+      // Lockstep retransmits a lost step; realtime waits for the rest of the graph to match.
+      const auto settle = realtime() ? std::chrono::nanoseconds(runtime::kRealtimeStartSettle) : std::chrono::nanoseconds(0);
+      time_.wait_for_graph(settle, [this] {
+        started_ = true;
+        period_start_ = std::chrono::steady_clock::now();
+        publish_step();
+        if (realtime()) run_periods();
+      });
     } else if (realtime()) {
       // Resume on the wall clock from where we paused.
       period_start_ = std::chrono::steady_clock::now();
-      schedule_period_end();
+      run_periods();
     } else if (pending_) {
       lockstep_command(*pending_);  // a command that came while inactive
     } else {
@@ -144,43 +152,6 @@ class PlantSimulator final : public core::Component {
     return command_sub_->matched_publishers() > 0 &&
            clock_pub_->raw().matched_subscriptions() >= static_cast<size_t>(min_clock_readers_) &&
            (measured_pub_->raw().matched_subscriptions() > 0 || truth_pub_->raw().matched_subscriptions() > 0);
-  }
-
-  // Runs at activation and again at every matching change of the Context (an event, not a
-  // poll: step 0 goes out as soon as the last link matches), plus at the times an event
-  // cannot mark: the end of the realtime settle and the start-up deadline.
-  void wait_for_graph() {
-    if (!node_->active() || started_) return;
-    const uint64_t generation = node_->context().graph_generation();  // before the test: no change is missed
-    const auto now = std::chrono::steady_clock::now();
-    const bool present = graph_present();
-    // Lockstep retransmits a lost step; realtime waits for the rest of the graph to match.
-    const auto settle = realtime() ? std::chrono::milliseconds(runtime::kRealtimeStartSettle) : std::chrono::milliseconds(0);
-    if (start_gate_.ready(present, now, settle) || now > startup_deadline_) {
-      started_ = true;
-      period_start_ = std::chrono::steady_clock::now();
-      publish_step();
-      if (realtime()) schedule_period_end();
-      return;
-    }
-    if (!graph_event_armed_) {
-      graph_event_armed_ = true;
-      node_->context().post_on_graph_change(generation, [this] {
-        graph_event_armed_ = false;
-        wait_for_graph();
-      });
-    }
-    // Matched and settling (realtime): look again in 5 ms; else at the deadline.
-    const auto when = present ? now + std::chrono::milliseconds(5) : startup_deadline_ + std::chrono::milliseconds(1);
-    if (!graph_timer_at_ || when < *graph_timer_at_) {
-      graph_timer_at_ = when;
-      const uint64_t token = ++graph_timer_token_;
-      node_->post_at(when, [this, token] {
-        if (token != graph_timer_token_) return;  // superseded by an earlier one
-        graph_timer_at_.reset();
-        wait_for_graph();
-      });
-    }
   }
 
   void publish_step() {
@@ -211,19 +182,10 @@ class PlantSimulator final : public core::Component {
     if (realtime()) return;  // realtime never waits, so never retransmits
     const long waiting_for = k_;
     const uint64_t generation = ++generation_;
-    // Until the first command comes, the links between the other components may still be
-    // matching (the simulator sees only its own): a step 0 lost to that race is repeated
-    // after kStartRetransmit, not after the full timeout (which cost 200 ms of a run's
-    // start, now and then). Repeats never change a result: answers come from caches.
-    // They back off (10, 20, 40 ... ms, up to the full timeout): where one executor round
-    // takes longer than 10 ms (a container of hundreds of robots), a fixed 10 ms would
-    // repeat step 0 faster than the answers come.
-    const auto timeout =
-        commanded_ ? retransmit_ : std::min(retransmit_, kStartRetransmit * (1L << std::min(start_repeats_, 10)));
-    node_->post_after(timeout, [this, waiting_for, generation] {
+    node_->post_after(time_.retransmit_delay(commanded_, retransmit_), [this, waiting_for, generation] {
       if (node_->active() && k_ == waiting_for && generation_ == generation && !node_->is_finished()) {
         ++retransmissions_;
-        if (!commanded_) ++start_repeats_;
+        time_.repeated(commanded_);
         publish_step();
       }
     });
@@ -231,12 +193,10 @@ class PlantSimulator final : public core::Component {
 
   bool realtime() const { return timing_.mode == scenario::TimeMode::Realtime; }
 
-  void schedule_period_end() {
-    const auto end = period_start_ + timing_.wall(run_.period());
-    const uint64_t generation = ++generation_;
-    node_->post_at(end, [this, end, generation] {
-      if (generation != generation_ || !node_->active() || node_->is_finished()) return;
+  void run_periods() {
+    time_.run_periods(period_start_, timing_.wall(run_.period()), [this](std::chrono::steady_clock::time_point end) {
       end_realtime_period(end);
+      return true;
     });
   }
 
@@ -261,7 +221,6 @@ class PlantSimulator final : public core::Component {
     ++k_;
     period_start_ = end;
     publish_step();
-    if (!node_->is_finished()) schedule_period_end();
   }
 
   // Teleoperation: the command held over the period that starts now, from the newest Twist.
@@ -304,16 +263,11 @@ class PlantSimulator final : public core::Component {
   void on_command_liveliness(const core::LivelinessChangedStatus& st) {
     command_writers_alive_ = st.alive_count;
     if (node_->is_finished()) return;
-    if (st.not_alive_count_change > 0 || (st.alive_count == 0 && st.alive_count_change < 0)) {
+    if (runtime::TimeOwner::command_writer_lost(st, node_->fully_qualified_name(), liveliness_stops_ > 0)) {
       ++liveliness_stops_;
-      std::fprintf(stderr, "%s: wheel_command writer lost liveliness (alive %d, not alive %d): commanding zero\n",
-                   node_->fully_qualified_name().c_str(), st.alive_count, st.not_alive_count);
       stopped_ = true;
       held_torque_.setZero();
       held_rpm_.setZero();
-    } else if (st.alive_count_change > 0 && liveliness_stops_ > 0) {
-      std::fprintf(stderr, "%s: wheel_command writer alive (alive %d)\n", node_->fully_qualified_name().c_str(),
-                   st.alive_count);
     }
   }
 
@@ -402,17 +356,11 @@ class PlantSimulator final : public core::Component {
   sim::PlantState state_;
   long k_ = 0;
   bool started_ = false;
-  runtime::StartGate start_gate_;
-  bool graph_event_armed_ = false;                                       // a post_on_graph_change is pending
-  std::optional<std::chrono::steady_clock::time_point> graph_timer_at_;  // the pending wait_for_graph timer
-  uint64_t graph_timer_token_ = 0;
-  uint64_t generation_ = 0;
+  runtime::TimeOwner time_;
+  uint64_t generation_ = 0;  // of the lockstep step waiting for its command (retransmission)
   uint64_t retransmissions_ = 0;
   std::chrono::microseconds retransmit_{200000};
-  static constexpr std::chrono::microseconds kStartRetransmit{10000};  // before the first command
-  bool commanded_ = false;                                            // a lockstep command was applied
-  int start_repeats_ = 0;                                             // repeats of step 0 so far (their back-off)
-  std::chrono::steady_clock::time_point startup_deadline_;
+  bool commanded_ = false;  // a lockstep command was applied
   std::optional<omni_msgs::msg::WheelCommand> pending_;
   // Realtime mode.
   scenario::TimingParams timing_;

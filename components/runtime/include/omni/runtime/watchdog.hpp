@@ -5,6 +5,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <functional>
 
 #include "omni/core/component.hpp"
@@ -24,16 +25,16 @@ class InputWatchdog {
   }
   void start() {
     last_ = Clock::now();
-    tick();
+    tick(++generation_);  // a tick of an earlier activation, still queued, ends its chain
   }
   void feed(Clock::time_point now) { last_ = now; }
   Clock::time_point last_fed() const { return last_; }
 
  private:
-  void tick() {
-    if (node_ == nullptr || node_->is_finished() || !node_->active()) return;
+  void tick(uint64_t generation) {
+    if (generation != generation_ || node_ == nullptr || node_->is_finished() || !node_->active()) return;
     if (armed_() && Clock::now() - last_ > limit_) on_stale_();
-    node_->post_after(period_, [this] { tick(); });
+    node_->post_after(period_, [this, generation] { tick(generation); });
   }
 
   core::Node* node_ = nullptr;
@@ -41,6 +42,7 @@ class InputWatchdog {
   std::function<bool()> armed_;
   std::function<void()> on_stale_;
   Clock::time_point last_;
+  uint64_t generation_ = 0;
 };
 
 }  // namespace omni::runtime
