@@ -4,7 +4,7 @@ costs and how the cost grows.
 
     /usr/bin/python3 tools/omni_bench.py [--build build] [--out out/bench] [--quick]
         [--sections steps,hops,lockstep,realtime,fleet] [--hop-rounds 5] [--lockstep-rounds 11]
-        [--max-robots 1000]
+        [--max-robots 1000] [--baseline OTHER_BUILD]
 
 Sections (each measured here, now, on this machine):
   steps      controller / observer / plant step (omni_bench_algorithms, Google Benchmark)
@@ -19,6 +19,8 @@ Sections (each measured here, now, on this machine):
              robot-seconds simulated per second, launch to every robot's step 0 (start-up
              and discovery); realtime fleet (10 Hz control, 400 Hz plant) at 50, 100, 200
              robots per layout: deadline misses, the largest N under 0.1 %
+--baseline OTHER_BUILD runs the lockstep cases of another build (e.g. of an earlier commit)
+interleaved with this one's, and adds the ratio ours / baseline per case.
 Writes OUT/bench.md (the table) and OUT/fleet_cost.png (cost versus N).
 """
 import argparse
@@ -105,7 +107,8 @@ def run_span(spans):
     return max(l for _, l in spans) - min(f for f, _ in spans)
 
 
-def lockstep(build, tmp, rounds=11):
+def lockstep(build, tmp, rounds=11, baseline=None):
+    """[(case, median wall s, median scenario s, baseline median wall s or nan)]"""
     omni = os.path.join(build, "bin", "omni")
     params = os.path.join(ROOT, "config", "paper_scenario.yaml")
     cases = {
@@ -145,18 +148,28 @@ def lockstep(build, tmp, rounds=11):
     names = list(cases)
     walls = {n: [] for n in names}
     runs = {n: [] for n in names}
-    # `rounds` rounds, every case once per round, every other round backwards: a case is
-    # compared with the others at the same moment of the VM's drift.
+    base_walls = {n: [] for n in names}
+    base_omni = os.path.join(baseline, "bin", "omni") if baseline else None
+    # `rounds` rounds, every case once per round (and the baseline's right after it), every
+    # other round backwards: a case is compared with the others at the same moment of the
+    # VM's drift.
     for i in range(rounds):
         for name in (names if i % 2 == 0 else names[::-1]):
             case_env = dict(env, OMNI_DDS_WRITERS="on_demand" if name.endswith("writers on demand") else "eager",
                             OMNI_DISPATCH="executor" if name.endswith("dispatch: executor") else "receive")
-            out, wall = run(cases[name], env=case_env)
-            walls[name].append(wall)
-            spans = timing_spans(out)
-            if spans:
-                runs[name].append(run_span(spans))
-    return [(n, statistics.median(walls[n]), statistics.median(runs[n]) if runs[n] else float("nan")) for n in names]
+            order = [False, True] if i % 2 == 0 else [True, False]
+            for is_base in (order if base_omni else [False]):
+                cmd = [base_omni if is_base and c == omni else c for c in cases[name]]
+                out, wall = run(cmd, env=case_env)
+                if is_base:
+                    base_walls[name].append(wall)
+                    continue
+                walls[name].append(wall)
+                spans = timing_spans(out)
+                if spans:
+                    runs[name].append(run_span(spans))
+    med = lambda v: statistics.median(v) if v else float("nan")
+    return [(n, med(walls[n]), med(runs[n]), med(base_walls[n])) for n in names]
 
 
 MISSES = re.compile(r"^(\S+) (?:wheel_command|inputs): (\d+) periods, .* (\d+) deadline misses", re.M)
@@ -310,6 +323,8 @@ def main():
                     help="runs of each lockstep case, interleaved (default 11; --quick: 3); the median is reported")
     ap.add_argument("--sections", default="steps,hops,lockstep,realtime,fleet",
                     help="comma-separated subset of steps,hops,lockstep,realtime,fleet (default: all)")
+    ap.add_argument("--baseline", default=None, metavar="OTHER_BUILD",
+                    help="another build folder whose lockstep cases run interleaved with this build's (ratios)")
     ap.add_argument("--max-robots", type=int, default=1000,
                     help="largest lockstep fleet (1000 robots in one container take minutes: Fast DDS matches each"
                          " of its ~21,000 endpoints against the others)")
@@ -346,12 +361,16 @@ def main():
     if "lockstep" in want:
         print("omni_bench: lockstep ...", file=sys.stderr)
         lockstep_rounds = 3 if a.quick else a.lockstep_rounds
-        ls = lockstep(a.build, tmp, lockstep_rounds)
+        ls = lockstep(a.build, tmp, lockstep_rounds, a.baseline)
+        base_cols = " baseline whole command s | ours / baseline |" if a.baseline else ""
         md.append("\n## The paper's 60 s scenario in lockstep (median of %d interleaved runs)" % lockstep_rounds + "\n\n| mode | whole command s | vs direct |"
-                  " scenario s (first to last step) |\n|---|---:|---:|---:|")
-        for name, wall, run_s in ls:
-            md.append("| %s | %.3f | %.0fx | %s |" % (name, wall, wall / ls[0][1],
-                                                       "%.3f" % run_s if run_s == run_s else "-"))
+                  " scenario s (first to last step) |" + base_cols + "\n|---|---:|---:|---:|" + ("---:|---:|" if a.baseline else ""))
+        for name, wall, run_s, base in ls:
+            extra = " %.3f | %.3f |" % (base, wall / base) if a.baseline else ""
+            md.append("| %s | %.3f | %.0fx | %s |%s" % (name, wall, wall / ls[0][1],
+                                                         "%.3f" % run_s if run_s == run_s else "-", extra))
+        if a.baseline:
+            md.append("\nBaseline: %s (%s)." % (a.baseline, run([os.path.join(a.baseline, "bin", "omni"), "--version"])[0].strip()))
         md.append("\nThe direct runner's scenario alone is BM_PaperScenario60s above (no process start-up).")
     if "realtime" in want:
         print("omni_bench: realtime ...", file=sys.stderr)
