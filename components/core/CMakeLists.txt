@@ -80,7 +80,15 @@ omni_generate_idl(
 target_link_libraries(omni_ros_msgs_cpp PUBLIC omni_msgs_cpp)
 
 add_library(omni_middleware STATIC
-  src/transport.cpp
+  src/qos.cpp
+  src/names.cpp
+  src/counters.cpp
+  src/participant.cpp
+  src/shm_locator.cpp
+  src/topics.cpp
+  src/on_demand.cpp
+  src/executor.cpp
+  src/context.cpp
   src/message_types.cpp
   src/raw_transport.cpp
   src/launch_barrier.cpp

@@ -1,6 +1,6 @@
 // The domain's endpoints as DDS discovery reports them (ContextOptions::observe_graph):
 // what `omni-topic list`, `omni-topic info` and `omni-echo` read, as ROS 2's graph cache.
-// The discovery listener (transport.cpp) calls these on Fast DDS's discovery threads, with
+// The discovery listener (participant.cpp) calls these on Fast DDS's discovery threads, with
 // Fast DDS's own locks held: they take only observed_mutex, a leaf lock.
 #include "transport_impl.hpp"
 

@@ -1,0 +1,251 @@
+// The participant of a Context: options from the environment, Fast DDS profiles, DDS
+// Security, the discovery listener, the start gates, the publisher and subscriber.
+#include "transport_impl.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <unistd.h>
+
+#include "omni/core/security.hpp"
+#include "shm_locator.hpp"
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <thread>
+
+namespace omni::core {
+namespace detail {
+
+// --- ContextCore -------------------------------------------------------------
+
+namespace {
+
+int resolve_domain_id(int requested) {
+  if (requested >= 0) return requested;
+  if (const char* env = std::getenv("ROS_DOMAIN_ID"); env != nullptr && *env != '\0') {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end == nullptr || *end != '\0' || v < 0 || v > 232) {
+      throw std::invalid_argument(std::string("ROS_DOMAIN_ID='") + env + "' is not a domain id in [0, 232]");
+    }
+    return static_cast<int>(v);
+  }
+  return 0;
+}
+
+// How long an idle executor polls before it blocks (ContextOptions::executor_spin_us).
+constexpr int kDefaultExecutorSpinUs = 0;
+
+int resolve_spin_us(int requested) {
+  if (requested >= 0) return requested;
+  if (const char* env = std::getenv("OMNI_EXECUTOR_SPIN_US"); env != nullptr && *env != '\0') {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end == nullptr || *end != '\0' || v < 0 || v > 1000000) {
+      throw std::invalid_argument(std::string("OMNI_EXECUTOR_SPIN_US='") + env + "' is not a number of microseconds in [0, 1000000]");
+    }
+    return static_cast<int>(v);
+  }
+  return kDefaultExecutorSpinUs;
+}
+
+// ContextOptions' -1 ("from the environment") for a two-valued option (dispatch_on_receive:
+// OMNI_DISPATCH, writers_on_demand: OMNI_DDS_WRITERS): env `name` unset or empty ->
+// `fallback`, `off` -> false, `on` -> true, anything else std::invalid_argument naming the
+// variable and both values.
+bool resolve_env_choice(int requested, const char* name, const char* off, const char* on, bool fallback) {
+  if (requested >= 0) return requested != 0;
+  const char* env = std::getenv(name);
+  if (env == nullptr || *env == '\0') return fallback;
+  if (std::strcmp(env, off) == 0) return false;
+  if (std::strcmp(env, on) == 0) return true;
+  throw std::invalid_argument(std::string(name) + "='" + env + "' is not '" + off + "' or '" + on + "'");
+}
+
+// The participant's listener: remote readers for writers on demand, every remote endpoint
+// for ContextOptions::observe_graph, and the start gates it
+// forwards to, OMNI_WAIT_FOR_READERS (raw_transport.cpp) and OMNI_LAUNCH_BARRIER
+// (launch_barrier.cpp). Fast DDS calls it on its discovery threads with its own locks held:
+// it only records and wakes the demand thread.
+class DiscoveryListener : public dds::DomainParticipantListener {
+ public:
+  DiscoveryListener(ContextCore& core, std::vector<dds::DomainParticipantListener*> gates)
+      : core_(core), gates_(std::move(gates)) {}
+  void on_participant_discovery(dds::DomainParticipant* p, rtps::ParticipantDiscoveryInfo&& info) override {
+    if (core_.observe_graph) core_.observe_participant(info);
+    for (auto* g : gates_) {
+      rtps::ParticipantDiscoveryInfo copy(info);
+      g->on_participant_discovery(p, std::move(copy));
+    }
+  }
+  void on_publisher_discovery(dds::DomainParticipant* p, rtps::WriterDiscoveryInfo&& info) override {
+    if (core_.observe_graph && info.info.guid().guidPrefix != p->guid().guidPrefix) core_.observe_writer(info);
+  }
+  void on_subscriber_discovery(dds::DomainParticipant* p, rtps::ReaderDiscoveryInfo&& info) override {
+    if (core_.observe_graph && info.info.guid().guidPrefix != p->guid().guidPrefix) core_.observe_reader(info);
+    if (core_.writers_on_demand &&
+        (info.status == rtps::ReaderDiscoveryInfo::DISCOVERED_READER ||
+         info.status == rtps::ReaderDiscoveryInfo::CHANGED_QOS_READER) &&
+        info.info.guid().guidPrefix != p->guid().guidPrefix)
+      core_.remote_reader_discovered(info.info.topicName().to_string());
+    for (auto* g : gates_) {
+      rtps::ReaderDiscoveryInfo copy(info);
+      g->on_subscriber_discovery(p, std::move(copy));
+    }
+  }
+
+ private:
+  ContextCore& core_;
+  const std::vector<dds::DomainParticipantListener*> gates_;
+};
+
+// Profile files are loaded once per process: the factory is a singleton and
+// reloading would only re-register the same profiles.
+std::mutex g_profile_mutex;
+std::set<std::string> g_loaded_profiles;
+
+void load_profile_file(dds::DomainParticipantFactory* factory, const std::string& file) {
+  std::lock_guard<std::mutex> lk(g_profile_mutex);
+  if (g_loaded_profiles.count(file) != 0) return;
+  // Fast DDS 2.9 pitfall: load_XML_profiles_file() registers the file's
+  // profiles but does not refresh the factory's cached default participant
+  // QoS, so the file's is_default_profile="true" participant would be
+  // silently ignored. Load the standard default file first (otherwise the
+  // next step ignores XML), then reset the default from the XML manager.
+  factory->load_profiles();
+  if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("omni::core: cannot load Fast DDS profile file '" + file + "'");
+  }
+  factory->set_default_participant_qos(dds::PARTICIPANT_QOS_DEFAULT);
+  g_loaded_profiles.insert(file);
+}
+
+}  // namespace
+
+// raw_transport.cpp
+dds::DomainParticipantListener* reader_gate_from_env();
+void await_reader_gate(dds::DomainParticipantListener* gate);
+// launch_barrier.cpp
+dds::DomainParticipantListener* launch_barrier_from_env(dds::DomainParticipantQos& pqos);
+void pass_launch_barrier(dds::DomainParticipantListener* barrier);
+
+ContextCore::ContextCore(const ContextOptions& options)
+    : intra_process(options.intra_process), observe_graph(options.observe_graph) {
+  domain_id = resolve_domain_id(options.domain_id);
+  spin_us = resolve_spin_us(options.executor_spin_us);
+  receive_dispatch = resolve_env_choice(options.dispatch_on_receive, "OMNI_DISPATCH", "executor", "receive", true);
+  writers_on_demand =
+      resolve_env_choice(options.writers_on_demand, "OMNI_DDS_WRITERS", "eager", "on_demand", false) && intra_process;
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+
+  std::string profile_file = options.profile_file;
+  if (profile_file.empty()) {
+    if (const char* env = std::getenv("OMNI_FASTDDS_PROFILE"); env != nullptr) profile_file = env;
+  }
+  dds::DomainParticipantQos pqos;
+  if (!profile_file.empty()) {
+    load_profile_file(factory, profile_file);
+  }
+  if (!options.profile_name.empty()) {
+    if (factory->get_participant_qos_from_profile(options.profile_name, pqos) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("omni::core: no participant profile '" + options.profile_name + "'");
+    }
+  } else {
+    // The file's is_default_profile="true" participant (see load_profile_file),
+    // or Fast DDS's defaults.
+    factory->get_default_participant_qos(pqos);
+  }
+  pqos.name(options.participant_name);
+  // DDS Security (security.hpp): the enclave's files, checked before Fast DDS sees them.
+  const security::Settings sec = security::resolve(options.security_keystore, options.security_enclave);
+  if (sec.enabled && !sec.enforce && !security::exists(sec.keystore, sec.enclave)) {
+    std::fprintf(stderr, "omni::core: DDS Security: enclave %s not found in keystore %s; running UNSECURED "
+                 "(ROS_SECURITY_STRATEGY=Permissive)\n", sec.enclave.c_str(), sec.keystore.c_str());
+  } else if (sec.enabled) {
+    const security::EnclaveFiles files = security::check_enclave(sec.keystore, sec.enclave);
+    for (const auto& [name, value] : security::participant_properties(files))
+      pqos.properties().properties().emplace_back(name, value);
+    secure = true;
+    security_note = " (DDS Security: enclave " + sec.enclave + " is not permitted this topic by " + files.permissions_xml + ")";
+  }
+  const std::string user_data =
+      secure && options.user_data == "enclave=/;" ? "enclave=" + sec.enclave + ";" : options.user_data;  // as rmw_fastrtps
+  pqos.user_data().data_vec(std::vector<rtps::octet>(user_data.begin(), user_data.end()));
+
+  const bool own_shm_locator = unique_shm_user_port(pqos);
+
+  // Writers on demand are off under DDS Security: an endpoint's permissions are checked when
+  // it is created, and a refusal must come from the constructor, not from a later discovery.
+  if (secure && writers_on_demand) {
+    std::fprintf(stderr, "omni::core: OMNI_DDS_WRITERS=on_demand is ignored under DDS Security (writers are eager)\n");
+    writers_on_demand = false;
+  }
+
+  // OMNI_WAIT_FOR_READERS (raw_transport.cpp) and OMNI_LAUNCH_BARRIER (launch_barrier.cpp):
+  // listeners that see discovery from the start.
+  dds::DomainParticipantListener* reader_gate = reader_gate_from_env();
+  dds::DomainParticipantListener* launch_barrier = launch_barrier_from_env(pqos);
+  std::vector<dds::DomainParticipantListener*> gates;
+  for (auto* g : {reader_gate, launch_barrier})
+    if (g != nullptr) gates.push_back(g);
+  dds::DomainParticipantListener* listener = nullptr;
+  if (writers_on_demand || observe_graph || !gates.empty()) {
+    discovery_listener = std::make_unique<DiscoveryListener>(*this, std::move(gates));
+    listener = discovery_listener.get();
+  }
+  participant = factory->create_participant(static_cast<dds::DomainId_t>(domain_id), pqos, listener,
+                                            dds::StatusMask::none());
+  if (participant == nullptr) {
+    throw std::runtime_error("omni::core: cannot create DomainParticipant on domain " + std::to_string(domain_id) +
+                             (secure ? " with DDS Security (enclave " + sec.enclave + ", keystore " + sec.keystore + ")" : ""));
+  }
+  own_prefix = participant->guid().guidPrefix;
+  if (own_shm_locator) {
+    const uint16_t host = fastdds_host_id();
+    if (own_prefix.value[2] != static_cast<rtps::octet>(host & 0xffu) || own_prefix.value[3] != static_cast<rtps::octet>(host >> 8)) {
+      std::fprintf(stderr, "omni::core: this Fast DDS computes its host id unlike 2.9 (GUID prefix %02x%02x, ours %04x): "
+                   "peers will not use this participant's shared-memory locator and reach it over UDP\n",
+                   own_prefix.value[3], own_prefix.value[2], host);
+    }
+  }
+  publisher = participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber = participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher == nullptr || subscriber == nullptr) {
+    teardown();
+    throw std::runtime_error("omni::core: cannot create DDS publisher/subscriber");
+  }
+  if (secure) {
+    // Data sharing hands samples over in shared memory, outside the RTPS messages that
+    // the crypto plugin protects: off for every endpoint (make_*_qos start from these).
+    dds::DataWriterQos wq = publisher->get_default_datawriter_qos();
+    wq.data_sharing().off();
+    publisher->set_default_datawriter_qos(wq);
+    dds::DataReaderQos rq = subscriber->get_default_datareader_qos();
+    rq.data_sharing().off();
+    subscriber->set_default_datareader_qos(rq);
+  }
+  // Before any endpoint exists: the launch's other processes know this participant, and the
+  // recorder's readers are known here.
+  if (launch_barrier != nullptr) pass_launch_barrier(launch_barrier);
+  if (reader_gate != nullptr) await_reader_gate(reader_gate);
+  // The gates are passed: without writers on demand nothing needs the participant's
+  // listener any more, and it goes, as in a Context without gates. Left on, it slowed this
+  // participant's matching of a peer that joins later: the plant of a launch took a
+  // respawned controller's commands only from step 69 instead of 62, in each of the 4
+  // fast restarts of Supervision.KilledControllerIsStoppedRespawned... (Fast DDS 2.9.1; the
+  // cause inside it not found). The listeners themselves live on (a callback may be running).
+  if (!writers_on_demand && !observe_graph && listener != nullptr)
+    participant->set_listener(nullptr, dds::StatusMask::none());
+  // Last: a constructor that throws must not leave it running (readers discovered before
+  // it starts are in `demanded` already).
+  if (writers_on_demand) demand_thread = std::thread([this] { demand_loop(); });
+}
+
+ContextCore::~ContextCore() { teardown(); }
+
+}  // namespace detail
+}  // namespace omni::core

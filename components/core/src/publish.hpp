@@ -1,0 +1,84 @@
+// PublisherImpl::publish and its DDS write, defined after SubscriptionImpl: the intra-process
+// hand-over delivers into the local subscriptions.
+#pragma once
+
+#include "subscription_impl.hpp"
+
+namespace omni::core::detail {
+
+template <class T>
+void PublisherImpl<T>::publish(const T& msg) {
+  // No lock is held during the intra-process hand-over: releasing the last
+  // reference to a subscription destroys it, which takes entity_mutex.
+  if (detached_.load()) return;  // Context (or this publisher) torn down
+  published_.fetch_add(1, std::memory_order_relaxed);
+  counters_->published.fetch_add(1, std::memory_order_relaxed);
+  note_publish_time();
+  if (core_->intra_process) {
+    // An on-demand writer being created (it matched, its constructor has not returned):
+    // wait for it, so that this sample carries the writer's identity on both paths.
+    if (lazy_.load(std::memory_order_acquire) && remote_readers_.load() > 0) std::lock_guard<std::mutex> wl(write_mutex_);
+    auto subs = core_->local_subscriptions(topic_);
+    if (subs && !subs->empty()) {
+      // Copied into each local subscription's ring (no allocation per message).
+      MessageInfo info;
+      info.source_timestamp_ns = now_ns();
+      info.reception_timestamp_ns = info.source_timestamp_ns;
+      info.intra_process = true;
+      info.publisher_id = id_.load(std::memory_order_relaxed);
+      for (const auto& weak : *subs) {
+        if (auto sub = weak.lock()) static_cast<SubscriptionImpl<T>*>(sub.get())->enqueue(msg, info);
+      }
+    }
+    // Skip DDS (and its serialisation) when nobody outside this participant
+    // listens. This is safe for VOLATILE topics: a reader that matches later
+    // would not receive earlier samples anyway, and remote_readers_ is
+    // updated on match, so it gets every sample published after that.
+    // TRANSIENT_LOCAL must keep its history for late joiners: always write.
+    if (remote_readers_.load() == 0 && qos_.durability == QosProfile::Durability::Volatile) {
+      counters_->intra_only.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+  }
+  std::lock_guard<std::mutex> wl(write_mutex_);
+  if (writer_ != nullptr) write_locked(msg);
+}
+
+template <class T>
+void PublisherImpl<T>::write_locked(const T& msg) {
+  if (loans_) {
+    // Zero copy: borrow the sample from the writer's payload pool (shared
+    // memory when data sharing is on), put the message bytes there (for a
+    // plain type this memcpy is the whole serialisation) and write the loan.
+    void* sample = nullptr;
+    if (writer_->loan_sample(sample, dds::DataWriter::LoanInitializationKind::NO_LOAN_INITIALIZATION) ==
+        ReturnCode_t::RETCODE_OK) {
+      const PlainLayout& layout = plain_layout<T, typename PubSubTypeOf<T>::type>();
+      auto* bytes = static_cast<unsigned char*>(sample);
+      std::memcpy(bytes, &msg, layout.cdr_size);
+      for (uint16_t pad : layout.padding) bytes[pad] = 0;
+      if (layout.loan_size > layout.cdr_size) std::memset(bytes + layout.cdr_size, 0, layout.loan_size - layout.cdr_size);
+      // The encapsulation header in front of the sample: Fast DDS sets byte 1
+      // (CDR_LE); the others are whatever the pooled buffer held. Identifier
+      // high byte and options must be 0 (XCDR1, no padding announced).
+      unsigned char* header = bytes - rtps::SerializedPayload_t::representation_header_size;
+      header[0] = 0x00;
+      header[2] = 0x00;
+      header[3] = 0x00;
+      if (writer_->write(sample, rtps::c_InstanceHandle_Unknown) == ReturnCode_t::RETCODE_OK) {
+        loaned_.fetch_add(1, std::memory_order_relaxed);
+        counters_->dds_loaned.fetch_add(1, std::memory_order_relaxed);
+        g_loaned_writes.fetch_add(1, std::memory_order_relaxed);
+      } else {
+        // A failed write (history full past max_blocking_time) gives the loan back to us.
+        writer_->discard_loan(sample);
+      }
+      return;
+    }
+    // Pool exhausted (cannot happen with KEEP_LAST, but be safe): the copying path.
+  }
+  writer_->write(const_cast<T*>(&msg));
+  counters_->dds_serialized.fetch_add(1, std::memory_order_relaxed);
+}
+
+}  // namespace omni::core::detail
