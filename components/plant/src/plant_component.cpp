@@ -54,25 +54,52 @@ TeleopConfig load_teleop(const params::ParameterSet& p, const scenario::TimingPa
   return t;
 }
 
+// Everything the simulator reads, for on_configure and the validator alike.
+struct Config {
+  sim::RunParams run;
+  sim::PlantConfig plant;
+  std::chrono::microseconds retransmit{200000};
+  std::string clock_topic;
+  int min_clock_readers = 1;
+  double max_speed = 0.0;
+  scenario::TimingParams timing;
+  scenario::InputLimits limits;
+  TeleopConfig teleop;
+};
+
+Config load_config(const params::ParameterSet& p) {
+  Config c;
+  c.run = scenario::load_run(p);
+  c.plant = scenario::load_plant(p, c.run);
+  c.retransmit = std::chrono::microseconds(static_cast<long>(
+      1000.0 * p.get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0), runtime::kDefaultRetransmitMs)));
+  c.clock_topic = p.get_string("clock_topic", {}, runtime::kDefaultClockTopic);
+  c.min_clock_readers = p.get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
+  c.max_speed = p.get_double("lockstep.max_speed", Range::closed(0.0, 1e6), 0.0);
+  c.timing = scenario::load_timing(p);
+  c.limits = scenario::load_limits(p);
+  c.teleop = load_teleop(p, c.timing);
+  p.check_all_used();
+  return c;
+}
+
 class PlantSimulator final : public core::Component {
  public:
   void on_configure(core::Node& node) override {
     node_ = &node;
-    run_ = scenario::load_run(node.params());
-    config_ = scenario::load_plant(node.params(), run_);
-    retransmit_ = std::chrono::microseconds(static_cast<long>(
-        1000.0 * node.params().get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0),
-                                          runtime::kDefaultRetransmitMs)));
-    clock_topic_ = node.params().get_string("clock_topic", {}, runtime::kDefaultClockTopic);
-    min_clock_readers_ = node.params().get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
-    max_speed_ = node.params().get_double("lockstep.max_speed", Range::closed(0.0, 1e6), 0.0);
-    timing_ = scenario::load_timing(node.params());
-    limits_ = scenario::load_limits(node.params());
+    const Config c = load_config(node.params());
+    run_ = c.run;
+    config_ = c.plant;
+    retransmit_ = c.retransmit;
+    clock_topic_ = c.clock_topic;
+    min_clock_readers_ = c.min_clock_readers;
+    max_speed_ = c.max_speed;
+    timing_ = c.timing;
+    limits_ = c.limits;
+    teleop_ = c.teleop;
     guard_ = runtime::InputGuard(node.resolve("wheel_command"));
-    teleop_ = load_teleop(node.params(), timing_);
     if (timing_.mode == scenario::TimeMode::Realtime && !teleop_.enabled)
       deadlines_.emplace(node.fully_qualified_name() + " wheel_command", timing_.wall(run_.period()).count() * 1e-9);
-    node.params().check_all_used();
     trajectory::TrajectoryParams traj;
     if (config_.initial == sim::InitialState::OnReference) {
       // The paper starts on the reference: read the trajectory's own section.
@@ -390,17 +417,7 @@ class PlantSimulator final : public core::Component {
   std::shared_ptr<core::Subscription<omni_msgs::msg::WheelCommand>> command_sub_;
 };
 
-void validate(const params::ParameterSet& p) {
-  p.get_string("clock_topic", {}, runtime::kDefaultClockTopic);
-  p.get_int("lockstep.min_clock_subscribers", Range::closed(1, 1000), 1);
-  p.get_double("lockstep.max_speed", Range::closed(0.0, 1e6), 0.0);
-  load_teleop(p, scenario::load_timing(p));
-  scenario::load_limits(p);
-  const auto run = scenario::load_run(p);
-  scenario::load_plant(p, run);
-  p.get_double("lockstep.retransmit_ms", Range::open_closed(0.0, 600000.0), runtime::kDefaultRetransmitMs);
-  p.check_all_used();
-}
+void validate(const params::ParameterSet& p) { load_config(p); }
 
 }  // namespace
 

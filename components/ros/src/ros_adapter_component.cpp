@@ -44,15 +44,31 @@ Frames load_frames(const params::ParameterSet& p, const std::string& ns) {
   return Frames{prefix + p.get_string("odom_frame", {}, "odom"), prefix + p.get_string("base_frame", {}, "base_link")};
 }
 
+// Everything the adapter reads, for on_configure and the validator alike.
+struct Config {
+  sim::RunParams run;
+  Frames frames;
+  int path_every = 10;
+  int path_max = 10000;
+};
+
+Config load_config(const params::ParameterSet& p, const std::string& ns) {
+  Config c{scenario::load_run(p), load_frames(p, ns),
+           p.get_int("path_every", params::Range::closed(1, 1000000), 10),
+           p.get_int("path_max_poses", params::Range::closed(1, 1000000), 10000)};
+  p.check_all_used();
+  return c;
+}
+
 class RosAdapter final : public core::Component {
  public:
   void on_configure(core::Node& node) override {
     node_ = &node;
-    run_ = scenario::load_run(node.params());
-    frames_ = load_frames(node.params(), node.ns());
-    path_every_ = node.params().get_int("path_every", params::Range::closed(1, 1000000), 10);
-    path_max_ = node.params().get_int("path_max_poses", params::Range::closed(1, 1000000), 10000);
-    node.params().check_all_used();
+    const Config c = load_config(node.params(), node.ns());
+    run_ = c.run;
+    frames_ = c.frames;
+    path_every_ = c.path_every;
+    path_max_ = c.path_max;
 
     odom_pub_ = node.create_publisher<nav_msgs::msg::Odometry>("odom");
     tf_pub_ = node.create_publisher<tf2_msgs::msg::TFMessage>("/tf");
@@ -138,13 +154,7 @@ class RosAdapter final : public core::Component {
   std::shared_ptr<core::Subscription<omni_msgs::msg::Reference>> reference_sub_;
 };
 
-void validate(const params::ParameterSet& p) {
-  scenario::load_run(p);
-  load_frames(p, "/omni");
-  p.get_int("path_every", params::Range::closed(1, 1000000), 10);
-  p.get_int("path_max_poses", params::Range::closed(1, 1000000), 10000);
-  p.check_all_used();
-}
+void validate(const params::ParameterSet& p) { load_config(p, "/omni"); }
 
 }  // namespace
 
