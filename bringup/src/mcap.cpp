@@ -9,6 +9,9 @@
 #include <iterator>
 #include <unistd.h>
 
+#include <lz4frame.h>
+#include <zstd.h>
+
 namespace omni::bringup::mcap {
 
 namespace {
@@ -26,6 +29,8 @@ enum Op : uint8_t {
   kMessageIndex = 0x07,
   kChunkIndex = 0x08,
   kStatistics = 0x0B,
+  kMetadata = 0x0C,
+  kMetadataIndex = 0x0D,
   kSummaryOffset = 0x0E,
   kDataEnd = 0x0F,
 };
@@ -68,6 +73,63 @@ std::string channel_record(const Channel& c) {
   str(b, c.message_encoding);
   str_map(b, c.metadata);
   return record(kChannel, b);
+}
+
+std::string metadata_record(const Metadata& m) {
+  std::string b;
+  str(b, m.name);
+  str_map(b, m.metadata);
+  return record(kMetadata, b);
+}
+
+std::string compress(Compression c, const std::string& in, const std::string& what) {
+  std::string out;
+  if (c == Compression::Zstd) {
+    out.resize(ZSTD_compressBound(in.size()));
+    // Level 1: rosbag2's mcap default preset ("fastwrite"-like) keeps up with a recorder.
+    const size_t n = ZSTD_compress(&out[0], out.size(), in.data(), in.size(), 1);
+    if (ZSTD_isError(n)) throw McapError(what + ": zstd compression failed: " + ZSTD_getErrorName(n));
+    out.resize(n);
+  } else if (c == Compression::Lz4) {
+    out.resize(LZ4F_compressFrameBound(in.size(), nullptr));
+    const size_t n = LZ4F_compressFrame(&out[0], out.size(), in.data(), in.size(), nullptr);
+    if (LZ4F_isError(n)) throw McapError(what + ": lz4 compression failed: " + LZ4F_getErrorName(n));
+    out.resize(n);
+  } else {
+    out = in;
+  }
+  return out;
+}
+
+// The uncompressed records of a chunk (exactly `size` bytes, else McapError).
+std::vector<uint8_t> decompress(const std::string& compression, const uint8_t* p, size_t n, uint64_t size,
+                                const std::string& where) {
+  std::vector<uint8_t> out(size);
+  if (compression == "zstd") {
+    const size_t got = ZSTD_decompress(out.data(), out.size(), p, n);
+    if (ZSTD_isError(got)) throw McapError(where + ": zstd chunk is corrupt: " + ZSTD_getErrorName(got));
+    if (got != size) throw McapError(where + ": zstd chunk holds " + std::to_string(got) + " bytes, not " + std::to_string(size));
+  } else if (compression == "lz4") {
+    LZ4F_dctx* ctx = nullptr;
+    if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) throw McapError(where + ": lz4: no context");
+    size_t in_pos = 0, out_pos = 0, rc = 1;
+    while (rc != 0 && in_pos < n) {
+      size_t in_len = n - in_pos, out_len = out.size() - out_pos;
+      rc = LZ4F_decompress(ctx, out.data() + out_pos, &out_len, p + in_pos, &in_len, nullptr);
+      if (LZ4F_isError(rc)) {
+        LZ4F_freeDecompressionContext(ctx);
+        throw McapError(where + ": lz4 chunk is corrupt: " + LZ4F_getErrorName(rc));
+      }
+      in_pos += in_len;
+      out_pos += out_len;
+      if (in_len == 0 && out_len == 0) break;
+    }
+    LZ4F_freeDecompressionContext(ctx);
+    if (rc != 0 || out_pos != size) throw McapError(where + ": lz4 chunk is truncated or of the wrong size");
+  } else {
+    throw McapError(where + ": chunk compression '" + compression + "' is not supported (none, zstd, lz4)");
+  }
+  return out;
 }
 
 // Bounds-checked little-endian decoder over one record body.
@@ -133,11 +195,26 @@ uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc) {
   return ~crc;
 }
 
+std::string compression_name(Compression c) {
+  switch (c) {
+    case Compression::Zstd: return "zstd";
+    case Compression::Lz4: return "lz4";
+    default: return "";
+  }
+}
+
+Compression parse_compression(const std::string& name) {
+  if (name == "none" || name.empty()) return Compression::None;
+  if (name == "zstd") return Compression::Zstd;
+  if (name == "lz4") return Compression::Lz4;
+  throw std::invalid_argument("compression '" + name + "' is not one of none, zstd, lz4");
+}
+
 // ---------------------------------------------------------------------------
 // Writer
 
 Writer::Writer(std::string path, Options options)
-    : path_(std::move(path)), active_(path_ + ".active"), options_(std::move(options)) {
+    : path_(std::move(path)), active_(path_ + options.active_suffix), options_(std::move(options)) {
   file_ = std::fopen(active_.c_str(), "wb");
   if (file_ == nullptr) throw McapError(active_ + ": cannot create the recording: " + std::strerror(errno));
   put(std::string(kMagic, kMagicSize));
@@ -203,6 +280,13 @@ void Writer::write(uint16_t channel_id, uint32_t sequence, uint64_t log_time, ui
   if (chunk_.size() >= options_.chunk_size) close_chunk();
 }
 
+void Writer::add_metadata(const std::string& name, const std::map<std::string, std::string>& metadata) {
+  if (closed_) throw McapError(path_ + ": metadata after close");
+  const std::string rec = metadata_record(Metadata{name, metadata});
+  metadata_.push_back(MetadataInfo{offset_, rec.size(), name});
+  put(rec);
+}
+
 void Writer::close_chunk() {
   if (chunk_.empty()) return;
   ChunkInfo info{};
@@ -210,14 +294,16 @@ void Writer::close_chunk() {
   info.end_time = chunk_end_;
   info.offset = offset_;
   info.size = chunk_.size();
+  const std::string records = compress(options_.compression, chunk_, active_);
+  info.compressed_size = records.size();
   std::string b;
   u64(b, chunk_start_);
   u64(b, chunk_end_);
   u64(b, chunk_.size());  // uncompressed_size
-  u32(b, crc32(reinterpret_cast<const uint8_t*>(chunk_.data()), chunk_.size()));
-  str(b, "");              // compression: none (readers need no lz4/zstd)
-  u64(b, chunk_.size());   // records: uint64-length-prefixed bytes
-  b += chunk_;
+  u32(b, crc32(reinterpret_cast<const uint8_t*>(chunk_.data()), chunk_.size()));  // of the uncompressed records
+  str(b, compression_name(options_.compression));
+  u64(b, records.size());  // records: uint64-length-prefixed bytes
+  b += records;
   const std::string rec = record(kChunk, b);
   info.length = rec.size();
   put(rec);
@@ -272,7 +358,7 @@ void Writer::close() {
     u16(b, static_cast<uint16_t>(schemas_.size()));
     u32(b, static_cast<uint32_t>(channels_.size()));
     u32(b, 0);  // attachments
-    u32(b, 0);  // metadata
+    u32(b, static_cast<uint32_t>(metadata_.size()));
     u32(b, static_cast<uint32_t>(chunks_.size()));
     u64(b, message_count_ ? first_time_ : 0);
     u64(b, message_count_ ? last_time_ : 0);
@@ -294,12 +380,21 @@ void Writer::close() {
     u32(b, static_cast<uint32_t>(offs.size()));
     b += offs;
     u64(b, c.index_length);
-    str(b, "");
-    u64(b, c.size);  // compressed_size (= uncompressed: no compression)
+    str(b, compression_name(options_.compression));
+    u64(b, c.compressed_size);
     u64(b, c.size);
     g += record(kChunkIndex, b);
   }
   group(kChunkIndex, g);
+  g.clear();
+  for (const auto& m : metadata_) {
+    std::string b;
+    u64(b, m.offset);
+    u64(b, m.length);
+    str(b, m.name);
+    g += record(kMetadataIndex, b);
+  }
+  group(kMetadataIndex, g);
   const uint64_t summary_offset_start = summary_start + summary.size();
   for (const auto& gr : groups) {
     std::string b;
@@ -393,14 +488,28 @@ bool parse_records(const uint8_t* p, size_t n, bool in_chunk, Recording& r, cons
         const uint32_t crc = c.num<uint32_t>();
         const std::string compression = c.str();
         const uint64_t rec_len = c.num<uint64_t>();
-        if (!compression.empty())
-          throw McapError(where + ": chunk compression '" + compression + "' is not supported (only uncompressed)");
-        if (rec_len != size || rec_len > c.left()) throw McapError(where + ": chunk sizes are inconsistent");
-        if (crc != 0 && crc32(c.here(), rec_len) != crc) throw McapError(where + ": chunk CRC mismatch");
+        if (rec_len > c.left() || (compression.empty() && rec_len != size))
+          throw McapError(where + ": chunk sizes are inconsistent");
+        std::vector<uint8_t> plain;
+        const uint8_t* records = c.here();
+        if (!compression.empty()) {
+          plain = decompress(compression, c.here(), rec_len, size, where);
+          records = plain.data();
+        }
+        if (crc != 0 && crc32(records, size) != crc) throw McapError(where + ": chunk CRC mismatch");
+        r.chunk_compressions.push_back(compression);
         size_t used = 0;
         bool t = false;
-        parse_records(c.here(), rec_len, true, r, path, used, t);
+        parse_records(records, size, true, r, path, used, t);
         if (t) throw McapError(where + ": chunk records are truncated");
+        break;
+      }
+      case kMetadata: {
+        if (in_chunk) break;
+        Metadata m;
+        m.name = c.str();
+        m.metadata = c.str_map();
+        r.metadata.push_back(std::move(m));
         break;
       }
       case kDataEnd:
@@ -424,6 +533,7 @@ Recording read(const std::string& path) {
   if (bytes.size() < kMagicSize || std::memcmp(bytes.data(), kMagic, kMagicSize) != 0)
     throw McapError(path + ": not an MCAP file (bad magic)");
   Recording r;
+  r.file_size = bytes.size();
   size_t used = 0;
   bool truncated = false;
   const bool no_data_end = parse_records(bytes.data() + kMagicSize, bytes.size() - kMagicSize, false, r, path, used,
@@ -457,7 +567,47 @@ Recording read(const std::string& path) {
       throw McapError(path + ": summary CRC mismatch");
   }
   r.complete = true;
+  // A Statistics record in the summary (what seeking readers and `omni bag info` use).
+  if (summary_start != 0) {
+    size_t pos = summary_start;
+    while (pos + 9 <= footer) {
+      uint64_t len = 0;
+      for (int i = 0; i < 8; ++i) len |= static_cast<uint64_t>(bytes[pos + 1 + i]) << (8 * i);
+      if (bytes[pos] == kStatistics) r.has_summary = true;
+      if (len > footer - pos - 9) break;
+      pos += 9 + len;
+    }
+  }
   return r;
+}
+
+std::string reindex(const std::string& path) {
+  const Recording r = read(path);  // the whole file in memory: the input may be replaced below
+  const std::string active = ".active";
+  const bool is_active = path.size() > active.size() && path.compare(path.size() - active.size(), active.size(), active) == 0;
+  if (r.complete && r.has_summary && !is_active) return "";
+  const std::string out = is_active ? path.substr(0, path.size() - active.size()) : path;
+  if (is_active && std::ifstream(out).good())
+    throw McapError(path + ": " + out + " exists already; move it away to reindex this file into its place");
+  Writer::Options o;
+  o.library = r.library.empty() ? "omni-rbf" : r.library;
+  o.active_suffix = ".reindex";
+  for (const auto& c : r.chunk_compressions)
+    if (!c.empty()) { o.compression = parse_compression(c); break; }
+  Writer w(out, o);
+  std::map<uint16_t, uint16_t> schema_ids, channel_ids;
+  for (const auto& [id, s] : r.schemas) schema_ids[id] = w.add_schema(s.name, s.encoding, s.data);
+  for (const auto& [id, c] : r.channels) {
+    const auto s = schema_ids.find(c.schema_id);
+    channel_ids[id] = w.add_channel(s == schema_ids.end() ? 0 : s->second, c.topic, c.message_encoding, c.metadata);
+  }
+  for (const auto& m : r.messages)
+    w.write(channel_ids.at(m.channel_id), m.sequence, m.log_time, m.publish_time, m.data.data(), m.data.size());
+  for (const auto& m : r.metadata) w.add_metadata(m.name, m.metadata);
+  w.close();
+  if (is_active && std::remove(path.c_str()) != 0)
+    throw McapError(path + ": reindexed into " + out + " but cannot remove it: " + std::strerror(errno));
+  return out;
 }
 
 }  // namespace omni::bringup::mcap

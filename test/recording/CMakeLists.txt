@@ -42,7 +42,7 @@ endif()
 # MCAP writer/reader unit tests (format details no external reader checks for us).
 add_executable(omni_mcap_tests test_mcap.cpp "${PROJECT_SOURCE_DIR}/bringup/src/mcap.cpp")
 target_include_directories(omni_mcap_tests PRIVATE "${PROJECT_SOURCE_DIR}/bringup/include")
-target_link_libraries(omni_mcap_tests PRIVATE GTest::gtest_main)
+target_link_libraries(omni_mcap_tests PRIVATE GTest::gtest_main PkgConfig::OMNI_ZSTD PkgConfig::OMNI_LZ4)
 gtest_discover_tests(omni_mcap_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS recording)
 
 # Raw (CDR) endpoints of the middleware: typed <-> raw across two participants.

@@ -131,3 +131,97 @@ TEST(Mcap, CorruptionIsRefusedWithTheFileName) {
 }
 
 }  // namespace
+
+namespace {
+
+void write_many(mcap::Writer& w) {
+  const uint16_t s = w.add_schema("pkg/msg/A", "ros2msg", "float64 x\n");
+  const uint16_t a = w.add_channel(s, "/ns/a", "cdr");
+  for (uint32_t i = 0; i < 2000; ++i) {
+    std::vector<uint8_t> data(64, static_cast<uint8_t>(i % 3));  // compressible
+    w.write(a, i, 1000 + i, 900 + i, data.data(), data.size());
+  }
+}
+
+class McapCompression : public ::testing::TestWithParam<mcap::Compression> {};
+
+TEST_P(McapCompression, RoundTripsAndShrinks) {
+  const std::string p = temp_path("c" + mcap::compression_name(GetParam()) + ".mcap");
+  uint64_t plain_size = 0;
+  {
+    mcap::Writer::Options o;
+    o.chunk_size = 16 * 1024;
+    mcap::Writer plain(p + ".plain", o);
+    write_many(plain);
+    plain.close();
+    plain_size = mcap::read(p + ".plain").file_size;
+    o.compression = GetParam();
+    mcap::Writer w(p, o);
+    write_many(w);
+    w.add_metadata("rosbag2", {{"ROS_DISTRO", "humble"}});
+    w.close();
+  }
+  const auto r = mcap::read(p);
+  EXPECT_TRUE(r.complete && r.has_summary) << r.problem;
+  ASSERT_EQ(r.messages.size(), 2000u);
+  EXPECT_EQ(r.messages[1999].data[0], 1999 % 3);
+  ASSERT_GT(r.chunk_compressions.size(), 1u);
+  for (const auto& c : r.chunk_compressions) EXPECT_EQ(c, mcap::compression_name(GetParam()));
+  ASSERT_EQ(r.metadata.size(), 1u);
+  EXPECT_EQ(r.metadata[0].name, "rosbag2");
+  EXPECT_EQ(r.metadata[0].metadata.at("ROS_DISTRO"), "humble");
+  EXPECT_LT(r.file_size * 3, plain_size) << "compressed " << r.file_size << " vs " << plain_size;
+  std::remove(p.c_str());
+  std::remove((p + ".plain").c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, McapCompression, ::testing::Values(mcap::Compression::Zstd, mcap::Compression::Lz4),
+                         [](const auto& info) { return mcap::compression_name(info.param); });
+
+TEST(Mcap, ParseCompressionNamesTheBadValue) {
+  EXPECT_EQ(mcap::parse_compression("none"), mcap::Compression::None);
+  EXPECT_EQ(mcap::parse_compression("zstd"), mcap::Compression::Zstd);
+  EXPECT_EQ(mcap::parse_compression("lz4"), mcap::Compression::Lz4);
+  try {
+    mcap::parse_compression("gzip");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("gzip"), std::string::npos);
+  }
+}
+
+TEST(Mcap, ReindexRepairsACrashedWritersFile) {
+  const std::string p = temp_path("reindex.mcap");
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    mcap::Writer::Options o;
+    o.chunk_size = 4096;
+    o.compression = mcap::Compression::Zstd;
+    mcap::Writer w(p, o);
+    write_many(w);
+    w.flush();
+    ::_exit(0);  // a crash after the last flush
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_FALSE(mcap::read(p + ".active").complete);
+  EXPECT_EQ(mcap::reindex(p + ".active"), p);
+  EXPECT_FALSE(std::ifstream(p + ".active").good()) << "the .active file is left once reindexed";
+  EXPECT_FALSE(std::ifstream(p + ".reindex").good());
+  const auto r = mcap::read(p);
+  EXPECT_TRUE(r.complete && r.has_summary) << r.problem;
+  EXPECT_EQ(r.messages.size(), 2000u);
+  for (const auto& c : r.chunk_compressions) EXPECT_EQ(c, "zstd");
+  EXPECT_EQ(mcap::reindex(p), "") << "a complete file needs nothing";
+  // A .mcap cut inside its summary: repaired in place.
+  auto bytes = slurp(p);
+  bytes.resize(bytes.size() - 100);
+  spit(p, bytes);
+  EXPECT_FALSE(mcap::read(p).complete);
+  EXPECT_EQ(mcap::reindex(p), p);
+  EXPECT_TRUE(mcap::read(p).complete);
+  std::remove(p.c_str());
+}
+
+}  // namespace
