@@ -2,8 +2,13 @@
 #include "mcap_ros.hpp"
 
 #include <cctype>
+#include <cstring>
+#include <regex>
 #include <set>
 #include <stdexcept>
+
+#include <functional>
+#include <mutex>
 
 #include "omni/core/transport.hpp"
 
@@ -13,12 +18,22 @@ namespace detail {
 // Generated at configure time from idl/*/msg/*.idl (bringup/CMakeLists.txt):
 // "pkg/msg/Type" -> the file's text.
 const std::map<std::string, std::string>& idl_texts();
+// Generated at build time by cmake/idl_to_msg.py: "pkg/msg/Type" -> its .msg text.
+const std::map<std::string, std::string>& msg_texts();
 }  // namespace detail
 
 namespace {
 
 std::string type_of_token(const std::string& token) {
   if (token == "clock") return "rosgraph_msgs/msg/Clock";
+  // The standard ROS 2 names of the graph (ros_adapter, diagnostics, teleop).
+  static const std::map<std::string, std::string> standard = {
+      {"tf", "tf2_msgs/msg/TFMessage"},         {"tf_static", "tf2_msgs/msg/TFMessage"},
+      {"odom", "nav_msgs/msg/Odometry"},        {"reference_path", "nav_msgs/msg/Path"},
+      {"diagnostics", "diagnostic_msgs/msg/DiagnosticArray"}, {"cmd_vel", "geometry_msgs/msg/Twist"},
+      {"estop", "omni_msgs/msg/Trigger"},       {"reset_fault", "omni_msgs/msg/Trigger"}};
+  const auto it = standard.find(token);
+  if (it != standard.end()) return it->second;
   // snake_case -> CamelCase, the rosidl naming rule.
   std::string camel;
   bool up = true;
@@ -48,6 +63,26 @@ std::vector<RecordedTopic> namespace_topics(const std::string& ns) {
   return out;
 }
 
+std::vector<RecordedTopic> standard_topics(const std::string& ns) {
+  return {{ros_name(ns, "odom"), "nav_msgs/msg/Odometry"},
+          {ros_name(ns, "reference_path"), "nav_msgs/msg/Path"},
+          {ros_name(ns, "hardware_status"), "omni_msgs/msg/HardwareStatus"},
+          {ros_name(ns, "cmd_vel"), "geometry_msgs/msg/Twist"}};
+}
+
+std::vector<RecordedTopic> graph_topics() {
+  return {{"/tf", "tf2_msgs/msg/TFMessage"},
+          {"/tf_static", "tf2_msgs/msg/TFMessage"},
+          {"/diagnostics", "diagnostic_msgs/msg/DiagnosticArray"}};
+}
+
+std::string ros_type_of_dds(const std::string& dds_type) {
+  static const std::regex form(R"(^([A-Za-z0-9_]+)::msg::dds_::([A-Za-z0-9_]+)_$)");
+  std::smatch m;
+  if (!std::regex_match(dds_type, m, form)) return "";
+  return m[1].str() + "/msg/" + m[2].str();
+}
+
 RecordedTopic parse_topic_spec(const std::string& spec) {
   RecordedTopic t;
   const auto colon = spec.find(':');
@@ -59,6 +94,8 @@ RecordedTopic parse_topic_spec(const std::string& spec) {
     t.ros_type = spec.substr(colon + 1);
   } else {
     t.ros_type = type_of_token(t.ros_name.substr(t.ros_name.rfind('/') + 1));
+    if (core::find_wire_type(t.ros_type) == nullptr) t.ros_type.clear();  // from discovery
+    return t;
   }
   if (core::find_wire_type(t.ros_type) == nullptr) {
     std::string known;
@@ -102,6 +139,127 @@ std::string ros2idl_schema(const std::string& ros_type) {
     schema += "\n" + std::string(80, '=') + "\nIDL: " + dep + "\n" + text_of(dep);
   }
   return schema;
+}
+
+namespace {
+
+const std::string& msg_text(const std::string& type) {
+  const auto& texts = detail::msg_texts();
+  auto it = texts.find(type);
+  if (it == texts.end()) throw std::invalid_argument("no .msg for " + type + " (generated from idl/)");
+  return it->second;
+}
+
+// "pkg/Type" -> "pkg/msg/Type"
+std::string full_name(const std::string& msg_name) {
+  const auto slash = msg_name.find('/');
+  return msg_name.substr(0, slash) + "/msg/" + msg_name.substr(slash + 1);
+}
+
+// The message types a .msg text's fields use ("pkg/Type"), sorted, as rosbag2 finds them.
+std::set<std::string> msg_dependencies(const std::string& text) {
+  static const std::regex field(R"((?:^|\n)\s*([a-zA-Z0-9_]+/[a-zA-Z0-9_]+)(?:\[[^\]]*\])?\s+)");
+  std::set<std::string> deps;
+  for (std::sregex_iterator it(text.begin(), text.end(), field), end; it != end; ++it) deps.insert((*it)[1]);
+  return deps;
+}
+
+// The first field of a .msg text: {type, is_array}.
+std::pair<std::string, bool> first_field(const std::string& text) {
+  size_t pos = 0;
+  while (pos < text.size()) {
+    const auto eol = text.find('\n', pos);
+    std::string line = text.substr(pos, eol == std::string::npos ? std::string::npos : eol - pos);
+    pos = eol == std::string::npos ? text.size() : eol + 1;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    const auto b = line.find_first_not_of(" \t");
+    if (b == std::string::npos) continue;
+    std::string type = line.substr(b, line.find_first_of(" \t", b) - b);
+    if (line.find('=') != std::string::npos) continue;  // a constant
+    const auto br = type.find('[');
+    return {type.substr(0, br), br != std::string::npos};
+  }
+  return {"", false};
+}
+
+bool starts_with_stamp(const std::string& ros_type) {
+  const auto [t, array] = first_field(msg_text(ros_type));
+  return !array && (t == "builtin_interfaces/Time" || t == "std_msgs/Header");
+}
+
+}  // namespace
+
+std::string ros2msg_schema(const std::string& ros_type) {
+  std::set<std::string> seen;
+  std::function<std::string(const std::string&)> append = [&](const std::string& type) {
+    std::string text = msg_text(type);
+    for (const auto& dep : msg_dependencies(text)) {
+      if (!seen.insert(dep).second) continue;
+      text += "\n" + std::string(80, '=') + "\nMSG: " + dep + "\n" + append(full_name(dep));
+    }
+    return text;
+  };
+  return append(ros_type);
+}
+
+std::string schema_text(const std::string& ros_type, const std::string& encoding) {
+  if (encoding == "ros2msg") return ros2msg_schema(ros_type);
+  if (encoding == "ros2idl") return ros2idl_schema(ros_type);
+  throw std::invalid_argument("schema encoding '" + encoding + "' is not one of ros2msg, ros2idl");
+}
+
+std::string offered_qos_profiles_yaml(const std::vector<OfferedQos>& offers) {
+  if (offers.empty()) return "[]";
+  auto duration = [](int64_t ns, const char* indent) {
+    int64_t sec = 9223372036LL, nsec = 854775807LL;  // RMW_DURATION_INFINITE
+    if (ns > 0) sec = ns / 1000000000LL, nsec = ns % 1000000000LL;
+    return std::string("\n") + indent + "sec: " + std::to_string(sec) + "\n" + indent + "nsec: " + std::to_string(nsec);
+  };
+  std::string y;
+  for (const auto& q : offers) {
+    if (!y.empty()) y += "\n";
+    // rmw (Humble): reliability 1 RELIABLE, 2 BEST_EFFORT; durability 1 TRANSIENT_LOCAL,
+    // 2 VOLATILE; liveliness 1 AUTOMATIC, 3 MANUAL_BY_TOPIC; history 3 UNKNOWN.
+    y += "- history: 3\n  depth: 0\n  reliability: " + std::to_string(q.reliable ? 1 : 2) +
+         "\n  durability: " + std::to_string(q.transient_local ? 1 : 2) + "\n  deadline:" +
+         duration(q.deadline_ns, "    ") + "\n  lifespan:" + duration(0, "    ") +
+         "\n  liveliness: " + std::to_string(q.liveliness_manual_by_topic ? 3 : 1) +
+         "\n  liveliness_lease_duration:" + duration(q.liveliness_lease_ns, "    ") +
+         "\n  avoid_ros_namespace_conventions: false";
+  }
+  return y;
+}
+
+int64_t leading_stamp_ns(const std::string& ros_type, const uint8_t* cdr, size_t size) {
+  static std::map<std::string, int> layout;  // 0 none, 1 stamp first, 2 sequence of stamped first
+  static std::mutex m;
+  int kind = 0;
+  {
+    std::lock_guard<std::mutex> lk(m);
+    auto it = layout.find(ros_type);
+    if (it == layout.end()) {
+      const auto [t, array] = first_field(msg_text(ros_type));
+      if (!array && (t == "builtin_interfaces/Time" || t == "std_msgs/Header")) kind = 1;
+      else if (array && t.find('/') != std::string::npos && starts_with_stamp(full_name(t))) kind = 2;
+      it = layout.emplace(ros_type, kind).first;
+    }
+    kind = it->second;
+  }
+  if (kind == 0) return -1;
+  const size_t at = kind == 1 ? 4 : 8;  // after the encapsulation header (and a sequence's length)
+  if (size < at + 8 || (cdr[1] & 1) == 0) return -1;  // little endian only (what Fast DDS writes here)
+  if (kind == 2) {
+    uint32_t n = 0;
+    std::memcpy(&n, cdr + 4, 4);
+    if (n == 0) return -1;
+  }
+  int32_t sec = 0;
+  uint32_t nsec = 0;
+  std::memcpy(&sec, cdr + at, 4);
+  std::memcpy(&nsec, cdr + at + 4, 4);
+  if (sec < 0) return -1;
+  return static_cast<int64_t>(sec) * 1000000000LL + nsec;
 }
 
 namespace {

@@ -3,6 +3,7 @@
 // rows. Needs the middleware (CDR decoding of the generated types).
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -22,15 +23,56 @@ struct RecordedTopic {
 // std::invalid_argument for an invalid namespace.
 std::vector<RecordedTopic> namespace_topics(const std::string& ns);
 
+// The other topics of a robot namespace (the ros_adapter's <ns>/odom and <ns>/reference_path,
+// the hardware bridge's <ns>/hardware_status, teleop's <ns>/cmd_vel) and the standard ROS 2
+// topics of the graph (/tf, /tf_static, /diagnostics), with their types.
+std::vector<RecordedTopic> standard_topics(const std::string& ns);
+std::vector<RecordedTopic> graph_topics();
+
 // "NAME" or "NAME:TYPE": the type is inferred from the last name token when omitted
-// ("/omni/wheel_command" -> omni_msgs/msg/WheelCommand, "/clock" -> rosgraph_msgs/msg/Clock).
-// Throws std::invalid_argument naming the topic if it cannot be.
+// ("/omni/wheel_command" -> omni_msgs/msg/WheelCommand, "/clock" -> rosgraph_msgs/msg/Clock,
+// "/tf" -> tf2_msgs/msg/TFMessage, "/omni/odom" -> nav_msgs/msg/Odometry). ros_type is ""
+// when it cannot be inferred (the recorder then takes it from DDS discovery); a given type
+// that is not a wire type throws std::invalid_argument naming the topic.
 RecordedTopic parse_topic_spec(const std::string& spec);
+
+// DDS type name -> ROS type ("pkg::msg::dds_::Type_" -> "pkg/msg/Type"); "" if it is not
+// in that form.
+std::string ros_type_of_dds(const std::string& dds_type);
 
 // The MCAP schema of a wire type as rosbag2 writes it for .idl interfaces (encoding
 // "ros2idl"): the type's IDL file, then every IDL it includes, each after a line of 80
 // '=' and "IDL: pkg/msg/Type". The IDL text is compiled in from idl/ at build time.
 std::string ros2idl_schema(const std::string& ros_type);
+
+// The MCAP schema of a wire type as rosbag2 writes it for a type with a .msg (encoding
+// "ros2msg"): the type's .msg text, then each dependency once, depth first in sorted order,
+// after "\n", a line of 80 '=' and "MSG: pkg/Type". The .msg texts are generated from idl/
+// at build time (cmake/idl_to_msg.py).
+std::string ros2msg_schema(const std::string& ros_type);
+
+// "ros2msg" or "ros2idl" -> the schema text; std::invalid_argument for another encoding.
+std::string schema_text(const std::string& ros_type, const std::string& encoding);
+
+// The QoS one publisher offers, as the channel metadata offered_qos_profiles carries it.
+struct OfferedQos {
+  bool reliable = true;
+  bool transient_local = false;
+  int64_t deadline_ns = 0;          // 0: infinite
+  bool liveliness_manual_by_topic = false;
+  int64_t liveliness_lease_ns = 0;  // 0: infinite
+};
+// rosbag2's offered_qos_profiles YAML in ROS 2 Humble's form (rosbag2_transport/qos.cpp,
+// rmw's integer enums): a sequence with one map per publisher. History and depth are not
+// announced by DDS discovery: history 3 (UNKNOWN) and depth 0, as Humble's recorder writes
+// them; lifespan is infinite. Infinite durations are RMW_DURATION_INFINITE
+// {sec: 9223372036, nsec: 854775807}.
+std::string offered_qos_profiles_yaml(const std::vector<OfferedQos>& offers);
+
+// The stamp a message carries first, in ns, if its type starts with a builtin_interfaces/Time
+// or std_msgs/Header (omni_msgs, Clock, Odometry, Path, DiagnosticArray) or with a sequence
+// of such (TFMessage: its first transform's); -1 if it has none or `cdr` is too short.
+int64_t leading_stamp_ns(const std::string& ros_type, const uint8_t* cdr, size_t size);
 
 // Rebuilds the controller's 34-column log of namespace `ns` from a recording: row k joins
 // reference(k), state_estimate(k), controller_status(k) and wheel_command(k) (the first
