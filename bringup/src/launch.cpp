@@ -24,6 +24,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "omni/bringup/timing.hpp"
 #include "omni/core/security.hpp"
 
 namespace omni::bringup {
@@ -712,14 +713,34 @@ pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& orig
 }  // namespace
 
 namespace {
-// --record: starts `omni record FILE --ns <every namespace>` and waits (up to 10 s) until it
-// has created its readers (it writes their number on a pipe). Returns its pid.
+// A launch whose simulator (a plant component) runs in lockstep: its recording's log time is
+// sim time (omni record --use-sim-time). Realtime graphs and hardware keep the wall clock.
+bool lockstep_simulation(const LaunchDescription& d) {
+  for (const auto& p : d.processes) {
+    for (const auto& c : p.options.components) {
+      if (c.plugin != "plant") continue;
+      try {
+        const auto params = core::node_parameters(p.options, core::component_namespace(p.options, c),
+                                                  c.node_name.empty() ? c.plugin : c.node_name);
+        if (load_timing(params).mode == TimeMode::Lockstep) return true;
+      } catch (const std::exception&) {
+        // validated before the launch starts; an unreadable one is reported there
+      }
+    }
+  }
+  return false;
+}
+
+// --record: starts `omni record FILE --ns <every namespace>` (with --use-sim-time for a
+// lockstep simulation) and waits (up to 10 s) until it has created its readers (it writes
+// their number on a pipe). Returns its pid.
 pid_t start_recorder(const LaunchDescription& d, const LaunchOptions& o, const sigset_t& original_mask,
                      size_t& readers) {
   std::vector<std::string> cmd = {o.self_exe, "record", o.record, "--quiet"};
   std::set<std::string> namespaces;
   for (const auto& p : d.processes) namespaces.merge(namespaces_of(p));
   for (const auto& ns : namespaces) { cmd.push_back("--ns"); cmd.push_back(ns); }
+  if (lockstep_simulation(d)) cmd.push_back("--use-sim-time");
   if (!o.profile_file.empty()) { cmd.push_back("--profile"); cmd.push_back(o.profile_file); }
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe failed: ") + std::strerror(errno));
