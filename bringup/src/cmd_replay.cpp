@@ -1,13 +1,19 @@
-// omni replay: publishes a recording back onto the DDS domain at its recorded pace.
+// omni replay: publishes a recording back onto the DDS domain at its recorded pace, with
+// the options of `ros2 bag play` (--rate, --start-offset, --loop, --remap, --topics, --clock).
 //
 // Each channel gets a raw (CDR) publisher on its topic with the type its schema names,
 // so the graph's typed subscriptions and `omni record` receive the very bytes that were
-// recorded. Pace: message i goes out at start + (log_time_i - log_time_0) / rate.
+// recorded. Pace: the messages in log time order; message i goes out at
+// start + (log_time_i - log_time_0) / rate, so a lockstep recording (log time = sim time)
+// plays at the robot's pace: 60 s for the paper's run at rate 1. --rate 0: as fast as the
+// readers take it (no sleeping; the publisher waits for their acknowledgments instead).
 #include <signal.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <thread>
 
 #include "omni/bringup/cli.hpp"
@@ -18,32 +24,70 @@ namespace omni::cli {
 namespace {
 
 constexpr const char* kHelp =
-    "usage: omni replay FILE.mcap [--rate R] [--wait SECONDS] [--topic /name ...] [--profile FASTDDS.xml]\n\n"
-    "Publishes the messages of FILE.mcap on their topics, at the recorded pace (--rate R:\n"
-    "R times faster). Before the first message it waits up to --wait seconds (default 5)\n"
-    "until every topic has a subscriber; at the end it waits until they acknowledged\n"
-    "everything (RELIABLE). --topic limits the replay to the named topics. Stops on\n"
-    "SIGINT/SIGTERM.\n";
+    "usage: omni replay FILE.mcap [--rate R] [--start-offset S] [--loop] [--clock [HZ]] [--topics /name ...]\n"
+    "                   [--remap FROM:=TO ...] [--wait SECONDS] [--profile FASTDDS.xml]\n\n"
+    "Publishes the messages of FILE.mcap on their topics in log time order, at the recorded\n"
+    "pace (a lockstep recording at its robot pace), --rate R times faster (0: as fast as the\n"
+    "readers take it). --start-offset S skips the first S seconds. --loop plays it again until\n"
+    "SIGINT/SIGTERM. --topics (or --topic) replays only the named topics; --remap FROM:=TO\n"
+    "publishes topic FROM as TO. --clock [HZ] publishes /clock (rosgraph_msgs/msg/Clock) with\n"
+    "the recording's time at HZ (default 40) instead of the recorded /clock, as\n"
+    "`ros2 bag play --clock` does. Before the first message it waits up to --wait seconds\n"
+    "(default 5) until every topic has a subscriber; at the end until they acknowledged\n"
+    "everything (RELIABLE).\n";
 
-double positive(Args& args, const std::string& name, double fallback) {
+double number(Args& args, const std::string& name, double fallback, bool zero_ok) {
   const std::string v = args.value(name);
   if (v.empty()) return fallback;
   try {
     size_t used = 0;
     const double d = std::stod(v, &used);
-    if (used != v.size() || !(d > 0)) throw std::invalid_argument(v);
+    if (used != v.size() || !std::isfinite(d) || d < 0 || (!zero_ok && d == 0)) throw std::invalid_argument(v);
     return d;
   } catch (...) {
-    args.usage_error("--" + name + " must be a positive number, got '" + v + "'");
+    args.usage_error("--" + name + " must be a " + (zero_ok ? "non-negative" : "positive") + " number, got '" + v +
+                     "'");
   }
 }
 
 int replay(const std::vector<std::string>& argv) {
-  Args args("replay", argv);
+  // --clock takes an optional frequency: "--clock 100" or a bare "--clock".
+  std::vector<std::string> rest;
+  double clock_hz = 0;
+  for (size_t i = 0; i < argv.size(); ++i) {
+    if (argv[i] == "--clock" || argv[i].rfind("--clock=", 0) == 0) {
+      std::string v = argv[i].size() > 8 ? argv[i].substr(8) : "";
+      if (v.empty() && i + 1 < argv.size() && !argv[i + 1].empty() &&
+          argv[i + 1].find_first_not_of("0123456789.") == std::string::npos)
+        v = argv[++i];
+      clock_hz = 40.0;
+      if (!v.empty()) {
+        try {
+          clock_hz = std::stod(v);
+        } catch (...) {
+          clock_hz = -1;
+        }
+        if (!(clock_hz > 0)) throw UsageError{"omni replay: --clock must be a positive frequency in Hz, got '" + v + "'"};
+      }
+      continue;
+    }
+    rest.push_back(argv[i]);
+  }
+  Args args("replay", rest);
   if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
-  const double rate = positive(args, "rate", 1.0);
-  const double wait_s = positive(args, "wait", 5.0);
-  const auto only = args.values("topic");
+  const double rate = number(args, "rate", 1.0, true);
+  const double wait_s = number(args, "wait", 5.0, false);
+  const double start_offset = number(args, "start-offset", 0.0, true);
+  const bool loop = args.flag("loop");
+  auto only = args.values("topic");
+  for (const auto& t : args.values("topics")) only.push_back(t);
+  std::map<std::string, std::string> remap;
+  for (const auto& r : args.values("remap")) {
+    const auto at = r.find(":=");
+    if (at == std::string::npos || at == 0 || at + 2 == r.size())
+      args.usage_error("--remap must be FROM:=TO, got '" + r + "'");
+    remap[r.substr(0, at)] = r.substr(at + 2);
+  }
   const std::string profile = args.value("profile");
   const auto files = args.positionals();
   args.finish();
@@ -57,6 +101,11 @@ int replay(const std::vector<std::string>& argv) {
     return kExitUsage;
   }
   if (!rec.complete) std::fprintf(stderr, "omni replay: warning: %s: %s\n", files[0].c_str(), rec.problem.c_str());
+  for (const auto& [from, to] : remap) {
+    if (std::none_of(rec.channels.begin(), rec.channels.end(), [&](const auto& c) { return c.second.topic == from; }))
+      std::fprintf(stderr, "omni replay: warning: --remap %s:=%s: %s has no topic %s\n", from.c_str(), to.c_str(),
+                   files[0].c_str(), from.c_str());
+  }
 
   sigset_t stop;
   sigemptyset(&stop);
@@ -70,8 +119,10 @@ int replay(const std::vector<std::string>& argv) {
   co.intra_process = false;
   core::Context context(co);
   std::map<uint16_t, std::shared_ptr<core::RawPublisher>> pubs;
+  std::map<std::string, std::shared_ptr<core::RawPublisher>> by_topic;  // channels of one topic share it
   for (const auto& [id, ch] : rec.channels) {
     if (!only.empty() && std::find(only.begin(), only.end(), ch.topic) == only.end()) continue;
+    if (clock_hz > 0 && ch.topic == "/clock") continue;  // --clock publishes it
     const auto s = rec.schemas.find(ch.schema_id);
     const std::string type = s == rec.schemas.end() ? "" : s->second.name;
     if (ch.message_encoding != "cdr" || core::find_wire_type(type) == nullptr) {
@@ -79,12 +130,21 @@ int replay(const std::vector<std::string>& argv) {
                    type.c_str(), ch.message_encoding.c_str());
       continue;
     }
+    const auto r = remap.find(ch.topic);
+    const std::string topic = r == remap.end() ? ch.topic : r->second;
     try {
-      pubs[id] = context.create_raw_publisher(core::dds_topic_name("", ch.topic), type);
+      auto& p = by_topic[topic];
+      if (!p) p = context.create_raw_publisher(core::dds_topic_name("", topic), type);
+      pubs[id] = p;
     } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "omni replay: %s: channel %s: %s\n", files[0].c_str(), ch.topic.c_str(), e.what());
+      std::fprintf(stderr, "omni replay: %s: channel %s: %s\n", files[0].c_str(), topic.c_str(), e.what());
       return kExitUsage;
     }
+  }
+  std::shared_ptr<core::RawPublisher> clock_pub;
+  if (clock_hz > 0) {
+    clock_pub = context.create_raw_publisher("rt/clock", "rosgraph_msgs/msg/Clock");
+    by_topic["/clock"] = clock_pub;
   }
   if (pubs.empty()) {
     std::fprintf(stderr, "omni replay: %s: nothing to replay\n", files[0].c_str());
@@ -92,38 +152,76 @@ int replay(const std::vector<std::string>& argv) {
   }
   const auto wait = std::chrono::milliseconds(static_cast<long>(wait_s * 1000));
   const auto wait_deadline = std::chrono::steady_clock::now() + wait;
-  for (const auto& [id, p] : pubs) {
+  for (const auto& [topic, p] : by_topic) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(wait_deadline - std::chrono::steady_clock::now());
     if (!p->wait_for_subscriptions(1, std::max(left, std::chrono::milliseconds(0))))
       std::fprintf(stderr, "omni replay: no subscriber on %s yet; publishing anyway\n", p->topic().c_str());
   }
 
+  // Log time order (stable: arrival order among equal times).
+  std::vector<size_t> order(rec.messages.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return rec.messages[a].log_time < rec.messages[b].log_time; });
+  const uint64_t first = order.empty() ? 0 : rec.messages[order.front()].log_time;
+  const uint64_t t0 = first + static_cast<uint64_t>(start_offset * 1e9);
+
+  const auto publish_clock = [&](uint64_t t) {
+    rosgraph_msgs::msg::Clock c;
+    c.clock().sec(static_cast<int32_t>(t / 1000000000ULL));
+    c.clock().nanosec(static_cast<uint32_t>(t % 1000000000ULL));
+    const auto cdr = core::to_cdr(c);
+    clock_pub->publish(cdr.data(), cdr.size());
+  };
+  const auto clock_period = std::chrono::nanoseconds(clock_hz > 0 ? static_cast<int64_t>(1e9 / clock_hz) : 0);
+
   const timespec no_wait{0, 0};
   uint64_t sent = 0;
   bool interrupted = false;
-  const auto start = std::chrono::steady_clock::now();
-  const uint64_t t0 = rec.messages.empty() ? 0 : rec.messages.front().log_time;
-  for (const auto& m : rec.messages) {
-    auto p = pubs.find(m.channel_id);
-    if (p == pubs.end()) continue;
-    const auto offset = std::chrono::nanoseconds(static_cast<int64_t>(
-        static_cast<double>(m.log_time >= t0 ? m.log_time - t0 : 0) / rate));
-    std::this_thread::sleep_until(start + offset);
-    if (::sigtimedwait(&stop, nullptr, &no_wait) > 0) { interrupted = true; break; }
-    try {
-      p->second->publish(m.data.data(), m.data.size());
-    } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "omni replay: %s: %s\n", files[0].c_str(), e.what());
-      return kExitFailure;
+  do {
+    const auto start = std::chrono::steady_clock::now();
+    auto next_clock = start;
+    // The wall time at which recording time t is due (rate > 0).
+    const auto due = [&](uint64_t t) {
+      return start + std::chrono::nanoseconds(static_cast<int64_t>(static_cast<double>(t >= t0 ? t - t0 : 0) / rate));
+    };
+    for (size_t i : order) {
+      const auto& m = rec.messages[i];
+      if (m.log_time < t0) continue;
+      auto p = pubs.find(m.channel_id);
+      if (p == pubs.end()) continue;
+      if (rate > 0) {
+        const auto when = due(m.log_time);
+        // --clock: the recording's time at HZ while waiting for the next message.
+        while (clock_pub && next_clock < when) {
+          std::this_thread::sleep_until(next_clock);
+          const auto since = std::chrono::duration_cast<std::chrono::nanoseconds>(next_clock - start).count();
+          publish_clock(t0 + static_cast<uint64_t>(static_cast<double>(since) * rate));
+          next_clock += clock_period;
+        }
+        std::this_thread::sleep_until(when);
+      } else if (clock_pub && std::chrono::steady_clock::now() >= next_clock) {
+        publish_clock(m.log_time);
+        next_clock = std::chrono::steady_clock::now() + clock_period;
+      }
+      if (::sigtimedwait(&stop, nullptr, &no_wait) > 0) { interrupted = true; break; }
+      try {
+        p->second->publish(m.data.data(), m.data.size());
+      } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "omni replay: %s: %s\n", files[0].c_str(), e.what());
+        return kExitFailure;
+      }
+      ++sent;
+      // A KEEP_LAST writer overwrites samples not yet acknowledged; let the readers catch up
+      // well before the history (depth 1000) wraps: often when there is no pace at all.
+      if (p->second->published() % (rate > 0 ? 200 : 50) == 0)
+        p->second->wait_for_acknowledgments(std::chrono::seconds(2));
     }
-    ++sent;
-    // A KEEP_LAST writer overwrites samples not yet acknowledged; at high --rate let
-    // the readers catch up well before the history (depth 1000) wraps.
-    if (p->second->published() % 200 == 0) p->second->wait_for_acknowledgments(std::chrono::seconds(2));
-  }
-  for (const auto& [id, p] : pubs) p->wait_for_acknowledgments(std::chrono::seconds(5));
+    if (!interrupted && loop && ::sigtimedwait(&stop, nullptr, &no_wait) > 0) interrupted = true;
+  } while (loop && !interrupted);
+  for (const auto& [topic, p] : by_topic) p->wait_for_acknowledgments(std::chrono::seconds(5));
   std::fprintf(stderr, "omni replay: %llu messages on %zu topics%s\n", static_cast<unsigned long long>(sent),
-               pubs.size(), interrupted ? " (interrupted)" : "");
+               by_topic.size() - (clock_pub ? 1 : 0), interrupted ? " (interrupted)" : "");
   return interrupted ? 130 : kExitOk;
 }
 
