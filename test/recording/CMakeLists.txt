@@ -1,5 +1,6 @@
 # Recordings (MCAP) and reports, checked with the ecosystem's readers: Foxglove's
-# @mcap/core, @foxglove/ros2idl-parser and @foxglove/rosmsg2-serialization (npm), run by
+# @mcap/core (with @foxglove/wasm-zstd and @foxglove/wasm-lz4), @foxglove/rosmsg,
+# @foxglove/ros2idl-parser and @foxglove/rosmsg2-serialization, and `yaml` (npm), run by
 # node. The packages are installed at configure time into the build tree (gitignored);
 # if that fails the tests still run and fail, saying why - they are never skipped.
 # node and npm: cmake/OmniDependencies.cmake (these tests need OMNI_WITH_NODE).
@@ -24,19 +25,25 @@ if(OMNI_NPM AND (NOT EXISTS "${_stamp}" OR "${_pkg}" IS_NEWER_THAN "${_stamp}"))
 endif()
 
 set(_node "${OMNI_NODE}")
-foreach(_mode launch_record report_reference sigterm replay)
+# Each mode on a DDS domain of its own (40-48), so that nothing else on the machine mixes in.
+set(_domain 40)
+set(_modes launch_record ros_topics report_reference sigterm replay replay_options compression split cli_errors)
+foreach(_mode IN LISTS _modes)
   add_test(NAME recording.${_mode}
            COMMAND "${_node}" "${CMAKE_CURRENT_SOURCE_DIR}/check_recording.js" ${_mode}
                    --omni "$<TARGET_FILE:omni>" --source "${PROJECT_SOURCE_DIR}"
                    --work "${CMAKE_CURRENT_BINARY_DIR}/work")
   set_tests_properties(recording.${_mode} PROPERTIES
     LABELS recording
-    TIMEOUT 120
-    ENVIRONMENT "NODE_PATH=${_npm_prefix}/node_modules;OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+    TIMEOUT 180
+    ENVIRONMENT "NODE_PATH=${_npm_prefix}/node_modules;OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE};ROS_DOMAIN_ID=${_domain}")
+  math(EXPR _domain "${_domain} + 1")
 endforeach()
 # Each test starts DDS graphs; run them one at a time so discovery and timing do not
 # compete with each other on a 2-core machine.
-set_tests_properties(recording.launch_record recording.sigterm recording.replay PROPERTIES RESOURCE_LOCK omni_dds_graph)
+set_tests_properties(recording.launch_record recording.ros_topics recording.sigterm recording.replay
+                     recording.replay_options recording.compression recording.split
+                     PROPERTIES RESOURCE_LOCK omni_dds_graph)
 endif()
 
 # MCAP writer/reader unit tests (format details no external reader checks for us).
