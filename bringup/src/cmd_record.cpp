@@ -213,6 +213,7 @@ int record(const std::vector<std::string>& argv) {
   std::set<std::string> subscribed, skipped;
   std::map<std::string, int64_t> clocks;  // namespace of the clock topic ("" for /clock) -> latest sim time
   bool closing = false;
+  std::string failure;  // a write that failed on a DDS thread (the main loop reports it)
 
   // The sim time current in `ns` (its own clock, else /clock, else the latest of any).
   const auto sim_now = [&](const std::string& ns) -> int64_t {
@@ -252,7 +253,12 @@ int record(const std::vector<std::string>& argv) {
       topic.index = static_cast<int>(
           bag->add_topic({topic.t.ros_name, topic.t.ros_type, bringup::offered_qos_profiles_yaml(offers)}));
     }
-    bag->write(static_cast<size_t>(topic.index), log_time, sent, cdr.data(), cdr.size());
+    try {
+      bag->write(static_cast<size_t>(topic.index), log_time, sent, cdr.data(), cdr.size());
+    } catch (const std::exception& e) {  // a full disk: stop recording, and say so
+      failure = e.what();
+      closing = true;
+    }
   };
 
   const auto subscribe = [&](const bringup::RecordedTopic& t, const core::QosProfile& qos) {
@@ -338,6 +344,14 @@ int record(const std::vector<std::string>& argv) {
     const timespec tick{0, 100 * 1000 * 1000};
     const int sig = ::sigtimedwait(&stop, nullptr, &tick);
     if (sig == SIGINT || sig == SIGTERM) break;
+    {
+      std::lock_guard<std::mutex> lk(mutex);
+      if (!failure.empty()) {
+        std::fprintf(stderr, "omni record: %s\n", failure.c_str());
+        exit_code = kExitFailure;
+        break;
+      }
+    }
     discover();
     const auto now = std::chrono::steady_clock::now();
     if (now - last_flush >= std::chrono::seconds(1)) {
