@@ -6,6 +6,7 @@
 #include <map>
 #include <regex>
 #include <set>
+#include <vector>
 
 #include "omni/bringup/cli.hpp"
 #include "omni/bringup/mcap.hpp"
@@ -17,7 +18,8 @@ constexpr const char* kHelp =
     "usage: omni bag info FILE.mcap\n"
     "       omni bag reindex FILE.mcap[.active]\n\n"
     "info: the file's size, storage, compression and schema encoding, its duration, start and\n"
-    "end (log time), message count, and per topic its type, message count, frequency and the\n"
+    "end (log time), message count, seq gaps (omni_msgs samples missing between the first and\n"
+    "last recorded of a topic), and per topic its type, message count, frequency and the\n"
     "QoS its publishers offered, as `ros2 bag info` prints them. A file without its summary (a\n"
     "recorder that crashed) is reported as recoverable, with the messages it still holds.\n"
     "reindex: rewrites such a file (FILE.mcap.active, or a FILE.mcap missing its summary) into\n"
@@ -77,7 +79,21 @@ int info(const std::string& path) {
     uint64_t count = 0, first = UINT64_MAX, last = 0;
   };
   std::map<uint16_t, TopicStats> stats;
+  // Drops: every omni_msgs message carries its publisher's seq counter after the stamp
+  // (bytes 12..19 of the little-endian CDR); a gap is a sample written and not recorded.
+  std::map<uint16_t, std::set<uint64_t>> seqs;
+  std::set<uint16_t> counted;
+  for (const auto& [id, ch] : r.channels) {
+    const auto sc = r.schemas.find(ch.schema_id);
+    if (sc != r.schemas.end() && sc->second.name.rfind("omni_msgs/", 0) == 0 && ch.message_encoding == "cdr")
+      counted.insert(id);
+  }
   for (const auto& m : r.messages) {
+    if (counted.count(m.channel_id) && m.data.size() >= 20 && (m.data[1] & 1)) {
+      uint64_t seq = 0;
+      for (int i = 0; i < 8; ++i) seq |= static_cast<uint64_t>(m.data[12 + i]) << (8 * i);
+      seqs[m.channel_id].insert(seq);
+    }
     start = std::min(start, m.log_time);
     end = std::max(end, m.log_time);
     auto& s = stats[m.channel_id];
@@ -114,6 +130,24 @@ int info(const std::string& path) {
   std::printf("Start:             %s\n", when(start).c_str());
   std::printf("End:               %s\n", when(end).c_str());
   std::printf("Messages:          %zu\n", r.messages.size());
+  {
+    // The busiest second of log time (two pointers over the sorted times).
+    std::vector<uint64_t> t;
+    t.reserve(r.messages.size());
+    for (const auto& m : r.messages) t.push_back(m.log_time);
+    std::sort(t.begin(), t.end());
+    size_t busiest = 0;
+    for (size_t i = 0, j = 0; j < t.size(); ++j) {
+      while (t[j] - t[i] >= 1000000000ULL) ++i;
+      busiest = std::max(busiest, j - i + 1);
+    }
+    const double mean = end > start ? static_cast<double>(r.messages.size()) * 1e9 / static_cast<double>(end - start) : 0;
+    std::printf("Rate:              %.1f msg/s mean, %zu msg/s in the busiest second\n", mean, busiest);
+  }
+  uint64_t gaps = 0;
+  for (const auto& [id, set] : seqs) gaps += *set.rbegin() - *set.begin() + 1 - set.size();
+  std::printf("Seq gaps:          %llu (omni_msgs samples missing between the first and last recorded of a topic)\n",
+              static_cast<unsigned long long>(gaps));
   const char* label = "Topic information: ";
   for (const auto& [id, ch] : r.channels) {
     const auto s = r.schemas.find(ch.schema_id);
