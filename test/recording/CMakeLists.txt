@@ -25,9 +25,10 @@ if(OMNI_NPM AND (NOT EXISTS "${_stamp}" OR "${_pkg}" IS_NEWER_THAN "${_stamp}"))
 endif()
 
 set(_node "${OMNI_NODE}")
-# Each mode on a DDS domain of its own (40-48), so that nothing else on the machine mixes in.
+# Each mode on a DDS domain of its own (40-49), so that nothing else on the machine mixes in.
 set(_domain 40)
-set(_modes launch_record ros_topics report_reference sigterm replay replay_options compression split cli_errors)
+set(_modes launch_record ros_topics report_reference sigterm replay replay_options compression split cli_errors
+           realtime_record)
 foreach(_mode IN LISTS _modes)
   add_test(NAME recording.${_mode}
            COMMAND "${_node}" "${CMAKE_CURRENT_SOURCE_DIR}/check_recording.js" ${_mode}
@@ -41,7 +42,7 @@ foreach(_mode IN LISTS _modes)
 endforeach()
 # Each test starts DDS graphs; run them one at a time so discovery and timing do not
 # compete with each other on a 2-core machine.
-set_tests_properties(recording.launch_record recording.ros_topics recording.sigterm recording.replay
+set_tests_properties(recording.launch_record recording.realtime_record recording.ros_topics recording.sigterm recording.replay
                      recording.replay_options recording.compression recording.split
                      PROPERTIES RESOURCE_LOCK omni_dds_graph)
 endif()

@@ -7,7 +7,7 @@
 // and `yaml` parses offered_qos_profiles and the rosbag2 metadata.
 //
 //   node check_recording.js MODE --omni BIN --source DIR --work DIR
-//   MODE: launch_record | ros_topics | report_reference | sigterm | replay | replay_options |
+//   MODE: launch_record | realtime_record | ros_topics | report_reference | sigterm | replay | replay_options |
 //         compression | split | cli_errors
 //
 // Every child process is killed and reaped on every path (see `children`).
@@ -305,6 +305,38 @@ async function launchRecordOne(launchName) {
         'omni report: the log decoded from the recording differs from the controller\'s log');
   console.log(`ok: ${launchName}: ${messages.length} messages on ${reader.channelsById.size} topics, ${n} steps equal ` +
               `to the log, log time spans ${span} s (simulated ${simulated.toFixed(1)} s), ${seek} messages in a 1 s seek`);
+}
+
+// A realtime run keeps the wall clock as log time, and its writers' QoS (the realtime
+// control path's DEADLINE, the wheel_command writer's liveliness lease) is in
+// offered_qos_profiles.
+async function realtimeRecord() {
+  const dir = path.join(opt.work, 'realtime_record');
+  fs.rmSync(dir, { recursive: true, force: true });
+  fs.mkdirSync(dir, { recursive: true });
+  const file = path.join(dir, 'run.mcap');
+  const scale = 10;
+  const before = BigInt(Date.now()) * 1000000n;
+  await run(['launch', path.join(opt.source, 'bringup/paper_realtime.yaml'), '--arg', `time_scale=${scale}`,
+             '--log-dir', dir, '--record', file], 'omni launch paper_realtime.yaml --record');
+  const after = BigInt(Date.now()) * 1000000n;
+  const { reader, messages } = await decodeAll(file);
+  check(messages.length > 1000, `only ${messages.length} messages`);
+  for (const m of messages)
+    check(m.logTime >= before && m.logTime <= after, `${m.topic}: log time ${m.logTime} is not the wall clock of the run`);
+  const qos = offeredQos(reader);
+  const deadline = 1.5 * 0.1 / scale;  // 1.5 control periods of wall time (timing.hpp)
+  const ns = (d) => d.sec * 1e9 + d.nsec;
+  for (const topic of ['/omni/wheel_command', '/omni/state_estimate']) {
+    check(qos[topic].length === 1 && Math.abs(ns(qos[topic][0].deadline) - deadline * 1e9) < 1000,
+          `${topic}: offered deadline ${JSON.stringify(qos[topic][0].deadline)}, expected ${deadline} s`);
+  }
+  const cmd = qos['/omni/wheel_command'][0];
+  check(cmd.liveliness === 1 && ns(cmd.liveliness_lease_duration) === 0.1e9,
+        `wheel_command liveliness ${cmd.liveliness}, lease ${JSON.stringify(cmd.liveliness_lease_duration)}: expected AUTOMATIC, 0.1 s`);
+  const span = Number(reader.statistics.messageEndTime - reader.statistics.messageStartTime) / 1e9;
+  console.log(`ok: paper_realtime.yaml at x${scale}: ${messages.length} messages over ${span.toFixed(2)} s of wall-clock ` +
+              `log time; wheel_command offers deadline ${deadline * 1e3} ms and a 0.1 s liveliness lease`);
 }
 
 // bringup/paper_ros.yaml: the ROS 2 types are recorded by default (/tf, /omni/odom,
@@ -646,7 +678,7 @@ async function cliErrors() {
   console.log(`ok: ${cases.length} bad command lines refused with exit code 2`);
 }
 
-const modes = { launch_record: launchRecord, ros_topics: rosTopics, report_reference: reportReference, sigterm, replay,
+const modes = { launch_record: launchRecord, realtime_record: realtimeRecord, ros_topics: rosTopics, report_reference: reportReference, sigterm, replay,
                 replay_options: replayOptions, compression, split, cli_errors: cliErrors };
 if (!modes[mode]) { console.error(`unknown mode ${mode}; one of ${Object.keys(modes)}`); process.exit(2); }
 modes[mode]().then(() => process.exit(process.exitCode || 0), (e) => { if (!process.exitCode) console.error(e); process.exit(1); });
