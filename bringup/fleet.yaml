@@ -20,6 +20,7 @@ arguments:
   params: {default: ../config/paper_scenario.yaml, description: scenario parameter file}
   time_mode: {default: lockstep, choices: [lockstep, realtime], description: lockstep or the wall clock}
   duration: {default: "60", description: seconds of robot time}
+  time_scale: {default: "1.0", description: "realtime: sim seconds per wall second"}
   dds_writers:
     default: on_demand
     choices: [on_demand, eager]
@@ -31,7 +32,7 @@ processes:
     env: {OMNI_DDS_WRITERS: $(arg dds_writers)}
     parameters: [$(arg params)]
     overrides: ["controller.type=$(arg controller)", "plant.clock_topic=clock", "trajectory.clock_topic=clock",
-                "*.time_mode=$(arg time_mode)", "*.duration=$(arg duration)", "*.limits.max_position=100000"]
+                "*.time_mode=$(arg time_mode)", "*.time_scale=$(arg time_scale)", "*.duration=$(arg duration)", "*.limits.max_position=100000"]
     components:
       - repeat: $(arg robots)
         spread: blocks

@@ -27,3 +27,13 @@ if(TARGET omni_msgs_cpp)
   target_link_libraries(omni_bench_discovery PRIVATE omni_msgs_cpp fastrtps fastcdr)
   target_compile_definitions(omni_bench_discovery PRIVATE OMNI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# omni record on a 100-robot realtime fleet per chunk compression mode (msg/s with zero
+# drops, CPU %, bytes per message), side by side in one run; reports, asserts no speed.
+if(TARGET omni)
+  add_test(NAME bench.record
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_record.py --omni $<TARGET_FILE:omni>
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/bench_record)
+  set_tests_properties(bench.record PROPERTIES LABELS bench TIMEOUT 3600 RESOURCE_LOCK omni_dds_graph
+    ENVIRONMENT "ROS_DOMAIN_ID=49;OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+endif()
