@@ -12,7 +12,8 @@
 // only after the summary and footer are on disk, so a file named *.mcap is always
 // complete. A chunk goes to the OS as soon as it is full or flush() is called (the
 // recorder flushes once a second), so after a crash "<path>.active" holds every closed
-// chunk: read() (and `mcap recover`) read it linearly and say that it is incomplete.
+// chunk: read() reads it linearly and says that it is incomplete; reindex() (`omni bag
+// reindex`) rewrites it into a complete file.
 #pragma once
 
 #include <cstdint>
