@@ -60,19 +60,23 @@ def record_once(args, mode, scale, out_dir):
     if not ready:
         sys.exit('omni record did not start: ' + rec.stderr.read())
     t0 = time.monotonic()
+    # stderr to a file: a pipe nobody reads while it runs would stall the launch once full.
+    launch_log = open(os.path.join(out_dir, 'launch_%s_x%s.err' % (mode, scale)), 'w+')
     launch = subprocess.Popen([args.omni, 'launch', os.path.join(SOURCE, 'bringup/fleet.yaml'),
                                '--arg', 'robots=%d' % args.robots, '--arg', 'processes=%d' % args.processes,
                                '--arg', 'time_mode=realtime', '--arg', 'time_scale=%s' % scale,
                                '--arg', 'duration=%g' % (args.seconds * float(scale)),
                                '--log-dir', os.path.join(out_dir, 'logs')],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                              stdout=subprocess.DEVNULL, stderr=launch_log)
     # The recorder's CPU time once a second: its load while the whole fleet runs is the
     # busiest window (the robots start one after the other).
     samples = [(time.monotonic(), cpu_seconds(rec.pid))]
     while launch.poll() is None:
         time.sleep(1.0)
         samples.append((time.monotonic(), cpu_seconds(rec.pid)))
-    launch_err = launch.stderr.read()
+    launch_log.seek(0)
+    launch_err = launch_log.read()
+    launch_log.close()
     if launch.returncode != 0:
         print('omni launch failed (%d): %s' % (launch.returncode, launch_err.strip()[-500:]), file=sys.stderr)
     time.sleep(1.0)  # the last samples reach the recorder
