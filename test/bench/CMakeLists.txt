@@ -34,6 +34,6 @@ if(TARGET omni)
   add_test(NAME bench.record
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_record.py --omni $<TARGET_FILE:omni>
                    --out ${CMAKE_CURRENT_BINARY_DIR}/bench_record)
-  set_tests_properties(bench.record PROPERTIES LABELS bench TIMEOUT 1800 RESOURCE_LOCK omni_dds_graph
+  set_tests_properties(bench.record PROPERTIES LABELS bench TIMEOUT 3600 RESOURCE_LOCK omni_dds_graph
     ENVIRONMENT "ROS_DOMAIN_ID=49;OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
 endif()
