@@ -29,11 +29,6 @@ if(TARGET omni_msgs_cpp)
 endif()
 
 # omni record on a 100-robot realtime fleet per chunk compression mode (msg/s with zero
-# drops, CPU %, bytes per message), side by side in one run; reports, asserts no speed.
-if(TARGET omni)
-  add_test(NAME bench.record
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_record.py --omni $<TARGET_FILE:omni>
-                   --out ${CMAKE_CURRENT_BINARY_DIR}/bench_record)
-  set_tests_properties(bench.record PROPERTIES LABELS bench TIMEOUT 3600 RESOURCE_LOCK omni_dds_graph
-    ENVIRONMENT "ROS_DOMAIN_ID=49;OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
-endif()
+# drops, CPU %, bytes per message), side by side in one run. A benchmark of many minutes, not
+# a test: run it by hand (docs/recording.md),
+#   /usr/bin/python3 test/bench/bench_record.py --omni build/bin/omni --out out/bench_record
