@@ -57,6 +57,7 @@ target_compile_options(omni_algo PRIVATE -fno-math-errno)
 # logs, checkpoints): YAML, no DDS ---
 add_library(omni_scenario STATIC
   components/scenario/src/params.cpp
+  components/scenario/src/yaml_file.cpp
   components/scenario/src/scenario.cpp
   components/scenario/src/log_format.cpp
   components/scenario/src/checkpoint.cpp

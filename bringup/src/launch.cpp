@@ -19,12 +19,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <map>
 #include <set>
 #include <thread>
 
 #include <yaml-cpp/yaml.h>
 
 #include "omni/core/security.hpp"
+#include "omni/scenario/yaml_file.hpp"
 
 namespace omni::bringup {
 
@@ -138,7 +140,7 @@ void only_keys(const YAML::Node& n, const std::set<std::string>& allowed, const 
     if (!allowed.count(k)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      fail(file, where.empty() ? k : where + "." + k, "unknown key (allowed: " + list + ")");
+      fail(file, where.empty() ? k : where + "." + k, params::line_of(kv.first) + ": unknown key (allowed: " + list + ")");
     }
   }
 }
@@ -265,11 +267,9 @@ std::string netns_path(const std::string& netns) {
 LaunchDescription load_launch(const std::string& file, const std::vector<std::string>& arguments) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    fail(file, "", "cannot open the launch file");
-  } catch (const YAML::Exception& e) {
-    fail(file, "", std::string("not valid YAML: ") + e.what());
+    root = params::load_yaml_file(file, "launch file");  // bounded: yaml_file.hpp
+  } catch (const params::ConfigError& e) {
+    throw LaunchError(e.what());
   }
   if (!root.IsMap()) fail(file, "", "a launch file is a map with 'arguments' and 'processes'");
   only_keys(root, {"arguments", "hosts", "processes"}, file, "");
@@ -429,12 +429,16 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     }
     if (p["respawn_delay"]) {
       const std::string key = where + ".respawn_delay";
+      const std::string text = scalar(p["respawn_delay"], file, key);
+      const std::string expected = params::line_of(p["respawn_delay"]) + ": expected a number of seconds in [0, 60], not '" + text + "'";
       try {
-        lp.respawn_delay = std::stod(scalar(p["respawn_delay"], file, key));
+        size_t used = 0;
+        lp.respawn_delay = std::stod(text, &used);
+        if (used != text.size()) throw std::invalid_argument(text);  // "0.5abc": trailing garbage
       } catch (const std::exception&) {
-        fail(file, key, "expected a number of seconds in [0, 60]");
+        fail(file, key, expected);
       }
-      if (!(lp.respawn_delay >= 0.0 && lp.respawn_delay <= 60.0)) fail(file, key, "expected a number of seconds in [0, 60]");
+      if (!(lp.respawn_delay >= 0.0 && lp.respawn_delay <= 60.0)) fail(file, key, expected);
     }
     if (p["respawn_limit"]) {
       const std::string key = where + ".respawn_limit";
@@ -496,10 +500,11 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
 }
 
 void check_launch(const LaunchDescription& d) {
-  std::set<std::string> fq_names;
+  std::set<std::string> fq_names, node_names;
+  std::vector<params::ParameterSet> sets;
   for (const auto& p : d.processes) {
     try {
-      core::check_container(p.options);
+      core::check_container(p.options, &sets);
     } catch (const params::ConfigError& e) {
       throw LaunchError(d.file + ": process '" + p.name + "': " + e.what());
     } catch (const std::exception& e) {
@@ -512,7 +517,58 @@ void check_launch(const LaunchDescription& d) {
       const std::string fq = (ns == "/" ? "" : ns) + "/" + node;
       if (!fq_names.insert(fq).second)
         throw LaunchError(d.file + ": process '" + p.name + "': node " + fq + " is already started by another process");
+      node_names.insert(node);
     }
+  }
+  if (d.one_host_only) return;
+  // Every input of every component has a publisher somewhere in the launch.
+  struct Need {
+    std::string topic, node, process;
+  };
+  std::vector<Need> needs;
+  std::map<std::string, std::string> published;  // topic -> its first publisher (a node)
+  const auto resolve = [](const std::string& ns, const std::string& topic) {
+    if (!topic.empty() && topic[0] == '/') return topic;
+    return (ns == "/" || ns.empty() ? std::string() : ns) + "/" + topic;
+  };
+  size_t index = 0;
+  for (const auto& p : d.processes)
+    for (const auto& c : p.options.components) {
+      const auto* info = core::find_component(c.plugin);
+      const params::ParameterSet& ps = sets.at(index++);
+      if (!info->topics) continue;  // a plugin that declares no topics is not checked
+      const std::string& ns = core::component_namespace(p.options, c);
+      const std::string node = resolve(ns, c.node_name.empty() ? info->default_node_name : c.node_name);
+      const core::ComponentTopics t = info->topics(ps);
+      for (const auto& in : t.inputs) needs.push_back({resolve(ns, in), node, p.name});
+      for (const auto& out : t.outputs) published.emplace(resolve(ns, out), node);
+    }
+  for (const auto& n : needs) {
+    if (published.count(n.topic)) continue;
+    const std::string relative = n.topic.substr(n.topic.rfind('/') + 1);
+    std::string who;  // the plugins that publish a topic of that name with their defaults
+    for (const auto& [name, info] : core::component_registry()) {
+      if (!info.topics) continue;
+      try {
+        for (const auto& out : info.topics(params::ParameterSet{}).outputs)
+          if (out == relative || out == "/" + relative) who += (who.empty() ? "" : ", ") + name;
+      } catch (const std::exception&) {
+      }
+    }
+    throw LaunchError(d.file + ": process '" + n.process + "': node " + n.node + " waits for " + n.topic +
+                      ", which no component of this launch publishes" +
+                      (who.empty() ? std::string() : " (published by: " + who + ")") +
+                      "; the graph could never start");
+  }
+  // Over the whole launch: every section of every parameter file addresses a node, and every
+  // "/**" key is read by some node.
+  try {
+    for (const auto& p : d.processes) params::check_node_sections(p.options.param_files, node_names);
+    std::vector<const params::ParameterSet*> all;
+    for (const auto& s : sets) all.push_back(&s);
+    params::ParameterSet::check_wildcards_used(all);
+  } catch (const params::ConfigError& e) {
+    throw LaunchError(d.file + ": " + e.what());
   }
 }
 
@@ -522,6 +578,7 @@ LaunchDescription select_host(const LaunchDescription& launch, const std::string
                       host_list(launch.hosts) + ")");
   LaunchDescription d = launch;
   d.processes.clear();
+  d.one_host_only = true;
   for (const auto& p : launch.processes)
     if (p.host == host) d.processes.push_back(p);
   if (d.processes.empty())

@@ -13,6 +13,7 @@
 #include "omni/bringup/scenario_fingerprint.hpp"
 #include "omni/bringup/sha256.hpp"
 #include "omni/scenario/params.hpp"
+#include "omni/scenario/yaml_file.hpp"
 
 namespace omni::bringup {
 
@@ -66,14 +67,7 @@ bool valid_name(const std::string& s) {
 }  // namespace
 
 StudySpec load_study(const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(file, "", "cannot open the study file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file, "", std::string("not valid YAML: ") + e.what());
-  }
+  const YAML::Node root = omni::params::load_yaml_file(file, "study file");  // bounded: yaml_file.hpp
   if (!root.IsMap()) throw ConfigError(file, "", "a study file is a map with base, axes (and name, set, window)");
   StudySpec s;
   s.file = file;

@@ -1,10 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <fstream>
 #include <string>
 
 #include "omni/scenario/scenario.hpp"
+#include "omni/scenario/params.hpp"
 
 using namespace omni;
 
@@ -162,4 +166,97 @@ TEST(Params, RepeatedLoadsOfAFileAreIndependent) {
   write_temp("repeat", "node: [\n");
   EXPECT_THROW(params::ParameterSet::load({f}, "node"), params::ConfigError);
   EXPECT_THROW(params::ParameterSet::load({f}, "node"), params::ConfigError);
+}
+
+// ---- issue 29: refusal in bounded time, with the file, the line and the key ----
+namespace {
+std::string refusal(const std::vector<std::string>& files) {
+  try {
+    scenario::load_scenario(files, {});
+  } catch (const params::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(ParamFiles, AliasBombIsRefusedByTheNodeLimit) {
+  std::string y = "controller:\n  ros__parameters:\n    a0: &a0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 17; ++i) {
+    y += "    a" + std::to_string(i) + ": &a" + std::to_string(i) + " {";
+    for (int j = 0; j < 9; ++j) y += std::string(j ? ", " : "") + "k" + std::to_string(j) + ": *a" + std::to_string(i - 1);
+    y += "}\n";
+  }
+  const std::string path = write_temp("alias_bomb", y);
+  const std::string m = refusal({path});
+  EXPECT_NE(m.find(path), std::string::npos) << m;
+  EXPECT_NE(m.find("more than 100000 YAML nodes"), std::string::npos) << m;
+  EXPECT_NE(m.find("line "), std::string::npos) << m;
+}
+
+TEST(ParamFiles, DeepNestingIsRefused) {
+  std::string y = "controller:\n  ros__parameters:\n    a: " + std::string(100, '[') + std::string(100, ']') + "\n";
+  const std::string m = refusal({write_temp("deep", y)});
+  EXPECT_NE(m.find("nested more than 64 levels"), std::string::npos) << m;
+}
+
+TEST(ParamFiles, EmptyFileIsRefused) {
+  for (const char* text : {"", "# only a comment\n\n"}) {
+    const std::string path = write_temp("empty", text);
+    const std::string m = refusal({path});
+    EXPECT_NE(m.find(path + ": line 1: the parameter file is empty"), std::string::npos) << m;
+  }
+}
+
+TEST(ParamFiles, DuplicateKeyIsRefusedWithItsLine) {
+  const std::string path = write_temp("dup", "/**:\n  ros__parameters:\n    duration: 60.0\n    duration: 30.0\n");
+  const std::string m = refusal({path});
+  EXPECT_NE(m.find("key '/**.ros__parameters.duration': line 4: duplicate key"), std::string::npos) << m;
+}
+
+TEST(ParamFiles, UnknownWildcardKeyIsRefused) {
+  const std::string path = write_temp("wild", "/**:\n  ros__parameters:\n    contrl_rate: 10.0\n");
+  const std::string m = refusal({kPaper, path});
+  EXPECT_NE(m.find(path + ": key '/**.contrl_rate': line 3: unknown parameter"), std::string::npos) << m;
+}
+
+TEST(ParamFiles, MisspeltNodeSectionSuggestsTheNode) {
+  const std::string path = write_temp("section", "contoller:\n  ros__parameters:\n    type: intelligent\n");
+  const std::string m = refusal({kPaper, path});
+  EXPECT_NE(m.find(path + ": key 'contoller': line 1: unknown node section"), std::string::npos) << m;
+  EXPECT_NE(m.find("did you mean controller?"), std::string::npos) << m;
+}
+
+TEST(ParamFiles, NumberWithTrailingGarbageNamesTheLine) {
+  const std::string path = write_temp("garbage", "/**:\n  ros__parameters:\n    duration: 0.5abc\n");
+  const std::string m = refusal({kPaper, path});
+  EXPECT_NE(m.find(path + ": key '/**.duration': line 3: expected a number"), std::string::npos) << m;
+}
+
+TEST(ParamFiles, DirectoryAndFifoAreRefusedBeforeReading) {
+  const std::string dir = ::testing::TempDir() + "omni_params_a_dir.yaml";
+  ::mkdir(dir.c_str(), 0755);
+  std::string m = refusal({dir});
+  EXPECT_NE(m.find(dir + ": the parameter file is a directory"), std::string::npos) << m;
+  const std::string fifo = ::testing::TempDir() + "omni_params_a_fifo.yaml";
+  ::unlink(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  m = refusal({fifo});  // would block in open() if it were read
+  EXPECT_NE(m.find(fifo + ": the parameter file is a FIFO"), std::string::npos) << m;
+  ::unlink(fifo.c_str());
+}
+
+TEST(ParamFiles, RunTooLongForTheInMemoryLogIsRefused) {
+  const std::string path = write_temp("long", "/**:\n  ros__parameters:\n    duration: 1e7\n");
+  const std::string m = refusal({kPaper, path});
+  EXPECT_NE(m.find(path + ": key 'duration'"), std::string::npos) << m;
+  EXPECT_NE(m.find("in-memory log"), std::string::npos) << m;
+}
+
+TEST(ParamFiles, TheShippedFilesStillLoad) {
+  EXPECT_EQ(refusal({kPaper}), "");
+  // robotino.yaml has a section for the hardware bridge, a component that registers its node
+  // name in the omni binary; this test links no components.
+  params::declare_node_name("hardware");
+  EXPECT_EQ(refusal({std::string(OMNI_SOURCE_DIR) + "/config/robotino.yaml"}), "");
 }

@@ -551,11 +551,17 @@ void validate(const params::ParameterSet& p) {
   p.check_all_used();
 }
 
+core::ComponentTopics topics(const params::ParameterSet& p) {
+  const BridgeConfig c = load_bridge(p, scenario::load_run(p), scenario::load_timing(p));
+  return {{"wheel_command"}, {"measured_pose", "hardware_status", c.clock_topic}};
+}
+
 }  // namespace
 
 OMNI_REGISTER_COMPONENT(HardwareBridge, "robot_bridge", "hardware",
                         "hardware bridge (realtime; Robotino REST or mock): wheel_command -> robot -> measured_pose, "
                         "/clock; estop, reset_fault",
                         validate);
+OMNI_REGISTER_COMPONENT_TOPICS("robot_bridge", topics);
 
 }  // namespace omni::components

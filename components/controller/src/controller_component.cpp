@@ -290,11 +290,17 @@ class ControllerComponent final : public core::Component {
 
 void validate(const params::ParameterSet& p) { load_config(p); }
 
+// hardware_status is optional (only a robot bridge publishes it).
+core::ComponentTopics topics(const params::ParameterSet&) {
+  return {{"reference", "state_estimate"}, {"wheel_command", "controller_status"}};
+}
+
 }  // namespace
 
 OMNI_REGISTER_COMPONENT(ControllerComponent, "controller", "controller",
                         "controller (intelligent | conventional): reference + state_estimate -> wheel_command, "
                         "controller_status; writes the run log",
                         validate);
+OMNI_REGISTER_COMPONENT_TOPICS("controller", topics);
 
 }  // namespace omni::components

@@ -136,7 +136,13 @@ const ComponentInfo* find_component(const std::string& name) {
 }
 
 ComponentRegistrar::ComponentRegistrar(ComponentInfo info) {
+  params::declare_node_name(info.default_node_name);  // a section a parameter file may hold
   component_registry()[info.name] = std::move(info);
+}
+
+ComponentTopicsRegistrar::ComponentTopicsRegistrar(const std::string& plugin,
+                                                   std::function<ComponentTopics(const params::ParameterSet&)> topics) {
+  component_registry()[plugin].topics = std::move(topics);
 }
 
 }  // namespace omni::core

@@ -14,6 +14,7 @@
 #include <ctime>
 #include <set>
 #include <thread>
+#include <vector>
 
 namespace omni::core {
 
@@ -67,7 +68,7 @@ std::string qualified(const std::string& ns, const std::string& node) {
 }
 }  // namespace
 
-void check_container(const ContainerOptions& options) {
+void check_container(const ContainerOptions& options, std::vector<params::ParameterSet>* validated) {
   if (options.components.empty()) throw std::invalid_argument("the container has no components");
   std::set<std::string> names, namespaces;
   for (const auto& spec : options.components) {
@@ -101,11 +102,17 @@ void check_container(const ContainerOptions& options) {
                                                        " (namespaces: " + list + ")");
     }
   }
+  std::vector<params::ParameterSet> sets;
   for (const auto& spec : options.components) {
     const ComponentInfo* info = find_component(spec.plugin);
-    info->validate(node_parameters(options, component_namespace(options, spec), node_name_of(spec, *info)));
+    sets.push_back(node_parameters(options, component_namespace(options, spec), node_name_of(spec, *info)));
+    info->validate(sets.back());
   }
   for (const auto& f : options.param_files) params::ParameterSet::load({f}, "_check_", options.ns);
+  // A launch checks sections and "/**" keys over all of its processes (check_launch); a
+  // container alone cannot: the other processes of its graph may read them.
+  if (validated)
+    for (auto& s : sets) validated->push_back(std::move(s));
 }
 
 bool apply_transition(Node& node, Component& component, uint8_t id, std::string* error) {

@@ -114,10 +114,17 @@ class Observer final : public core::Component {
 
 void validate(const params::ParameterSet& p) { load_config(p); }
 
+core::ComponentTopics topics(const params::ParameterSet& p) {
+  const Config c = load_config(p);
+  const bool truth = sim::ObserverStepper(c.observer, c.run).needs_truth();
+  return {{truth ? "ground_truth" : "measured_pose"}, {"state_estimate"}};
+}
+
 }  // namespace
 
 OMNI_REGISTER_COMPONENT(Observer, "observer", "observer",
                         "state observer (ideal | sliding_mode): measured_pose or ground_truth -> state_estimate",
                         validate);
+OMNI_REGISTER_COMPONENT_TOPICS("observer", topics);
 
 }  // namespace omni::components

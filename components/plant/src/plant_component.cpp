@@ -146,6 +146,21 @@ class PlantSimulator final : public core::Component {
            (measured_pub_->raw().matched_subscriptions() > 0 || truth_pub_->raw().matched_subscriptions() > 0);
   }
 
+  // The links graph_present() still misses, as "a publisher of /omni/wheel_command (the
+  // controller), ...".
+  std::string missing_links() const {
+    std::string m;
+    const auto add = [&m](const std::string& what) { m += (m.empty() ? "" : ", ") + what; };
+    if (!teleop_.enabled && command_sub_->matched_publishers() == 0)
+      add("a publisher of " + node_->resolve("wheel_command") + " (the controller or a bridge)");
+    if (!teleop_.enabled && clock_pub_->raw().matched_subscriptions() < static_cast<size_t>(min_clock_readers_))
+      add(std::to_string(min_clock_readers_) + " reader(s) of " + node_->resolve(clock_topic_) + " (the trajectory; " +
+          std::to_string(clock_pub_->raw().matched_subscriptions()) + " matched)");
+    if (measured_pub_->raw().matched_subscriptions() == 0 && truth_pub_->raw().matched_subscriptions() == 0)
+      add("a reader of " + node_->resolve("measured_pose") + " or " + node_->resolve("ground_truth") + " (the observer)");
+    return m.empty() ? std::string("nothing") : m;
+  }
+
   // Runs at activation and again at every matching change of the Context (an event, not a
   // poll: step 0 goes out as soon as the last link matches), plus at the times an event
   // cannot mark: the end of the realtime settle and the start-up deadline.
@@ -157,6 +172,9 @@ class PlantSimulator final : public core::Component {
     // Lockstep retransmits a lost step; realtime waits for the rest of the graph to match.
     const auto settle = realtime() ? std::chrono::milliseconds(runtime::kRealtimeStartSettle) : std::chrono::milliseconds(0);
     if (start_gate_.ready(present, now, settle) || now > startup_deadline_) {
+      if (!present)  // never silent: what the graph still lacks, by topic and by peer
+        std::fprintf(stderr, "%s: starting after %.0f s without %s\n", node_->fully_qualified_name().c_str(),
+                     std::chrono::duration<double>(runtime::kStartupMatchTimeout).count(), missing_links().c_str());
       started_ = true;
       period_start_ = std::chrono::steady_clock::now();
       publish_step();
@@ -220,8 +238,23 @@ class PlantSimulator final : public core::Component {
     // repeat step 0 faster than the answers come.
     const auto timeout =
         commanded_ ? retransmit_ : std::min(retransmit_, kStartRetransmit * (1L << std::min(start_repeats_, 10)));
+    if (waiting_step_ != k_) {
+      waiting_step_ = k_;
+      waiting_since_ = published_at_;
+      waiting_noticed_ = false;
+    }
     node_->post_after(timeout, [this, waiting_for, generation] {
       if (node_->active() && k_ == waiting_for && generation_ == generation && !node_->is_finished()) {
+        const auto waited = std::chrono::steady_clock::now() - waiting_since_;
+        if (!waiting_noticed_ && waited > kStillWaitingNotice) {  // a graph that waits says for what
+          waiting_noticed_ = true;
+          std::fprintf(stderr,
+                       "%s: step %ld: still waiting after %.1f s for wheel_command %ld on %s (%zu publisher(s) matched: %s)\n",
+                       node_->fully_qualified_name().c_str(), k_, std::chrono::duration<double>(waited).count(), k_,
+                       node_->resolve("wheel_command").c_str(), command_sub_->matched_publishers(),
+                       command_sub_->matched_publishers() == 0 ? "none: is a controller running?"
+                                                                : "the controller has not answered this step");
+        }
         ++retransmissions_;
         if (!commanded_) ++start_repeats_;
         publish_step();
@@ -404,7 +437,12 @@ class PlantSimulator final : public core::Component {
   bool started_ = false;
   runtime::StartGate start_gate_;
   bool graph_event_armed_ = false;                                       // a post_on_graph_change is pending
-  std::optional<std::chrono::steady_clock::time_point> graph_timer_at_;  // the pending wait_for_graph timer
+  std::optional<std::chrono::steady_clock::time_point> graph_timer_at_;
+  // Lockstep: the step whose command is awaited, since when, and whether that was reported.
+  static constexpr std::chrono::seconds kStillWaitingNotice{5};
+  long waiting_step_ = -1;
+  std::chrono::steady_clock::time_point waiting_since_{};
+  bool waiting_noticed_ = false;  // the pending wait_for_graph timer
   uint64_t graph_timer_token_ = 0;
   uint64_t generation_ = 0;
   uint64_t retransmissions_ = 0;
@@ -454,10 +492,20 @@ void validate(const params::ParameterSet& p) {
   p.check_all_used();
 }
 
+// Teleoperated, the plant follows cmd_vel (from outside the launch: a teleop node), and
+// wheel_command is not needed.
+core::ComponentTopics topics(const params::ParameterSet& p) {
+  const bool teleop = load_teleop(p, scenario::load_timing(p)).enabled;
+  const std::string clock = p.get_string("clock_topic", {}, runtime::kDefaultClockTopic);
+  return {teleop ? std::vector<std::string>{} : std::vector<std::string>{"wheel_command"},
+          {"measured_pose", "ground_truth", clock}};
+}
+
 }  // namespace
 
 OMNI_REGISTER_COMPONENT(PlantSimulator, "plant", "plant",
                         "plant simulator (lockstep time owner): wheel_command -> measured_pose, ground_truth, /clock",
                         validate);
+OMNI_REGISTER_COMPONENT_TOPICS("plant", topics);
 
 }  // namespace omni::components

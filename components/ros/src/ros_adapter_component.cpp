@@ -146,11 +146,17 @@ void validate(const params::ParameterSet& p) {
   p.check_all_used();
 }
 
+// A monitor: it republishes what comes (teleoperation has no reference), so it requires no input.
+core::ComponentTopics topics(const params::ParameterSet&) {
+  return {{}, {"odom", "/tf", "reference_path"}};
+}
+
 }  // namespace
 
 OMNI_REGISTER_COMPONENT(RosAdapter, "ros_adapter", "ros_adapter",
                         "standard ROS 2 messages: state_estimate -> nav_msgs/Odometry (odom) + /tf, "
                         "reference -> nav_msgs/Path (reference_path)",
                         validate);
+OMNI_REGISTER_COMPONENT_TOPICS("ros_adapter", topics);
 
 }  // namespace omni::components

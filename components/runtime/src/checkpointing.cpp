@@ -1,5 +1,6 @@
 #include "omni/runtime/checkpointing.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -14,6 +15,11 @@ CheckpointConfig load_checkpoint_config(const params::ParameterSet& p) {
   c.file = p.get_string("checkpoint.file", {}, "");
   c.every = p.get_int("checkpoint.every", params::Range::closed(1, 1000000), 50);
   c.resume = p.get_bool("checkpoint.resume", false);
+  struct stat st {};
+  if (!c.file.empty() && ::stat(c.file.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    throw params::ConfigError(p.origin("checkpoint.file"), p.node_name() + ".checkpoint.file",
+                              "'" + c.file + "' is " + (S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO" : "not a regular file") +
+                                  ", not a checkpoint file");
   if (c.resume && c.file.empty())
     throw params::ConfigError(p.origin("checkpoint.resume"), p.node_name() + ".checkpoint.resume",
                               "resuming needs checkpoint.file");

@@ -255,6 +255,11 @@ void save(const std::string& path, const Checkpoint& data) {
 }
 
 Checkpoint load(const std::string& path, const NetworkShape& expected) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))  // refused before reading
+    throw CheckpointError(path, S_ISDIR(st.st_mode) ? "is a directory, not a checkpoint file"
+                                : S_ISFIFO(st.st_mode) ? "is a FIFO, not a checkpoint file"
+                                                       : "is not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CheckpointError(path, std::string("cannot open: ") + errno_text(errno));
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

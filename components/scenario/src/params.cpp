@@ -1,5 +1,7 @@
 #include "omni/scenario/params.hpp"
+#include "omni/scenario/yaml_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -62,11 +64,10 @@ void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::st
 // changed file is parsed again), only the parse of unchanged text is skipped. The loads share
 // the document, so nothing may write into it: yaml-cpp's Node assignment onto a node that
 // holds a value rewrites that node in place, hence replace() below instead of map[k] = v.
-// YAML::LoadFile's own errors: BadFile when the file cannot be opened, else the parser's.
+// The file is read and checked by load_yaml_file's rules (yaml_file.hpp: a regular file,
+// bounded size, node count and depth, no duplicate key, not empty); errors are ConfigError.
 YAML::Node load_document(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw YAML::BadFile(file);
-  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::string text = read_config_file(file, "parameter file");
   struct Parsed {
     std::string text;
     YAML::Node root;
@@ -76,7 +77,7 @@ YAML::Node load_document(const std::string& file) {
   std::lock_guard<std::mutex> lock(mutex);
   auto it = cache.find(file);
   if (it != cache.end() && it->second.text == text) return it->second.root;
-  YAML::Node root = YAML::Load(text);  // throws on bad YAML: nothing is cached
+  YAML::Node root = load_yaml_text(text, file, "parameter file");  // throws: nothing is cached
   cache.erase(file);
   cache.emplace(file, Parsed{std::move(text), root});
   return root;
@@ -111,17 +112,9 @@ ParameterSet ParameterSet::load(const std::vector<std::string>& files, const std
   if (!full.empty() && full.front() != '/') full = "/" + full;
   full += node_name;
   for (const auto& file : files) {
-    YAML::Node root;  // shared with other loads of the file: read only
-    try {
-      root = load_document(file);
-    } catch (const YAML::BadFile&) {
-      throw ConfigError(file, "", "cannot open the parameter file");
-    } catch (const YAML::Exception& e) {
-      throw ConfigError(file, "", std::string("not valid YAML: ") + e.what());
-    }
-    if (root.IsNull()) continue;
+    const YAML::Node root = load_document(file);  // shared with other loads of the file: read only
     if (!root.IsMap())
-      throw ConfigError(file, "", "a parameter file maps node names to {ros__parameters: {...}}");
+      throw ConfigError(file, "", line_of(root) + ": a parameter file maps node names to {ros__parameters: {...}}");
     // Wildcard first, so that a node's own section overrides it within a file.
     for (int pass = 0; pass < 2; ++pass) {
       for (const auto& kv : root) {
@@ -132,10 +125,10 @@ ParameterSet ParameterSet::load(const std::vector<std::string>& files, const std
         if ((pass == 0 && !wildcard) || (pass == 1 && !mine)) continue;
         const YAML::Node section = kv.second;
         if (!section.IsMap() || !section["ros__parameters"])
-          throw ConfigError(file, key, "a node section must hold a 'ros__parameters' map");
+          throw ConfigError(file, key, line_of(kv.first) + ": a node section must hold a 'ros__parameters' map");
         const YAML::Node params = section["ros__parameters"];
         if (!params.IsMap() && !params.IsNull())
-          throw ConfigError(file, key + ".ros__parameters", "must be a map of parameters");
+          throw ConfigError(file, key + ".ros__parameters", line_of(section["ros__parameters"]) + ": must be a map of parameters");
         std::map<std::string, YAML::Node> flat;
         if (params.IsMap()) flatten(params, "", flat, file);
         for (auto& [k, v] : flat) replace(set.entries_, k, Entry{v, file, wildcard});
@@ -205,7 +198,11 @@ void ParameterSet::fail(const std::string& key, const std::string& message) cons
   auto it = entries_.find(key);
   // A key from the "/**" section is named as written there; a node's own key with its node.
   const std::string prefix = it != entries_.end() && it->second.wildcard ? "/**." : node_.empty() ? "" : node_ + ".";
-  throw ConfigError(file.empty() ? describe_origin() : file, prefix + key, message);
+  // The line only for a value read from one of the files (an override's node knows none).
+  bool from_file = false;
+  for (const auto& f : files_) from_file = from_file || (it != entries_.end() && it->second.origin == f);
+  const std::string line = from_file ? line_of(it->second.value) : std::string();
+  throw ConfigError(file.empty() ? describe_origin() : file, prefix + key, (line.empty() ? "" : line + ": ") + message);
 }
 
 namespace {
@@ -303,6 +300,80 @@ std::vector<double> ParameterSet::get_doubles(const std::string& key, int size, 
     out.push_back(v);
   }
   return out;
+}
+
+void ParameterSet::check_wildcards_used(const std::vector<const ParameterSet*>& sets) {
+  std::set<std::string> read;
+  for (const ParameterSet* p : sets)
+    for (const auto& k : p->used_) read.insert(k);
+  for (const ParameterSet* p : sets)
+    for (const auto& [key, entry] : p->entries_)
+      if (entry.wildcard && !read.count(key))
+        p->fail(key, "unknown parameter: no node of this graph reads it (a typo?)");
+}
+
+namespace {
+std::mutex& names_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::set<std::string>& names() {
+  static std::set<std::string> n;
+  return n;
+}
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0u : 1u)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+}  // namespace
+
+void declare_node_name(const std::string& name) {
+  std::lock_guard<std::mutex> lock(names_mutex());
+  names().insert(name);
+}
+
+std::set<std::string> declared_node_names() {
+  std::lock_guard<std::mutex> lock(names_mutex());
+  return names();
+}
+
+void check_node_sections(const std::vector<std::string>& files, const std::set<std::string>& more_names) {
+  std::set<std::string> known = declared_node_names();
+  known.insert(more_names.begin(), more_names.end());
+  for (const auto& file : files) {
+    const YAML::Node root = load_document(file);
+    if (!root.IsMap()) continue;  // ParameterSet::load names this mistake
+    for (const auto& kv : root) {
+      const std::string key = key_text(kv.first, file, "");
+      if (key == "/**") continue;
+      const auto slash = key.rfind('/');
+      const std::string name = slash == std::string::npos ? key : key.substr(slash + 1);
+      if (known.count(name)) continue;
+      std::string best;
+      std::size_t best_d = 1000;
+      for (const auto& k : known) {
+        const std::size_t d = edit_distance(name, k);
+        if (d < best_d) best_d = d, best = k;
+      }
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      const std::string hint = !best.empty() && best_d <= std::max<std::size_t>(2, best.size() / 3)
+                                   ? " (did you mean " + best + "?)"
+                                   : "";
+      throw ConfigError(file, key, line_of(kv.first) + ": unknown node section '" + key + "'" + hint +
+                                       "; its settings would be ignored (nodes: /**, " + list + ")");
+    }
+  }
 }
 
 void ParameterSet::check_all_used() const {

@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "omni/scenario/log_format.hpp"
+#include "omni/scenario/timing.hpp"
+
 namespace omni::scenario {
 
 using params::ConfigError;
@@ -248,6 +251,20 @@ Scenario load_scenario(const std::vector<std::string>& files, const std::vector<
   ParameterSet traj = node(kTrajectoryNode), plant = node(kPlantNode), obs = node(kObserverNode),
                ctrl = node(kControllerNode);
   s.run = load_run(plant);
+  // The direct runner keeps every row in memory (reserved up front): duration x control_rate
+  // must fit kMaxInMemoryLogBytes. The DDS graph streams its log and has no such bound.
+  const double row_bytes = sizeof(LogRow);
+  const double bytes = static_cast<double>(s.run.steps()) * row_bytes;
+  if (bytes > static_cast<double>(kMaxInMemoryLogBytes)) {
+    const std::string file = plant.origin("duration");
+    throw ConfigError(file.empty() ? plant.describe_origin() : file, "duration",
+                      "duration x control_rate = " + std::to_string(s.run.steps()) + " steps; the in-memory log would need " +
+                          std::to_string(static_cast<long long>(bytes / (1 << 20))) + " MB (" +
+                          std::to_string(static_cast<int>(row_bytes)) + " bytes a row), more than its limit of " +
+                          std::to_string(kMaxInMemoryLogBytes >> 20) + " MB (at most " +
+                          std::to_string(static_cast<long long>(kMaxInMemoryLogBytes / row_bytes)) +
+                          " steps); shorten the run, lower the rate, or run the graph, whose log streams to disk");
+  }
   s.trajectory = load_trajectory(traj);
   s.plant = load_plant(plant, s.run);
   s.observer = load_observer(obs, s.run);
@@ -259,7 +276,11 @@ Scenario load_scenario(const std::vector<std::string>& files, const std::vector<
       throw ConfigError(p->origin("control_rate"), p->node_name() + ".control_rate",
                         "every node must run with the same control_rate and duration (put them under /**)");
   }
+  // Keys only the DDS graph reads (time_mode, ...) are valid in a file the direct runner reads.
+  for (const ParameterSet* p : {&traj, &plant, &obs, &ctrl}) load_timing(*p);
   for (const ParameterSet* p : {&traj, &plant, &obs, &ctrl}) p->check_all_used();
+  ParameterSet::check_wildcards_used({&traj, &plant, &obs, &ctrl});
+  params::check_node_sections(files, {kTrajectoryNode, kPlantNode, kObserverNode, kControllerNode});
   return s;
 }
 

@@ -70,9 +70,14 @@ class TrajectorySource final : public core::Component {
 
 void validate(const params::ParameterSet& p) { load_config(p); }
 
+core::ComponentTopics topics(const params::ParameterSet& p) {
+  return {{load_config(p).clock_topic}, {"reference"}};
+}
+
 }  // namespace
 
 OMNI_REGISTER_COMPONENT(TrajectorySource, "trajectory", "trajectory",
                         "reference generator: /clock -> reference (q_d, q_d_dot, q_d_ddot)", validate);
+OMNI_REGISTER_COMPONENT_TOPICS("trajectory", topics);
 
 }  // namespace omni::components

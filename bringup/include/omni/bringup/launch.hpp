@@ -108,6 +108,10 @@ struct LaunchDescription {
   std::map<std::string, std::string> argument_values;  // resolved
   std::vector<LaunchProcess> processes;
   std::map<std::string, LaunchHost> hosts;
+  // One host's share (select_host): the graph-wide checks of check_launch (every input has a
+  // publisher, every "/**" key is read, every parameter-file section names a node) were made
+  // on the whole file and are not repeated on the share.
+  bool one_host_only = false;
 };
 
 // Parses and resolves a launch file with "name=value" arguments. Throws LaunchError naming
@@ -116,7 +120,9 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
 
 // Everything a launch needs, checked without starting anything: every process's components
 // exist, node names are unique per namespace across the launch, parameter files load and
-// validate. Throws LaunchError.
+// validate, every input topic of every component has a publisher in the launch, every
+// "/**" key is read by some node and every parameter-file section names a node.
+// Throws LaunchError.
 void check_launch(const LaunchDescription& launch);
 
 // --host NAME: the launch with only the processes of host NAME (a real multi-host deployment

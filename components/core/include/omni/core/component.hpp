@@ -167,6 +167,10 @@ class Component {
 };
 
 // ---------------------------------------------------------------- registry
+struct ComponentTopics {
+  std::vector<std::string> inputs, outputs;
+};
+
 struct ComponentInfo {
   std::string name;               // plugin name used by containers and launch files
   std::string default_node_name;  // its section in the params file
@@ -175,6 +179,10 @@ struct ComponentInfo {
   // Validates a parameter set exactly as on_configure would (without any DDS), so that
   // `omni launch --check` can refuse bad parameters before anything starts.
   std::function<void(const params::ParameterSet&)> validate;
+  // The topics the component waits for to compute its steps (inputs) and those it publishes
+  // (outputs), for its parameters; relative names resolve in the node's namespace. `omni
+  // launch --check` refuses a launch in which an input has no publisher. Empty: not declared.
+  std::function<ComponentTopics(const params::ParameterSet&)> topics;
 };
 
 std::map<std::string, ComponentInfo>& component_registry();
@@ -184,11 +192,21 @@ struct ComponentRegistrar {
   explicit ComponentRegistrar(ComponentInfo info);
 };
 
+// Declares the topics of a component registered earlier in the same file.
+struct ComponentTopicsRegistrar {
+  ComponentTopicsRegistrar(const std::string& plugin, std::function<ComponentTopics(const params::ParameterSet&)> topics);
+};
+
 #define OMNI_REGISTER_COMPONENT_CONCAT2(a, b) a##b
 #define OMNI_REGISTER_COMPONENT_CONCAT(a, b) OMNI_REGISTER_COMPONENT_CONCAT2(a, b)
 // One line per component: class, plugin name, default node name, summary, validator.
 #define OMNI_REGISTER_COMPONENT(Class, plugin, node, summary, validator)                          \
   static const ::omni::core::ComponentRegistrar OMNI_REGISTER_COMPONENT_CONCAT(omni_registrar_, __LINE__)( \
-      ::omni::core::ComponentInfo{plugin, node, summary, [] { return std::make_unique<Class>(); }, validator})
+      ::omni::core::ComponentInfo{plugin, node, summary, [] { return std::make_unique<Class>(); }, validator, {}})
+
+// After OMNI_REGISTER_COMPONENT in the same file: its input and output topics.
+#define OMNI_REGISTER_COMPONENT_TOPICS(plugin, topics)                                                  \
+  static const ::omni::core::ComponentTopicsRegistrar OMNI_REGISTER_COMPONENT_CONCAT(omni_topics_, __LINE__)( \
+      plugin, topics)
 
 }  // namespace omni::core

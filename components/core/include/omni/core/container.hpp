@@ -53,8 +53,11 @@ std::pair<std::string, std::string> split_override_namespace(const std::string& 
 // names, node names unique per namespace, namespaced overrides name a namespace of the
 // container, each
 // component's parameters pass its validator. Throws params::ConfigError or
-// std::invalid_argument with a message naming what is wrong.
-void check_container(const ContainerOptions& options);
+// std::invalid_argument with a message naming what is wrong. A launch passes `validated` to
+// collect the components' parameter sets: it refuses "/**" keys no node reads and sections
+// that name no node over all of its processes at once (one container cannot: the other
+// processes of its graph may read them).
+void check_container(const ContainerOptions& options, std::vector<params::ParameterSet>* validated = nullptr);
 
 // A lifecycle transition requested at run time, by lifecycle_msgs/msg/Transition id:
 // 3 activate (inactive -> active), 4 deactivate (active -> inactive). Every container

@@ -21,6 +21,10 @@ namespace omni::scenario {
 constexpr int kLogColumns = 34;
 using LogRow = std::array<double, kLogColumns>;
 
+// Memory the direct runner may reserve for a run's rows (all kept in memory); longer runs are
+// refused at load time (load_scenario) rather than failing with std::bad_alloc.
+inline constexpr std::size_t kMaxInMemoryLogBytes = std::size_t{1} << 30;  // 1 GiB
+
 namespace col {
 constexpr int t = 0, q = 1, q_dot = 4, q_d = 7, q_d_dot = 10, q_d_ddot = 13, error = 16,
               error_dot = 19, s = 22, torque = 25, rpm = 28, d_hat = 31;

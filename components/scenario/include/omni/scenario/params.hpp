@@ -82,6 +82,10 @@ class ParameterSet {
   // that nobody read are typos; throws ConfigError naming the first.
   void check_all_used() const;
 
+  // After every node of a graph read the same files: a "/**" key (or "*.key" override) that
+  // no node read is a typo; throws ConfigError naming the file, the line and "/**.key".
+  static void check_wildcards_used(const std::vector<const ParameterSet*>& sets);
+
   // The file a key came from ("" if not set), for messages.
   std::string origin(const std::string& key) const;
   std::string describe_origin() const;  // the files that were loaded, for messages
@@ -105,6 +109,16 @@ class ParameterSet {
   std::map<std::string, Entry> entries_;
   mutable std::set<std::string> used_;
 };
+
+// Node names a section of a parameter file may address: every component registers its
+// default node name, the direct runner its four; a graph adds its own node names.
+void declare_node_name(const std::string& name);
+std::set<std::string> declared_node_names();
+
+// Every top-level section of `files` must be "/**" or name a node (bare, or /ns/name) of
+// declared_node_names() or `more_names`; else ConfigError naming the file, the line and the
+// section, with "did you mean controller?" for the closest known name.
+void check_node_sections(const std::vector<std::string>& files, const std::set<std::string>& more_names = {});
 
 // Split "a=b" -> ("a", "b"); throws std::invalid_argument.
 std::pair<std::string, std::string> split_assignment(const std::string& text);
