@@ -1,6 +1,6 @@
 # Fuzz-style robustness of the configuration readers (parameter, scenario and launch files):
 # deterministic seeded mutations of the project's real files, in-process and through omni.
-add_executable(omni_fuzz_tests test_fuzz_config.cpp)
+add_executable(omni_fuzz_tests test_fuzz_config.cpp test_broken_corpus.cpp)
 target_link_libraries(omni_fuzz_tests PRIVATE omni_direct GTest::gtest_main Threads::Threads)
 target_compile_definitions(omni_fuzz_tests PRIVATE ${OMNI_TEST_DEFS})
 if(TARGET omni_components)
