@@ -77,6 +77,18 @@ std::vector<BadLaunch> bad_launches() {
       {"undeclared_substitution", process("    overrides: [\"controller.type=$(arg nope)\"]\n" + kComponents), "",
        "names no declared argument"},
       {"not_yaml", "processes: [\n", "", "not valid YAML"},
+      // issue 29: a graph that could never start, and files that are wrong.
+      {"no_controller", process("    components: [{plugin: trajectory}, {plugin: plant}, {plugin: observer}]\n"), "",
+       "node /omni/plant waits for /omni/wheel_command, which no component of this launch publishes (published by: controller)"},
+      {"no_observer", process("    components: [{plugin: trajectory}, {plugin: plant}, {plugin: controller}]\n"), "",
+       "node /omni/controller waits for /omni/state_estimate"},
+      {"unknown_wildcard_override", process("    overrides: [\"*.contrl_rate=10\"]\n" + kComponents), "",
+       "key '/**.contrl_rate'"},
+      {"respawn_delay_garbage", "processes:\n  - name: graph\n    type: container\n    namespace: /omni\n    parameters: [" +
+           kPaper + "]\n    respawn: on_failure\n    respawn_delay: 0.5abc\n" + kComponents,
+       "", "key 'processes[0].respawn_delay': line 7: expected a number of seconds in [0, 60], not '0.5abc'"},
+      {"duplicate_key", process("    namespace: /omni\n" + kComponents), "", "key 'processes[0].namespace': line 6: duplicate key"},
+      {"empty", "", "", "line 1: the launch file is empty"},
   };
 }
 }  // namespace
