@@ -7,6 +7,9 @@
 #include <fstream>
 #include <memory>
 #include <thread>
+#include <algorithm>
+#include <iterator>
+#include <random>
 #include <regex>
 #include <sstream>
 
@@ -163,8 +166,11 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
   // the checkpoint (written every 5 steps, atomically) carries its step index (u64 at
   // offset 16, bringup/checkpoint.hpp).
   const auto learn_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  // Killed at a random step in [60, 90) (printed, to reproduce one).
+  const uint64_t kill_at = 60 + static_cast<uint64_t>(std::random_device{}() % 30);
+  std::printf("killing the controller once its checkpoint reaches step %llu\n", static_cast<unsigned long long>(kill_at));
   uint64_t step = 0;
-  while (step < 60 && std::chrono::steady_clock::now() < learn_deadline) {
+  while (step < kill_at && std::chrono::steady_clock::now() < learn_deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     std::ifstream ckpt(dir + "/weights.ckpt", std::ios::binary);
     unsigned char b[24];
@@ -173,7 +179,7 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
       for (int i = 7; i >= 0; --i) step = (step << 8) | b[16 + i];
     }
   }
-  ASSERT_GE(step, 60u) << "the controller did not reach step 60 within 20 s\n" << graph.output();
+  ASSERT_GE(step, kill_at) << "the controller did not reach step " << kill_at << " within 20 s\n" << graph.output();
   std::smatch m;
   const std::string started = graph.output();
   ASSERT_TRUE(std::regex_search(started, m, std::regex("started 'controller' \\(pid ([0-9]+)\\)"))) << started;
@@ -192,9 +198,24 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
   // The respawned controller's log: tracking again within 2 s of its restart (it resumed
   // its learnt weights), well under computed torque's steady error (0.28 m on x/y and
   // 2.2 rad on phi), despite the ~0.5 s the robot stood still.
+  // The log holds every row computed before the kill (from step 0) and after the restart;
+  // the steps in between are reported as missing, in the summary and on /diagnostics.
   const auto rows = scenario::read_log(dir + "/omni.log");
   ASSERT_GT(rows.size(), 30u);
-  const double restart = rows.front()[0];
+  EXPECT_EQ(rows.front()[0], 0.0) << "the rows from before the kill are gone";
+  double restart = -1;
+  size_t gap_at = 0;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_GT(rows[i][0], rows[i - 1][0]) << "rows out of order or repeated at row " << i;
+    if (restart < 0 && rows[i][0] - rows[i - 1][0] > 0.15) restart = rows[i][0], gap_at = i;
+  }
+  ASSERT_GE(restart, 0.0) << "no gap in the log: the controller was dead for ~0.3 s";
+  EXPECT_GE(std::lround(rows[gap_at - 1][0] * 10), static_cast<long>(kill_at) - 1) << "rows before the kill are missing";
+  const long first_missing = std::lround(rows[gap_at - 1][0] * 10) + 1, last_missing = std::lround(restart * 10) - 1;
+  const std::string gap = "steps " + std::to_string(first_missing) + "-" + std::to_string(last_missing);
+  EXPECT_NE(graph.output().find("restarted at step " + std::to_string(last_missing + 1) + ": " + gap + " were not computed"),
+            std::string::npos) << graph.output();
+  EXPECT_NE(graph.output().find("missing " + gap), std::string::npos) << graph.output();
   double worst_phi = 0, worst_xy = 0;
   for (const auto& r : rows) {
     if (r[0] < restart + 2.0) continue;
@@ -203,8 +224,63 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
   }
   EXPECT_LT(worst_phi, 0.3) << "restart at t = " << restart;
   EXPECT_LT(worst_xy, 0.1) << "restart at t = " << restart;
-  std::printf("zero command %.3f s after SIGKILL; controller restarted at t = %.1f s; afterwards max |e_phi| %.4f, max |e_xy| %.4f\n",
-              to_zero, restart, worst_phi, worst_xy);
+  std::printf("zero command %.3f s after SIGKILL; controller restarted at t = %.1f s (%s missing, %zu rows); afterwards max |e_phi| %.4f, max |e_xy| %.4f\n",
+              to_zero, restart, gap.c_str(), rows.size(), worst_phi, worst_xy);
+}
+
+// Lockstep: the controller SIGKILLed at a random step and respawned with --resume, with a
+// checkpoint every step (checkpoint.every: 1): the log holds every row from step 0 and is
+// byte-identical to the uninterrupted run (omni simulate, which the lockstep graph matches
+// bit for bit).
+TEST(Supervision, LockstepKilledControllerLogIsIdenticalToAnUninterruptedRun) {
+  const std::string dir = ::testing::TempDir() + "omni_respawn_lockstep_" + std::to_string(::getpid());
+  run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  std::ifstream in(kSrc + "/config/paper_scenario.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  text.replace(text.find("duration: 60.0"), 14, "duration: 14.0");
+  std::ofstream(dir + "/params.yaml") << text;
+  ASSERT_EQ(run_command(kOmni + " simulate --quiet --scenario " + dir + "/params.yaml --log " + dir + "/direct.log").exit_code, 0);
+  std::string launch = "processes:\n";
+  for (const char* c : {"trajectory", "observer"})
+    launch += std::string("  - {name: ") + c + ", type: component, plugin: " + c + ", namespace: /omni, parameters: [" +
+              dir + "/params.yaml]}\n";
+  // Paced (10x the robot's time: 1.4 s for the run) so that the kill lands mid-run.
+  launch += "  - {name: plant, type: component, plugin: plant, namespace: /omni, parameters: [" + dir +
+            "/params.yaml], overrides: [\"plant.lockstep.max_speed=10\"]}\n";
+  launch += "  - {name: controller, type: component, plugin: controller, namespace: /omni, parameters: [" + dir +
+            "/params.yaml], respawn: on_failure, respawn_delay: 0.2, respawn_limit: 3, overrides: [\"controller.checkpoint.file=" +
+            dir + "/weights.ckpt\", \"controller.checkpoint.every=1\"]}\n";
+  std::ofstream(dir + "/launch.yaml") << launch;
+  const uint64_t kill_at = 20 + static_cast<uint64_t>(std::random_device{}() % 100);
+  std::printf("killing the controller once its checkpoint reaches step %llu\n", static_cast<unsigned long long>(kill_at));
+  Child graph(graph_env() + kOmni + " launch " + dir + "/launch.yaml --verbose --log-dir " + dir, dir + "/launch.txt");
+  ASSERT_TRUE(graph.wait_for_output("started 'controller'", std::chrono::seconds(10))) << graph.output();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  uint64_t step = 0;
+  while (step < kill_at && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    std::ifstream ckpt(dir + "/weights.ckpt", std::ios::binary);
+    unsigned char b[24];
+    if (ckpt.read(reinterpret_cast<char*>(b), sizeof b)) {
+      step = 0;
+      for (int i = 7; i >= 0; --i) step = (step << 8) | b[16 + i];
+    }
+  }
+  ASSERT_GE(step, kill_at) << graph.output();
+  std::smatch m;
+  const std::string started = graph.output();
+  ASSERT_TRUE(std::regex_search(started, m, std::regex("started 'controller' \\(pid ([0-9]+)\\)"))) << started;
+  ::kill(std::stoi(m[1]), SIGKILL);
+  EXPECT_TRUE(graph.wait_for_output("respawned 'controller'", std::chrono::seconds(3))) << graph.output();
+  EXPECT_EQ(graph.wait(std::chrono::seconds(60)), 0) << graph.output();
+  EXPECT_NE(graph.output().find("continuing the log"), std::string::npos) << graph.output();
+  std::ifstream a(dir + "/omni.log", std::ios::binary), b(dir + "/direct.log", std::ios::binary);
+  const std::string graph_log((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+  const std::string direct_log((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(std::count(graph_log.begin(), graph_log.end(), '\n'), 140);
+  EXPECT_TRUE(graph_log == direct_log) << "the log after a kill at step " << kill_at << " differs from the uninterrupted run";
 }
 
 TEST(Realtime, OneKilohertzAcrossProcessesCompletesAndReportsItsMisses) {

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -61,6 +64,44 @@ TEST(LogFormat, RoundTripsBitForBit) {
   const auto rows = read_log(path);
   ASSERT_EQ(rows.size(), 2u);
   for (int i = 0; i < kLogColumns; ++i) EXPECT_EQ(rows[0][i], row[i]);
+}
+
+// A respawned component continues its predecessor's .tmp after the last complete row: the
+// rows before the crash stay, a torn last row is cut off, nothing is truncated.
+TEST(LogFormat, ContinueKeepsTheRowsOfTheProcessBeforeAndCutsATornRow) {
+  const std::string path = ::testing::TempDir() + "omni_continue.log";
+  std::remove((path + ".tmp").c_str());
+  auto row_at = [](int k) {
+    LogRow r{};
+    for (int i = 0; i < kLogColumns; ++i) r[i] = 0.1 * k + i;
+    return r;
+  };
+  const pid_t pid = ::fork();
+  if (pid == 0) {  // the process before: "killed" after 5 rows, nothing committed or destroyed
+    LogWriter w(path, LogOpen::Stream);
+    for (int k = 0; k < 5; ++k) w.add(row_at(k));
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  {
+    std::FILE* f = std::fopen((path + ".tmp").c_str(), "ab");
+    std::fputs("0.5\t1\t2", f);  // a torn row
+    std::fclose(f);
+  }
+  {
+    LogWriter w(path, LogOpen::Continue);
+    EXPECT_EQ(w.kept_rows(), 5);
+    EXPECT_DOUBLE_EQ(w.last_time(), 0.4);
+    for (int k = 5; k < 8; ++k) w.add(row_at(k));
+    w.commit();
+  }
+  const auto rows = read_log(path);
+  ASSERT_EQ(rows.size(), 8u);
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(rows[k], row_at(k)) << k;
+  // Without a .tmp, Continue starts a new log.
+  LogWriter fresh(path + "_none", LogOpen::Continue);
+  EXPECT_EQ(fresh.kept_rows(), 0);
 }
 
 // append_row() formats with std::to_chars; the format is printf's "%.17g" byte for byte

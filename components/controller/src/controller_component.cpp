@@ -79,7 +79,9 @@ class ControllerComponent final : public core::Component {
           hardware_errors_ = h.timeouts() + h.http_errors() + h.connection_errors() + h.malformed() + h.non_finite();
         });
     diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { fill_diagnostics(s); });
-    log_.open(node);
+    // Respawned (--resume): continue the log of the process before, after its last row.
+    log_.open(node, cfg_.checkpoint.resume);
+    if (log_.kept_rows() > 0) last_logged_step_ = std::lround(log_.last_time() * cfg_.run.control_rate);
   }
 
   void on_activate() override {
@@ -91,6 +93,9 @@ class ControllerComponent final : public core::Component {
     diagnostics_.shutdown();
     checkpoints_.save(out_.next(), *controller_, state_);
     if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
+    if (missing_from_ >= 0)
+      std::fprintf(stderr, "%s: missing steps %ld-%ld (%ld steps, while the controller was restarted)\n",
+                   node_->fully_qualified_name().c_str(), missing_from_, missing_to_, missing_to_ - missing_from_ + 1);
     for (const auto* in : {&*reference_in_, &*estimate_in_})
       if (in->guard().dropped() > 0)
         std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), in->guard().summary().c_str());
@@ -171,6 +176,7 @@ class ControllerComponent final : public core::Component {
       std::fprintf(stderr, "%s: FAULT at step %ld: non-finite or out-of-range value; commanding zero\n",
                    node_->fully_qualified_name().c_str(), k);
     }
+    note_gap(k);
     log_.add(scenario::make_row(t, est, ref, out));
     status_pub_->publish(status);
     command_pub_->publish(cmd);
@@ -204,6 +210,20 @@ class ControllerComponent final : public core::Component {
     status_pub_->publish(status);
     stopped_ = true;
     last_fault_ = fault;
+  }
+
+  // Realtime: the steps while the process before was dead (or not yet restarted) could not
+  // be computed; the first step after a restart names that range, and the summary and
+  // /diagnostics keep it. Lockstep has no gap: the simulator waits for the restarted one.
+  void note_gap(long k) {
+    if (last_logged_step_ < 0) return;
+    const long first_missing = last_logged_step_ + 1;
+    last_logged_step_ = -1;  // once, at the first step after the restart
+    if (k <= first_missing) return;
+    missing_from_ = first_missing;
+    missing_to_ = k - 1;
+    std::fprintf(stderr, "%s: restarted at step %ld: steps %ld-%ld were not computed (the log holds every other row)\n",
+                 node_->fully_qualified_name().c_str(), k, missing_from_, missing_to_);
   }
 
   void finish() {
@@ -253,6 +273,10 @@ class ControllerComponent final : public core::Component {
         fault_reported_ ? ControllerFault::NonFinite : stopped_ ? last_fault_ : ControllerFault::None;
     runtime::add_value(s, "fault", runtime::code(fault));
     runtime::add_value(s, "steps", static_cast<uint64_t>(out_.next()));
+    if (missing_from_ >= 0) {
+      runtime::add_value(s, "missing_steps", std::to_string(missing_from_) + "-" + std::to_string(missing_to_));
+      runtime::raise_level(s, runtime::diagnostic_level::WARN, "steps missing while restarted");
+    }
     if (deadlines_ && deadlines_->misses() > 0) runtime::raise_level(s, runtime::diagnostic_level::WARN, "deadlines missed");
     if (fault == ControllerFault::InputsStale)
       runtime::raise_level(s, runtime::diagnostic_level::ERROR, "inputs stale: commanding zero");
@@ -267,6 +291,8 @@ class ControllerComponent final : public core::Component {
   std::optional<control::Controller> controller_;
   control::ControllerState state_;
   std::optional<runtime::StepInput> reference_in_, estimate_in_;
+  long last_logged_step_ = -1;             // resumed: the last step in the continued log
+  long missing_from_ = -1, missing_to_ = -1;  // realtime: the steps lost to a restart
   runtime::StepJoin<omni_msgs::msg::Reference, omni_msgs::msg::StateEstimate> join_;
   runtime::StepOutput<omni_msgs::msg::WheelCommand> out_;
   runtime::RunLog log_;

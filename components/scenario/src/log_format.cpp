@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <unistd.h>
 
 namespace omni::scenario {
@@ -45,7 +46,54 @@ void append_row(std::string& out, const LogRow& row) {
   out.push_back('\n');
 }
 
-LogWriter::LogWriter(std::string path) : path_(std::move(path)), tmp_(path_ + ".tmp") {
+namespace {
+// The length of the prefix of `text` made of complete rows (each ending in '\n' with
+// kLogColumns finite numbers), their count and the time of the last one.
+size_t complete_rows(const std::string& text, long& rows, double& last_t) {
+  size_t good = 0, start = 0;
+  rows = 0;
+  while (start < text.size()) {
+    const size_t nl = text.find('\n', start);
+    if (nl == std::string::npos) break;  // a torn last row
+    const std::string line = text.substr(start, nl - start);
+    const char* p = line.c_str();
+    int n = 0;
+    double first = 0;
+    bool ok = true;
+    while (*p && ok) {
+      while (*p == ' ' || *p == '\t') ++p;
+      if (!*p) break;
+      char* end = nullptr;
+      const double v = std::strtod(p, &end);
+      ok = end != p && std::isfinite(v) && (!*end || *end == ' ' || *end == '\t') && n < kLogColumns;
+      if (n == 0) first = v;
+      ++n;
+      p = end;
+    }
+    if (!ok || n != kLogColumns) break;  // not a row we wrote: keep what came before
+    ++rows;
+    last_t = first;
+    good = nl + 1;
+    start = nl + 1;
+  }
+  return good;
+}
+}  // namespace
+
+LogWriter::LogWriter(std::string path, LogOpen mode)
+    : path_(std::move(path)), tmp_(path_ + ".tmp"), write_through_(mode != LogOpen::Fresh) {
+  if (mode == LogOpen::Continue) {
+    std::ifstream in(tmp_, std::ios::binary);
+    if (in) {
+      const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+      const size_t keep = complete_rows(text, kept_rows_, last_time_);
+      if (keep < text.size() && ::truncate(tmp_.c_str(), static_cast<off_t>(keep)) != 0)
+        throw LogError(tmp_ + ": cannot cut the torn last row: " + std::strerror(errno));
+      file_ = std::fopen(tmp_.c_str(), "ab");
+      if (!file_) throw LogError(tmp_ + ": cannot continue the log: " + std::strerror(errno));
+      return;
+    }
+  }
   file_ = std::fopen(tmp_.c_str(), "wb");
   if (!file_) throw LogError(path_ + ": cannot create the log: " + std::strerror(errno));
 }
@@ -66,7 +114,12 @@ void LogWriter::flush_buffer() {
 
 void LogWriter::add(const LogRow& row) {
   append_row(buffer_, row);
-  if (buffer_.size() > (1u << 16)) flush_buffer();
+  if (write_through_) {
+    flush_buffer();
+    if (std::fflush(file_) != 0) throw LogError(path_ + ": write failed: " + std::strerror(errno));
+  } else if (buffer_.size() > (1u << 16)) {
+    flush_buffer();
+  }
 }
 
 void LogWriter::commit() {

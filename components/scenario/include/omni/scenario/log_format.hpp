@@ -39,9 +39,24 @@ void append_row(std::string& out, const LogRow& row);
 // Writes a log so that it is never seen half-written: rows go to "<path>.tmp", and
 // commit() flushes, fsyncs and renames it onto <path>. Without commit() the temporary
 // file is removed.
+//
+// A component's log (LogOpen::Continue) writes every row through to the file as it comes
+// (one write per row: a SIGKILL loses at most the row being written), and a respawned
+// component continues its predecessor's "<path>.tmp" after its last complete row (a torn
+// last row is cut off) instead of starting a new one: nothing computed before a crash is lost.
+enum class LogOpen {
+  Fresh,     // a new .tmp (an old one is replaced); rows buffered (omni simulate, reports)
+  Stream,    // a new .tmp; every row written through (a component's first start)
+  Continue,  // continue an existing .tmp after its last complete row (else a new one); written through
+};
+
 class LogWriter {
  public:
-  explicit LogWriter(std::string path);
+  explicit LogWriter(std::string path, LogOpen mode = LogOpen::Fresh);
+  // Continue: the complete rows found in the .tmp (0 when there was none) and the time
+  // column of the last one (-inf when none).
+  long kept_rows() const { return kept_rows_; }
+  double last_time() const { return last_time_; }
   ~LogWriter();
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
@@ -54,6 +69,9 @@ class LogWriter {
   std::string path_, tmp_;
   std::FILE* file_ = nullptr;
   std::string buffer_;
+  bool write_through_ = false;
+  long kept_rows_ = 0;
+  double last_time_ = -1e308;
 };
 
 class LogError : public std::runtime_error {
