@@ -229,9 +229,9 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
 }
 
 // Lockstep: the controller SIGKILLed at a random step and respawned with --resume, with a
-// checkpoint every step (checkpoint.every: 1): the log holds every row from step 0 and is
-// byte-identical to the uninterrupted run (omni simulate, which the lockstep graph matches
-// bit for bit).
+// checkpoint every 5 steps: the respawned one replays the logged steps after its checkpoint,
+// so the log holds every row from step 0 and is byte-identical to the uninterrupted run
+// (omni simulate, which the lockstep graph matches bit for bit).
 TEST(Supervision, LockstepKilledControllerLogIsIdenticalToAnUninterruptedRun) {
   const std::string dir = ::testing::TempDir() + "omni_respawn_lockstep_" + std::to_string(::getpid());
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
@@ -251,7 +251,7 @@ TEST(Supervision, LockstepKilledControllerLogIsIdenticalToAnUninterruptedRun) {
             "/params.yaml], overrides: [\"plant.lockstep.max_speed=10\"]}\n";
   launch += "  - {name: controller, type: component, plugin: controller, namespace: /omni, parameters: [" + dir +
             "/params.yaml], respawn: on_failure, respawn_delay: 0.2, respawn_limit: 3, overrides: [\"controller.checkpoint.file=" +
-            dir + "/weights.ckpt\", \"controller.checkpoint.every=1\"]}\n";
+            dir + "/weights.ckpt\", \"controller.checkpoint.every=5\"]}\n";
   std::ofstream(dir + "/launch.yaml") << launch;
   const uint64_t kill_at = 20 + static_cast<uint64_t>(std::random_device{}() % 100);
   std::printf("killing the controller once its checkpoint reaches step %llu\n", static_cast<unsigned long long>(kill_at));
@@ -269,6 +269,10 @@ TEST(Supervision, LockstepKilledControllerLogIsIdenticalToAnUninterruptedRun) {
     }
   }
   ASSERT_GE(step, kill_at) << graph.output();
+  // 1-4 steps (10 ms each) after that checkpoint: steps the respawned one must replay.
+  const int after_ms = 15 + static_cast<int>(std::random_device{}() % 30);
+  std::this_thread::sleep_for(std::chrono::milliseconds(after_ms));
+  std::printf("killed %d ms after the checkpoint of step %llu\n", after_ms, static_cast<unsigned long long>(step));
   std::smatch m;
   const std::string started = graph.output();
   ASSERT_TRUE(std::regex_search(started, m, std::regex("started 'controller' \\(pid ([0-9]+)\\)"))) << started;
@@ -276,6 +280,10 @@ TEST(Supervision, LockstepKilledControllerLogIsIdenticalToAnUninterruptedRun) {
   EXPECT_TRUE(graph.wait_for_output("respawned 'controller'", std::chrono::seconds(3))) << graph.output();
   EXPECT_EQ(graph.wait(std::chrono::seconds(60)), 0) << graph.output();
   EXPECT_NE(graph.output().find("continuing the log"), std::string::npos) << graph.output();
+  const auto replayed = graph.output().find("replayed steps");
+  std::printf("%s\n", replayed == std::string::npos ? "no step to replay (killed at its checkpoint)"
+                                                    : graph.output().substr(replayed, graph.output().find('\n', replayed) - replayed).c_str());
+  EXPECT_EQ(graph.output().find("outputs differ from the log"), std::string::npos) << graph.output();
   std::ifstream a(dir + "/omni.log", std::ios::binary), b(dir + "/direct.log", std::ios::binary);
   const std::string graph_log((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
   const std::string direct_log((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());

@@ -2,9 +2,12 @@
 // (Eqs. 18-24 via the algorithm layer). The step protocol (guard, repeats, end of run, the
 // join of both inputs), the watchdog, the run log and the checkpoints are the runtime's.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "omni/core/component.hpp"
 #include "omni/runtime/checkpointing.hpp"
@@ -81,7 +84,10 @@ class ControllerComponent final : public core::Component {
     diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { fill_diagnostics(s); });
     // Respawned (--resume): continue the log of the process before, after its last row.
     log_.open(node, cfg_.checkpoint.resume);
-    if (log_.kept_rows() > 0) last_logged_step_ = std::lround(log_.last_time() * cfg_.run.control_rate);
+    if (log_.kept_rows() > 0) {
+      last_logged_step_ = std::lround(log_.last_time() * cfg_.run.control_rate);
+      replay_from_ = checkpoints_.resumed_next();  // -1: not resumed from a checkpoint
+    }
   }
 
   void on_activate() override {
@@ -148,6 +154,7 @@ class ControllerComponent final : public core::Component {
     const trajectory::ReferencePoint ref{wire::to_vec(reference.q()), wire::to_vec(reference.q_dot()),
                                          wire::to_vec(reference.q_ddot())};
     const observer::Estimate est{wire::to_vec(estimate.q()), wire::to_vec(estimate.q_dot())};
+    if (replay_from_ >= 0) replay(k);
     const control::ControllerOutput out = control::step(*controller_, state_, ref, est, cfg_.run.period());
     publish_step(k, estimate.stamp(), ref, est, out);
   }
@@ -210,6 +217,40 @@ class ControllerComponent final : public core::Component {
     status_pub_->publish(status);
     stopped_ = true;
     last_fault_ = fault;
+  }
+
+  // Resumed from the checkpoint of step c (saved every checkpoint.every steps) with the log of
+  // the process before, which holds every step it computed after c: the inputs of those steps
+  // (q, q_dot, q_d, q_d_dot, q_d_ddot, written round-trip exact) go through the same law
+  // again, once, before step k, so that the state is the one an uninterrupted run has at k
+  // (checkpoint.every > 1 loses nothing). A logged output that differs is reported.
+  void replay(long k) {
+    const long from = replay_from_;
+    replay_from_ = -1;
+    std::vector<scenario::LogRow> rows;
+    try {
+      rows = scenario::read_log(log_.tmp_path());
+    } catch (const scenario::LogError& e) {
+      std::fprintf(stderr, "%s: cannot replay the log: %s\n", node_->fully_qualified_name().c_str(), e.what());
+      return;
+    }
+    long replayed = 0, first = -1, last = -1, differ = 0;
+    for (const auto& r : rows) {
+      const long j = std::lround(r[scenario::col::t] * cfg_.run.control_rate);
+      if (j < from || j >= k) continue;
+      const auto v = [&r](int c) { return model::Vec3(r[c], r[c + 1], r[c + 2]); };
+      const trajectory::ReferencePoint ref{v(scenario::col::q_d), v(scenario::col::q_d_dot), v(scenario::col::q_d_ddot)};
+      const observer::Estimate est{v(scenario::col::q), v(scenario::col::q_dot)};
+      const control::ControllerOutput out = control::step(*controller_, state_, ref, est, cfg_.run.period());
+      if (out.torque != v(scenario::col::torque)) ++differ;
+      if (first < 0) first = j;
+      last = j;
+      ++replayed;
+    }
+    if (replayed > 0)
+      std::fprintf(stderr, "%s: replayed steps %ld-%ld from the log onto the checkpoint of step %ld%s\n",
+                   node_->fully_qualified_name().c_str(), first, last, from,
+                   differ ? (" (" + std::to_string(differ) + " outputs differ from the log)").c_str() : "");
   }
 
   // Realtime: the steps while the process before was dead (or not yet restarted) could not
@@ -292,6 +333,7 @@ class ControllerComponent final : public core::Component {
   control::ControllerState state_;
   std::optional<runtime::StepInput> reference_in_, estimate_in_;
   long last_logged_step_ = -1;             // resumed: the last step in the continued log
+  long replay_from_ = -1;                  // resumed: the checkpoint's step, until replay()
   long missing_from_ = -1, missing_to_ = -1;  // realtime: the steps lost to a restart
   runtime::StepJoin<omni_msgs::msg::Reference, omni_msgs::msg::StateEstimate> join_;
   runtime::StepOutput<omni_msgs::msg::WheelCommand> out_;

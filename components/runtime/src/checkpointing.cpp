@@ -33,10 +33,12 @@ void Checkpointing::configure(const core::Node& node, const CheckpointConfig& co
   if (!config_.resume) return;
   if (::access(config_.file.c_str(), F_OK) != 0) {
     std::fprintf(stderr, "%s: no checkpoint %s yet: starting from zero weights\n", who_.c_str(), config_.file.c_str());
+    resumed_next_ = 0;
     return;
   }
   try {
     const auto k = scenario::checkpoint::load_controller(config_.file, controller, state);
+    resumed_next_ = static_cast<long>(k);
     std::fprintf(stderr, "%s: resumed from %s (saved at step %llu)\n", who_.c_str(), config_.file.c_str(),
                  static_cast<unsigned long long>(k));
   } catch (const scenario::checkpoint::CheckpointError& e) {

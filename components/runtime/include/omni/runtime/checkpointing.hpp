@@ -37,12 +37,16 @@ class Checkpointing {
   void after_step(long next, const control::Controller& c, const control::ControllerState& s) {
     if (!config_.file.empty() && next % config_.every == 0) save(next, c, s);
   }
+  // Resumed: the step the loaded state continues with (0 when there was no checkpoint yet:
+  // zero weights are the state before step 0); -1 when not resuming.
+  long resumed_next() const { return resumed_next_; }
   // At shutdown and periodically; a failure is reported, never thrown.
   void save(long next, const control::Controller& c, const control::ControllerState& s) const;
 
  private:
   CheckpointConfig config_;
   std::string who_;
+  long resumed_next_ = -1;
 };
 
 }  // namespace omni::runtime

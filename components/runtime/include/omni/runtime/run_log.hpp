@@ -28,6 +28,8 @@ class RunLog {
   void add(const scenario::LogRow& row) {
     if (writer_ && row[scenario::col::t] > writer_->last_time()) writer_->add(row);
   }
+  // "<log>.tmp" ("" when no log is kept).
+  std::string tmp_path() const { return writer_ ? writer_->path() + ".tmp" : std::string(); }
   // The rows the predecessor left (0 when none) and the time of its last one (-inf: none).
   long kept_rows() const { return writer_ ? writer_->kept_rows() : 0; }
   double last_time() const { return writer_ ? writer_->last_time() : -1e308; }
