@@ -182,7 +182,9 @@ TEST(Fleet, RepeatMistakesAreRefusedNamingTheKey) {
               "is already started by another process");
   const std::string ok = dir + "/ok.yaml";
   std::ofstream(ok) << "processes:\n  - name: robot\n    repeat: 3\n    type: container\n    namespace: /robot_$(index)\n"
-                    << "    parameters: [" << params << "]\n    components:\n      - plugin: plant\n";
+                    << "    parameters: [" << params << "]\n    components:\n      - plugin: plant\n"
+                    // a plant alone would wait for a wheel_command nobody publishes: refused
+                    << "      - plugin: trajectory\n      - plugin: observer\n      - plugin: controller\n";
   const auto r = run_command(kOmni + " launch --check " + ok);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("3 processes"), std::string::npos) << r.output;
