@@ -12,6 +12,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -246,4 +247,32 @@ TEST(LaunchStart, EveryProcessKnowsItsPeersBeforeAnyEndpointExists) {
       << "an endpoint appeared "
       << std::chrono::duration<double, std::milli>(last_participant - first_endpoint).count()
       << " ms before the launch's last participant";
+}
+
+// issue 29: a graph that waits says for what. The controller (its own process, on_exit:
+// continue) is SIGKILLed mid-run; the lockstep plant, retransmitting its step, names after
+// 5 s the topic it waits on and the peer that should answer.
+TEST(LaunchStart, AGraphStillWaitingSaysWhichTopicAndWhichPeer) {
+  const std::string dir = ::testing::TempDir() + "omni_launch_wait_" + std::to_string(::getpid());
+  run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  std::ofstream(dir + "/launch.yaml")
+      << "processes:\n  - name: graph\n    type: container\n    namespace: /omni\n    parameters: [" << kPaper
+      << "]\n    overrides: [\"plant.lockstep.max_speed=5\"]\n"
+      << "    components: [{plugin: trajectory}, {plugin: plant}, {plugin: observer}]\n"
+      << "  - name: controller\n    type: component\n    plugin: controller\n    namespace: /omni\n    on_exit: continue\n"
+      << "    parameters: [" << kPaper << "]\n";
+  Child launch(graph_env() + kOmni + " launch " + dir + "/launch.yaml --verbose", dir + "/out.txt");
+  ASSERT_TRUE(launch.wait_for_output("start barrier released", std::chrono::seconds(10))) << launch.output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::smatch m;
+  const std::string started = launch.output();
+  ASSERT_TRUE(std::regex_search(started, m, std::regex("started 'controller' \\(pid ([0-9]+)\\)"))) << started;
+  ::kill(std::stoi(m[1]), SIGKILL);
+  EXPECT_TRUE(launch.wait_for_output("still waiting after", std::chrono::seconds(10))) << launch.output();
+  const std::string out = launch.output();
+  EXPECT_TRUE(std::regex_search(out, std::regex("/omni/plant: step [0-9]+: still waiting after [0-9.]+ s for wheel_command "
+                                                "[0-9]+ on /omni/wheel_command \\([0-9]+ publisher\\(s\\) matched")))
+      << out;
+  launch.signal(SIGINT);
+  launch.wait(std::chrono::seconds(10));
 }
