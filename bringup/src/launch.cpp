@@ -532,11 +532,15 @@ void check_launch(const LaunchDescription& d) {
     return (ns == "/" || ns.empty() ? std::string() : ns) + "/" + topic;
   };
   size_t index = 0;
+  std::string undeclared;
   for (const auto& p : d.processes)
     for (const auto& c : p.options.components) {
       const auto* info = core::find_component(c.plugin);
       const params::ParameterSet& ps = sets.at(index++);
-      if (!info->topics) continue;  // a plugin that declares no topics is not checked
+      if (!info->topics) {  // a plugin (a user's own) that declares no topics
+        undeclared += (undeclared.empty() ? "" : ", ") + c.plugin;
+        continue;
+      }
       const std::string& ns = core::component_namespace(p.options, c);
       const std::string node = resolve(ns, c.node_name.empty() ? info->default_node_name : c.node_name);
       const core::ComponentTopics t = info->topics(ps);
@@ -555,10 +559,16 @@ void check_launch(const LaunchDescription& d) {
       } catch (const std::exception&) {
       }
     }
-    throw LaunchError(d.file + ": process '" + n.process + "': node " + n.node + " waits for " + n.topic +
-                      ", which no component of this launch publishes" +
-                      (who.empty() ? std::string() : " (published by: " + who + ")") +
-                      "; the graph could never start");
+    const std::string what = d.file + ": process '" + n.process + "': node " + n.node + " waits for " + n.topic +
+                             ", which no component of this launch publishes" +
+                             (who.empty() ? std::string() : " (published by: " + who + ")");
+    // A plugin that declares no topics (OMNI_REGISTER_COMPONENT_TOPICS) may publish it.
+    if (!undeclared.empty()) {
+      std::fprintf(stderr, "omni launch: warning: %s, unless %s (declaring no topics) does\n", what.c_str(),
+                   undeclared.c_str());
+      continue;
+    }
+    throw LaunchError(what + "; the graph could never start");
   }
   // Over the whole launch: every section of every parameter file addresses a node, and every
   // "/**" key is read by some node.
