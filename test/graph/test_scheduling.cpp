@@ -40,7 +40,11 @@ int policy_of(const std::string& stat) {
 
 std::string launch_file(const std::string& dir, const std::string& name, const std::string& scheduling) {
   const std::string path = dir + "/" + name + ".yaml";
-  std::ofstream(path) << "processes:\n  - name: traj\n    type: component\n    plugin: trajectory\n"
+  // One process holding the whole graph (launch --check refuses a graph whose inputs nobody
+  // publishes), paced to real time over a run of 100000 s: it runs until stopped.
+  std::ofstream(path) << "processes:\n  - name: traj\n    type: container\n    namespace: /omni\n"
+                      << "    components: [{plugin: trajectory}, {plugin: plant}, {plugin: observer}, {plugin: controller}]\n"
+                      << "    overrides: [\"*.duration=100000\", \"plant.lockstep.max_speed=1\"]\n"
                       << "    parameters: [" << OMNI_SOURCE_DIR << "/config/paper_scenario.yaml]\n"
                       << scheduling;
   return path;
@@ -66,7 +70,7 @@ bool run_and_read_policies(const std::string& name, const std::string& schedulin
   const std::string dir = ::testing::TempDir() + "omni_sched_" + name + "_" + std::to_string(::getpid());
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
   const std::string file = launch_file(dir, "fifo", scheduling);
-  // The trajectory alone waits for a clock that never comes: it runs until stopped.
+  // The graph, paced to real time over 100000 s, runs until stopped.
   Child launch(graph_env() + OMNI_BIN + " launch " + file, dir + "/launch.txt");
   for (int i = 0; i < 400 && launch.output().find("runs SCHED_FIFO") == std::string::npos &&
                   launch.output().find("not permitted") == std::string::npos;
