@@ -67,8 +67,11 @@ int launch(const std::vector<std::string>& argv) {
     o.run_in_child = [](const std::vector<std::string>& a) { return g_command_runner(a.at(0), {a.begin() + 1, a.end()}); };
   try {
     auto d = bringup::load_launch(files[0], launch_args);
-    bringup::check_launch(d);  // the whole file, whichever host runs here
-    if (!host.empty()) d = bringup::select_host(d, host);
+    // --host first (a host that is not in the file, or runs nothing, is the mistake to name),
+    // then the whole file, whichever host runs here.
+    const bringup::LaunchDescription share = host.empty() ? d : bringup::select_host(d, host);
+    bringup::check_launch(d);
+    d = share;
     if (check && !o.secure.empty()) {
       for (const auto& p : d.processes) {
         const std::string enclave = bringup::process_enclave(p);

@@ -507,12 +507,14 @@ const std::string kTwoHosts =
 }  // namespace
 
 TEST(LaunchHosts, CheckListsEachHostsProcessesAndHostSelectsThem) {
-  const std::string f = write_launch("two", kTwoHosts);
+  // With a trajectory: without one, nobody would publish the controller's reference.
+  const std::string f = write_launch("two", kTwoHosts + "  - {name: trajectory, type: component, plugin: trajectory, parameters: [" +
+                                                kPaper + "]}\n");
   auto r = run_command(kOmni + " launch " + f + " --check");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("host laptop (this network namespace): observer"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("host robot (this network namespace): plant"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("ok (3 processes)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ok (4 processes)"), std::string::npos) << r.output;
   r = run_command(kOmni + " launch " + f + " --check --arg ns=omni-robot --host robot");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("host robot (netns omni-robot): plant"), std::string::npos) << r.output;
@@ -533,7 +535,7 @@ TEST(LaunchHosts, MistakesNameTheFileTheKeyAndTheAllowedNames) {
   const std::vector<Case> cases = {
       {"unknown", unknown, "", "key 'processes[1].host': 'desk' is not a host of this file (hosts: laptop, robot)"},
       {"bad_ns", bad_ns, "", "key 'hosts.robot.netns': 'a b' is neither an `ip netns` name"},
-      {"bad_key", bad_key, "", "key 'hosts.laptop.address': unknown key (allowed: env, netns)"},
+      {"bad_key", bad_key, "", "key 'hosts.laptop.address': line 3: unknown key (allowed: env, netns)"},
       {"no_hosts", "processes:\n  - {name: p, type: component, plugin: plant, host: h1, parameters: [" + kPaper + "]}\n", "",
        "key 'processes[0].host': 'h1' is not a host of this file (hosts: none: the file has no 'hosts:')"},
       {"select_unknown", kTwoHosts, " --host desk", "key 'hosts': --host desk is not a host of this file (hosts: laptop, robot)"},
