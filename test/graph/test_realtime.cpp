@@ -203,13 +203,14 @@ TEST(Supervision, KilledControllerIsStoppedRespawnedAndResumesFromItsCheckpoint)
   const auto rows = scenario::read_log(dir + "/omni.log");
   ASSERT_GT(rows.size(), 30u);
   EXPECT_EQ(rows.front()[0], 0.0) << "the rows from before the kill are gone";
-  double restart = -1;
+  // The restart: the widest gap (a realtime period may also be missed under load).
+  double restart = -1, widest = 0;
   size_t gap_at = 0;
   for (size_t i = 1; i < rows.size(); ++i) {
     ASSERT_GT(rows[i][0], rows[i - 1][0]) << "rows out of order or repeated at row " << i;
-    if (restart < 0 && rows[i][0] - rows[i - 1][0] > 0.15) restart = rows[i][0], gap_at = i;
+    if (rows[i][0] - rows[i - 1][0] > widest) widest = rows[i][0] - rows[i - 1][0], restart = rows[i][0], gap_at = i;
   }
-  ASSERT_GE(restart, 0.0) << "no gap in the log: the controller was dead for ~0.3 s";
+  ASSERT_GT(widest, 0.15) << "no gap in the log: the controller was dead for ~0.3 s";
   EXPECT_GE(std::lround(rows[gap_at - 1][0] * 10), static_cast<long>(kill_at) - 1) << "rows before the kill are missing";
   const long first_missing = std::lround(rows[gap_at - 1][0] * 10) + 1, last_missing = std::lround(restart * 10) - 1;
   const std::string gap = "steps " + std::to_string(first_missing) + "-" + std::to_string(last_missing);
