@@ -153,6 +153,9 @@ class PlantSimulator final : public core::Component {
       // Lockstep retransmits a lost step; realtime waits for the rest of the graph to match.
       const auto settle = realtime() ? std::chrono::nanoseconds(runtime::kRealtimeStartSettle) : std::chrono::nanoseconds(0);
       time_.wait_for_graph(settle, [this] {
+        if (!graph_present())  // never silent: what the graph still lacks, by topic and by peer
+          std::fprintf(stderr, "%s: starting after %.0f s without %s\n", node_->fully_qualified_name().c_str(),
+                       std::chrono::duration<double>(runtime::kStartupMatchTimeout).count(), missing_links().c_str());
         started_ = true;
         period_start_ = std::chrono::steady_clock::now();
         publish_step();
@@ -179,6 +182,21 @@ class PlantSimulator final : public core::Component {
     return command_sub_->matched_publishers() > 0 &&
            clock_pub_->raw().matched_subscriptions() >= static_cast<size_t>(min_clock_readers_) &&
            (measured_pub_->raw().matched_subscriptions() > 0 || truth_pub_->raw().matched_subscriptions() > 0);
+  }
+
+  // The links graph_present() still misses, as "a publisher of /omni/wheel_command (the
+  // controller), ...".
+  std::string missing_links() const {
+    std::string m;
+    const auto add = [&m](const std::string& what) { m += (m.empty() ? "" : ", ") + what; };
+    if (!teleop_.enabled && command_sub_->matched_publishers() == 0)
+      add("a publisher of " + node_->resolve("wheel_command") + " (the controller or a bridge)");
+    if (!teleop_.enabled && clock_pub_->raw().matched_subscriptions() < static_cast<size_t>(min_clock_readers_))
+      add(std::to_string(min_clock_readers_) + " reader(s) of " + node_->resolve(clock_topic_) + " (the trajectory; " +
+          std::to_string(clock_pub_->raw().matched_subscriptions()) + " matched)");
+    if (measured_pub_->raw().matched_subscriptions() == 0 && truth_pub_->raw().matched_subscriptions() == 0)
+      add("a reader of " + node_->resolve("measured_pose") + " or " + node_->resolve("ground_truth") + " (the observer)");
+    return m.empty() ? std::string("nothing") : m;
   }
 
   void publish_step() {
@@ -209,8 +227,23 @@ class PlantSimulator final : public core::Component {
     if (realtime()) return;  // realtime never waits, so never retransmits
     const long waiting_for = k_;
     const uint64_t generation = ++generation_;
+    if (waiting_step_ != k_) {
+      waiting_step_ = k_;
+      waiting_since_ = published_at_;
+      waiting_noticed_ = false;
+    }
     node_->post_after(time_.retransmit_delay(commanded_, retransmit_), [this, waiting_for, generation] {
       if (node_->active() && k_ == waiting_for && generation_ == generation && !node_->is_finished()) {
+        const auto waited = std::chrono::steady_clock::now() - waiting_since_;
+        if (!waiting_noticed_ && waited > kStillWaitingNotice) {  // a graph that waits says for what
+          waiting_noticed_ = true;
+          std::fprintf(stderr,
+                       "%s: step %ld: still waiting after %.1f s for wheel_command %ld on %s (%zu publisher(s) matched: %s)\n",
+                       node_->fully_qualified_name().c_str(), k_, std::chrono::duration<double>(waited).count(), k_,
+                       node_->resolve("wheel_command").c_str(), command_sub_->matched_publishers(),
+                       command_sub_->matched_publishers() == 0 ? "none: is a controller running?"
+                                                                : "the controller has not answered this step");
+        }
         ++retransmissions_;
         time_.repeated(commanded_);
         publish_step();
@@ -385,6 +418,11 @@ class PlantSimulator final : public core::Component {
   bool started_ = false;
   runtime::TimeOwner time_;
   uint64_t generation_ = 0;  // of the lockstep step waiting for its command (retransmission)
+  // Lockstep: the step whose command is awaited, since when, and whether that was reported.
+  static constexpr std::chrono::seconds kStillWaitingNotice{5};
+  long waiting_step_ = -1;
+  std::chrono::steady_clock::time_point waiting_since_{};
+  bool waiting_noticed_ = false;
   uint64_t retransmissions_ = 0;
   std::chrono::microseconds retransmit_{200000};
   bool commanded_ = false;  // a lockstep command was applied
@@ -419,10 +457,20 @@ class PlantSimulator final : public core::Component {
 
 void validate(const params::ParameterSet& p) { load_config(p); }
 
+// Teleoperated, the plant follows cmd_vel (from outside the launch: a teleop node), and
+// wheel_command is not needed.
+core::ComponentTopics topics(const params::ParameterSet& p) {
+  const bool teleop = load_teleop(p, scenario::load_timing(p)).enabled;
+  const std::string clock = p.get_string("clock_topic", {}, runtime::kDefaultClockTopic);
+  return {teleop ? std::vector<std::string>{} : std::vector<std::string>{"wheel_command"},
+          {"measured_pose", "ground_truth", clock}};
+}
+
 }  // namespace
 
 OMNI_REGISTER_COMPONENT(PlantSimulator, "plant", "plant",
                         "plant simulator (lockstep time owner): wheel_command -> measured_pose, ground_truth, /clock",
                         validate);
+OMNI_REGISTER_COMPONENT_TOPICS("plant", topics);
 
 }  // namespace omni::components
