@@ -67,8 +67,12 @@ Result run(const std::vector<std::string>& argv, const std::string& out_file, do
       ::dup2(fd, 2);
     }
     // The child's own address-space cap: a loader that tried to expand a bomb dies, not the host.
+    // Not under a sanitizer: its runtime reserves terabytes of address space for its shadow
+    // memory at start-up and could not start under the cap (the RSS bound still holds).
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
     struct rlimit lim {4ul << 30, 4ul << 30};
     ::setrlimit(RLIMIT_AS, &lim);
+#endif
     std::vector<char*> args;
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
