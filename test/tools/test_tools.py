@@ -341,6 +341,19 @@ def case_installed():
     if "/omni/controller_status" not in lst.stdout:
         fail(f"installed omni-topic list: {lst.stdout} {lst.stderr}")
     print(r.stderr.strip())
+    # Neither rclpy nor the native module: the message names the Debian packages and the build step.
+    import glob
+    pkg = os.path.dirname(glob.glob(os.path.join(venv, "lib", "python3*", "site-packages", "omni_tools",
+                                                 "omni_native*.so"))[0])
+    hidden = os.path.join(A.work, "hidden")
+    os.makedirs(hidden)
+    for f in glob.glob(os.path.join(pkg, "omni_native*.so")) + [os.path.join(pkg, "native_build_dir.txt")]:
+        shutil.move(f, hidden)
+    none = subprocess.run(["omni-echo", "/omni/x", "--timeout", "1"], capture_output=True, text=True, cwd=outside,
+                          env=e, timeout=60)
+    print(none.stderr.strip())
+    if none.returncode == 0 or "pybind11-dev" not in none.stderr or "python3-dev" not in none.stderr:
+        fail(f"without a native module: rc {none.returncode}, stderr {none.stderr}")
     print("installed: omni-echo, omni-topic, omni-monitor, omni-log run from", outside)
 
 
