@@ -13,9 +13,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -28,6 +26,7 @@
 #include <vector>
 
 #include "mutator.hpp"
+#include "run_child.hpp"
 
 namespace {
 
@@ -49,56 +48,9 @@ std::string replace_first(std::string s, const std::string& from, const std::str
   return s;
 }
 
-struct Result {
-  int code = -1;  // -1: killed after the timeout
-  double seconds = 0;
-  long max_rss_kb = 0;
-  std::string output;
-};
-
+using Result = omni::test::ChildResult;
 Result run(const std::vector<std::string>& argv, const std::string& out_file, double timeout_s) {
-  Result r;
-  const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-    }
-    // The child's own address-space cap: a loader that tried to expand a bomb dies, not the host.
-    // Not under a sanitizer: its runtime reserves terabytes of address space for its shadow
-    // memory at start-up and could not start under the cap (the RSS bound still holds).
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-    struct rlimit lim {4ul << 30, 4ul << 30};
-    ::setrlimit(RLIMIT_AS, &lim);
-#endif
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  struct rusage ru {};
-  for (;;) {
-    const pid_t w = ::wait4(pid, &status, WNOHANG, &ru);
-    if (w == pid) break;
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) {
-      ::kill(pid, SIGKILL);
-      ::wait4(pid, &status, 0, &ru);
-      r.seconds = timeout_s;
-      r.max_rss_kb = ru.ru_maxrss;
-      r.output = slurp(out_file);
-      return r;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.max_rss_kb = ru.ru_maxrss;
-  r.output = slurp(out_file);
-  return r;
+  return omni::test::run_child(argv, out_file, timeout_s, /*cap_address_space=*/true);
 }
 
 // The bomb: 17 maps of 9 aliases each, nested under controller:.

@@ -31,6 +31,7 @@
 #include <thread>
 
 #include "mutator.hpp"
+#include "run_child.hpp"
 #include "omni/scenario/scenario.hpp"
 #include "omni/scenario/params.hpp"
 #ifdef OMNI_FUZZ_LAUNCH
@@ -265,42 +266,10 @@ Outcome launch_case(const std::string& file, std::string& problem) {
 }
 #endif
 
-// Runs argv with a timeout; returns the exit code, or 128 + signal, or -1 on timeout (killed).
-struct Run {
-  int code = -1;
-  std::string output;
-};
+// Runs argv with a timeout: the exit code, or 128 + signal, or -1 on timeout (killed).
+using Run = omni::test::ChildResult;
 Run run_binary(const std::vector<std::string>& argv, double timeout_s, const std::string& out_file) {
-  Run r;
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-    }
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (;;) {
-    const pid_t w = ::waitpid(pid, &status, WNOHANG);
-    if (w == pid) break;
-    if (since(t0) > timeout_s) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      r.output = read_file(out_file);
-      return r;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.output = read_file(out_file);
-  return r;
+  return omni::test::run_child(argv, out_file, timeout_s, /*cap_address_space=*/false);
 }
 
 // Checks a binary run against the in-process verdict.
