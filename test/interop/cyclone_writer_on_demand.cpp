@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "omni_msgs/msg/Reference.h"
+#include "cyclone_support.hpp"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "rosgraph_msgs/msg/Clock.h"
 
@@ -40,26 +41,11 @@
 
 namespace {
 using Clock = std::chrono::steady_clock;
-int failures = 0;
-void fail(const std::string& what) {
-  std::fprintf(stderr, "FAIL: %s\n", what.c_str());
-  ++failures;
-}
-void check(dds_return_t rc, const char* what) {
-  if (rc < 0) {
-    std::fprintf(stderr, "ERROR: %s: %s\n", what, dds_strretcode(rc));
-    std::exit(2);
-  }
-}
-std::string hex(const uint8_t* p, size_t n) {
-  std::string s;
-  char b[4];
-  for (size_t i = 0; i < n; ++i) {
-    std::snprintf(b, sizeof b, "%02x", p[i]);
-    s += b;
-  }
-  return s;
-}
+using omni::test::cyclone::check;
+using omni::test::cyclone::fail;
+using omni::test::cyclone::failures;
+using omni::test::cyclone::hex;
+using omni::test::cyclone::reader;
 std::string joined(const std::set<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : " ") + x;
@@ -67,23 +53,6 @@ std::string joined(const std::set<std::string>& v) {
 }
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-dds_entity_t reader(dds_entity_t pp, const dds_topic_descriptor_t* desc, const char* name, bool transient_local,
-                    bool keep_all) {
-  const dds_entity_t tp = dds_create_topic(pp, desc, name, nullptr, nullptr);
-  check(tp, name);
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
-  dds_qset_durability(q, transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
-  if (keep_all) {
-    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
-  } else {
-    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
-  }
-  const dds_entity_t rd = dds_create_reader(pp, tp, q, nullptr);
-  dds_delete_qos(q);
-  check(rd, "dds_create_reader");
-  return rd;
-}
 
 // What DDS discovery reports: the alive endpoints of a builtin topic (DCPSPublication or
 // DCPSSubscription), GUID -> (participant GUID, topic).
