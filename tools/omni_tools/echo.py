@@ -11,28 +11,7 @@ import time
 
 from omni_tools.backend import open_graph
 from omni_tools.fmt import to_json, to_yaml
-from omni_tools.graph import echo_qos
-
-
-def wait_for_type(g, topic, timeout):
-    """The topic's type once a publisher of it is discovered; None after `timeout` (0: never)."""
-    said = False
-    start = time.monotonic()
-    while True:
-        eps = g.endpoints()
-        types = sorted({e.type for e in eps if e.topic == topic and e.is_writer})
-        if len(types) > 1:
-            raise SystemExit(f"omni-echo: {topic} has publishers of several types ({', '.join(types)})")
-        if types:
-            return types[0], eps
-        if not said:
-            known = sorted({e.type for e in eps if e.topic == topic})
-            hint = f" (subscribed to as {known[0]})" if known else ""
-            print(f"omni-echo: waiting for a publisher of {topic}{hint}...", file=sys.stderr, flush=True)
-            said = True
-        if timeout and time.monotonic() - start > timeout:
-            return None, eps
-        time.sleep(0.05)
+from omni_tools.graph import echo_qos, wait_for_publishers
 
 
 def main(argv=None):
@@ -57,10 +36,13 @@ def main(argv=None):
     g = open_graph(a.backend)
     printed = 0
     try:
-        type_name, eps = wait_for_type(g, topic, a.timeout)
-        if type_name is None:
+        types, eps = wait_for_publishers(g, topic, a.timeout, "omni-echo")
+        if types is None:
             print(f"omni-echo: no publisher of {topic} within {a.timeout} s", file=sys.stderr)
             return 1
+        if len(types) > 1:
+            raise SystemExit(f"omni-echo: {topic} has publishers of several types ({', '.join(types)})")
+        type_name = types[0]
         if not g.can_decode(type_name):
             print(f"omni-echo: cannot decode {topic}: its type {type_name} is not one this tool knows", file=sys.stderr)
             return 1

@@ -11,6 +11,7 @@ type pkg/msg/T is DDS type pkg::msg::dds_::T_. Other DDS topics (ros_discovery_i
 rq/ and rr/ service topics) are hidden unless asked for, as `ros2 topic list` hides them.
 """
 from dataclasses import dataclass, field
+import sys
 import time
 
 
@@ -47,6 +48,27 @@ def topics(endpoints, include_hidden=False):
         if e.topic.startswith("/") or include_hidden:
             out.setdefault(e.topic, set()).add(e.type)
     return {t: sorted(v) for t, v in sorted(out.items())}
+
+
+def wait_for_publishers(g, topic, timeout, prog):
+    """(types of the topic's publishers, every endpoint) once a publisher of `topic` is
+    discovered; (None, endpoints) after `timeout` s (0: wait for ever). Says once, on stderr,
+    what it waits for."""
+    said = False
+    start = time.monotonic()
+    while True:
+        eps = g.endpoints()
+        types = sorted({e.type for e in eps if e.topic == topic and e.is_writer})
+        if types:
+            return types, eps
+        if not said:
+            known = sorted({e.type for e in eps if e.topic == topic})
+            hint = f" (subscribed to as {known[0]})" if known else ""
+            print(f"{prog}: waiting for a publisher of {topic}{hint}...", file=sys.stderr, flush=True)
+            said = True
+        if timeout and time.monotonic() - start > timeout:
+            return None, eps
+        time.sleep(0.05)
 
 
 def echo_qos(endpoints, topic):

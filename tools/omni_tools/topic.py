@@ -10,7 +10,7 @@ import sys
 import time
 
 from omni_tools.backend import open_graph
-from omni_tools.graph import echo_qos, topics
+from omni_tools.graph import echo_qos, topics, wait_for_publishers
 
 
 def settle(g, spin_time):
@@ -54,20 +54,10 @@ def cmd_info(g, a):
 
 
 def cmd_hz(g, a):
-    said = False
-    start = time.monotonic()
-    while True:
-        eps = g.endpoints()
-        types = sorted({e.type for e in eps if e.topic == a.topic and e.is_writer})
-        if types:
-            break
-        if not said:
-            print(f"omni-topic: waiting for a publisher of {a.topic}...", file=sys.stderr, flush=True)
-            said = True
-        if a.timeout and time.monotonic() - start > a.timeout:
-            print(f"omni-topic: no publisher of {a.topic} within {a.timeout} s", file=sys.stderr)
-            return 1
-        time.sleep(0.05)
+    types, eps = wait_for_publishers(g, a.topic, a.timeout, "omni-topic")
+    if types is None:
+        print(f"omni-topic: no publisher of {a.topic} within {a.timeout} s", file=sys.stderr)
+        return 1
     if not g.can_decode(types[0]):
         print(f"omni-topic: cannot subscribe to {a.topic}: its type {types[0]} is not one this tool knows",
               file=sys.stderr)
