@@ -10,7 +10,8 @@ set(OMNI_CLI_SOURCES
 )
 list(APPEND OMNI_CLI_SOURCES src/mcap.cpp src/cmd_bag.cpp)
 if(TARGET omni_components)
-  list(APPEND OMNI_CLI_SOURCES src/cmd_container.cpp src/cmd_launch.cpp src/launch.cpp)
+  list(APPEND OMNI_CLI_SOURCES src/cmd_container.cpp src/cmd_launch.cpp src/launch_file.cpp src/launch_check.cpp
+    src/launch_process.cpp src/launch_recorder.cpp src/launch_supervisor.cpp)
   # DDS Security keystores and enclaves (SROS2 layout) with openssl.
   list(APPEND OMNI_CLI_SOURCES src/cmd_security.cpp)
   # The Robotino emulator (components/bridges): HTTP on 127.0.0.1 backed by the wheel-speed plant.

@@ -5,7 +5,8 @@ target_link_libraries(omni_fuzz_tests PRIVATE omni_direct GTest::gtest_main Thre
 target_compile_definitions(omni_fuzz_tests PRIVATE ${OMNI_TEST_DEFS})
 if(TARGET omni_components)
   # load_launch/check_launch live in the CLI's sources; the registry needs the components.
-  target_sources(omni_fuzz_tests PRIVATE ${PROJECT_SOURCE_DIR}/bringup/src/launch.cpp)
+  target_sources(omni_fuzz_tests PRIVATE ${PROJECT_SOURCE_DIR}/bringup/src/launch_file.cpp
+                                         ${PROJECT_SOURCE_DIR}/bringup/src/launch_check.cpp)
   target_link_libraries(omni_fuzz_tests PRIVATE omni_components)
   target_compile_definitions(omni_fuzz_tests PRIVATE OMNI_FUZZ_LAUNCH=1)
 endif()
