@@ -173,14 +173,28 @@ ObserverConfig load_observer(const ParameterSet& p, const RunParams& run) {
   return c;
 }
 
-control::ControllerParams load_controller(const ParameterSet& p) {
+control::ControllerParams load_controller_model(const ParameterSet& p) {
   control::ControllerParams c;
-  const std::string type =
-      p.get_string("type", {"intelligent", "conventional", "pid", "smc", "computed_torque", "sliding_mode"}, "intelligent");
-  control::parse_kind(type, c.kind);
   c.robot = load_robot(p);
   c.inertia_scale = p.get_double("inertia_scale", Range::open_closed(0.0, 100.0), c.inertia_scale);
   c.lambda = vec3(p.get_doubles("lambda", 3, Range::open_closed(0.0, 1e4), list(c.lambda)));
+  c.torque_limit = p.get_double("torque_limit", Range::open_closed(0.0, 1e6), c.torque_limit);
+  c.combined_error_limit = p.get_double("combined_error_limit", Range::open_closed(0.0, 1e12), c.combined_error_limit);
+  auto& t = c.torque_to_speed;
+  const std::string mode = p.get_string("torque_to_speed.mode", {"gain", "filter"}, "gain");
+  t.mode = mode == "gain" ? control::TorqueToSpeedParams::Mode::Gain : control::TorqueToSpeedParams::Mode::Filter;
+  t.gain = p.get_double("torque_to_speed.gain", Range::open_closed(0.0, 1e7), t.gain);
+  t.filter_input_gain = p.get_double("torque_to_speed.filter_input_gain", Range::open_closed(0.0, 1e7), t.filter_input_gain);
+  t.filter_pole = p.get_double("torque_to_speed.filter_pole", Range::open_closed(0.0, 1e5), t.filter_pole);
+  t.clamp_rpm = p.get_double("torque_to_speed.clamp_rpm", Range::open_closed(0.0, 1e6), t.clamp_rpm);
+  return c;
+}
+
+control::ControllerParams load_controller(const ParameterSet& p) {
+  const std::string type =
+      p.get_string("type", {"intelligent", "conventional", "pid", "smc", "computed_torque", "sliding_mode"}, "intelligent");
+  control::ControllerParams c = load_controller_model(p);
+  control::parse_kind(type, c.kind);
   c.gamma = vec3(p.get_doubles("rbf.gamma", 3, Range::open_closed(0.0, 1e4), list(c.gamma)));
   c.eta = vec3(p.get_doubles("rbf.eta", 3, Range::open_closed(0.0, 1e6), list(c.eta)));
   c.weight_bound = vec3(p.get_doubles("rbf.weight_bound", 3, Range::open_closed(0.0, 1e6), list(c.weight_bound)));
@@ -210,15 +224,6 @@ control::ControllerParams load_controller(const ParameterSet& p) {
   g.feedforward = p.get_bool("pid.feedforward", g.feedforward);
   c.smc.gain = vec3(p.get_doubles("smc.gain", 3, gain, list(c.smc.gain)));
   c.smc.boundary = vec3(p.get_doubles("smc.boundary", 3, Range::open_closed(0.0, 1e4), list(c.smc.boundary)));
-  c.torque_limit = p.get_double("torque_limit", Range::open_closed(0.0, 1e6), c.torque_limit);
-  c.combined_error_limit = p.get_double("combined_error_limit", Range::open_closed(0.0, 1e12), c.combined_error_limit);
-  auto& t = c.torque_to_speed;
-  const std::string mode = p.get_string("torque_to_speed.mode", {"gain", "filter"}, "gain");
-  t.mode = mode == "gain" ? control::TorqueToSpeedParams::Mode::Gain : control::TorqueToSpeedParams::Mode::Filter;
-  t.gain = p.get_double("torque_to_speed.gain", Range::open_closed(0.0, 1e7), t.gain);
-  t.filter_input_gain = p.get_double("torque_to_speed.filter_input_gain", Range::open_closed(0.0, 1e7), t.filter_input_gain);
-  t.filter_pole = p.get_double("torque_to_speed.filter_pole", Range::open_closed(0.0, 1e5), t.filter_pole);
-  t.clamp_rpm = p.get_double("torque_to_speed.clamp_rpm", Range::open_closed(0.0, 1e6), t.clamp_rpm);
   return c;
 }
 

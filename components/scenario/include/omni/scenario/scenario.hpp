@@ -32,7 +32,12 @@ trajectory::TrajectoryParams load_trajectory(const params::ParameterSet& p);
 PlantConfig load_plant(const params::ParameterSet& p, const RunParams& run);
 ObserverConfig load_observer(const params::ParameterSet& p, const RunParams& run);
 ObserverConfig load_observer(const params::ParameterSet& p);  // run clock read from p
+// A controller section: controller.type, what every controller of the robot reads
+// (load_controller_model) and the keys of each law (rbf.*, pid.*, smc.*).
 control::ControllerParams load_controller(const params::ParameterSet& p);
+// What any controller of this robot reads, whatever its law: robot.*, inertia_scale
+// (M_hat), lambda (Eq. 20), torque_limit, combined_error_limit and torque_to_speed.*.
+control::ControllerParams load_controller_model(const params::ParameterSet& p);
 
 // The whole scenario from params files plus overrides "node.key=value" (e.g.
 // "controller.type=conventional"); every node's unknown keys are rejected.
