@@ -1,11 +1,13 @@
 # Layer 5: the components (inputs -> algorithm -> outputs), over the runtime (layer 4) and the
 # middleware (layer 3, whose library holds the component base, lifecycle, registry and
 # container). An OBJECT library, so that every component's one-line registration is linked in.
-# The runtime's pieces that use the middleware (run log, checkpoints of a node).
+# The runtime's pieces that use the middleware (run log, checkpoints, the time owner, the
+# controller host).
 add_library(omni_runtime_graph STATIC
   runtime/src/run_log.cpp
   runtime/src/checkpointing.cpp
-  runtime/src/time_owner.cpp)
+  runtime/src/time_owner.cpp
+  runtime/src/controller_host.cpp)
 target_link_libraries(omni_runtime_graph PUBLIC omni_runtime omni_middleware)
 
 add_library(omni_components OBJECT

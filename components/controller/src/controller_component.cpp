@@ -1,374 +1,39 @@
-// Controller component: reference + state estimate of a step -> wheel command and status
-// (Eqs. 18-24 via the algorithm layer). The step protocol (guard, repeats, end of run, the
-// join of both inputs), the watchdog, the run log and the checkpoints are the runtime's.
-#include <chrono>
-#include <cmath>
-#include <cstdio>
+// Controller component: the paper's controllers as a law of the runtime's controller host
+// (omni/runtime/controller_host.hpp), which owns the inputs, the outputs, the realtime
+// health, the run log and the checkpoints. controller.type selects the law: intelligent
+// (Eqs. 18-24: the adaptive RBF compensation, Eqs. 22-24), conventional (computed torque,
+// Eq. 18 with d_hat = 0), pid or sliding_mode; all through control::step.
 #include <memory>
-#include <optional>
-#include <string>
-#include <vector>
 
-#include "omni/core/component.hpp"
-#include "omni/runtime/checkpointing.hpp"
-#include "omni/runtime/deadline.hpp"
-#include "omni/runtime/diagnostics.hpp"
-#include "omni/runtime/faults.hpp"
-#include "omni/runtime/run_log.hpp"
-#include "omni/runtime/step_input.hpp"
-#include "omni/runtime/watchdog.hpp"
-#include "omni/runtime/wire.hpp"
+#include "omni/controller/controller.hpp"
+#include "omni/runtime/controller_host.hpp"
 #include "omni/scenario/scenario.hpp"
 
 namespace omni::components {
 namespace {
 
-using runtime::Action;
-using runtime::ControllerFault;
-
-// Everything the controller reads, for on_configure and the validator alike.
-struct Config {
-  sim::RunParams run;
-  control::ControllerParams controller;
-  scenario::TimingParams timing;
-  scenario::InputLimits limits;
-  runtime::CheckpointConfig checkpoint;
-};
-
-Config load_config(const params::ParameterSet& p) {
-  Config c{scenario::load_run(p), scenario::load_controller(p), scenario::load_timing(p), scenario::load_limits(p),
-           runtime::load_checkpoint_config(p)};
-  p.check_all_used();
-  return c;
-}
-
-class ControllerComponent final : public core::Component {
+class PaperLaw final : public runtime::ControlLaw {
  public:
-  void on_configure(core::Node& node) override {
-    node_ = &node;
-    cfg_ = load_config(node.params());
-    controller_.emplace(cfg_.controller);
-    checkpoints_.configure(node, cfg_.checkpoint, *controller_, state_);
-    reference_in_.emplace(node.resolve("reference"), cfg_.run.steps());
-    estimate_in_.emplace(node.resolve("state_estimate"), cfg_.run.steps());
-    const bool realtime = cfg_.timing.mode == scenario::TimeMode::Realtime;
-    // Realtime: DDS DEADLINE on state_estimate (1.5 periods of wall clock) and the
-    // wheel_command writer's liveliness lease that the plant side watches. Lockstep arms no
-    // wall-clock deadline: there, time is the simulator's steps.
-    core::QosProfile command_qos = core::control_path_qos(), estimate_qos = core::control_path_qos();
-    command_qos.liveliness_lease = core::kCommandLivelinessLease;
-    core::SubscriptionEvents estimate_events;
-    if (realtime) {
-      const auto deadline = runtime::input_deadline(cfg_.timing, cfg_.run.period());
-      command_qos = core::realtime_qos(deadline, core::kCommandLivelinessLease);
-      estimate_qos = core::realtime_qos(deadline);
-      estimate_events.deadline_missed = [this](const core::DeadlineMissedStatus& st) { on_estimate_deadline(st); };
-      deadlines_.emplace(node.fully_qualified_name() + " inputs", cfg_.timing.wall(cfg_.run.period()).count() * 1e-9);
-      watchdog_.configure(node, cfg_.timing.wall(cfg_.run.period()),
-                          cfg_.timing.wall(cfg_.timing.watchdog_periods * cfg_.run.period()),
-                          [this] { return !stopped_ && out_.next() > 0; }, [this] { on_inputs_stale(); });
-    }
-    command_pub_ = node.create_publisher<omni_msgs::msg::WheelCommand>("wheel_command", command_qos);
-    status_pub_ = node.create_publisher<omni_msgs::msg::ControllerStatus>("controller_status");
-    reference_sub_ = node.create_subscription<omni_msgs::msg::Reference>(
-        "reference", [this](const omni_msgs::msg::Reference& r) { on_reference(r); });
-    estimate_sub_ = node.create_subscription<omni_msgs::msg::StateEstimate>(
-        "state_estimate", [this](const omni_msgs::msg::StateEstimate& e) { on_estimate(e); }, estimate_qos,
-        estimate_events);
-    // Optional: a hardware bridge's latched fault and error count, folded into every status.
-    hardware_sub_ = node.create_subscription<omni_msgs::msg::HardwareStatus>(
-        "hardware_status", [this](const omni_msgs::msg::HardwareStatus& h) {
-          hardware_fault_ = h.fault();
-          hardware_errors_ = h.timeouts() + h.http_errors() + h.connection_errors() + h.malformed() + h.non_finite();
-        });
-    diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { fill_diagnostics(s); });
-    // Respawned (--resume): continue the log of the process before, after its last row.
-    log_.open(node, cfg_.checkpoint.resume);
-    if (log_.kept_rows() > 0) {
-      last_logged_step_ = std::lround(log_.last_time() * cfg_.run.control_rate);
-      replay_from_ = checkpoints_.resumed_next();  // -1: not resumed from a checkpoint
-    }
-  }
+  explicit PaperLaw(const control::ControllerParams& p) : controller_(p) {}
 
-  void on_activate() override {
-    diagnostics_.start();
-    if (deadlines_) watchdog_.start();
+  control::ControllerOutput step(const trajectory::ReferencePoint& reference, const observer::Estimate& estimate,
+                                 double dt) override {
+    return control::step(controller_, state_, reference, estimate, dt);
   }
-
-  void on_shutdown() override {
-    diagnostics_.shutdown();
-    checkpoints_.save(out_.next(), *controller_, state_);
-    if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
-    if (missing_from_ >= 0)
-      std::fprintf(stderr, "%s: missing steps %ld-%ld (%ld steps, while the controller was restarted)\n",
-                   node_->fully_qualified_name().c_str(), missing_from_, missing_to_, missing_to_ - missing_from_ + 1);
-    for (const auto* in : {&*reference_in_, &*estimate_in_})
-      if (in->guard().dropped() > 0)
-        std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), in->guard().summary().c_str());
-    log_.close();  // an interrupted run leaves no half-written log behind
-  }
+  uint8_t status_mode() const override { return controller_.params.kind == control::ControllerKind::Intelligent ? 1 : 0; }
+  runtime::LearntState learnt_state() override { return {&controller_, &state_}; }
 
  private:
-  // --- inputs ---
-  void on_reference(const omni_msgs::msg::Reference& r) {
-    if (!node_->active()) return;  // not consumed: the lockstep retransmission brings it again
-    const Action a = reference_in_->judge(r.seq(), wire::to_seconds(r.stamp()),
-                                          {{&r.q(), cfg_.limits.max_position, cfg_.limits.max_angle},
-                                           {&r.q_dot(), cfg_.limits.max_velocity, cfg_.limits.max_velocity},
-                                           {&r.q_ddot(), cfg_.limits.max_acceleration, cfg_.limits.max_acceleration}},
-                                          cfg_.limits.max_age, out_.next());
-    if (a == Action::Drop) return;  // counted, never used
-    if (a == Action::Compute || a == Action::EndOfRun) join_.put_first(static_cast<long>(r.seq()), r);
-    try_step();
-  }
-
-  void on_estimate(const omni_msgs::msg::StateEstimate& e) {
-    if (!node_->active()) return;
-    const Action a = estimate_in_->judge(e.seq(), wire::to_seconds(e.stamp()),
-                                         {{&e.q(), cfg_.limits.max_position, cfg_.limits.max_angle},
-                                          {&e.q_dot(), cfg_.limits.max_velocity, cfg_.limits.max_velocity}},
-                                         cfg_.limits.max_age, out_.next());
-    switch (a) {
-      case Action::Drop:
-      case Action::Ignore: return;
-      case Action::Republish:  // a retransmission of the step computed last
-        if (out_.message()) command_pub_->publish(*out_.message());
-        return;
-      case Action::EndOfRun: finish(); return;  // the observer passes on the end of the run
-      case Action::Compute:
-        join_.put_second(static_cast<long>(e.seq()), e);
-        try_step();
-        return;
-    }
-  }
-
-  // --- the algorithm, once both inputs of step k are there ---
-  void try_step() {
-    if (!node_->active()) return;
-    const auto ready = join_.ready(out_.next());  // realtime may skip a step (counted as a miss)
-    if (!ready) return;
-    const long k = *ready;
-    const omni_msgs::msg::Reference& reference = join_.first();
-    const omni_msgs::msg::StateEstimate& estimate = join_.second();
-    if (deadlines_) input_arrived(k);
-    const trajectory::ReferencePoint ref{wire::to_vec(reference.q()), wire::to_vec(reference.q_dot()),
-                                         wire::to_vec(reference.q_ddot())};
-    const observer::Estimate est{wire::to_vec(estimate.q()), wire::to_vec(estimate.q_dot())};
-    if (replay_from_ >= 0) replay(k);
-    const control::ControllerOutput out = control::step(*controller_, state_, ref, est, cfg_.run.period());
-    publish_step(k, estimate.stamp(), ref, est, out);
-  }
-
-  // --- outputs ---
-  void publish_step(long k, const builtin_interfaces::msg::Time& stamp, const trajectory::ReferencePoint& ref,
-                    const observer::Estimate& est, const control::ControllerOutput& out) {
-    const double t = cfg_.run.time_of(k);
-    omni_msgs::msg::WheelCommand cmd;
-    cmd.stamp(stamp);
-    cmd.seq(static_cast<uint64_t>(k));
-    cmd.torque(wire::to_array(out.torque));
-    cmd.wheel_speed_rpm(wire::to_array(out.wheel_speed_rpm));
-    cmd.mode(0);
-    omni_msgs::msg::ControllerStatus status = status_base(k, stamp);
-    status.t(t);
-    status.q_err(wire::to_array(out.error));
-    status.q_err_dot(wire::to_array(out.error_dot));
-    status.s(wire::to_array(out.combined_error));
-    status.d_hat(wire::to_array(out.d_hat));
-    status.weight_norm(wire::to_array(out.weight_norm));
-    status.mode(controller_->params.kind == control::ControllerKind::Intelligent ? 1 : 0);
-    status.fault(runtime::code(out.fault ? ControllerFault::NonFinite : ControllerFault::None));
-    if (out.fault && !fault_reported_) {
-      fault_reported_ = true;
-      std::fprintf(stderr, "%s: FAULT at step %ld: non-finite or out-of-range value; commanding zero\n",
-                   node_->fully_qualified_name().c_str(), k);
-    }
-    note_gap(k);
-    log_.add(scenario::make_row(t, est, ref, out));
-    status_pub_->publish(status);
-    command_pub_->publish(cmd);
-    out_.computed(k, cmd);
-    checkpoints_.after_step(out_.next(), *controller_, state_);
-  }
-
-  omni_msgs::msg::ControllerStatus status_base(long k, const builtin_interfaces::msg::Time& stamp) const {
-    omni_msgs::msg::ControllerStatus status;
-    status.stamp(stamp);
-    status.seq(static_cast<uint64_t>(k));
-    status.deadline_misses(deadlines_ ? static_cast<uint32_t>(deadlines_->misses()) : 0);
-    status.dropped_samples(
-        static_cast<uint32_t>(reference_in_->guard().dropped() + estimate_in_->guard().dropped()));
-    status.hardware_fault(hardware_fault_);
-    status.hardware_errors(hardware_errors_);
-    return status;
-  }
-
-  // Zero command and a status naming the fault. The newest estimate's stamp: a zero stamp
-  // would be dropped as stale by the plant side.
-  void publish_stop(ControllerFault fault) {
-    const builtin_interfaces::msg::Time stamp = join_.has_second() ? join_.second().stamp() : builtin_interfaces::msg::Time{};
-    omni_msgs::msg::WheelCommand zero;
-    zero.stamp(stamp);
-    zero.seq(static_cast<uint64_t>(out_.next()));
-    zero.mode(1);  // stop
-    command_pub_->publish(zero);
-    omni_msgs::msg::ControllerStatus status = status_base(out_.next(), stamp);
-    status.fault(runtime::code(fault));
-    status_pub_->publish(status);
-    stopped_ = true;
-    last_fault_ = fault;
-  }
-
-  // Resumed from the checkpoint of step c (saved every checkpoint.every steps) with the log of
-  // the process before, which holds every step it computed after c: the inputs of those steps
-  // (q, q_dot, q_d, q_d_dot, q_d_ddot, written round-trip exact) go through the same law
-  // again, once, before step k, so that the state is the one an uninterrupted run has at k
-  // (checkpoint.every > 1 loses nothing). A logged output that differs is reported.
-  void replay(long k) {
-    const long from = replay_from_;
-    replay_from_ = -1;
-    std::vector<scenario::LogRow> rows;
-    try {
-      rows = scenario::read_log(log_.tmp_path());
-    } catch (const scenario::LogError& e) {
-      std::fprintf(stderr, "%s: cannot replay the log: %s\n", node_->fully_qualified_name().c_str(), e.what());
-      return;
-    }
-    long replayed = 0, first = -1, last = -1, differ = 0;
-    for (const auto& r : rows) {
-      const long j = std::lround(r[scenario::col::t] * cfg_.run.control_rate);
-      if (j < from || j >= k) continue;
-      const auto v = [&r](int c) { return model::Vec3(r[c], r[c + 1], r[c + 2]); };
-      const trajectory::ReferencePoint ref{v(scenario::col::q_d), v(scenario::col::q_d_dot), v(scenario::col::q_d_ddot)};
-      const observer::Estimate est{v(scenario::col::q), v(scenario::col::q_dot)};
-      const control::ControllerOutput out = control::step(*controller_, state_, ref, est, cfg_.run.period());
-      if (out.torque != v(scenario::col::torque)) ++differ;
-      if (first < 0) first = j;
-      last = j;
-      ++replayed;
-    }
-    if (replayed > 0)
-      std::fprintf(stderr, "%s: replayed steps %ld-%ld from the log onto the checkpoint of step %ld%s\n",
-                   node_->fully_qualified_name().c_str(), first, last, from,
-                   differ ? (" (" + std::to_string(differ) + " outputs differ from the log)").c_str() : "");
-  }
-
-  // Realtime: the steps while the process before was dead (or not yet restarted) could not
-  // be computed; the first step after a restart names that range, and the summary and
-  // /diagnostics keep it. Lockstep has no gap: the simulator waits for the restarted one.
-  void note_gap(long k) {
-    if (last_logged_step_ < 0) return;
-    const long first_missing = last_logged_step_ + 1;
-    last_logged_step_ = -1;  // once, at the first step after the restart
-    if (k <= first_missing) return;
-    missing_from_ = first_missing;
-    missing_to_ = k - 1;
-    std::fprintf(stderr, "%s: restarted at step %ld: steps %ld-%ld were not computed (the log holds every other row)\n",
-                 node_->fully_qualified_name().c_str(), k, missing_from_, missing_to_);
-  }
-
-  void finish() {
-    if (node_->is_finished()) return;
-    log_.commit();
-    node_->finished();
-  }
-
-  // --- realtime health ---
-  void input_arrived(long k) {
-    const auto now = std::chrono::steady_clock::now();
-    watchdog_.feed(now);
-    deadlines_->arrived(k, now);
-    if (deadline_stop_)
-      std::fprintf(stderr, "%s: state_estimate back (step %ld): resuming\n", node_->fully_qualified_name().c_str(), k);
-    stopped_ = false;
-    deadline_stop_ = false;
-  }
-
-  // DDS DEADLINE: no state estimate for 1.5 periods: command zero at once; the next estimate
-  // resumes control. The watchdog (watchdog_periods, on both inputs) stays as the second line.
-  void on_estimate_deadline(const core::DeadlineMissedStatus& st) {
-    ++estimate_deadline_misses_;
-    if (node_->is_finished() || !node_->active() || out_.next() == 0 || stopped_) return;
-    const double since_ms =
-        st.last_sample_steady_ns == 0
-            ? 0.0
-            : (std::chrono::steady_clock::now().time_since_epoch().count() - st.last_sample_steady_ns) * 1e-6;
-    std::fprintf(stderr, "%s: FAULT: state_estimate deadline missed (none for %.1f ms): commanding zero\n",
-                 node_->fully_qualified_name().c_str(), since_ms);
-    deadline_stop_ = true;
-    publish_stop(ControllerFault::EstimateDeadline);
-  }
-
-  void on_inputs_stale() {
-    std::fprintf(stderr, "%s: no fresh input for %.3g periods: commanding zero\n", node_->fully_qualified_name().c_str(),
-                 cfg_.timing.watchdog_periods);
-    publish_stop(ControllerFault::InputsStale);
-  }
-
-  void fill_diagnostics(runtime::DiagnosticStatus& s) {
-    runtime::add_guard(s, reference_in_->guard());
-    runtime::add_guard(s, estimate_in_->guard());
-    runtime::add_value(s, "deadline_misses", deadlines_ ? deadlines_->misses() : 0);
-    runtime::add_value(s, "state_estimate dds_deadline_misses", estimate_deadline_misses_);
-    const ControllerFault fault =
-        fault_reported_ ? ControllerFault::NonFinite : stopped_ ? last_fault_ : ControllerFault::None;
-    runtime::add_value(s, "fault", runtime::code(fault));
-    runtime::add_value(s, "steps", static_cast<uint64_t>(out_.next()));
-    if (missing_from_ >= 0) {
-      runtime::add_value(s, "missing_steps", std::to_string(missing_from_) + "-" + std::to_string(missing_to_));
-      runtime::raise_level(s, runtime::diagnostic_level::WARN, "steps missing while restarted");
-    }
-    if (deadlines_ && deadlines_->misses() > 0) runtime::raise_level(s, runtime::diagnostic_level::WARN, "deadlines missed");
-    if (fault == ControllerFault::InputsStale)
-      runtime::raise_level(s, runtime::diagnostic_level::ERROR, "inputs stale: commanding zero");
-    if (fault == ControllerFault::NonFinite)
-      runtime::raise_level(s, runtime::diagnostic_level::ERROR, "fault: non-finite or out-of-range value, commanding zero");
-    if (fault == ControllerFault::EstimateDeadline)
-      runtime::raise_level(s, runtime::diagnostic_level::ERROR, "state_estimate deadline missed: commanding zero");
-  }
-
-  core::Node* node_ = nullptr;
-  Config cfg_;
-  std::optional<control::Controller> controller_;
+  control::Controller controller_;
   control::ControllerState state_;
-  std::optional<runtime::StepInput> reference_in_, estimate_in_;
-  long last_logged_step_ = -1;             // resumed: the last step in the continued log
-  long replay_from_ = -1;                  // resumed: the checkpoint's step, until replay()
-  long missing_from_ = -1, missing_to_ = -1;  // realtime: the steps lost to a restart
-  runtime::StepJoin<omni_msgs::msg::Reference, omni_msgs::msg::StateEstimate> join_;
-  runtime::StepOutput<omni_msgs::msg::WheelCommand> out_;
-  runtime::RunLog log_;
-  runtime::Checkpointing checkpoints_;
-  runtime::DiagnosticsPublisher diagnostics_;
-  std::optional<runtime::DeadlineMonitor> deadlines_;
-  runtime::InputWatchdog watchdog_;
-  bool fault_reported_ = false;
-  bool stopped_ = false;
-  bool deadline_stop_ = false;  // stopped by the state_estimate DDS deadline
-  ControllerFault last_fault_ = ControllerFault::None;
-  uint64_t estimate_deadline_misses_ = 0;
-  uint8_t hardware_fault_ = 0;
-  uint32_t hardware_errors_ = 0;
-  std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::WheelCommand>> command_pub_;
-  std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::ControllerStatus>> status_pub_;
-  std::shared_ptr<core::Subscription<omni_msgs::msg::Reference>> reference_sub_;
-  std::shared_ptr<core::Subscription<omni_msgs::msg::StateEstimate>> estimate_sub_;
-  std::shared_ptr<core::Subscription<omni_msgs::msg::HardwareStatus>> hardware_sub_;
 };
 
-void validate(const params::ParameterSet& p) { load_config(p); }
-
-// hardware_status is optional (only a robot bridge publishes it).
-core::ComponentTopics topics(const params::ParameterSet&) {
-  return {{"reference", "state_estimate"}, {"wheel_command", "controller_status"}};
-}
+control::ControllerParams load_config(const params::ParameterSet& p) { return scenario::load_controller(p); }
 
 }  // namespace
 
-OMNI_REGISTER_COMPONENT(ControllerComponent, "controller", "controller",
-                        "controller (intelligent | conventional): reference + state_estimate -> wheel_command, "
-                        "controller_status; writes the run log",
-                        validate);
-OMNI_REGISTER_COMPONENT_TOPICS("controller", topics);
+OMNI_REGISTER_CONTROL_LAW(PaperLaw, load_config, "controller", "controller",
+                          "controller (intelligent | conventional | pid | sliding_mode): reference + state_estimate -> "
+                          "wheel_command, controller_status; writes the run log");
 
 }  // namespace omni::components
