@@ -19,6 +19,15 @@ option(OMNI_WITH_PYTHON "Build the native module omni_native and test the Python
 option(OMNI_WITH_INTEROP "Test against a second DDS vendor (Cyclone DDS)" ON)
 option(OMNI_WITH_ROSIDL "Test idl/omni_msgs with ROS 2's rosidl" ON)
 option(OMNI_WITH_NODE "Test recordings and IDL with Foxglove's npm packages (Node.js)" ON)
+# The libraries a component links against (algorithms, scenario, middleware with the message
+# type support, runtime) are shared, so that a component library loaded at run time
+# (omni container --load) uses the one registry, executor and type support of the process.
+option(OMNI_SHARED_LIBS "Build the component-facing libraries as shared libraries" ON)
+if(OMNI_SHARED_LIBS)
+  set(OMNI_LIBRARY_TYPE SHARED)
+else()
+  set(OMNI_LIBRARY_TYPE STATIC)
+endif()
 
 # Debian's /usr/bin/python3 carries numpy and matplotlib; the python3 on PATH may not.
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python with numpy/matplotlib")
@@ -31,10 +40,13 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # mode whenever the target has FMA (the AVX-512 clone of the RBF layer does), which would
 # make results depend on the CPU. With it off, every CPU gives the same bits.
 add_compile_options(-ffp-contract=off)
+# Calls inside a shared library stay direct (and inlinable), as in a static one: nothing
+# interposes the project's own functions.
+add_compile_options(-fno-semantic-interposition)
 include(cmake/Sanitizers.cmake)
 
 # --- Layer 1: algorithms (pure C++17 + Eigen; no DDS, no YAML, no threads) ---
-add_library(omni_algo STATIC
+add_library(omni_algo ${OMNI_LIBRARY_TYPE}
   sim/src/robot_model.cpp
   sim/src/plant.cpp
   sim/src/teleop.cpp
@@ -44,18 +56,21 @@ add_library(omni_algo STATIC
   components/controller/src/controller.cpp
 )
 target_include_directories(omni_algo PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/sim/include
-  ${CMAKE_CURRENT_SOURCE_DIR}/components/trajectory/include
-  ${CMAKE_CURRENT_SOURCE_DIR}/components/observer/include
-  ${CMAKE_CURRENT_SOURCE_DIR}/components/controller/include)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sim/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/components/trajectory/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/components/observer/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/components/controller/include>
+  $<INSTALL_INTERFACE:include>)
 target_link_libraries(omni_algo PUBLIC Eigen3::Eigen)
+# Code that calls the algorithms (a user's component too) computes with the same bits.
+target_compile_options(omni_algo INTERFACE -ffp-contract=off)
 # sqrt without the errno bookkeeping: the norms are never negative, and sqrt is correctly
 # rounded either way (same bits); it lets the projection's sqrt stay one instruction.
 target_compile_options(omni_algo PRIVATE -fno-math-errno)
 
 # --- Layer 2: scenario and parameters (ROS 2 params YAML, validation ranges, scenario files,
 # logs, checkpoints): YAML, no DDS ---
-add_library(omni_scenario STATIC
+add_library(omni_scenario ${OMNI_LIBRARY_TYPE}
   components/scenario/src/params.cpp
   components/scenario/src/yaml_file.cpp
   components/scenario/src/scenario.cpp
@@ -63,18 +78,20 @@ add_library(omni_scenario STATIC
   components/scenario/src/checkpoint.cpp
   components/scenario/src/limits.cpp
   components/scenario/src/timing.cpp)
-target_include_directories(omni_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/components/scenario/include)
+target_include_directories(omni_scenario PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/components/scenario/include>
+                                                 $<INSTALL_INTERFACE:include>)
 target_link_libraries(omni_scenario PUBLIC omni_algo yaml-cpp)
 
 # --- Layer 4: the runtime's DDS-free pieces (input guard, deadline accounting); its
 # headers that use the middleware (diagnostics) need omni_middleware, linked by their users ---
-add_library(omni_runtime STATIC
+add_library(omni_runtime ${OMNI_LIBRARY_TYPE}
   components/runtime/src/input_guard.cpp
   components/runtime/src/deadline.cpp
   components/runtime/src/step_input.cpp)
 # runtime/faults.hpp names the hardware interface's fault codes (a header of layer 2).
-target_include_directories(omni_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/components/runtime/include
-                                                ${CMAKE_CURRENT_SOURCE_DIR}/components/bridges/include)
+target_include_directories(omni_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/components/runtime/include>
+                                                $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/components/bridges/include>
+                                                $<INSTALL_INTERFACE:include>)
 target_link_libraries(omni_runtime PUBLIC omni_scenario)
 
 # --- Layer 6, without DDS: the direct runner, Table 1 reports, study fingerprints ---
@@ -113,6 +130,16 @@ add_subdirectory(bringup)
 # --- Layer 7: the Python tools' native backend (pybind11 over the middleware) ---
 if(OMNI_WITH_DDS AND OMNI_WITH_PYTHON)
   add_subdirectory(tools/native)
+endif()
+
+# cmake --install: the libraries, public headers, the omni executable and the CMake package
+# (find_package(omni), omni_add_component) for components built outside this tree.
+if(OMNI_WITH_DDS AND TARGET omni_runtime_graph)
+  include(cmake/OmniInstall.cmake)
+  # omni_add_component() in this tree too (the tests' component libraries).
+  set(OMNI_VERSION ${PROJECT_VERSION})
+  set(OMNI_COMPONENT_RUNTIME omni_runtime_graph)
+  include(cmake/OmniComponent.cmake)
 endif()
 
 if(OMNI_BUILD_TESTS)

@@ -102,9 +102,9 @@ function(omni_generate_idl)
     list(APPEND _headers "${_out}/${_type}.h" "${_out}/${_type}PubSubTypes.h")
   endforeach()
 
-  add_library(${ARG_TARGET} STATIC ${_sources} ${_headers})
+  add_library(${ARG_TARGET} ${OMNI_LIBRARY_TYPE} ${_sources} ${_headers})
   set_target_properties(${ARG_TARGET} PROPERTIES POSITION_INDEPENDENT_CODE ON)
-  target_include_directories(${ARG_TARGET} PUBLIC "$<BUILD_INTERFACE:${_gen_root}>")
+  target_include_directories(${ARG_TARGET} PUBLIC "$<BUILD_INTERFACE:${_gen_root}>" "$<INSTALL_INTERFACE:include>")
   # For tools that need the generated root alone (e.g. the header check).
   set_target_properties(${ARG_TARGET} PROPERTIES OMNI_GENERATED_DIR "${_gen_root}")
   target_link_libraries(${ARG_TARGET} PUBLIC fastrtps fastcdr)

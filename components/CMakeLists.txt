@@ -3,7 +3,7 @@
 # container). An OBJECT library, so that every component's one-line registration is linked in.
 # The runtime's pieces that use the middleware (run log, checkpoints, the time owner, the
 # controller host).
-add_library(omni_runtime_graph STATIC
+add_library(omni_runtime_graph ${OMNI_LIBRARY_TYPE}
   runtime/src/run_log.cpp
   runtime/src/checkpointing.cpp
   runtime/src/time_owner.cpp

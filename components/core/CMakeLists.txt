@@ -1,7 +1,7 @@
 # Layer 2: the middleware over Fast DDS, and the generated wire types.
 #
 # Targets:
-#   omni_msgs_cpp     static (PIC) library of the fastddsgen-generated types;
+#   omni_msgs_cpp     library (shared unless OMNI_SHARED_LIBS=OFF) of the fastddsgen-generated types;
 #                     include "omni_msgs/msg/Reference.h" etc.
 #   omni_middleware   omni::core::Context / Publisher / Subscription;
 #                     include "omni/core/transport.hpp". Its public headers
@@ -79,7 +79,7 @@ omni_generate_idl(
   IDLS ${_omni_ros_idls})
 target_link_libraries(omni_ros_msgs_cpp PUBLIC omni_msgs_cpp)
 
-add_library(omni_middleware STATIC
+add_library(omni_middleware ${OMNI_LIBRARY_TYPE}
   src/qos.cpp
   src/names.cpp
   src/counters.cpp
@@ -96,16 +96,20 @@ add_library(omni_middleware STATIC
   src/graph_observer.cpp
   src/security.cpp
   src/component.cpp
+  src/component_library.cpp
   src/container.cpp)
 set_target_properties(omni_middleware PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_features(omni_middleware PUBLIC cxx_std_17)
 target_include_directories(omni_middleware
-  PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"
+  PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>" "$<INSTALL_INTERFACE:include>"
   PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 # omni_msgs_cpp is PUBLIC: the public headers expose the message structs.
 # fastrtps is linked through it (the generated TypeSupport code needs it).
 target_link_libraries(omni_middleware PUBLIC omni_ros_msgs_cpp omni_scenario)
 target_link_libraries(omni_middleware PUBLIC omni_msgs_cpp Threads::Threads PRIVATE fastrtps fastcdr)
+# Component libraries (component_library.cpp): dlopen, and the version their stamp must name.
+target_link_libraries(omni_middleware PRIVATE ${CMAKE_DL_LIBS})
+set_source_files_properties(src/component_library.cpp PROPERTIES COMPILE_DEFINITIONS "OMNI_VERSION=\"${PROJECT_VERSION}\"")
 # DDS Security: the enclave's files are checked with OpenSSL before Fast DDS sees them.
 find_package(OpenSSL REQUIRED)
 target_link_libraries(omni_middleware PRIVATE OpenSSL::Crypto)

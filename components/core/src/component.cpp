@@ -135,14 +135,34 @@ const ComponentInfo* find_component(const std::string& name) {
   return it == r.end() ? nullptr : &it->second;
 }
 
+namespace detail {
+RegistrationScope*& registration_scope() {
+  static RegistrationScope* scope = nullptr;
+  return scope;
+}
+}  // namespace detail
+
 ComponentRegistrar::ComponentRegistrar(ComponentInfo info) {
+  // While a component library loads (component_library.cpp), its registrations are recorded;
+  // a name that is taken is refused there, never silently replaced.
+  if (detail::RegistrationScope* scope = detail::registration_scope()) {
+    if (component_registry().count(info.name) != 0) {
+      scope->duplicates.push_back(info.name);
+      return;
+    }
+    scope->registered.push_back(info.name);
+  }
   params::declare_node_name(info.default_node_name);  // a section a parameter file may hold
   component_registry()[info.name] = std::move(info);
 }
 
 ComponentTopicsRegistrar::ComponentTopicsRegistrar(const std::string& plugin,
                                                    std::function<ComponentTopics(const params::ParameterSet&)> topics) {
-  component_registry()[plugin].topics = std::move(topics);
+  if (const detail::RegistrationScope* scope = detail::registration_scope())
+    for (const auto& d : scope->duplicates)
+      if (d == plugin) return;  // refused: the registered one keeps its own
+  auto it = component_registry().find(plugin);
+  if (it != component_registry().end()) it->second.topics = std::move(topics);
 }
 
 }  // namespace omni::core

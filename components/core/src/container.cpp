@@ -1,4 +1,6 @@
 #include "omni/core/container.hpp"
+
+#include "omni/core/component_library.hpp"
 #include "omni/core/security.hpp"
 
 #include <pthread.h>
@@ -68,8 +70,18 @@ std::string qualified(const std::string& ns, const std::string& node) {
 }
 }  // namespace
 
+void load_libraries(const ContainerOptions& options) {
+  try {
+    for (const auto& l : options.libraries) load_component_library(l);
+    for (const auto& spec : options.components) load_indexed_component(spec.plugin);
+  } catch (const ComponentLibraryError& e) {
+    throw std::invalid_argument(e.what());
+  }
+}
+
 void check_container(const ContainerOptions& options, std::vector<params::ParameterSet>* validated) {
   if (options.components.empty()) throw std::invalid_argument("the container has no components");
+  load_libraries(options);
   std::set<std::string> names, namespaces;
   for (const auto& spec : options.components) {
     const ComponentInfo* info = find_component(spec.plugin);

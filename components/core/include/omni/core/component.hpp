@@ -192,6 +192,14 @@ struct ComponentRegistrar {
   explicit ComponentRegistrar(ComponentInfo info);
 };
 
+namespace detail {
+// The registrations made while a component library loads (component_library.hpp).
+struct RegistrationScope {
+  std::vector<std::string> registered, duplicates;
+};
+RegistrationScope*& registration_scope();
+}  // namespace detail
+
 // Declares the topics of a component registered earlier in the same file.
 struct ComponentTopicsRegistrar {
   ComponentTopicsRegistrar(const std::string& plugin, std::function<ComponentTopics(const params::ParameterSet&)> topics);

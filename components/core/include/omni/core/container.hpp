@@ -32,6 +32,9 @@ struct ContainerOptions {
   // specific wins: *.key < /ns/*.key < node.key < /ns/node.key.
   std::vector<std::string> overrides;
   std::vector<ComponentSpec> components;
+  // Component libraries to load first (component_library.hpp); a plugin that is neither
+  // built in nor in one of them is looked up in OMNI_COMPONENT_PATH's indexes.
+  std::vector<std::string> libraries;
   std::string log_dir;
   std::string profile_file;  // Fast DDS XML ("" -> OMNI_FASTDDS_PROFILE or defaults)
   bool autostart = true;     // activate right after configure
@@ -49,7 +52,12 @@ params::ParameterSet node_parameters(const ContainerOptions& options, const std:
 // Throws params::ConfigError for a malformed one.
 std::pair<std::string, std::string> split_override_namespace(const std::string& override_text);
 
-// Validates everything without touching DDS: plugins exist, namespaces are valid ROS
+// Loads options.libraries and, for every plugin not registered, the library
+// OMNI_COMPONENT_PATH indexes it under. Throws std::invalid_argument naming the file and the
+// symbol (component_library.hpp).
+void load_libraries(const ContainerOptions& options);
+
+// Validates everything without touching DDS: loads the libraries (load_libraries), plugins exist, namespaces are valid ROS
 // names, node names unique per namespace, namespaced overrides name a namespace of the
 // container, each
 // component's parameters pass its validator. Throws params::ConfigError or
