@@ -10,6 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "omni/core/component_library.hpp"
 #include "omni/core/security.hpp"
 #include "omni/scenario/timing.hpp"
 #include "omni/scenario/yaml_file.hpp"
@@ -164,13 +165,30 @@ void check_namespace(const std::string& file, const std::string& key, const std:
 // process with repeat: K (blocks: copy p gets [p N / K, (p + 1) N / K); round_robin: i with
 // i mod K = p) instead of giving each process all N. An entry's overrides hold only in its
 // namespace (they become "/ns/node.key=value").
+// `library: PATH` (relative to the launch file): a component library, loaded now so that its
+// components' node names and parameters are known to this parser and to --check, and passed
+// to the process (--load).
+void add_library(const std::string& file, const Resolver& res, const YAML::Node& n, const std::string& key,
+                 core::ContainerOptions& out) {
+  if (!n) return;
+  std::string path = res.resolve(scalar(n, file, key), key);
+  if (path.empty()) fail(file, key, "expected the path of a component library");
+  if (path[0] != '/') path = dirname_of(file) + "/" + path;
+  try {
+    core::load_component_library(path);
+  } catch (const core::ComponentLibraryError& e) {
+    fail(file, key, e.what());
+  }
+  if (std::find(out.libraries.begin(), out.libraries.end(), path) == out.libraries.end()) out.libraries.push_back(path);
+}
+
 void add_container_entry(const std::string& file, const std::map<std::string, std::string>& args, const YAML::Node& e,
                          const std::string& cw, long process_copy, long process_copies, core::ContainerOptions& out) {
   if (!e.IsMap()) fail(file, cw, "expected {plugin: NAME, node: NAME, namespace: /NS} or a group {components: [...], namespace: /NS}");
-  only_keys(e, {"plugin", "node", "namespace", "overrides", "repeat", "spread", "components"}, file, cw);
+  only_keys(e, {"plugin", "node", "library", "namespace", "overrides", "repeat", "spread", "components"}, file, cw);
   const bool group = static_cast<bool>(e["components"]);
-  if (group && (e["plugin"] || e["node"]))
-    fail(file, cw + ".plugin", "a group lists 'components'; 'plugin' and 'node' belong to its components");
+  if (group && (e["plugin"] || e["node"] || e["library"]))
+    fail(file, cw + ".plugin", "a group lists 'components'; 'plugin', 'node' and 'library' belong to its components");
   if (!group && !e["plugin"]) fail(file, cw + ".plugin", "missing");
   long copies = 1;
   const bool repeated = static_cast<bool>(e["repeat"]);
@@ -206,8 +224,9 @@ void add_container_entry(const std::string& file, const std::map<std::string, st
       for (size_t j = 0; j < comps.size(); ++j) {
         const std::string w = cw + ".components[" + std::to_string(j) + "]";
         if (!comps[j].IsMap()) fail(file, w, "expected {plugin: NAME, node: NAME}");
-        only_keys(comps[j], {"plugin", "node"}, file, w);
+        only_keys(comps[j], {"plugin", "node", "library"}, file, w);
         if (!comps[j]["plugin"]) fail(file, w + ".plugin", "missing");
+        add_library(file, res, comps[j]["library"], w + ".library", out);
         core::ComponentSpec spec;
         spec.plugin = res.resolve(scalar(comps[j]["plugin"], file, w + ".plugin"), w + ".plugin");
         if (comps[j]["node"]) spec.node_name = res.resolve(scalar(comps[j]["node"], file, w + ".node"), w + ".node");
@@ -215,6 +234,7 @@ void add_container_entry(const std::string& file, const std::map<std::string, st
       }
     } else {
       core::ComponentSpec spec;
+      add_library(file, res, e["library"], cw + ".library", out);
       spec.plugin = res.resolve(scalar(e["plugin"], file, cw + ".plugin"), cw + ".plugin");
       if (e["node"]) spec.node_name = res.resolve(scalar(e["node"], file, cw + ".node"), cw + ".node");
       specs.push_back(spec);
@@ -360,7 +380,7 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     const std::string where = "processes[" + std::to_string(i) + "]";
     if (!p.IsMap()) fail(file, where, "expected a map");
     only_keys(p, {"name", "type", "namespace", "parameters", "overrides", "env", "on_exit", "respawn", "respawn_delay",
-                  "respawn_limit", "components", "plugin", "node", "enclave", "host", "repeat", "scheduling"},
+                  "respawn_limit", "components", "plugin", "node", "library", "enclave", "host", "repeat", "scheduling"},
               file, where);
     // repeat: N makes N copies of the process (a fleet: one per robot), numbered by $(index).
     long copies = 1;
@@ -474,6 +494,7 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     } else {
       if (p["components"]) fail(file, where + ".components", "a component process names one 'plugin'");
       if (!p["plugin"]) fail(file, where + ".plugin", "missing");
+      add_library(file, res, p["library"], where + ".library", lp.options);
       core::ComponentSpec spec;
       spec.plugin = res.resolve(scalar(p["plugin"], file, where + ".plugin"), where + ".plugin");
       if (p["node"]) spec.node_name = res.resolve(scalar(p["node"], file, where + ".node"), where + ".node");

@@ -69,6 +69,7 @@ std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOpt
     cmd.push_back("--component");
     cmd.push_back((c.node_name.empty() ? c.plugin : c.plugin + ":" + c.node_name) + (c.ns.empty() ? "" : "@" + c.ns));
   }
+  for (const auto& l : p.options.libraries) { cmd.push_back("--load"); cmd.push_back(l); }
   if (!o.log_dir.empty()) { cmd.push_back("--log-dir"); cmd.push_back(o.log_dir); }
   if (!o.profile_file.empty()) { cmd.push_back("--profile"); cmd.push_back(o.profile_file); }
   if (respawned) cmd.push_back("--resume");
