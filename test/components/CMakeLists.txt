@@ -14,5 +14,5 @@ foreach(_t test_sink test_duplicate test_stale test_nostamp)
 endforeach()
 add_test(NAME components.out_of_tree
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_components.py ${PROJECT_BINARY_DIR}
-          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} ${OMNI_READELF_EXECUTABLE})
 set_tests_properties(components.out_of_tree PROPERTIES TIMEOUT 900 LABELS components)

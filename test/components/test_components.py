@@ -14,7 +14,7 @@
      is not there, a library without the stamp, one stamped with another version, one that
      registers a taken name; `omni launch --check` refusing a bad pid.* value of the library.
 
-usage: test_components.py BUILD_DIR SOURCE_DIR TEST_LIBRARY_DIR
+usage: test_components.py BUILD_DIR SOURCE_DIR TEST_LIBRARY_DIR READELF
 """
 import filecmp
 import os
@@ -23,7 +23,7 @@ import subprocess
 import sys
 import tempfile
 
-BUILD, SOURCE, TEST_LIBS = (os.path.abspath(a) for a in sys.argv[1:4])
+BUILD, SOURCE, TEST_LIBS, READELF = (os.path.abspath(a) for a in sys.argv[1:5])
 EXAMPLE = os.path.join(SOURCE, "examples", "pid_component")
 SCENARIO = os.path.join(EXAMPLE, "pid_scenario.yaml")
 DOMAIN = "21"  # fixed domain of this test (docs/testing.md)
@@ -77,7 +77,7 @@ try:
     run(["cmake", "--install", ex_build, "--prefix", ex_prefix])
     my_pid = os.path.join(ex_build, "libmy_pid.so")
     check(os.path.exists(my_pid), "the example builds a shared library libmy_pid.so")
-    needed = run(["readelf", "-d", my_pid]).stdout
+    needed = run([READELF, "-d", my_pid]).stdout
     check("libomni_runtime_graph.so" in needed and "libomni_middleware.so" in needed,
           "libmy_pid.so links the installed runtime and middleware (no copy of the registry)")
     index = os.path.join(ex_prefix, "share", "omni", "components", "my_pid")
