@@ -11,11 +11,39 @@ namespace omni::cli {
 namespace {
 
 constexpr const char* kHelp =
-    "usage: omni simulate --scenario FILE [--scenario FILE2 ...] [--controller intelligent|conventional|pid|smc]\n"
-    "                     [--log FILE] [--set node.key=value ...] [--quiet]\n\n"
+    "usage: omni simulate --scenario FILE [--scenario FILE2 ...] [--controller intelligent|intelligent_robust|conventional|pid|smc]\n"
+    "                     [--log FILE] [--internals FILE] [--set node.key=value ...] [--quiet]\n\n"
     "Runs a scenario with the algorithms wired in one loop (no DDS) and writes the\n"
     "34-column log of ../shared/reference-data. Later --scenario files and --set override\n"
-    "earlier values; --controller is short for --set controller.type=NAME.\n";
+    "earlier values; --controller is short for --set controller.type=NAME.\n"
+    "--internals FILE writes the controller's state per period as CSV (t, s, ||w|| of each\n"
+    "network after its update, d_hat, wheel torque), which the 34-column log lacks.\n";
+
+// t, s (Eq. 20), ||w_i|| (Eq. 24), d_hat (Eq. 22), torque (Eq. 18): written like a log, to
+// "<path>.tmp" and renamed when complete.
+void write_internals(const std::string& path, const std::vector<scenario::LogRow>& rows,
+                     const std::vector<model::Vec3>& weight_norms) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) throw scenario::LogError("cannot write " + tmp);
+  std::fprintf(f, "t,s_x,s_y,s_phi,w_norm_x,w_norm_y,w_norm_phi,d_hat_x,d_hat_y,d_hat_phi,torque_1,torque_2,torque_3\n");
+  namespace col = scenario::col;
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const auto& r = rows[k];
+    std::fprintf(f, "%.17g", r[col::t]);
+    for (int i = 0; i < 3; ++i) std::fprintf(f, ",%.17g", r[col::s + i]);
+    for (int i = 0; i < 3; ++i) std::fprintf(f, ",%.17g", weight_norms[k](i));
+    for (int i = 0; i < 3; ++i) std::fprintf(f, ",%.17g", r[col::d_hat + i]);
+    for (int i = 0; i < 3; ++i) std::fprintf(f, ",%.17g", r[col::torque + i]);
+    std::fprintf(f, "\n");
+  }
+  const bool ok = std::fflush(f) == 0 && !std::ferror(f);
+  std::fclose(f);
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw scenario::LogError("cannot write " + path);
+  }
+}
 
 int simulate(const std::vector<std::string>& argv) {
   Args args("simulate", argv);
@@ -24,24 +52,27 @@ int simulate(const std::vector<std::string>& argv) {
   auto overrides = args.values("set");
   const std::string controller = args.value("controller");
   const std::string log = args.value("log");
+  const std::string internals = args.value("internals");
   const bool quiet = args.flag("quiet");
   args.finish();
   if (files.empty()) args.usage_error("--scenario FILE is required");
   if (!controller.empty()) {
     control::ControllerKind kind;
     if (!control::parse_kind(controller, kind))
-      args.usage_error("--controller must be intelligent, conventional, pid or smc, got '" + controller + "'");
+      args.usage_error("--controller must be intelligent, intelligent_robust, conventional, pid or smc, got '" + controller + "'");
     overrides.push_back("controller.type=" + controller);
   }
   const sim::Scenario scenario = scenario::load_scenario(files, overrides);
   const auto start = std::chrono::steady_clock::now();
-  const auto rows = bringup::run_direct(scenario);
+  std::vector<model::Vec3> weight_norms;
+  const auto rows = bringup::run_direct(scenario, internals.empty() ? nullptr : &weight_norms);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!log.empty()) {
     scenario::LogWriter writer(log);
     for (const auto& r : rows) writer.add(r);
     writer.commit();
   }
+  if (!internals.empty()) write_internals(internals, rows, weight_norms);
   if (!quiet) {
     const double from = std::min(30.0, scenario.run.duration / 2), to = scenario.run.duration;
     const auto m = bringup::compute_metrics(rows, from, to);

@@ -14,7 +14,7 @@ using sim::initial_state;
 using scenario::LogRow;
 using scenario::make_row;
 
-std::vector<LogRow> run_direct(const Scenario& s) {
+std::vector<LogRow> run_direct(const Scenario& s, std::vector<model::Vec3>* weight_norms) {
   const long steps = s.run.steps();
   const double dt = s.run.period();
   PlantStepper plant(s.plant, s.run);
@@ -24,12 +24,17 @@ std::vector<LogRow> run_direct(const Scenario& s) {
   sim::PlantState state = initial_state(s);
   std::vector<LogRow> rows;
   rows.reserve(static_cast<size_t>(steps));
+  if (weight_norms) {
+    weight_norms->clear();
+    weight_norms->reserve(static_cast<size_t>(steps));
+  }
   for (long k = 0; k < steps; ++k) {
     const double t = s.run.time_of(k);
     const trajectory::ReferencePoint ref = trajectory::evaluate(s.trajectory, t);
     const observer::Estimate est = observer.step(state.q, state.q_dot);
     const control::ControllerOutput out = control::step(controller, cstate, ref, est, dt);
     rows.push_back(make_row(t, est, ref, out));
+    if (weight_norms) weight_norms->push_back(out.weight_norm);
     plant.advance(state, out.torque, out.wheel_speed_rpm);
   }
   return rows;

@@ -4,6 +4,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -170,7 +172,8 @@ Window window_of(const StudySpec& spec, const Scenario& s) {
 
 RunResult run_one(const StudySpec& spec, const Scenario& s) {
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<LogRow> rows = run_direct(s);
+  std::vector<model::Vec3> weight_norms;
+  const std::vector<LogRow> rows = run_direct(s, &weight_norms);
   RunResult r;
   const Window window = window_of(spec, s);
   r.from = window.from;
@@ -178,21 +181,45 @@ RunResult run_one(const StudySpec& spec, const Scenario& s) {
   r.metrics = compute_metrics(rows, r.from, r.to);
   const PlantStepper plant(s.plant, s.run);
   const double eps = 1e-9;
-  long saturated = 0, steps = 0;
-  double variation = 0.0;
+  long saturated = 0, steps = 0, run_steps = 0;
+  double variation = 0.0, run_variation = 0.0;
+  std::array<std::vector<double>, 3> abs_s;
+  long at_bound[3] = {0, 0, 0}, window_rows = 0;
   for (size_t k = 0; k < rows.size(); ++k) {
     const LogRow& row = rows[k];
     const model::Vec3 tau(row[col::torque], row[col::torque + 1], row[col::torque + 2]);
     const model::Vec3 rpm(row[col::rpm], row[col::rpm + 1], row[col::rpm + 2]);
     if (plant.saturated(tau, rpm)) ++saturated;
+    double change = 0.0;
+    if (k > 0) {
+      for (int i = 0; i < 3; ++i) change += std::fabs(row[col::torque + i] - rows[k - 1][col::torque + i]);
+      run_variation += change;
+      ++run_steps;
+    }
     const double t = row[col::t];
     if (t < r.from - eps || t > r.to + eps) continue;
+    ++window_rows;
+    for (int i = 0; i < 3; ++i) {
+      abs_s[i].push_back(std::fabs(row[col::s + i]));
+      // The clamp of Eq. 24 returns mu itself: equality marks a period spent on the bound.
+      if (weight_norms[k](i) >= s.controller.weight_bound(i) * (1.0 - 1e-12) && weight_norms[k](i) > 0.0) ++at_bound[i];
+    }
     for (int i = 0; i < 3; ++i) r.max_abs_d_hat[i] = std::max(r.max_abs_d_hat[i], std::fabs(row[col::d_hat + i]));
     if (k > 0) {
-      for (int i = 0; i < 3; ++i) variation += std::fabs(row[col::torque + i] - rows[k - 1][col::torque + i]);
+      variation += change;
       ++steps;
     }
   }
+  for (int i = 0; i < 3; ++i) {
+    auto& v = abs_s[i];
+    if (!v.empty()) {
+      const size_t mid = v.size() / 2;
+      std::nth_element(v.begin(), v.begin() + static_cast<long>(mid), v.end());
+      r.median_abs_s[i] = v[mid];
+    }
+    r.weight_at_bound[i] = window_rows ? static_cast<double>(at_bound[i]) / static_cast<double>(window_rows) : 0.0;
+  }
+  r.torque_variation_run = run_steps ? run_variation / static_cast<double>(run_steps) : 0.0;
   r.saturation_time = static_cast<double>(saturated) * s.run.period();
   r.torque_variation = steps ? variation / static_cast<double>(steps) : 0.0;
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -244,6 +271,9 @@ std::string csv_header(const StudySpec& spec) {
   for (int i = 1; i <= 3; ++i) h += ",torque_peak_" + std::to_string(i);
   h += ",torque_variation,saturation_time";
   for (const char* c : kCoord) h += std::string(",max_abs_d_hat_") + c;
+  h += ",torque_variation_run";
+  for (const char* c : kCoord) h += std::string(",median_abs_s_") + c;
+  for (const char* c : kCoord) h += std::string(",weight_at_bound_") + c;
   h += ",params_hash,study_hash,omni_version,overrides,wall_time";
   return h;
 }
@@ -262,6 +292,9 @@ std::string csv_row(const StudySpec& spec, const StudyRun& run, const RunResult&
   num(line, r.torque_variation);
   num(line, r.saturation_time);
   for (double v : r.max_abs_d_hat) num(line, v);
+  num(line, r.torque_variation_run);
+  for (double v : r.median_abs_s) num(line, v);
+  for (double v : r.weight_at_bound) num(line, v);
   line += "," + p.params_hash + "," + p.study_hash + "," + p.version;  // no commas in any of them
   std::string joined;
   for (const auto& o : run.overrides) joined += (joined.empty() ? "" : ";") + o;

@@ -9,7 +9,10 @@
 
 namespace omni::bringup {
 
-// Runs the whole scenario and returns its log rows (one per control period).
-std::vector<scenario::LogRow> run_direct(const sim::Scenario& s);
+// Runs the whole scenario and returns its log rows (one per control period). With
+// `weight_norms`, also the controller's ||w_i|| after each period's update (Eq. 24; zero for
+// the controllers without a network), one entry per row: the state the 34-column log of
+// the authors has no column for.
+std::vector<scenario::LogRow> run_direct(const sim::Scenario& s, std::vector<model::Vec3>* weight_norms = nullptr);
 
 }  // namespace omni::bringup

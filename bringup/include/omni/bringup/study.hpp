@@ -66,6 +66,9 @@ struct RunResult {
   double saturation_time = 0.0;    // s over the whole run with the command beyond what the motors deliver
   double torque_variation = 0.0;   // mean |tau_k - tau_k-1| per step over the window, summed over wheels (chatter)
   double max_abs_d_hat[3] = {0, 0, 0};  // over the window
+  double torque_variation_run = 0.0;    // torque_variation over the whole run (from t = 0)
+  double median_abs_s[3] = {0, 0, 0};   // median |s_i| over the window (Eq. 20)
+  double weight_at_bound[3] = {0, 0, 0};  // fraction of the window's periods with ||w_i|| = mu_i (Eq. 24)
   double wall_time = 0.0;          // s
 };
 // A run's scenario: the base files with the run's overrides (throws params::ConfigError).
