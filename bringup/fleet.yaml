@@ -16,7 +16,7 @@
 arguments:
   robots: {default: "10", description: how many robots}
   processes: {default: "1", description: "container processes the robots are spread over (1 .. robots)"}
-  controller: {default: intelligent, choices: [intelligent, conventional], description: every robot's controller}
+  controller: {default: intelligent, choices: [intelligent, intelligent_robust, conventional], description: every robot's controller}
   params: {default: ../config/paper_scenario.yaml, description: scenario parameter file}
   time_mode: {default: lockstep, choices: [lockstep, realtime], description: lockstep or the wall clock}
   duration: {default: "60", description: seconds of robot time}

@@ -5,7 +5,7 @@
 #   omni launch bringup/paper_1khz.yaml --arg duration=60 --log-dir out
 # Deadline misses are printed at the end by each component ("... deadline misses").
 arguments:
-  controller: {default: intelligent, choices: [intelligent, conventional], description: the controller to run}
+  controller: {default: intelligent, choices: [intelligent, intelligent_robust, conventional], description: the controller to run}
   namespace: {default: /omni, description: the robot's namespace}
   params: {default: ../config/paper_scenario.yaml, description: scenario parameter file}
   duration: {default: "60", description: robot seconds}

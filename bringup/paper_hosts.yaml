@@ -8,7 +8,7 @@
 #   omni launch bringup/paper_hosts.yaml --profile config/fastdds_hosts.xml \
 #     --arg h1=NS1 --arg h2=NS2 --arg h3=NS3 --arg discovery_server="10.77.0.1:11811;10.77.0.2:11812"
 arguments:
-  controller: {default: intelligent, choices: [intelligent, conventional], description: the controller to run}
+  controller: {default: intelligent, choices: [intelligent, intelligent_robust, conventional], description: the controller to run}
   namespace: {default: /omni, description: the robot's namespace}
   params: {default: ../config/paper_scenario.yaml, description: scenario parameter file}
   discovery_server: {description: "ROS_DISCOVERY_SERVER of every host: ADDRESS:PORT;ADDRESS:PORT (position = server id)"}

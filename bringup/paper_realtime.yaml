@@ -2,7 +2,7 @@
 # process. time_scale > 1 runs faster than real time (every component honours it).
 #   omni launch bringup/paper_realtime.yaml --arg controller=conventional --arg time_scale=4 --log-dir out
 arguments:
-  controller: {default: intelligent, choices: [intelligent, conventional], description: the controller to run}
+  controller: {default: intelligent, choices: [intelligent, intelligent_robust, conventional], description: the controller to run}
   namespace: {default: /omni, description: the robot's namespace}
   params: {default: ../config/paper_scenario.yaml, description: scenario parameter file}
   time_scale: {default: "1.0", description: sim seconds per wall second}

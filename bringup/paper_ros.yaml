@@ -4,7 +4,7 @@
 #   /<ns>/reference_path (nav_msgs/Path).
 #   omni launch bringup/paper_ros.yaml --log-dir out
 arguments:
-  controller: {default: intelligent, choices: [intelligent, conventional], description: the controller to run}
+  controller: {default: intelligent, choices: [intelligent, intelligent_robust, conventional], description: the controller to run}
   namespace: {default: /omni, description: the robot's namespace}
   params: {default: ../config/paper_scenario.yaml, description: scenario parameter file}
 processes:

@@ -8,7 +8,7 @@
 #   omni launch bringup/robot_realtime.yaml --arg robot_port=8080 --arg time_scale=4 --log-dir out
 # Read README "Driving a real Robotino" before the first run.
 arguments:
-  controller: {default: intelligent, choices: [intelligent, conventional], description: the controller to run}
+  controller: {default: intelligent, choices: [intelligent, intelligent_robust, conventional], description: the controller to run}
   namespace: {default: /omni, description: the robot's namespace}
   params: {default: ../config/robotino.yaml, description: robot parameter file}
   time_scale: {default: "1.0", description: sim seconds per wall second (1 on a real robot)}

@@ -3,7 +3,7 @@
 # only in the plant process (plugin and its parameters; a test checks that).
 #   omni launch bringup/sim_realtime.yaml --arg controller=conventional --arg time_scale=4 --log-dir out
 arguments:
-  controller: {default: intelligent, choices: [intelligent, conventional], description: the controller to run}
+  controller: {default: intelligent, choices: [intelligent, intelligent_robust, conventional], description: the controller to run}
   namespace: {default: /omni, description: the robot's namespace}
   params: {default: ../config/robotino.yaml, description: robot parameter file}
   time_scale: {default: "1.0", description: sim seconds per wall second (1 on a real robot)}

@@ -2,6 +2,8 @@
 // moves the result the expected way; every controller tracks the paper's circle.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "omni/bringup/direct_runner.hpp"
 #include "omni/bringup/report.hpp"
 #include "omni/scenario/scenario.hpp"
@@ -111,4 +113,35 @@ TEST(StudyScenario, StartingAwayFromTheReferenceConverges) {
 TEST(StudyScenario, SlowerControlPeriodCostsTheIntelligentControllerAccuracy) {
   // The robot's 5 Hz period: the discrete adaptation gain dt eta ||psi||^2 doubles.
   EXPECT_GT(total(metrics("intelligent", {"run.control_rate=5"})), 5.0 * total(metrics("intelligent")));
+}
+
+namespace {
+double torque_variation(const std::vector<LogRow>& rows) {
+  double v = 0.0;
+  for (size_t k = 1; k < rows.size(); ++k)
+    for (int i = 0; i < 3; ++i) v += std::fabs(rows[k][col::torque + i] - rows[k - 1][col::torque + i]);
+  return v / static_cast<double>(rows.size() - 1);
+}
+}  // namespace
+
+// The faster circle of docs/study.md section 6 (r 0.8 m, pi/10 rad/s): the paper's law chatters,
+// intelligent_robust does not, over the whole run, and removes > 90 % of computed torque's error.
+TEST(StudyScenario, IntelligentRobustIsSmoothOnTheFastCircleWhereThePaperLawChatters) {
+  const std::vector<std::string> fast = {"trajectory.circle.radius=0.8", "trajectory.circle.angular_rate=0.3141592653589793"};
+  auto with = [&](const char* type) {
+    std::vector<std::string> o = fast;
+    o.push_back(std::string("controller.type=") + type);
+    return run_direct(load_scenario({kPaper}, o));
+  };
+  const auto paper = with("intelligent"), robust = with("intelligent_robust"), conv = with("conventional");
+  EXPECT_GT(torque_variation(paper), 1.0);
+  EXPECT_LT(torque_variation(robust), 0.1);
+  const auto mc = compute_metrics(conv, 30, 60), mr = compute_metrics(robust, 30, 60);
+  for (int i = 0; i < 3; ++i) EXPECT_GE(reduction_percent(mc.sum_abs[i], mr.sum_abs[i], false), 90.0) << i;
+}
+
+// On the paper's scenario the robust variant's E (Table 1) is within 1 % of the paper law's, or below.
+TEST(StudyScenario, IntelligentRobustOnThePaperScenarioIsWithinOnePercentOfThePaperLaw) {
+  const auto paper = metrics("intelligent"), robust = metrics("intelligent_robust");
+  for (int i = 0; i < 3; ++i) EXPECT_LE(robust.sum_abs[i], 1.01 * paper.sum_abs[i] + 1e-9) << i;
 }

@@ -228,3 +228,64 @@ TEST(FastSinCos, WithinAnUlpOfTheCLibrary) {
   sin_cos_fast(INFINITY, s, c);
   EXPECT_TRUE(std::isnan(s) && std::isnan(c));
 }
+
+// The robust variant's configure-time rule (controller.hpp, design_robust).
+TEST(RobustDesign, RangeIsFourTimesTheConfiguredOneUpToFourTimesThePaperSpeedAndScalesBeyond) {
+  ControllerParams p;
+  p.kind = ControllerKind::IntelligentRobust;
+  RobustDesignInputs in;
+  in.peak_reference_speed = paper_reference_speed();
+  ControllerParams a = p;
+  design_robust(a, in);
+  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(a.gamma(i), 4.0 * p.gamma(i));
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(a.eta(i), p.eta(i)) << "the ideal observer leaves eta alone";
+  in.peak_reference_speed = 8.0 * paper_reference_speed();
+  ControllerParams b = p;
+  design_robust(b, in);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(b.gamma(i), 8.0 * p.gamma(i), 1e-12 * p.gamma(i));
+}
+
+TEST(RobustDesign, LearningRateIsCappedByTheVelocityEstimatesBandwidth) {
+  ControllerParams p;
+  p.kind = ControllerKind::IntelligentRobust;
+  RobustDesignInputs in;
+  in.peak_reference_speed = paper_reference_speed();
+  in.velocity_bandwidth = 1.0;  // the sliding-mode observer's filter gain (Sec. 4.2)
+  design_robust(p, in);
+  for (int i = 0; i < 3; ++i) {
+    const RbfNetwork net = make_network(p.shape, p.gamma(i));
+    std::array<double, kMaxNeurons> psi{};
+    activations(net, 0.0, psi);
+    double psi2 = 0.0;
+    for (int j = 0; j < net.neurons; ++j) psi2 += psi[j] * psi[j];
+    // sqrt(eta ||psi(0)||^2) = 4 omega_v: the adaptation loop's natural frequency.
+    EXPECT_NEAR(std::sqrt(p.eta(i) * psi2), 4.0, 1e-12);
+    EXPECT_LT(p.eta(i), 30.0);
+  }
+  ControllerParams fast = ControllerParams{};
+  fast.kind = ControllerKind::IntelligentRobust;
+  fast.eta = Vec3(1.0, 1.0, 1.0);
+  design_robust(fast, in);
+  EXPECT_EQ(fast.eta, Vec3(1.0, 1.0, 1.0)) << "a rate below the cap is kept";
+}
+
+TEST(RobustDesign, WeightsStayInsideTheBoundWhateverTheCombinedError) {
+  // projection=false is overridden: the variant keeps the clamp of Eq. 24.
+  ControllerParams p;
+  p.kind = ControllerKind::IntelligentRobust;
+  p.projection = false;
+  design_robust(p, RobustDesignInputs{paper_reference_speed(), 1e308});
+  EXPECT_TRUE(p.projection);
+  const Controller c(p);
+  ControllerState st;
+  const trajectory::TrajectoryParams traj;
+  for (int k = 0; k < 2000; ++k) {
+    const auto ref = trajectory::evaluate(traj, 0.1 * k);
+    // An estimate far off and jumping every step: s of order 1 to 50, alternating in sign.
+    observer::Estimate est{ref.q + Vec3(0.5, -0.3, 1.0) * ((k % 2) ? 1.0 : -1.0) * (1 + k % 50),
+                           ref.q_dot + Vec3(0.2, 0.1, -0.3) * (k % 7)};
+    const auto out = step(c, st, ref, est, 0.1);
+    ASSERT_FALSE(out.fault);
+    for (int i = 0; i < 3; ++i) ASSERT_LE(out.weight_norm(i), p.weight_bound(i) * (1 + 1e-12)) << k;
+  }
+}

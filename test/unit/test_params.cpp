@@ -260,3 +260,22 @@ TEST(ParamFiles, TheShippedFilesStillLoad) {
   params::declare_node_name("hardware");
   EXPECT_EQ(refusal({std::string(OMNI_SOURCE_DIR) + "/config/robotino.yaml"}), "");
 }
+
+// intelligent_robust: the rule runs at load time, and a graph's controller (which reads only its
+// own node) derives the same numbers from the trajectory and observer sections of its files.
+TEST(Params, IntelligentRobustDerivesItsRangeAndRateFromTheScenarioAtLoad) {
+  const auto paper = scenario::load_scenario({kPaper}, {"controller.type=intelligent"});
+  const auto robust = scenario::load_scenario({kPaper}, {"controller.type=intelligent_robust"});
+  EXPECT_EQ(robust.controller.kind, control::ControllerKind::IntelligentRobust);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(robust.controller.gamma(i), 4.0 * paper.controller.gamma(i), 1e-12);
+  EXPECT_EQ(robust.controller.eta, paper.controller.eta);
+  const auto smo = scenario::load_scenario({kPaper}, {"controller.type=intelligent_robust", "observer.type=sliding_mode"});
+  for (int i = 0; i < 3; ++i) EXPECT_LT(smo.controller.eta(i), paper.controller.eta(i));
+  // The graph's path: the controller node's own ParameterSet.
+  auto ctrl = params::ParameterSet::load({kPaper}, "controller");
+  ctrl.set_override("type=intelligent_robust");
+  auto c = scenario::load_controller(ctrl);
+  control::design_robust(c, scenario::robust_design_inputs(ctrl));
+  EXPECT_EQ(c.gamma, robust.controller.gamma);
+  EXPECT_EQ(c.eta, robust.controller.eta);
+}

@@ -13,6 +13,7 @@ const char* kind_name(ControllerKind k) {
     case ControllerKind::Intelligent: return "intelligent";
     case ControllerKind::Pid: return "pid";
     case ControllerKind::SlidingMode: return "smc";
+    case ControllerKind::IntelligentRobust: return "intelligent_robust";
   }
   return "?";
 }
@@ -20,6 +21,7 @@ const char* kind_name(ControllerKind k) {
 bool parse_kind(const std::string& name, ControllerKind& out) {
   if (name == "conventional" || name == "computed_torque") { out = ControllerKind::Conventional; return true; }
   if (name == "intelligent") { out = ControllerKind::Intelligent; return true; }
+  if (name == "intelligent_robust") { out = ControllerKind::IntelligentRobust; return true; }
   if (name == "pid") { out = ControllerKind::Pid; return true; }
   if (name == "smc" || name == "sliding_mode") { out = ControllerKind::SlidingMode; return true; }
   return false;
@@ -176,6 +178,22 @@ void activations(const RbfNetwork& net, double s, std::array<double, kMaxNeurons
   for (int j = 0; j < net.neurons; ++j) out[j] = exp_kernel(gaussian_exponent(s, net.centre[j], net.inverse_width[j]));
 }
 
+void design_robust(ControllerParams& p, const RobustDesignInputs& in) {
+  const Vec3 v0 = paper_reference_speed();
+  for (int i = 0; i < 3; ++i) {
+    p.gamma(i) *= std::max(kRobustRangeMargin, in.peak_reference_speed(i) / v0(i));
+    // ||psi(0)||^2 of the network: a property of the shape alone (gamma scales c and sigma).
+    const RbfNetwork net = make_network(p.shape, p.gamma(i));
+    std::array<double, kMaxNeurons> psi{};
+    activations(net, 0.0, psi);
+    double psi2 = 0.0;
+    for (int j = 0; j < net.neurons; ++j) psi2 += psi[j] * psi[j];
+    const double omega = kRobustBandwidthRatio * in.velocity_bandwidth;
+    if (psi2 > 0.0 && omega < 1e150) p.eta(i) = std::min(p.eta(i), omega * omega / psi2);
+  }
+  p.projection = true;
+}
+
 Controller::Controller(const ControllerParams& p)
     : params(p),
       model_inertia(p.inertia_scale * model::inertia_matrix(p.robot)),
@@ -293,7 +311,8 @@ void compute(const Controller& c, ControllerState& state, const trajectory::Refe
   // psi_i(s_i) of all three networks in one vectorised pass (Fig. 3, Sec. 4.1).
   std::array<double, 3 * kMaxNeurons> psi;
   const int stride = c.lane_stride;
-  if (p.kind == ControllerKind::Intelligent) {
+  const bool network = p.kind == ControllerKind::Intelligent || p.kind == ControllerKind::IntelligentRobust;
+  if (network) {
     const double* s = out.combined_error.data();
     if (stride == 8) gaussian_lanes<8>(s, c.lane_centre.data(), c.lane_inverse_width.data(), psi.data());
     else gaussian_lanes<kMaxNeurons>(s, c.lane_centre.data(), c.lane_inverse_width.data(), psi.data());
@@ -331,7 +350,7 @@ void compute(const Controller& c, ControllerState& state, const trajectory::Refe
   const Vec3 v_body(cos_phi * v(0) - sin_phi * v(1), sin_phi * v(0) + cos_phi * v(1), v(2));  // R(-phi) v
   out.torque = c.torque_map * v_body;  // Eq. 18: M_hat T_r^-1 v
 
-  if (p.kind == ControllerKind::Intelligent) {
+  if (network) {
     for (int i = 0; i < 3; ++i) {
       const int n = c.networks[i].neurons;
       const double* psi_i = psi.data() + i * stride;

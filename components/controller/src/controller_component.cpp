@@ -38,6 +38,9 @@ struct Config {
 Config load_config(const params::ParameterSet& p) {
   Config c{scenario::load_run(p), scenario::load_controller(p), scenario::load_timing(p), scenario::load_limits(p),
            runtime::load_checkpoint_config(p)};
+  // The robust variant's range and rate, from the trajectory and observer sections of the same files.
+  if (c.controller.kind == control::ControllerKind::IntelligentRobust)
+    control::design_robust(c.controller, scenario::robust_design_inputs(p));
   p.check_all_used();
   return c;
 }
@@ -176,7 +179,10 @@ class ControllerComponent final : public core::Component {
     status.s(wire::to_array(out.combined_error));
     status.d_hat(wire::to_array(out.d_hat));
     status.weight_norm(wire::to_array(out.weight_norm));
-    status.mode(controller_->params.kind == control::ControllerKind::Intelligent ? 1 : 0);
+    status.mode(controller_->params.kind == control::ControllerKind::Intelligent ||
+                        controller_->params.kind == control::ControllerKind::IntelligentRobust
+                    ? 1
+                    : 0);  // 1: an RBF network (either law)
     status.fault(runtime::code(out.fault ? ControllerFault::NonFinite : ControllerFault::None));
     if (out.fault && !fault_reported_) {
       fault_reported_ = true;

@@ -107,6 +107,7 @@ ParameterSet ParameterSet::load(const std::vector<std::string>& files, const std
   ParameterSet set;
   set.node_ = node_name;
   set.files_ = files;
+  set.ns_ = ns;
   std::string full = ns;
   if (!full.empty() && full.back() != '/') full += "/";
   if (!full.empty() && full.front() != '/') full = "/" + full;

@@ -176,7 +176,8 @@ ObserverConfig load_observer(const ParameterSet& p, const RunParams& run) {
 control::ControllerParams load_controller(const ParameterSet& p) {
   control::ControllerParams c;
   const std::string type =
-      p.get_string("type", {"intelligent", "conventional", "pid", "smc", "computed_torque", "sliding_mode"}, "intelligent");
+      p.get_string("type", {"intelligent", "conventional", "pid", "smc", "intelligent_robust", "computed_torque", "sliding_mode"},
+                   "intelligent");
   control::parse_kind(type, c.kind);
   c.robot = load_robot(p);
   c.inertia_scale = p.get_double("inertia_scale", Range::open_closed(0.0, 100.0), c.inertia_scale);
@@ -220,6 +221,23 @@ control::ControllerParams load_controller(const ParameterSet& p) {
   t.filter_pole = p.get_double("torque_to_speed.filter_pole", Range::open_closed(0.0, 1e5), t.filter_pole);
   t.clamp_rpm = p.get_double("torque_to_speed.clamp_rpm", Range::open_closed(0.0, 1e6), t.clamp_rpm);
   return c;
+}
+
+control::RobustDesignInputs robust_design_inputs(const trajectory::TrajectoryParams& t, const RunParams& run,
+                                                 const ObserverConfig& o) {
+  control::RobustDesignInputs in;
+  const long steps = std::min(run.steps(), 2000000L);  // a longer run: its first 2e6 periods
+  for (long k = 0; k <= steps; ++k)
+    in.peak_reference_speed = in.peak_reference_speed.cwiseMax(trajectory::evaluate(t, run.time_of(k)).q_dot.cwiseAbs());
+  if (o.kind == ObserverKind::SlidingMode) in.velocity_bandwidth = o.sliding_mode.filter_gain;
+  return in;
+}
+
+control::RobustDesignInputs robust_design_inputs(const params::ParameterSet& controller) {
+  const ParameterSet traj = ParameterSet::load(controller.files(), kTrajectoryNode, controller.ns());
+  const ParameterSet obs = ParameterSet::load(controller.files(), kObserverNode, controller.ns());
+  const RunParams run = load_run(controller);
+  return robust_design_inputs(load_trajectory(traj), run, load_observer(obs, run));
 }
 
 Scenario load_scenario(const std::vector<std::string>& files, const std::vector<std::string>& overrides,
@@ -269,6 +287,8 @@ Scenario load_scenario(const std::vector<std::string>& files, const std::vector<
   s.plant = load_plant(plant, s.run);
   s.observer = load_observer(obs, s.run);
   s.controller = load_controller(ctrl);
+  if (s.controller.kind == control::ControllerKind::IntelligentRobust)
+    control::design_robust(s.controller, robust_design_inputs(s.trajectory, s.run, s.observer));
   // Every node reads the shared run clock; make sure all agree (they do when it is in /**).
   for (const ParameterSet* p : {&traj, &obs, &ctrl}) {
     const RunParams r = load_run(*p);

@@ -22,6 +22,17 @@
 // keeps the bound exactly (the authors' code let an Euler step jump out of the ball and
 // never come back, see reference-data/README.md). Inside the ball the update is untouched.
 //
+// The robust variant ("intelligent_robust", docs/study.md section 6) is the same law, Eq. 18-24
+// with the same clamp (the weights stay in ||w|| <= mu whatever s does), whose network range
+// gamma and learning rate eta come from the scenario at configure time (design_robust):
+//   gamma_i = gamma_i,configured * max(4, v_i / v0_i)
+//   eta_i   = min(eta_i,configured, (4 omega_v)^2 / ||psi_i(0)||^2)
+// v_i is the reference's peak speed on coordinate i over the run, v0 the paper circle's
+// (r a = 0.5 pi/15 m/s on x and y, a = pi/15 rad/s on phi), for which the paper tuned gamma;
+// omega_v is the bandwidth of the velocity estimate (the sliding-mode observer's filter gain;
+// infinite for the ideal observer), and sqrt(eta ||psi(0)||^2) the natural frequency of the
+// adaptation loop s -> w -> d_hat -> s around s = 0.
+//
 // The torque-to-wheel-speed stage used on the real robot turns tau into motor rpm set
 // points: either the memoryless gain the experiment really applied (rpm = K tau), or the
 // first-order filter its code meant, with the +-3600 rpm clamp of the robot.
@@ -44,7 +55,7 @@ using model::Vec3;
 
 constexpr int kMaxNeurons = 16;
 
-enum class ControllerKind { Conventional, Intelligent, Pid, SlidingMode };
+enum class ControllerKind { Conventional, Intelligent, Pid, SlidingMode, IntelligentRobust };
 const char* kind_name(ControllerKind k);
 bool parse_kind(const std::string& name, ControllerKind& out);
 
@@ -129,6 +140,19 @@ struct ControllerParams {
 // n neurons with centres evenly spaced over [-1/2, 1/2] (times gamma, the paper's span) and
 // widths width_factor times the spacing (n = 1: one neuron at 0 of width width_factor / 2).
 RbfShape even_shape(int neurons, double width_factor);
+
+// What design_robust() reads from the scenario.
+struct RobustDesignInputs {
+  Vec3 peak_reference_speed = Vec3::Zero();  // max over the run of |q_d_dot_i| (m/s, m/s, rad/s)
+  double velocity_bandwidth = 1e308;         // omega_v, rad/s (1e308: the ideal observer)
+};
+// The paper circle's speeds v0 (Sec. 4.1), at which the paper's gamma was tuned.
+inline Vec3 paper_reference_speed() { return Vec3(0.5 * 0.20943951023931953, 0.5 * 0.20943951023931953, 0.20943951023931953); }
+constexpr double kRobustRangeMargin = 4.0;      // gamma at least 4x the configured range
+constexpr double kRobustBandwidthRatio = 4.0;   // adaptation at most 4x omega_v
+// Sets p.gamma and p.eta by the rule above (p.kind must be IntelligentRobust; projection is
+// forced on). The result depends only on `in` and on p's configured gamma, eta and shape.
+void design_robust(ControllerParams& p, const RobustDesignInputs& in);
 
 // Constants derived once from the parameters.
 struct Controller {

@@ -64,6 +64,7 @@ class ParameterSet {
   void set(const std::string& key, const YAML::Node& value, const std::string& origin, bool wildcard = false);
 
   const std::string& node_name() const { return node_; }
+  const std::string& ns() const { return ns_; }  // the namespace it was loaded for
   bool has(const std::string& key) const;
 
   // Typed getters. Without a default a missing key is an error.
@@ -106,6 +107,7 @@ class ParameterSet {
 
   std::string node_;
   std::vector<std::string> files_;
+  std::string ns_;
   std::map<std::string, Entry> entries_;
   mutable std::set<std::string> used_;
 };

@@ -34,6 +34,16 @@ ObserverConfig load_observer(const params::ParameterSet& p, const RunParams& run
 ObserverConfig load_observer(const params::ParameterSet& p);  // run clock read from p
 control::ControllerParams load_controller(const params::ParameterSet& p);
 
+// The inputs of the robust variant's design rule (control::design_robust): the reference's peak
+// |q_d_dot| per coordinate, sampled at every control period of the run, and the bandwidth of
+// the velocity estimate (the sliding-mode observer's filter gain; unbounded for the ideal one).
+control::RobustDesignInputs robust_design_inputs(const trajectory::TrajectoryParams& t, const RunParams& run,
+                                                 const ObserverConfig& o);
+// The same for a controller in a graph, which reads only its own node: the trajectory and
+// observer sections of the controller's own parameter files (in its namespace). Overrides given
+// to the other nodes' processes do not reach it.
+control::RobustDesignInputs robust_design_inputs(const params::ParameterSet& controller);
+
 // The whole scenario from params files plus overrides "node.key=value" (e.g.
 // "controller.type=conventional"); every node's unknown keys are rejected.
 Scenario load_scenario(const std::vector<std::string>& files,
