@@ -108,8 +108,11 @@ def main():
             continue
         study = os.path.join(root, "config", "studies", name + ".yaml")
         start = time.monotonic()
-        subprocess.run([args.omni, "study", study, "--no-plots", "--fresh", "--out", os.path.join(args.out, name)],
-                       check=True, stdout=subprocess.DEVNULL)
+        done = subprocess.run([args.omni, "study", study, "--no-plots", "--fresh", "--out", os.path.join(args.out, name)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        if done.returncode != 0:
+            sys.stderr.write(done.stderr)
+            sys.exit(done.returncode)
         walls[name] = time.monotonic() - start
     print("| study | runs | wall time (s) | runs/s | cells where computed torque is stable | robust variant passes | fails |")
     print("|---|---|---|---|---|---|---|")

@@ -230,7 +230,7 @@ TEST(FastSinCos, WithinAnUlpOfTheCLibrary) {
 }
 
 // The robust variant's configure-time rule (controller.hpp, design_robust).
-TEST(RobustDesign, RangeIsFourTimesTheConfiguredOneUpToFourTimesThePaperSpeedAndScalesBeyond) {
+TEST(RobustDesign, RangeIsFourTimesTheConfiguredOneAtThePaperSpeedAndScalesWithSpeedAboveIt) {
   ControllerParams p;
   p.kind = ControllerKind::IntelligentRobust;
   RobustDesignInputs in;
@@ -242,7 +242,11 @@ TEST(RobustDesign, RangeIsFourTimesTheConfiguredOneUpToFourTimesThePaperSpeedAnd
   in.peak_reference_speed = 8.0 * paper_reference_speed();
   ControllerParams b = p;
   design_robust(b, in);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(b.gamma(i), 8.0 * p.gamma(i), 1e-12 * p.gamma(i));
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(b.gamma(i), 32.0 * p.gamma(i), 1e-12 * p.gamma(i));
+  in.peak_reference_speed = 0.5 * paper_reference_speed();
+  ControllerParams slow = p;
+  design_robust(slow, in);
+  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(slow.gamma(i), 4.0 * p.gamma(i)) << "never narrower than 4x";
 }
 
 TEST(RobustDesign, LearningRateIsCappedByTheVelocityEstimatesBandwidth) {
@@ -274,7 +278,11 @@ TEST(RobustDesign, WeightsStayInsideTheBoundWhateverTheCombinedError) {
   ControllerParams p;
   p.kind = ControllerKind::IntelligentRobust;
   p.projection = false;
-  design_robust(p, RobustDesignInputs{paper_reference_speed(), 1e308});
+  {
+    RobustDesignInputs in;
+    in.peak_reference_speed = paper_reference_speed();
+    design_robust(p, in);
+  }
   EXPECT_TRUE(p.projection);
   const Controller c(p);
   ControllerState st;

@@ -181,15 +181,16 @@ void activations(const RbfNetwork& net, double s, std::array<double, kMaxNeurons
 void design_robust(ControllerParams& p, const RobustDesignInputs& in) {
   const Vec3 v0 = paper_reference_speed();
   for (int i = 0; i < 3; ++i) {
-    p.gamma(i) *= std::max(kRobustRangeMargin, in.peak_reference_speed(i) / v0(i));
+    p.gamma(i) *= kRobustRangeMargin * std::max(1.0, in.peak_reference_speed(i) / v0(i));
     // ||psi(0)||^2 of the network: a property of the shape alone (gamma scales c and sigma).
     const RbfNetwork net = make_network(p.shape, p.gamma(i));
     std::array<double, kMaxNeurons> psi{};
     activations(net, 0.0, psi);
     double psi2 = 0.0;
     for (int j = 0; j < net.neurons; ++j) psi2 += psi[j] * psi[j];
-    const double omega = kRobustBandwidthRatio * in.velocity_bandwidth;
-    if (psi2 > 0.0 && omega < 1e150) p.eta(i) = std::min(p.eta(i), omega * omega / psi2);
+    double omega = std::min(kRobustBandwidthRatio * in.velocity_bandwidth, kRobustStepPhase / in.control_period);
+    if (in.measurement_latency > 0.0) omega = std::min(omega, kRobustLatencyPhase / in.measurement_latency);
+    if (psi2 > 0.0) p.eta(i) = std::min(p.eta(i), omega * omega / psi2);
   }
   p.projection = true;
 }

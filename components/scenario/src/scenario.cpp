@@ -230,6 +230,8 @@ control::RobustDesignInputs robust_design_inputs(const trajectory::TrajectoryPar
   for (long k = 0; k <= steps; ++k)
     in.peak_reference_speed = in.peak_reference_speed.cwiseMax(trajectory::evaluate(t, run.time_of(k)).q_dot.cwiseAbs());
   if (o.kind == ObserverKind::SlidingMode) in.velocity_bandwidth = o.sliding_mode.filter_gain;
+  in.control_period = run.period();
+  in.measurement_latency = run.period() * (o.measurement.delay_periods + 0.5 * (o.measurement.hold_periods - 1));
   return in;
 }
 

@@ -25,13 +25,16 @@
 // The robust variant ("intelligent_robust", docs/study.md section 6) is the same law, Eq. 18-24
 // with the same clamp (the weights stay in ||w|| <= mu whatever s does), whose network range
 // gamma and learning rate eta come from the scenario at configure time (design_robust):
-//   gamma_i = gamma_i,configured * max(4, v_i / v0_i)
-//   eta_i   = min(eta_i,configured, (4 omega_v)^2 / ||psi_i(0)||^2)
+//   gamma_i = 4 gamma_i,configured * max(1, v_i / v0_i)
+//   eta_i   = min(eta_i,configured, omega_max^2 / ||psi_i(0)||^2),
+//   omega_max = min(4 omega_v, 0.5 / L, 1 / dt)
 // v_i is the reference's peak speed on coordinate i over the run, v0 the paper circle's
-// (r a = 0.5 pi/15 m/s on x and y, a = pi/15 rad/s on phi), for which the paper tuned gamma;
-// omega_v is the bandwidth of the velocity estimate (the sliding-mode observer's filter gain;
-// infinite for the ideal observer), and sqrt(eta ||psi(0)||^2) the natural frequency of the
-// adaptation loop s -> w -> d_hat -> s around s = 0.
+// (r a = 0.5 pi/15 m/s on x and y, a = pi/15 rad/s on phi), for which the paper tuned gamma.
+// sqrt(eta ||psi(0)||^2) is the natural frequency of the adaptation loop s -> w -> d_hat -> s
+// around s = 0; it is kept below 4x the bandwidth omega_v of the velocity estimate (the
+// sliding-mode observer's filter gain; unbounded for the ideal observer), below 0.5 rad of
+// phase lag from the measurement's latency L (delay plus half the hold of a slow measurement),
+// and below one radian per control period dt.
 //
 // The torque-to-wheel-speed stage used on the real robot turns tau into motor rpm set
 // points: either the memoryless gain the experiment really applied (rpm = K tau), or the
@@ -145,11 +148,15 @@ RbfShape even_shape(int neurons, double width_factor);
 struct RobustDesignInputs {
   Vec3 peak_reference_speed = Vec3::Zero();  // max over the run of |q_d_dot_i| (m/s, m/s, rad/s)
   double velocity_bandwidth = 1e308;         // omega_v, rad/s (1e308: the ideal observer)
+  double measurement_latency = 0.0;          // L, s: delay + (hold - 1) / 2 control periods
+  double control_period = 0.1;               // dt, s
 };
 // The paper circle's speeds v0 (Sec. 4.1), at which the paper's gamma was tuned.
 inline Vec3 paper_reference_speed() { return Vec3(0.5 * 0.20943951023931953, 0.5 * 0.20943951023931953, 0.20943951023931953); }
-constexpr double kRobustRangeMargin = 4.0;      // gamma at least 4x the configured range
+constexpr double kRobustRangeMargin = 4.0;      // gamma 4x the configured range at the paper's speed
 constexpr double kRobustBandwidthRatio = 4.0;   // adaptation at most 4x omega_v
+constexpr double kRobustLatencyPhase = 0.5;     // rad of lag at the adaptation's frequency
+constexpr double kRobustStepPhase = 1.0;        // rad per control period
 // Sets p.gamma and p.eta by the rule above (p.kind must be IntelligentRobust; projection is
 // forced on). The result depends only on `in` and on p's configured gamma, eta and shape.
 void design_robust(ControllerParams& p, const RobustDesignInputs& in);

@@ -35,8 +35,9 @@ ObserverConfig load_observer(const params::ParameterSet& p);  // run clock read 
 control::ControllerParams load_controller(const params::ParameterSet& p);
 
 // The inputs of the robust variant's design rule (control::design_robust): the reference's peak
-// |q_d_dot| per coordinate, sampled at every control period of the run, and the bandwidth of
-// the velocity estimate (the sliding-mode observer's filter gain; unbounded for the ideal one).
+// |q_d_dot| per coordinate, sampled at every control period of the run, the bandwidth of the
+// velocity estimate (the sliding-mode observer's filter gain; unbounded for the ideal one), the
+// measurement's latency (delay + (hold - 1) / 2 control periods) and the control period.
 control::RobustDesignInputs robust_design_inputs(const trajectory::TrajectoryParams& t, const RunParams& run,
                                                  const ObserverConfig& o);
 // The same for a controller in a graph, which reads only its own node: the trajectory and
