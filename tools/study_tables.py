@@ -260,7 +260,35 @@ def thousand(s):
                   ["controller", "runs", "mean", "median", "max"], body)]
 
 
-STUDIES = {"paper_matrix": paper_matrix, "control_rates": control_rates, "long_friction": long_friction,
+# ---------------------------------------------------------------------------- mechanism
+def mechanism(s):
+    cases, nets = s.values("case"), s.values("network")
+    out = [table("tv by case and network change (the paper's law unless `robust`):",
+                 ["case"] + nets, [[c] + [fmt(s.one(case=c, network=n)["torque_variation"]) for n in nets]
+                                   for c in cases])]
+    body = []
+    for c in cases:
+        row = [c]
+        for n in ("paper", "gamma_2x", "gamma_4x", "robust"):
+            r = s.one(case=c, network=n)
+            row.append(f"{fmt(max(float(r['median_abs_s_x']), float(r['median_abs_s_y'])))} / "
+                       f"{fmt(max(float(r['weight_at_bound_x']), float(r['weight_at_bound_y'])))}")
+        body.append(row)
+    out.append(table("Median |s| / fraction of the window with ||w|| = mu (the larger of x and y), by case:",
+                     ["case", "paper", "gamma_2x", "gamma_4x", "robust"], body))
+    body = []
+    for c in cases:
+        row = [c]
+        for n in ("paper", "mu_30", "mu_100"):
+            r = s.one(case=c, network=n)
+            row.append(f"{fmt(r['torque_variation'])} / {fmt(max(float(r[f'torque_peak_{i}']) for i in (1, 2, 3)))}")
+        body.append(row)
+    out.append(table("tv / peak wheel torque (N m) by weight bound mu (paper's law; torque_limit 10 N m):",
+                     ["case", "mu = 10 (paper)", "mu = 30", "mu = 100"], body))
+    return out
+
+
+STUDIES = {"mechanism": mechanism, "paper_matrix": paper_matrix, "control_rates": control_rates, "long_friction": long_friction,
            "gain_sweep": gain_sweep, "rounding": rounding, "thousand": thousand}
 
 

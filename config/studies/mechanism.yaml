@@ -24,6 +24,9 @@ axes:
                       "controller.rbf.centres=[-0.5, -0.25, -0.125, 0, 0.125, 0.25, 0.5]",
                       "controller.rbf.widths=[0.3333333333333333, 0.2, 0.06666666666666667, 0.016666666666666666, 0.06666666666666667, 0.2, 0.3333333333333333]"]
     even_7: [controller.type=intelligent, controller.rbf.layout=even, controller.rbf.neurons=7]
+    mu_30: [controller.type=intelligent, "controller.rbf.weight_bound=[30, 30, 30]"]
+    mu_100: [controller.type=intelligent, "controller.rbf.weight_bound=[100, 100, 100]"]
     gamma_2x: [controller.type=intelligent, "controller.rbf.gamma=[1.0, 1.0, 6.0]"]
+    gamma_4x: [controller.type=intelligent, "controller.rbf.gamma=[2.0, 2.0, 12.0]"]
     eta_10: [controller.type=intelligent, "controller.rbf.eta=[10, 10, 11.67]"]
     robust: [controller.type=intelligent_robust]

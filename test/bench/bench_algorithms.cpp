@@ -42,6 +42,29 @@ void BM_ControllerLawOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_ControllerLawOnly);
 
+// The paper's law against intelligent_robust (its gamma and eta from design_robust on the
+// paper's scenario), side by side: network + law + update, reference precomputed.
+void BM_ControllerStepLaw(benchmark::State& state) {
+  control::ControllerParams p;
+  if (state.range(0)) {
+    p.kind = control::ControllerKind::IntelligentRobust;
+    control::RobustDesignInputs in;
+    in.peak_reference_speed = control::paper_reference_speed();
+    control::design_robust(p, in);
+  }
+  const control::Controller c(p);
+  control::ControllerState cs;
+  const auto ref = trajectory::evaluate(trajectory::TrajectoryParams{}, 12.3);
+  observer::Estimate est{ref.q + model::Vec3(0.01, -0.01, 0.02), ref.q_dot};
+  for (auto _ : state) {
+    auto out = control::step(c, cs, ref, est, 0.1);
+    benchmark::DoNotOptimize(out);
+    est.q(0) += 1e-12;
+  }
+}
+BENCHMARK(BM_ControllerStepLaw)->Arg(0)->ArgName("robust");
+BENCHMARK(BM_ControllerStepLaw)->Arg(1)->ArgName("robust");
+
 void BM_ObserverStep(benchmark::State& state) {
   observer::SlidingModeParams p;
   observer::SlidingModeState s;
