@@ -69,7 +69,7 @@ TEST_P(GraphEquivalence, DirectContainerAndProcessesGiveByteIdenticalLogs) {
   EXPECT_TRUE(slurp(dir + "/direct_hw.log") == slurp(dir + "/hw/omni.log")) << r.output;
 }
 
-INSTANTIATE_TEST_SUITE_P(Controllers, GraphEquivalence, ::testing::Values("intelligent", "conventional"));
+INSTANTIATE_TEST_SUITE_P(Controllers, GraphEquivalence, ::testing::Values("intelligent", "conventional", "intelligent_robust"));
 
 // Both dispatch modes (OMNI_DISPATCH: receive, the default, and executor) across processes
 // over the default transport (shared memory): the same log, and every component's

@@ -38,7 +38,8 @@ struct Config {
 Config load_config(const params::ParameterSet& p) {
   Config c{scenario::load_run(p), scenario::load_controller(p), scenario::load_timing(p), scenario::load_limits(p),
            runtime::load_checkpoint_config(p)};
-  // The robust variant's range and rate, from the trajectory and observer sections of the same files.
+  // The robust variant's range and rate, from the trajectory and observer sections of the same
+  // files (on_configure recomputes them from the sibling nodes' parameters, overrides included).
   if (c.controller.kind == control::ControllerKind::IntelligentRobust)
     control::design_robust(c.controller, scenario::robust_design_inputs(p));
   p.check_all_used();
@@ -50,6 +51,15 @@ class ControllerComponent final : public core::Component {
   void on_configure(core::Node& node) override {
     node_ = &node;
     cfg_ = load_config(node.params());
+    if (cfg_.controller.kind == control::ControllerKind::IntelligentRobust && node.options().sibling_params) {
+      // The rule from the trajectory's and the observer's own parameters, overrides included
+      // (load_config could only read their sections of this node's files).
+      cfg_.controller = scenario::load_controller(node.params());
+      control::design_robust(cfg_.controller,
+                             scenario::robust_design_inputs(node.options().sibling_params(scenario::kTrajectoryNode),
+                                                            node.options().sibling_params(scenario::kObserverNode),
+                                                            cfg_.run));
+    }
     controller_.emplace(cfg_.controller);
     checkpoints_.configure(node, cfg_.checkpoint, *controller_, state_);
     reference_in_.emplace(node.resolve("reference"), cfg_.run.steps());
@@ -372,7 +382,8 @@ core::ComponentTopics topics(const params::ParameterSet&) {
 }  // namespace
 
 OMNI_REGISTER_COMPONENT(ControllerComponent, "controller", "controller",
-                        "controller (intelligent | conventional): reference + state_estimate -> wheel_command, "
+                        "controller (intelligent | intelligent_robust | conventional | pid | smc): reference + "
+                        "state_estimate -> wheel_command, "
                         "controller_status; writes the run log",
                         validate);
 OMNI_REGISTER_COMPONENT_TOPICS("controller", topics);

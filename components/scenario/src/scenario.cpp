@@ -235,11 +235,14 @@ control::RobustDesignInputs robust_design_inputs(const trajectory::TrajectoryPar
   return in;
 }
 
+control::RobustDesignInputs robust_design_inputs(const params::ParameterSet& trajectory,
+                                                 const params::ParameterSet& observer, const RunParams& run) {
+  return robust_design_inputs(load_trajectory(trajectory), run, load_observer(observer, run));
+}
+
 control::RobustDesignInputs robust_design_inputs(const params::ParameterSet& controller) {
-  const ParameterSet traj = ParameterSet::load(controller.files(), kTrajectoryNode, controller.ns());
-  const ParameterSet obs = ParameterSet::load(controller.files(), kObserverNode, controller.ns());
-  const RunParams run = load_run(controller);
-  return robust_design_inputs(load_trajectory(traj), run, load_observer(obs, run));
+  return robust_design_inputs(ParameterSet::load(controller.files(), kTrajectoryNode, controller.ns()),
+                              ParameterSet::load(controller.files(), kObserverNode, controller.ns()), load_run(controller));
 }
 
 Scenario load_scenario(const std::vector<std::string>& files, const std::vector<std::string>& overrides,

@@ -40,9 +40,12 @@ control::ControllerParams load_controller(const params::ParameterSet& p);
 // measurement's latency (delay + (hold - 1) / 2 control periods) and the control period.
 control::RobustDesignInputs robust_design_inputs(const trajectory::TrajectoryParams& t, const RunParams& run,
                                                  const ObserverConfig& o);
-// The same for a controller in a graph, which reads only its own node: the trajectory and
-// observer sections of the controller's own parameter files (in its namespace). Overrides given
-// to the other nodes' processes do not reach it.
+// The same from the trajectory's and the observer's parameter sets (a component reads them as
+// its siblings, with its process's overrides: core::NodeOptions::sibling_params).
+control::RobustDesignInputs robust_design_inputs(const params::ParameterSet& trajectory,
+                                                 const params::ParameterSet& observer, const RunParams& run);
+// The same when only the controller's own parameter set is at hand (validating a launch file):
+// the trajectory and observer sections of its files, in its namespace, without overrides.
 control::RobustDesignInputs robust_design_inputs(const params::ParameterSet& controller);
 
 // The whole scenario from params files plus overrides "node.key=value" (e.g.
