@@ -1,6 +1,7 @@
 # The mechanism of the intelligent controller's chattering (docs/study.md, section 6): the cases
 # where the paper's law chatters x changes of the network that test each explanation (centre
-# neuron widths, even layout, input range gamma, learning rate) and the robust variant.
+# neuron widths, even layout, weight bound, input range gamma, learning rate) and the robust
+# variant: 9 x 10 = 90 runs.
 # The window is the second half of each run (30-60 s, or 150-300 s for the 300 s cases).
 # Reproduce: omni study config/studies/mechanism.yaml; tools/study_tables.py out/study/mechanism
 name: mechanism
@@ -10,6 +11,7 @@ axes:
     paper: []
     fast_circle: [trajectory.circle.radius=0.8, trajectory.circle.angular_rate=0.3141592653589793]
     circle_sweep: [trajectory.type=circle_sweep]
+    circle_sweep_3x: [trajectory.type=circle_sweep, plant.friction.scale=3.0]
     rate_5hz: [run.control_rate=5]
     rate_5hz_offset: [run.control_rate=5, "plant.initial.offset=[0.2, -0.1, 0.5]"]
     friction_2x_300s: [run.duration=300, plant.friction.scale=2.0]
