@@ -3,6 +3,7 @@
 the criteria of every cell against computed torque.
 
     /usr/bin/python3 tools/envelope_report.py [--omni build/bin/omni] [--out out/study] [--no-run]
+                                              [--study FILE ...] [--expect-all-pass]
 
 A cell is one combination of a study's axis values other than the controller. Computed torque
 (`conventional`) is stable in a cell when its tv is below 0.1 and its max |e| on x and y below
@@ -14,7 +15,10 @@ A cell is one combination of a study's axis values other than the controller. Co
   - a peak wheel torque (max over the wheels, over the window) at most 2x computed torque's.
 It prints, per study, the runs, the wall time and runs per second of `omni study`, the cells
 checked and passed, and every failing cell with the criteria it misses. Exit code 0 whether cells
-fail or not (it reports; it does not judge); 2 on a missing or malformed study.csv.
+fail or not (it reports; it does not judge), unless --expect-all-pass (then 1 if a cell fails
+or none is checked); 2 on a missing or malformed study.csv. --study replaces the five envelope
+studies by the given study files (each needs a `controller` axis with `conventional` and
+`intelligent_robust`).
 """
 import argparse
 import csv
@@ -101,12 +105,15 @@ def main():
     ap.add_argument("--omni", default=os.path.join(root, "build", "bin", "omni"))
     ap.add_argument("--out", default=os.path.join("out", "study"))
     ap.add_argument("--no-run", action="store_true", help="report on the study.csv files already in --out")
+    ap.add_argument("--study", action="append", help="a study file to run instead of the envelope studies")
+    ap.add_argument("--expect-all-pass", action="store_true", help="exit 1 unless every checked cell passes")
     args = ap.parse_args()
+    files = args.study or [os.path.join(root, "config", "studies", n + ".yaml") for n in STUDIES]
+    names = [os.path.splitext(os.path.basename(f))[0] for f in files]
     walls = {}
-    for name in STUDIES:
+    for name, study in zip(names, files):
         if args.no_run:
             continue
-        study = os.path.join(root, "config", "studies", name + ".yaml")
         start = time.monotonic()
         done = subprocess.run([args.omni, "study", study, "--no-plots", "--fresh", "--out", os.path.join(args.out, name)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -118,7 +125,7 @@ def main():
     print("|---|---|---|---|---|---|---|")
     all_failures = []
     totals = [0, 0.0, 0, 0]
-    for name in STUDIES:
+    for name in names:
         runs, checked, passed, unstable, failures = report(os.path.join(args.out, name, "study.csv"), name)
         wall = walls.get(name)
         rate = f"{runs / wall:.0f}" if wall else "-"
@@ -138,7 +145,10 @@ def main():
             print(f"- {name}: {cell}: {'; '.join(failed)}")
     else:
         print("No failing cell.")
+    if args.expect_all_pass and (all_failures or totals[2] == 0):
+        return 1
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
