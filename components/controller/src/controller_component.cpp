@@ -1,8 +1,9 @@
 // Controller component: the paper's controllers as a law of the runtime's controller host
 // (omni/runtime/controller_host.hpp), which owns the inputs, the outputs, the realtime
 // health, the run log and the checkpoints. controller.type selects the law: intelligent
-// (Eqs. 18-24: the adaptive RBF compensation, Eqs. 22-24), conventional (computed torque,
-// Eq. 18 with d_hat = 0), pid or sliding_mode; all through control::step.
+// (Eqs. 18-24: the adaptive RBF compensation, Eqs. 22-24), intelligent_robust (the same law
+// with its range and rate set by control::design_robust from the scenario), conventional
+// (computed torque, Eq. 18 with d_hat = 0), pid or sliding_mode; all through control::step.
 #include <memory>
 
 #include "omni/controller/controller.hpp"
@@ -20,7 +21,10 @@ class PaperLaw final : public runtime::ControlLaw {
                                  double dt) override {
     return control::step(controller_, state_, reference, estimate, dt);
   }
-  uint8_t status_mode() const override { return controller_.params.kind == control::ControllerKind::Intelligent ? 1 : 0; }
+  uint8_t status_mode() const override {  // 1: an RBF network (either intelligent law)
+    const auto k = controller_.params.kind;
+    return k == control::ControllerKind::Intelligent || k == control::ControllerKind::IntelligentRobust ? 1 : 0;
+  }
   runtime::LearntState learnt_state() override { return {&controller_, &state_}; }
 
  private:
@@ -28,12 +32,36 @@ class PaperLaw final : public runtime::ControlLaw {
   control::ControllerState state_;
 };
 
-control::ControllerParams load_config(const params::ParameterSet& p) { return scenario::load_controller(p); }
+// The robust variant's range and rate come from the trajectory and the observer: from their own
+// parameters, overrides included, when a node is configured (NodeOptions::sibling_params); from
+// their sections of this node's files when a launch is only validated.
+control::ControllerParams load_config(const params::ParameterSet& p, const core::Node* node) {
+  control::ControllerParams c = scenario::load_controller(p);
+  if (c.kind != control::ControllerKind::IntelligentRobust) return c;
+  if (node != nullptr && node->options().sibling_params)
+    control::design_robust(c, scenario::robust_design_inputs(node->options().sibling_params(scenario::kTrajectoryNode),
+                                                             node->options().sibling_params(scenario::kObserverNode),
+                                                             scenario::load_run(p)));
+  else
+    control::design_robust(c, scenario::robust_design_inputs(p));
+  return c;
+}
+
+class ControllerComponent final : public runtime::ControllerHost {
+ protected:
+  std::unique_ptr<runtime::ControlLaw> make_law(const params::ParameterSet& p, const core::Node* node) override {
+    return std::make_unique<PaperLaw>(load_config(p, node));
+  }
+};
+
+control::ControllerParams validated(const params::ParameterSet& p) { return load_config(p, nullptr); }
 
 }  // namespace
 
-OMNI_REGISTER_CONTROL_LAW(PaperLaw, load_config, "controller", "controller",
-                          "controller (intelligent | conventional | pid | sliding_mode): reference + state_estimate -> "
-                          "wheel_command, controller_status; writes the run log");
+OMNI_REGISTER_COMPONENT(ControllerComponent, "controller", "controller",
+                        "controller (intelligent | intelligent_robust | conventional | pid | smc): reference + "
+                        "state_estimate -> wheel_command, controller_status; writes the run log",
+                        runtime::validate_law<validated>);
+OMNI_REGISTER_COMPONENT_TOPICS("controller", runtime::controller_topics);
 
 }  // namespace omni::components

@@ -24,7 +24,7 @@ struct ControllerHost::Impl {
 
   void configure(core::Node& node) {
     node_ = &node;
-    law_ = ControllerHost::configure(node.params(), cfg_, [this](const params::ParameterSet& p) { return host.make_law(p); });
+    law_ = ControllerHost::configure(node.params(), cfg_, [this, &node](const params::ParameterSet& p) { return host.make_law(p, &node); });
     const LearntState learnt = law_->learnt_state();
     if (learnt.controller == nullptr && !cfg_.checkpoint.file.empty())
       throw params::ConfigError(node.params().origin("checkpoint.file"), node.params().node_name() + ".checkpoint.file",
