@@ -15,22 +15,8 @@ if(TARGET omni_components)
   list(APPEND OMNI_CLI_SOURCES src/cmd_security.cpp)
   # The Robotino emulator (components/bridges): HTTP on 127.0.0.1 backed by the wheel-speed plant.
   list(APPEND OMNI_CLI_SOURCES src/cmd_robotino_emulator.cpp)
-  # Recordings (MCAP): record/replay/bag, with the schemas compiled in from idl/: the IDL
-  # texts (ros2idl) and the .msg texts (ros2msg) that cmake/idl_to_msg.py derives from them
-  # at build time, so that idl/ stays the one source of truth.
-  get_filename_component(_omni_idl_root "${CMAKE_CURRENT_SOURCE_DIR}/../idl" ABSOLUTE)
-  file(GLOB _omni_idl_files CONFIGURE_DEPENDS "${_omni_idl_root}/*/msg/*.idl")
-  set(_omni_texts_cpp "${CMAKE_CURRENT_BINARY_DIR}/omni_interface_texts.cpp")
-  set(_omni_idl_to_msg "${PROJECT_SOURCE_DIR}/cmake/idl_to_msg.py")
-  add_custom_command(OUTPUT "${_omni_texts_cpp}"
-    COMMAND "${Python3_EXECUTABLE}" "${_omni_idl_to_msg}" "${_omni_idl_root}" "${_omni_texts_cpp}"
-            --msg-dir "${CMAKE_CURRENT_BINARY_DIR}/msg"
-    DEPENDS "${_omni_idl_to_msg}" ${_omni_idl_files}
-    COMMENT "Generating the .msg texts of idl/ (cmake/idl_to_msg.py)"
-    VERBATIM)
-  # Its own object library: the Python module omni_native (tools/native) compiles it in too.
-  add_library(omni_interface_texts OBJECT "${_omni_texts_cpp}")
-  set_target_properties(omni_interface_texts PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  # Recordings (MCAP): record/replay/bag, with the schemas of the middleware
+  # (omni/core/interfaces.hpp: the IDL and .msg texts generated from idl/).
   list(APPEND OMNI_CLI_SOURCES src/cmd_record.cpp src/cmd_replay.cpp src/bag_writer.cpp src/mcap_ros.cpp)
 endif()
 add_library(omni_cli_commands OBJECT ${OMNI_CLI_SOURCES})
@@ -52,5 +38,5 @@ add_executable(omni $<TARGET_OBJECTS:omni_cli_commands>)
 target_link_libraries(omni PRIVATE omni_cli_commands)
 if(TARGET omni_components)
   # Object libraries' objects reach only targets that link them directly.
-  target_link_libraries(omni PRIVATE omni_components omni_interface_texts)
+  target_link_libraries(omni PRIVATE omni_components)
 endif()

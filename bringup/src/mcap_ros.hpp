@@ -10,6 +10,7 @@
 
 #include "omni/scenario/log_format.hpp"
 #include "omni/bringup/mcap.hpp"
+#include "omni/core/interfaces.hpp"
 
 namespace omni::bringup {
 
@@ -36,23 +37,13 @@ std::vector<RecordedTopic> graph_topics();
 // that is not a wire type throws std::invalid_argument naming the topic.
 RecordedTopic parse_topic_spec(const std::string& spec);
 
-// DDS type name -> ROS type ("pkg::msg::dds_::Type_" -> "pkg/msg/Type"); "" if it is not
-// in that form.
-std::string ros_type_of_dds(const std::string& dds_type);
-
-// The MCAP schema of a wire type as rosbag2 writes it for .idl interfaces (encoding
-// "ros2idl"): the type's IDL file, then every IDL it includes, each after a line of 80
-// '=' and "IDL: pkg/msg/Type". The IDL text is compiled in from idl/ at build time.
-std::string ros2idl_schema(const std::string& ros_type);
-
-// The MCAP schema of a wire type as rosbag2 writes it for a type with a .msg (encoding
-// "ros2msg"): the type's .msg text, then each dependency once, depth first in sorted order,
-// after "\n", a line of 80 '=' and "MSG: pkg/Type". The .msg texts are generated from idl/
-// at build time (cmake/idl_to_msg.py).
-std::string ros2msg_schema(const std::string& ros_type);
-
-// "ros2msg" or "ros2idl" -> the schema text; std::invalid_argument for another encoding.
-std::string schema_text(const std::string& ros_type, const std::string& encoding);
+// The schemas of the wire types and the stamp a message carries first: the middleware's
+// (omni/core/interfaces.hpp), which the Foxglove bridge serves too.
+using core::leading_stamp_ns;
+using core::ros2idl_schema;
+using core::ros2msg_schema;
+using core::ros_type_of_dds;
+using core::schema_text;
 
 // The QoS one publisher offers, as the channel metadata offered_qos_profiles carries it.
 struct OfferedQos {
@@ -68,11 +59,6 @@ struct OfferedQos {
 // them; lifespan is infinite. Infinite durations are RMW_DURATION_INFINITE
 // {sec: 9223372036, nsec: 854775807}.
 std::string offered_qos_profiles_yaml(const std::vector<OfferedQos>& offers);
-
-// The stamp a message carries first, in ns, if its type starts with a builtin_interfaces/Time
-// or std_msgs/Header (omni_msgs, Clock, Odometry, Path, DiagnosticArray) or with a sequence
-// of such (TFMessage: its first transform's); -1 if it has none or `cdr` is too short.
-int64_t leading_stamp_ns(const std::string& ros_type, const uint8_t* cdr, size_t size);
 
 // Rebuilds the controller's 34-column log of namespace `ns` from a recording: row k joins
 // reference(k), state_estimate(k), controller_status(k) and wheel_command(k) (the first

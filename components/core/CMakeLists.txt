@@ -79,6 +79,18 @@ omni_generate_idl(
   IDLS ${_omni_ros_idls})
 target_link_libraries(omni_ros_msgs_cpp PUBLIC omni_msgs_cpp)
 
+# The interface texts of idl/ (omni/core/interfaces.hpp): the IDL files and the .msg texts that
+# cmake/idl_to_msg.py derives from them at build time, compiled in, for the schemas of
+# recordings and of the Foxglove bridge.
+file(GLOB _omni_idl_files CONFIGURE_DEPENDS "${_omni_root}/idl/*/msg/*.idl")
+set(_omni_texts_cpp "${CMAKE_CURRENT_BINARY_DIR}/omni_interface_texts.cpp")
+add_custom_command(OUTPUT "${_omni_texts_cpp}"
+  COMMAND "${Python3_EXECUTABLE}" "${_omni_root}/cmake/idl_to_msg.py" "${_omni_root}/idl" "${_omni_texts_cpp}"
+          --msg-dir "${CMAKE_CURRENT_BINARY_DIR}/msg"
+  DEPENDS "${_omni_root}/cmake/idl_to_msg.py" ${_omni_idl_files}
+  COMMENT "Generating the .msg texts of idl/ (cmake/idl_to_msg.py)"
+  VERBATIM)
+
 add_library(omni_middleware STATIC
   src/qos.cpp
   src/names.cpp
@@ -96,7 +108,9 @@ add_library(omni_middleware STATIC
   src/graph_observer.cpp
   src/security.cpp
   src/component.cpp
-  src/container.cpp)
+  src/container.cpp
+  src/interfaces.cpp
+  "${_omni_texts_cpp}")
 set_target_properties(omni_middleware PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_features(omni_middleware PUBLIC cxx_std_17)
 target_include_directories(omni_middleware

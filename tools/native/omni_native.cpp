@@ -38,12 +38,8 @@
 #include <cstdio>
 #include <map>
 
+#include "omni/core/interfaces.hpp"
 #include "omni/core/transport.hpp"
-
-namespace omni::bringup::detail {
-// The IDL files of idl/, compiled in at build time (bringup/CMakeLists.txt): "pkg/msg/Type" -> text.
-const std::map<std::string, std::string>& idl_texts();
-}  // namespace omni::bringup::detail
 
 namespace py = pybind11;
 using namespace omni::core;
@@ -379,7 +375,7 @@ PYBIND11_MODULE(omni_native, m) {
            py::arg("reliable") = true, py::arg("transient_local") = false, py::arg("depth") = 1000)
       .def("close", &Graph::close);
   m.def("type_for", &type_for, "the ROS type of a topic name");
-  m.def("idl_texts", [] { return omni::bringup::detail::idl_texts(); }, "the IDL of every type of idl/: name -> text");
+  m.def("idl_texts", [] { return omni::core::idl_texts(); }, "the IDL of every type of idl/: name -> text");
   m.def("wire_types", [] {
     std::vector<std::pair<std::string, std::string>> out;
     for (const auto& w : wire_types()) out.emplace_back(w.ros_name, w.dds_name);
