@@ -15,6 +15,8 @@ if(TARGET omni_components)
   list(APPEND OMNI_CLI_SOURCES src/cmd_security.cpp)
   # The Robotino emulator (components/bridges): HTTP on 127.0.0.1 backed by the wheel-speed plant.
   list(APPEND OMNI_CLI_SOURCES src/cmd_robotino_emulator.cpp)
+  # Foxglove: the foxglove_bridge component alone in a process (components/foxglove).
+  list(APPEND OMNI_CLI_SOURCES src/cmd_foxglove_bridge.cpp)
   # Recordings (MCAP): record/replay/bag, with the schemas of the middleware
   # (omni/core/interfaces.hpp: the IDL and .msg texts generated from idl/).
   list(APPEND OMNI_CLI_SOURCES src/cmd_record.cpp src/cmd_replay.cpp src/bag_writer.cpp src/mcap_ros.cpp)

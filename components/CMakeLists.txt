@@ -24,3 +24,12 @@ add_dependencies(omni_components omni_robotino_http)
 # ROS 2 interop (components/ros): standard ROS 2 messages (odom, /tf, path).
 target_sources(omni_components PRIVATE ros/src/ros_adapter_component.cpp)
 
+# Foxglove's WebSocket protocol (components/foxglove): the server (websocketpp over Boost.Asio,
+# no DDS) and the foxglove_bridge component that feeds it from the graph.
+add_library(omni_foxglove STATIC foxglove/src/server.cpp)
+set_target_properties(omni_foxglove PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(omni_foxglove PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/foxglove/include")
+target_link_libraries(omni_foxglove PRIVATE websocketpp::websocketpp Boost::headers nlohmann_json::nlohmann_json
+                      PUBLIC Threads::Threads)
+target_sources(omni_components PRIVATE foxglove/src/foxglove_bridge_component.cpp)
+target_link_libraries(omni_components PUBLIC omni_foxglove)

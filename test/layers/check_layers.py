@@ -9,7 +9,8 @@ Layers, bottom up, by path:
   1 algorithms   sim/, the algorithm headers and sources of components/{trajectory,observer,
                  controller} (everything there but *_component.cpp)
   2 scenario     components/scenario/ (parameters, scenario files, logs, checkpoints, limits,
-                 timing parameters), components/bridges/ hardware interfaces (not the component)
+                 timing parameters), components/bridges/ hardware interfaces (not the component),
+                 components/foxglove/ the Foxglove WebSocket server (not the component)
   3 middleware   components/core/ and the wire types generated from idl/
   4 runtime      components/runtime/
   5 components   components/*/src/*_component.cpp, components/plant/, components/ros/
@@ -40,7 +41,7 @@ def layer_of(rel):
         return 5 if rel.endswith("_component.cpp") else 1
     if rel.startswith("components/scenario/"):
         return 2
-    if rel.startswith("components/bridges/"):
+    if rel.startswith(("components/bridges/", "components/foxglove/")):
         return 5 if rel.endswith("_component.cpp") else 2
     if rel.startswith("components/core/"):
         return 3
