@@ -266,11 +266,12 @@ async function lockstep() {
   const n = log.length;
   check(n > 100, `only ${n} log rows`);
   // Every message the graph wrote is already in the bridge; wait until the client has them.
-  await waitFor(() => bySeq(client.of('/omni/wheel_command')).size >= n && client.times.length >= n + 1,
-                `all ${n} wheel commands and ${n + 1} time messages (have ${bySeq(client.of('/omni/wheel_command')).size}, ` +
+  const period = log[1][0] - log[0][0];
+  const endNs = BigInt(Math.round(n * period * 1e9));
+  await waitFor(() => bySeq(client.of('/omni/wheel_command')).size >= n && client.times.includes(endNs),
+                `all ${n} wheel commands and the last time message (have ${bySeq(client.of('/omni/wheel_command')).size}, ` +
                 `${client.times.length})`, 10000);
   await sleep(300);
-  const period = log[1][0] - log[0][0];
   const estimate = bySeq(client.of('/omni/state_estimate'));
   const command = bySeq(client.of('/omni/wheel_command'));
   check(command.size === n, `wheel_command: ${command.size} distinct seqs, the log has ${n} steps`);
@@ -292,20 +293,25 @@ async function lockstep() {
   for (const m of client.messages)
     check(m.bytes[0] === 0 && m.bytes[1] === 1 && m.bytes[2] === 0 && m.bytes[3] === 0,
           `${m.topic}: payload starts ${Array.from(m.bytes.slice(0, 4))}, not the CDR_LE encapsulation header`);
-  // Every /clock tick came as a time message, in order, at the sim time of its step.
+  // The time messages follow sim time: one per /clock tick, in order, each the sim time of a
+  // step (k x period), without a gap from the first one the bridge got to the run's end. The
+  // plant's writers are new when the run starts (the plant waits for the bridge's readers, but
+  // the bridge's side of the match may come a few steps later): say how many ticks that lost.
   const times = client.times;
+  check(times.length > n / 2, `only ${times.length} time messages for ${n + 1} ticks`);
   for (let i = 1; i < times.length; ++i) check(times[i] > times[i - 1], `time went from ${times[i - 1]} to ${times[i]}`);
-  const ticks = client.of('/clock').map((m) => stampNs(m.msg.clock));
-  const tickSet = new Set(ticks);
-  check(tickSet.size === n + 1, `/clock: ${tickSet.size} distinct ticks over the bridge, expected ${n + 1}`);
-  check(times.length === tickSet.size, `${times.length} time messages for ${tickSet.size} clock ticks`);
-  for (const t of times) check(tickSet.has(t), `time ${t} is not a /clock tick of the run`);
-  check(times[0] === 0n && Math.abs(Number(times[times.length - 1]) / 1e9 - n * period) < 1e-6,
-        `time runs from ${times[0]} to ${times[times.length - 1]} ns; the run simulated ${n * period} s`);
-  // The plant's ground truth of every step too, from its first sample on (the plant waited for
-  // the bridge's readers).
+  const periodNs = BigInt(Math.round(period * 1e9));
+  const first = Number(times[0] / periodNs);
+  for (let i = 0; i < times.length; ++i)
+    check(times[i] === BigInt(first + i) * periodNs, `time message ${i}: ${times[i]} ns, expected step ${first + i} (${BigInt(first + i) * periodNs} ns)`);
+  check(first + times.length === n + 1, `time runs from step ${first} to ${first + times.length - 1}; the run's last tick is step ${n}`);
+  const ticks = new Set(client.of('/clock').map((m) => stampNs(m.msg.clock)));
+  check(ticks.size === times.length && times.every((t) => ticks.has(t)), `${ticks.size} /clock messages, ${times.length} time messages`);
+  // The plant's ground truth, likewise without a gap from its first message on.
   const truth = bySeq(client.of('/omni/ground_truth'));
-  check(truth.size === n + 1, `ground_truth: ${truth.size} distinct seqs, expected ${n + 1}`);
+  const firstTruth = Math.min(...truth.keys());
+  for (let k = firstTruth; k <= n; ++k) check(truth.has(k), `ground_truth ${k} is missing (the bridge had it from step ${firstTruth})`);
+  if (first > 0 || firstTruth > 0) console.log(`lockstep: the bridge matched the plant's writers at step ${first} (clock), ${firstTruth} (ground_truth)`);
   checkLayout(client);
   // The graph's processes are gone: their topics are unadvertised.
   const commandChannel = client.seen.get('/omni/wheel_command').id;

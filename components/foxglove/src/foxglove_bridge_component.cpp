@@ -2,8 +2,9 @@
 // (omni/foxglove/server.hpp); docs/foxglove.md is the user's page.
 //
 // Inputs: DDS discovery (every topic of the domain whose type is a wire type, from any writer
-// or reader of it) and, for each channel some client subscribed to, the topic's samples as
-// raw CDR; the clock topic (default /clock) always.
+// or reader of it, and the wire contract's topics of every robot namespace it shows) and, for
+// each channel some client subscribed to, the topic's samples as raw CDR; the clock topic
+// (default /clock) always.
 // The algorithm: topic -> channel (encoding cdr, schema name pkg/msg/Type, the ros2msg schema
 // generated from idl/), advertised when the topic appears and unadvertised when its last
 // endpoint goes; a DDS reader per subscribed channel, deleted when its last client leaves.
@@ -303,6 +304,34 @@ class FoxgloveBridge : public core::Component {
     }
   }
 
+  // The wire contract's topics of a robot namespace (DESIGN.md) and their types.
+  static const std::map<std::string, std::string>& contract_topics() {
+    static const std::map<std::string, std::string> topics = {
+        {"reference", "omni_msgs/msg/Reference"},       {"measured_pose", "omni_msgs/msg/MeasuredPose"},
+        {"state_estimate", "omni_msgs/msg/StateEstimate"}, {"wheel_command", "omni_msgs/msg/WheelCommand"},
+        {"controller_status", "omni_msgs/msg/ControllerStatus"}, {"ground_truth", "omni_msgs/msg/GroundTruth"},
+        {"clock", "rosgraph_msgs/msg/Clock"}};
+    return topics;
+  }
+
+  // A graph whose DDS writers are created on demand (bringup/fleet.yaml) has no writer of a
+  // topic until a reader in another participant exists, so discovery does not show a topic
+  // that only its publisher has (controller_status, or measured_pose beside the ideal
+  // observer). Every namespace in which discovery shows one topic of the wire contract (with
+  // the contract's type) has all of them: they are advertised too, and the bridge's reader,
+  // created when a client subscribes, brings the writer.
+  static void add_contract_topics(std::map<std::string, std::string>& present) {
+    std::set<std::string> namespaces;
+    for (const auto& [dds, type] : present) {
+      const auto slash = dds.rfind('/');
+      if (slash <= 2) continue;  // rt/<topic>: no namespace
+      auto it = contract_topics().find(dds.substr(slash + 1));
+      if (it != contract_topics().end() && it->second == type) namespaces.insert(dds.substr(0, slash));
+    }
+    for (const auto& ns : namespaces)
+      for (const auto& [topic, type] : contract_topics()) present.emplace(ns + "/" + topic, type);
+  }
+
   // The bridge's own thread: DDS discovery -> advertise / unadvertise.
   void watch_graph() {
     std::set<std::string> reported;  // topics of a type this build cannot serve, said once
@@ -321,6 +350,7 @@ class FoxgloveBridge : public core::Component {
         }
         present.emplace(e.dds_topic, type);
       }
+      add_contract_topics(present);
       std::vector<std::shared_ptr<core::RawSubscription>> gone;
       {
         std::lock_guard<std::mutex> lk(mutex_);
