@@ -56,6 +56,7 @@ struct Config {
   double graph_period;      // seconds between looks at DDS discovery
   int nice;                 // of the bridge's threads (never raised above the container's)
   double batch_ms;          // frames wait this long to go out together
+  bool best_effort;         // the bridge's readers: best effort instead of the writers' offer
 };
 
 Config load_config(const params::ParameterSet& p) {
@@ -69,6 +70,7 @@ Config load_config(const params::ParameterSet& p) {
   c.graph_period = p.get_double("graph_period", params::Range::closed(0.01, 10.0), 0.25);
   c.nice = p.get_int("nice", params::Range::closed(0, 19), 10);
   c.batch_ms = p.get_double("send_batch_ms", params::Range::closed(0.0, 100.0), 5.0);
+  c.best_effort = p.get_string("reliability", {"auto", "best_effort"}, "auto") == "best_effort";
   if (!foxglove::is_ip_address(c.address))
     throw params::ConfigError(p.origin("address"), "address",
                               "'" + c.address +
@@ -237,6 +239,10 @@ class FoxgloveBridge : public core::Component {
           }))
         q.durability = core::QosProfile::Durability::TransientLocal;
     }
+    // Best effort on request: a reliable reader processes every writer's heartbeats, which
+    // Fast DDS 2.9 matches against every reader of the participant (a fleet of 100 robots:
+    // 1,200 readers), at the price of retransmissions.
+    if (config_.best_effort) q.reliability = core::QosProfile::Reliability::BestEffort;
     const auto* w = core::find_wire_type(t.ros_type);
     if (w != nullptr && w->max_cdr_size > 64 * 1024) q.payloads_on_demand = true;
     Topic* tp = &t;
