@@ -65,7 +65,7 @@ struct Server::Impl {
   struct Frame {
     std::string bytes;
     bool binary = false;
-    bool data = false;        // messageData/time: may be dropped; control frames never are
+    bool data = false;        // messageData, time, status: may be dropped; advertise/serverInfo never are
     int64_t enqueued_ns = 0;  // steady clock at send_message() (messageData only)
   };
   struct Client {
@@ -126,14 +126,19 @@ struct Server::Impl {
     schedule_pump(c);
   }
   void push_json(const std::shared_ptr<Client>& c, const json& j) { push(c, Frame{dump(j), false, false, 0}); }
+  // Status messages share the bound of messageData (a client that sends garbage and never
+  // reads must not grow its queue without end).
   void status(const std::shared_ptr<Client>& c, int level, const std::string& message) {
-    push_json(c, {{"op", "status"}, {"level", level}, {"message", message}});
+    push(c, Frame{dump({{"op", "status"}, {"level", level}, {"message", message}}), false, true, 0});
   }
   void refuse(const std::shared_ptr<Client>& c, const std::string& kind, const std::string& message, int level = 2) {
     ++bad[kind];
     ++c->bad_input;
     status(c, level, message);
-    log("client " + std::to_string(c->id) + " (" + c->address + "): " + kind + ": " + message);
+    constexpr uint64_t kLogged = 20;  // per client; the rest is counted (and in the summary)
+    if (c->bad_input <= kLogged)
+      log("client " + std::to_string(c->id) + " (" + c->address + "): " + kind + ": " + message +
+          (c->bad_input == kLogged ? " (further bad input from this client is counted, not logged)" : ""));
   }
   // Frames wait up to Options::batch, then every client's are handed over together: one
   // socket write per client per batch rather than one per message (a control step is a burst
