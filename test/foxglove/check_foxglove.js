@@ -53,6 +53,8 @@ const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 // --- child processes -----------------------------------------------------------
 const children = new Set();
 process.on('exit', () => { for (const c of children) try { c.kill('SIGKILL'); } catch (_) {} });
+// ctest's timeout or a ^C: the children (some in sessions of their own) go too.
+for (const sig of ['SIGINT', 'SIGTERM']) process.on(sig, () => { console.error(`FAIL: ${sig}`); process.exit(1); });
 
 function start(args, extra = {}) {
   const c = spawn(opt.omni, args, { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, ...(extra.env || {}) },
