@@ -229,6 +229,10 @@ async function prepareGraph(bridge, client, dir, sets, topics) {
   for (const t of ['/omni/reference', '/omni/state_estimate', '/omni/controller_status', '/omni/wheel_command'])
     if (topics.includes(t))
       await waitForText(bridge.proc, new RegExp(`${t}: [1-9]\\d* publisher\\(s\\) matched`), `the bridge's reader of ${t} to match`);
+  // The bridge's readers have matched the container's writers; the writers' side of the same
+  // match (their participant discovering the new readers) is not visible from here and may come
+  // a moment later: a writer sends nothing to a reader it has not matched yet.
+  await sleep(1000);
   const readers = new Set([...topics, '/clock']).size;
   return { control, env: { OMNI_WAIT_FOR_READERS: `omni_foxglove_bridge:${readers}` } };
 }
@@ -268,15 +272,16 @@ async function lockstep() {
   const n = log.length;
   check(n > 100, `only ${n} log rows`);
   // Every message the graph wrote is already in the bridge; wait until the client has them.
+  const missing = (m) => { const l = []; for (let k = 0; k < n; ++k) if (!m.has(k)) l.push(k); return l.slice(0, 20).join(' '); };
   const period = log[1][0] - log[0][0];
   const endNs = BigInt(Math.round(n * period * 1e9));
   await waitFor(() => bySeq(client.of('/omni/wheel_command')).size >= n && client.times.includes(endNs),
                 `all ${n} wheel commands and the last time message (have ${bySeq(client.of('/omni/wheel_command')).size}, ` +
-                `${client.times.length})`, 10000);
+                `${client.times.length}; missing wheel commands: ${missing(bySeq(client.of('/omni/wheel_command')))})`, 10000);
   await sleep(300);
   const estimate = bySeq(client.of('/omni/state_estimate'));
   const command = bySeq(client.of('/omni/wheel_command'));
-  check(command.size === n, `wheel_command: ${command.size} distinct seqs, the log has ${n} steps`);
+  check(command.size === n, `wheel_command: ${command.size} distinct seqs, the log has ${n} steps (missing: ${missing(command)})`);
   check(estimate.size === n || estimate.size === n + 1, `state_estimate: ${estimate.size} distinct seqs, expected ${n} or ${n + 1}`);
   for (let k = 0; k < n; ++k) {
     const row = log[k];
