@@ -503,6 +503,7 @@ async function clientsRealtime() {
   await waitFor(() => /subscribed\n/.test(worker.out), 'the 20 clients to subscribe');
   for (const t of ['/omni/reference', '/omni/state_estimate', '/omni/controller_status', '/omni/wheel_command'])
     await waitForText(bridge.proc, new RegExp(`${t}: [1-9]\\d* publisher\\(s\\) matched`), `the bridge's reader of ${t}`);
+  await sleep(1000);  // the writers' side of the match (see prepareGraph)
   const cpu0 = cpuSeconds(bridge.proc.pid);
   const t0 = Date.now();
   const plant = startPlant(sets, { OMNI_WAIT_FOR_READERS: `omni_foxglove_bridge:${EARLY_TOPICS.length}` }, true);
