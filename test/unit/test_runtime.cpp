@@ -123,3 +123,91 @@ TEST(RuntimeFaults, CodesOnTheWireAreNamed) {
   EXPECT_EQ(code(HardwareFault::EmergencyStop), 3);
   EXPECT_STREQ(fault_name(HardwareFault::Communication), "communication");
 }
+
+// Issue #28: a guard that one sample cannot capture (input_guard.hpp, step_input.hpp).
+namespace {
+Pace lockstep_pace() {
+  Pace p;
+  p.period = kPeriod;
+  p.max_future = 1.0;  // window: 10 steps at 10 Hz
+  return p;
+}
+Action from(StepInput& in, uint64_t writer, uint64_t seq, long next, double stamp = -1, bool end = false) {
+  return in.judge(SampleOrigin{writer, end}, seq, stamp < 0 ? seq * kPeriod : stamp, {{&kGood, 100.0, 1e6}}, kMaxAge,
+                  next);
+}
+}  // namespace
+
+TEST(RuntimeWireTrust, ASampleFromTheFutureIsDroppedAndNeverBecomesTheNewest) {
+  StepInput in("/omni/state_estimate", 600, lockstep_pace());
+  ASSERT_EQ(from(in, 1, 0, 0), Action::Compute);
+  // seq 2^63-1, seq 1000 and a stamp 1e6 s ahead, from the same writer and from a stranger.
+  for (uint64_t w : {1u, 2u}) {
+    EXPECT_EQ(from(in, w, static_cast<uint64_t>(INT64_MAX), 1, 0.1), Action::Drop);  // the stamp of the step
+    EXPECT_EQ(from(in, w, 1000, 1, 0.1), Action::Drop);
+    EXPECT_EQ(from(in, w, 1, 1, 1e6), Action::Drop);
+  }
+  EXPECT_EQ(in.guard().count(InputGuard::kSeqWindow), 4u);
+  EXPECT_EQ(in.guard().count(InputGuard::kFutureStamp), 2u);
+  // Nothing moved: the next real samples are computed.
+  EXPECT_EQ(from(in, 1, 1, 1), Action::Compute);
+  EXPECT_EQ(from(in, 1, 2, 2), Action::Compute);
+  EXPECT_EQ(in.guard().count(InputGuard::kBackwards) + in.guard().count(InputGuard::kStale), 0u);
+}
+
+TEST(RuntimeWireTrust, EachWriterHasItsOwnTrackAndARestartedWriterStartsANewOne) {
+  StepInput in("/omni/state_estimate", 600, lockstep_pace());
+  for (long k = 0; k < 5; ++k) ASSERT_EQ(from(in, 1, k, k), Action::Compute);
+  // A stranger in the window moves only its own track: seq 9, then the real writer's 5.
+  EXPECT_EQ(from(in, 2, 9, 5), Action::Compute);
+  EXPECT_EQ(from(in, 1, 5, 10), Action::Ignore);  // older than the step computed (judged, not dropped)
+  EXPECT_EQ(in.guard().count(InputGuard::kBackwards), 0u);
+  // A publisher that restarts is a new writer counting from 0 again: its own track, not
+  // backward against the old one.
+  StepInput again("/omni/state_estimate", 600, lockstep_pace());
+  for (long k = 0; k < 5; ++k) ASSERT_EQ(from(again, 1, k, k), Action::Compute);
+  EXPECT_EQ(from(again, 3, 0, 5), Action::Ignore);
+  EXPECT_EQ(from(again, 3, 5, 5), Action::Compute);
+  EXPECT_EQ(again.guard().count(InputGuard::kBackwards), 0u);
+  EXPECT_EQ(again.guard().writers(), 2u);
+}
+
+TEST(RuntimeWireTrust, TheEndOfTheRunNeedsTheMarkerFromTheWriterFollowed) {
+  StepInput in("/omni/state_estimate", 10, lockstep_pace());
+  for (long k = 0; k < 10; ++k) ASSERT_EQ(from(in, 1, k, k), Action::Compute);
+  EXPECT_EQ(from(in, 1, 10, 10), Action::Drop);                 // seq >= steps, no marker
+  EXPECT_EQ(from(in, 2, 10, 10, -1, /*end=*/true), Action::Drop);  // marked, but not the writer followed
+  EXPECT_EQ(in.guard().count(InputGuard::kUnmarkedEnd), 2u);
+  EXPECT_EQ(from(in, 1, 10, 10, -1, /*end=*/true), Action::EndOfRun);
+  // Early in the run a large seq is out of the window before it is an end.
+  StepInput early("/omni/state_estimate", 600, lockstep_pace());
+  ASSERT_EQ(from(early, 1, 40, 40), Action::Compute);
+  EXPECT_EQ(from(early, 1, 600, 41, 4.1, true), Action::Drop);
+  EXPECT_EQ(early.guard().count(InputGuard::kSeqWindow), 1u);
+}
+
+TEST(RuntimeWireTrust, RealtimeClockRunsFromTheStepComputedLastAndIsLostAfterASilence) {
+  Pace p = lockstep_pace();
+  p.realtime = true;
+  p.time_scale = 1.0;
+  p.reanchor_after = std::chrono::milliseconds(300);
+  StepInput in("/omni/state_estimate", 6000, p);
+  const auto t0 = StepInput::SteadyClock::now();
+  auto at = [&](double s) { return t0 + std::chrono::duration_cast<StepInput::SteadyClock::duration>(std::chrono::duration<double>(s)); };
+  const SampleOrigin w{1, false};
+  auto judge_at = [&](uint64_t seq, long next, double when, double stamp = -1) {
+    return in.judge(w, seq, stamp < 0 ? seq * kPeriod : stamp, {{&kGood, 100.0, 1e6}}, kMaxAge, next, -1, at(when));
+  };
+  // No clock yet (the graph's start, a respawn): the first good sample sets it.
+  ASSERT_EQ(judge_at(500, 0, 0.0), Action::Compute);
+  ASSERT_EQ(judge_at(501, 501, 0.1), Action::Compute);
+  // 0.2 s later the clock says step ~503: seq 1000 and a stamp 100 s ahead are dropped.
+  EXPECT_EQ(judge_at(1000, 502, 0.2, 50.2), Action::Drop);
+  EXPECT_EQ(judge_at(502, 502, 0.2, 150.0), Action::Drop);
+  EXPECT_EQ(judge_at(502, 502, 0.2), Action::Compute);
+  // The window follows the wall clock: 0.25 s after step 502, step 512 is within it.
+  EXPECT_EQ(judge_at(512, 503, 0.25 + 0.2), Action::Compute);
+  // After a silence longer than reanchor_after there is no clock: a sample far ahead is
+  // computed once (it holds the receiver at most until the next silence).
+  EXPECT_EQ(judge_at(3000, 513, 1.0), Action::Compute);
+}

@@ -34,6 +34,8 @@
 #include "omni/runtime/watchdog.hpp"
 #include "omni/scenario/scenario.hpp"
 #include "omni/runtime/deadline.hpp"
+#include "omni/runtime/input_guard.hpp"
+#include "omni/runtime/origin.hpp"
 #include "omni/runtime/wire.hpp"
 #include "omni/core/component.hpp"
 #include "omni/core/messages.hpp"
@@ -114,6 +116,8 @@ class HardwareBridge final : public core::Component {
     run_ = scenario::load_run(node.params());
     timing_ = scenario::load_timing(node.params());
     config_ = load_bridge(node.params(), run_, timing_);
+    limits_ = scenario::load_limits(node.params());
+    guard_ = runtime::InputGuard(node.resolve("wheel_command"));
     node.params().check_all_used();
     if (config_.start_on_reference || config_.move.enabled) {
       const auto traj = scenario::load_trajectory(node.options().sibling_params("trajectory"));
@@ -137,7 +141,8 @@ class HardwareBridge final : public core::Component {
     core::SubscriptionEvents command_events;
     command_events.liveliness_changed = [this](const core::LivelinessChangedStatus& st) { on_command_liveliness(st); };
     command_sub_ = node.create_subscription<omni_msgs::msg::WheelCommand>(
-        "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); },
+        "wheel_command",
+        [this](const omni_msgs::msg::WheelCommand& c, const core::MessageInfo& info) { on_command(c, info); },
         core::realtime_qos(runtime::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease), command_events);
     time_.configure(node, [this] { return graph_present(); });
     watchdog_.configure(node, timing_.wall(0.25 * run_.period()),
@@ -211,6 +216,7 @@ class HardwareBridge final : public core::Component {
                    "%llu unusable commands\n",
                    fqn.c_str(), hardware_->status().summary().c_str(), (unsigned long long)skipped_,
                    (unsigned long long)estops_, (unsigned long long)watchdog_stops_, (unsigned long long)bad_commands_);
+    if (guard_.dropped() > 0) std::fprintf(stderr, "%s input %s\n", fqn.c_str(), guard_.summary().c_str());
   }
 
  private:
@@ -414,13 +420,15 @@ class HardwareBridge final : public core::Component {
       pose.stamp(stamp);
       pose.seq(static_cast<uint64_t>(k_));
       pose.q(wire::to_array(last_pose_));  // the final step only marks the end of the run
-      pose_pub_->publish(pose);
+      if (last) pose_pub_->publish_end_of_run(pose);
+      else pose_pub_->publish(pose);
     } else {
       ++skipped_;
     }
     rosgraph_msgs::msg::Clock clock;
     clock.clock(stamp);
-    clock_pub_->publish(clock);
+    if (last) clock_pub_->publish_end_of_run(clock);
+    else clock_pub_->publish(clock);
     if (last) {
       hardware_->write(hardware::HardwareCommand{hardware::Vec3::Zero(), hardware::Vec3::Zero(), true});
       phase_ = Phase::Finished;
@@ -429,9 +437,23 @@ class HardwareBridge final : public core::Component {
     }
   }
 
-  void on_command(const omni_msgs::msg::WheelCommand& cmd) {
+  void on_command(const omni_msgs::msg::WheelCommand& cmd, const core::MessageInfo& info) {
     if (!node_->active() || !hardware_active_ || node_->is_finished()) return;
     if (phase_ == Phase::WaitingForGraph || phase_ == Phase::MovingToStart) return;  // before step 0 the bridge drives
+    // Per writer, against the bridge's own clock (its step k_ and the wall clock into the
+    // period): a stale, future, backward or out-of-window command is dropped and counted,
+    // never applied (input_guard.hpp). Values are judged below: an unreadable one stops.
+    runtime::Expectation e;
+    e.expected = k_;
+    e.now = run_.time_of(k_) +
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - period_start_).count() * timing_.time_scale;
+    e.window = runtime::seq_window(limits_.max_future, run_.control_rate);
+    e.max_future = limits_.max_future;
+    e.steps = run_.steps();
+    e.end_writer = ~0ULL;  // a command never ends the run
+    if (guard_.check(runtime::origin_of(info), cmd.seq(), wire::to_seconds(cmd.stamp()), {}, limits_.max_age, &e) ==
+        runtime::Verdict::Drop)
+      return;
     const long seq = static_cast<long>(cmd.seq());
     if (have_command_ && seq < last_command_seq_) return;  // older than one already applied
     if (seq == k_) {
@@ -522,6 +544,8 @@ class HardwareBridge final : public core::Component {
   bool watchdog_tripped_ = false;
   runtime::TimeOwner time_;
   runtime::InputWatchdog watchdog_;
+  scenario::InputLimits limits_;
+  runtime::InputGuard guard_{"wheel_command"};
   uint64_t skipped_ = 0, estops_ = 0, watchdog_stops_ = 0, bad_commands_ = 0, liveliness_stops_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> pose_pub_;
   std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;
@@ -533,6 +557,7 @@ void validate(const params::ParameterSet& p) {
   const auto run = scenario::load_run(p);
   const auto timing = scenario::load_timing(p);
   load_bridge(p, run, timing);
+  scenario::load_limits(p);
   p.check_all_used();
 }
 

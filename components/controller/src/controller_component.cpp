@@ -14,6 +14,7 @@
 #include "omni/runtime/deadline.hpp"
 #include "omni/runtime/diagnostics.hpp"
 #include "omni/runtime/faults.hpp"
+#include "omni/runtime/origin.hpp"
 #include "omni/runtime/run_log.hpp"
 #include "omni/runtime/step_input.hpp"
 #include "omni/runtime/watchdog.hpp"
@@ -49,8 +50,9 @@ class ControllerComponent final : public core::Component {
     cfg_ = load_config(node.params());
     controller_.emplace(cfg_.controller);
     checkpoints_.configure(node, cfg_.checkpoint, *controller_, state_);
-    reference_in_.emplace(node.resolve("reference"), cfg_.run.steps());
-    estimate_in_.emplace(node.resolve("state_estimate"), cfg_.run.steps());
+    const runtime::Pace pace = runtime::pace_of(cfg_.run, cfg_.timing, cfg_.limits);
+    reference_in_.emplace(node.resolve("reference"), cfg_.run.steps(), pace);
+    estimate_in_.emplace(node.resolve("state_estimate"), cfg_.run.steps(), pace);
     const bool realtime = cfg_.timing.mode == scenario::TimeMode::Realtime;
     // Realtime: DDS DEADLINE on state_estimate (1.5 periods of wall clock) and the
     // wheel_command writer's liveliness lease that the plant side watches. Lockstep arms no
@@ -71,9 +73,15 @@ class ControllerComponent final : public core::Component {
     command_pub_ = node.create_publisher<omni_msgs::msg::WheelCommand>("wheel_command", command_qos);
     status_pub_ = node.create_publisher<omni_msgs::msg::ControllerStatus>("controller_status");
     reference_sub_ = node.create_subscription<omni_msgs::msg::Reference>(
-        "reference", [this](const omni_msgs::msg::Reference& r) { on_reference(r); });
+        "reference", [this](const omni_msgs::msg::Reference& r, const core::MessageInfo& info) {
+          on_reference(r, runtime::origin_of(info));
+        });
     estimate_sub_ = node.create_subscription<omni_msgs::msg::StateEstimate>(
-        "state_estimate", [this](const omni_msgs::msg::StateEstimate& e) { on_estimate(e); }, estimate_qos,
+        "state_estimate",
+        [this](const omni_msgs::msg::StateEstimate& e, const core::MessageInfo& info) {
+          on_estimate(e, runtime::origin_of(info));
+        },
+        estimate_qos,
         estimate_events);
     // Optional: a hardware bridge's latched fault and error count, folded into every status.
     hardware_sub_ = node.create_subscription<omni_msgs::msg::HardwareStatus>(
@@ -87,6 +95,7 @@ class ControllerComponent final : public core::Component {
     if (log_.kept_rows() > 0) {
       last_logged_step_ = std::lround(log_.last_time() * cfg_.run.control_rate);
       replay_from_ = checkpoints_.resumed_next();  // -1: not resumed from a checkpoint
+      resumed_log_next_ = last_logged_step_ + 1;
     }
   }
 
@@ -110,24 +119,28 @@ class ControllerComponent final : public core::Component {
 
  private:
   // --- inputs ---
-  void on_reference(const omni_msgs::msg::Reference& r) {
+  // The step the inputs are expected at: the next to compute, or, resumed from a checkpoint,
+  // the step after the continued log's last row (the steps in between are replayed).
+  long expected_step() const { return replay_from_ >= 0 ? std::max(out_.next(), resumed_log_next_) : out_.next(); }
+
+  void on_reference(const omni_msgs::msg::Reference& r, const runtime::SampleOrigin& from) {
     if (!node_->active()) return;  // not consumed: the lockstep retransmission brings it again
-    const Action a = reference_in_->judge(r.seq(), wire::to_seconds(r.stamp()),
+    const Action a = reference_in_->judge(from, r.seq(), wire::to_seconds(r.stamp()),
                                           {{&r.q(), cfg_.limits.max_position, cfg_.limits.max_angle},
                                            {&r.q_dot(), cfg_.limits.max_velocity, cfg_.limits.max_velocity},
                                            {&r.q_ddot(), cfg_.limits.max_acceleration, cfg_.limits.max_acceleration}},
-                                          cfg_.limits.max_age, out_.next());
+                                          cfg_.limits.max_age, out_.next(), expected_step());
     if (a == Action::Drop) return;  // counted, never used
     if (a == Action::Compute || a == Action::EndOfRun) join_.put_first(static_cast<long>(r.seq()), r);
     try_step();
   }
 
-  void on_estimate(const omni_msgs::msg::StateEstimate& e) {
+  void on_estimate(const omni_msgs::msg::StateEstimate& e, const runtime::SampleOrigin& from) {
     if (!node_->active()) return;
-    const Action a = estimate_in_->judge(e.seq(), wire::to_seconds(e.stamp()),
+    const Action a = estimate_in_->judge(from, e.seq(), wire::to_seconds(e.stamp()),
                                          {{&e.q(), cfg_.limits.max_position, cfg_.limits.max_angle},
                                           {&e.q_dot(), cfg_.limits.max_velocity, cfg_.limits.max_velocity}},
-                                         cfg_.limits.max_age, out_.next());
+                                         cfg_.limits.max_age, out_.next(), expected_step());
     switch (a) {
       case Action::Drop:
       case Action::Ignore: return;
@@ -334,6 +347,7 @@ class ControllerComponent final : public core::Component {
   std::optional<runtime::StepInput> reference_in_, estimate_in_;
   long last_logged_step_ = -1;             // resumed: the last step in the continued log
   long replay_from_ = -1;                  // resumed: the checkpoint's step, until replay()
+  long resumed_log_next_ = 0;              // resumed: the step after the continued log's last row
   long missing_from_ = -1, missing_to_ = -1;  // realtime: the steps lost to a restart
   runtime::StepJoin<omni_msgs::msg::Reference, omni_msgs::msg::StateEstimate> join_;
   runtime::StepOutput<omni_msgs::msg::WheelCommand> out_;

@@ -24,6 +24,13 @@ inline Gid gid_of(const rtps::GUID_t& guid) {
   return g;
 }
 
+// A sample marked as the end of the run (Publisher::publish_end_of_run): its related sample
+// identity names its own writer with the marker's sequence number.
+inline bool is_end_of_run_marker(const dds::SampleInfo& info) {
+  const rtps::SampleIdentity& r = info.related_sample_identity;
+  return r.sequence_number().high == kEndOfRunMarkerHigh && r.writer_guid() == info.sample_identity.writer_guid();
+}
+
 // Anything owning a DDS entity of the participant; the Context detaches all
 // of them before deleting the participant.
 class EndpointBase {

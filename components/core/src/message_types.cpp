@@ -32,6 +32,8 @@ Publisher<T>::~Publisher() = default;
 template <class T>
 void Publisher<T>::publish(const T& msg) { impl_->publish(msg); }
 template <class T>
+void Publisher<T>::publish_end_of_run(const T& msg) { impl_->publish(msg, /*end_of_run=*/true); }
+template <class T>
 size_t Publisher<T>::matched_subscriptions() const { return impl_->matched_subscriptions(); }
 template <class T>
 bool Publisher<T>::wait_for_subscriptions(size_t n, std::chrono::milliseconds timeout) const {

@@ -7,7 +7,7 @@
 namespace omni::core::detail {
 
 template <class T>
-void PublisherImpl<T>::publish(const T& msg) {
+void PublisherImpl<T>::publish(const T& msg, bool end_of_run) {
   // No lock is held during the intra-process hand-over: releasing the last
   // reference to a subscription destroys it, which takes entity_mutex.
   if (detached_.load()) return;  // Context (or this publisher) torn down
@@ -26,6 +26,8 @@ void PublisherImpl<T>::publish(const T& msg) {
       info.reception_timestamp_ns = info.source_timestamp_ns;
       info.intra_process = true;
       info.publisher_id = id_.load(std::memory_order_relaxed);
+      info.publisher_gid = identity_gid();
+      info.end_of_run = end_of_run;
       for (const auto& weak : *subs) {
         if (auto sub = weak.lock()) static_cast<SubscriptionImpl<T>*>(sub.get())->enqueue(msg, info);
       }
@@ -41,11 +43,19 @@ void PublisherImpl<T>::publish(const T& msg) {
     }
   }
   std::lock_guard<std::mutex> wl(write_mutex_);
-  if (writer_ != nullptr) write_locked(msg);
+  if (writer_ != nullptr) write_locked(msg, end_of_run);
 }
 
 template <class T>
-void PublisherImpl<T>::write_locked(const T& msg) {
+void PublisherImpl<T>::write_locked(const T& msg, bool end_of_run) {
+  // The end-of-run marker: the related sample identity (inline QoS), only on that sample.
+  rtps::WriteParams params;
+  if (end_of_run) {
+    rtps::SampleIdentity marker;
+    marker.writer_guid(writer_->guid());
+    marker.sequence_number(rtps::SequenceNumber_t(kEndOfRunMarkerHigh, 0u));
+    params.related_sample_identity(marker);
+  }
   if (loans_) {
     // Zero copy: borrow the sample from the writer's payload pool (shared
     // memory when data sharing is on), put the message bytes there (for a
@@ -65,7 +75,9 @@ void PublisherImpl<T>::write_locked(const T& msg) {
       header[0] = 0x00;
       header[2] = 0x00;
       header[3] = 0x00;
-      if (writer_->write(sample, rtps::c_InstanceHandle_Unknown) == ReturnCode_t::RETCODE_OK) {
+      const bool written = end_of_run ? writer_->write(sample, params)
+                                      : writer_->write(sample, rtps::c_InstanceHandle_Unknown) == ReturnCode_t::RETCODE_OK;
+      if (written) {
         loaned_.fetch_add(1, std::memory_order_relaxed);
         counters_->dds_loaned.fetch_add(1, std::memory_order_relaxed);
         g_loaned_writes.fetch_add(1, std::memory_order_relaxed);
@@ -77,7 +89,8 @@ void PublisherImpl<T>::write_locked(const T& msg) {
     }
     // Pool exhausted (cannot happen with KEEP_LAST, but be safe): the copying path.
   }
-  writer_->write(const_cast<T*>(&msg));
+  if (end_of_run) writer_->write(const_cast<T*>(&msg), params);
+  else writer_->write(const_cast<T*>(&msg));
   counters_->dds_serialized.fetch_add(1, std::memory_order_relaxed);
 }
 

@@ -28,8 +28,9 @@ class PublisherImpl : public EndpointBase, public ContextCore::LazyWriter, publi
     if (lazy) {
       lazy_.store(true);
       // A placeholder identity (never 0), replaced by the writer's once it exists.
-      id_.store(guid_hash(rtps::GUID_t(core_->own_prefix, 0xff000000u | static_cast<uint32_t>(++core_->lazy_ids & 0xffffffu))),
-                std::memory_order_relaxed);
+      const rtps::GUID_t placeholder(core_->own_prefix, 0xff000000u | static_cast<uint32_t>(++core_->lazy_ids & 0xffffffu));
+      id_.store(guid_hash(placeholder), std::memory_order_relaxed);
+      set_identity(gid_of(placeholder));
       core_->lazy_writers[topic_].push_back(this);
     } else {
       try {
@@ -102,6 +103,7 @@ class PublisherImpl : public EndpointBase, public ContextCore::LazyWriter, publi
     writer_ = w;
     gid_ = gid_of(w->guid());
     id_.store(guid_hash(w->guid()), std::memory_order_relaxed);
+    set_identity(gid_);
     lazy_.store(false, std::memory_order_release);
     core_->notify_graph_change();
   }
@@ -129,7 +131,7 @@ class PublisherImpl : public EndpointBase, public ContextCore::LazyWriter, publi
     core_->notify_graph_change();
   }
 
-  void publish(const T& msg);
+  void publish(const T& msg, bool end_of_run = false);
 
   size_t matched_subscriptions() const {
     return static_cast<size_t>(remote_readers_.load()) +
@@ -186,7 +188,22 @@ class PublisherImpl : public EndpointBase, public ContextCore::LazyWriter, publi
   Gid ros_gid_{};
 
   // write_mutex_ held, writer_ != nullptr.
-  void write_locked(const T& msg);
+  void write_locked(const T& msg, bool end_of_run);
+  // The GUID intra-process samples carry (the writer's, or the placeholder's until a writer
+  // on demand exists), lock-free: publish() must not wait for a DDS write in progress.
+  std::array<std::atomic<uint64_t>, 2> identity_{};
+  void set_identity(const Gid& g) {
+    uint64_t w[2];
+    std::memcpy(w, g.data(), sizeof w);
+    identity_[0].store(w[0], std::memory_order_relaxed);
+    identity_[1].store(w[1], std::memory_order_relaxed);
+  }
+  Gid identity_gid() const {
+    const uint64_t w[2] = {identity_[0].load(std::memory_order_relaxed), identity_[1].load(std::memory_order_relaxed)};
+    Gid g;
+    std::memcpy(g.data(), w, sizeof w);
+    return g;
+  }
 };
 
 }  // namespace omni::core::detail

@@ -272,6 +272,8 @@ class RawSubscriptionImpl : public EndpointBase, public dds::DataReaderListener 
     mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
     mi.intra_process = false;
     mi.publisher_id = guid_hash(info.sample_identity.writer_guid());
+    mi.publisher_gid = gid_of(info.sample_identity.writer_guid());
+    mi.end_of_run = is_end_of_run_marker(info);
     received_.fetch_add(1, std::memory_order_relaxed);
     callback_(sample.bytes, mi);
   }

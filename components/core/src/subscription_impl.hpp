@@ -164,6 +164,8 @@ class SubscriptionImpl : public SubscriptionBase,
       mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
       mi.intra_process = false;
       mi.publisher_id = guid_hash(writer);
+      mi.publisher_gid = gid_of(writer);
+      mi.end_of_run = is_end_of_run_marker(info);
       receive(std::move(msg), mi);
     }
   }
@@ -240,6 +242,8 @@ class SubscriptionImpl : public SubscriptionBase,
           mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
           mi.intra_process = false;
           mi.publisher_id = guid_hash(writer);
+          mi.publisher_gid = gid_of(writer);
+          mi.end_of_run = is_end_of_run_marker(info);
         }
         reader->return_loan(data, infos);
       }

@@ -6,6 +6,7 @@
 #include "omni/core/component.hpp"
 #include "omni/runtime/deadline.hpp"
 #include "omni/runtime/diagnostics.hpp"
+#include "omni/runtime/origin.hpp"
 #include "omni/runtime/step_input.hpp"
 #include "omni/runtime/wire.hpp"
 #include "omni/scenario/scenario.hpp"
@@ -41,18 +42,19 @@ class Observer final : public core::Component {
         "state_estimate", cfg_.timing.mode == scenario::TimeMode::Realtime
                               ? core::realtime_qos(runtime::input_deadline(cfg_.timing, cfg_.run.period()))
                               : core::control_path_qos());
-    input_.emplace(node.resolve(stepper_->needs_truth() ? "ground_truth" : "measured_pose"), cfg_.run.steps());
+    input_.emplace(node.resolve(stepper_->needs_truth() ? "ground_truth" : "measured_pose"), cfg_.run.steps(),
+                   runtime::pace_of(cfg_.run, cfg_.timing, cfg_.limits));
     diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { runtime::add_guard(s, input_->guard()); });
     if (stepper_->needs_truth()) {
       // Ideal observer (the paper's simulation): the truth, from the simulator.
       truth_sub_ = node.create_subscription<omni_msgs::msg::GroundTruth>(
-          "ground_truth", [this](const omni_msgs::msg::GroundTruth& m) {
-            on_input(m.seq(), m.stamp(), wire::to_vec(m.q()), wire::to_vec(m.q_dot()));
+          "ground_truth", [this](const omni_msgs::msg::GroundTruth& m, const core::MessageInfo& info) {
+            on_input(runtime::origin_of(info), m.seq(), m.stamp(), wire::to_vec(m.q()), wire::to_vec(m.q_dot()));
           });
     } else {
       pose_sub_ = node.create_subscription<omni_msgs::msg::MeasuredPose>(
-          "measured_pose", [this](const omni_msgs::msg::MeasuredPose& m) {
-            on_input(m.seq(), m.stamp(), wire::to_vec(m.q()), model::Vec3::Zero());
+          "measured_pose", [this](const omni_msgs::msg::MeasuredPose& m, const core::MessageInfo& info) {
+            on_input(runtime::origin_of(info), m.seq(), m.stamp(), wire::to_vec(m.q()), model::Vec3::Zero());
           });
     }
   }
@@ -65,11 +67,11 @@ class Observer final : public core::Component {
   }
 
  private:
-  void on_input(uint64_t seq, const builtin_interfaces::msg::Time& stamp, const model::Vec3& q,
-                const model::Vec3& q_dot) {
+  void on_input(const runtime::SampleOrigin& from, uint64_t seq, const builtin_interfaces::msg::Time& stamp,
+                const model::Vec3& q, const model::Vec3& q_dot) {
     if (!node_->active()) return;
     const auto q_arr = wire::to_array(q), q_dot_arr = wire::to_array(q_dot);
-    const Action a = input_->judge(seq, wire::to_seconds(stamp),
+    const Action a = input_->judge(from, seq, wire::to_seconds(stamp),
                                    {{&q_arr, cfg_.limits.max_position, cfg_.limits.max_angle},
                                     {&q_dot_arr, cfg_.limits.max_velocity, cfg_.limits.max_velocity}},
                                    cfg_.limits.max_age, out_.next());
@@ -78,9 +80,9 @@ class Observer final : public core::Component {
       case Action::Ignore: return;
       case Action::Republish: estimate_pub_->publish(*out_.message()); return;  // a retransmission
       case Action::EndOfRun:
-        // Pass the end of the run on, so that the controller learns it too (in realtime it
-        // may have missed the last step it would otherwise finish on).
-        estimate_pub_->publish(message(seq, stamp, q, q_dot));
+        // Pass the time owner's end-of-run marker on, so that the controller learns it too (in
+        // realtime it may have missed the last step it would otherwise finish on).
+        estimate_pub_->publish_end_of_run(message(seq, stamp, q, q_dot));
         node_->finished();
         return;
       case Action::Compute: break;

@@ -25,6 +25,7 @@
 #include "omni/runtime/time_owner.hpp"
 #include "omni/runtime/deadline.hpp"
 #include "omni/runtime/input_guard.hpp"
+#include "omni/runtime/origin.hpp"
 #include "omni/runtime/wire.hpp"
 #include "omni/core/component.hpp"
 #include "omni/sim/teleop.hpp"
@@ -123,7 +124,9 @@ class PlantSimulator final : public core::Component {
       command_events.liveliness_changed = [this](const core::LivelinessChangedStatus& st) { on_command_liveliness(st); };
     }
     command_sub_ = node.create_subscription<omni_msgs::msg::WheelCommand>(
-        "wheel_command", [this](const omni_msgs::msg::WheelCommand& c) { on_command(c); }, command_qos, command_events);
+        "wheel_command",
+        [this](const omni_msgs::msg::WheelCommand& c, const core::MessageInfo& info) { on_command(c, info); },
+        command_qos, command_events);
     diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { fill_diagnostics(s); });
     if (teleop_.enabled) {
       teleop_torque_plant_.emplace(config_.torque);
@@ -216,13 +219,18 @@ class PlantSimulator final : public core::Component {
     clock.clock(stamp);
     // Order matters for nothing downstream (each component waits for what it needs), but
     // publishing the clock last lets a monitor see a complete step when it sees the tick.
-    measured_pub_->publish(pose);
-    truth_pub_->publish(truth);
-    clock_pub_->publish(clock);
     if (k_ >= run_.steps()) {
+      // The end of the run, marked as such (MessageInfo::end_of_run): the components finish
+      // on this marker only, never on a large seq.
+      measured_pub_->publish_end_of_run(pose);
+      truth_pub_->publish_end_of_run(truth);
+      clock_pub_->publish_end_of_run(clock);
       node_->finished();
       return;
     }
+    measured_pub_->publish(pose);
+    truth_pub_->publish(truth);
+    clock_pub_->publish(clock);
     published_at_ = std::chrono::steady_clock::now();
     if (realtime()) return;  // realtime never waits, so never retransmits
     const long waiting_for = k_;
@@ -345,17 +353,33 @@ class PlantSimulator final : public core::Component {
     }
   }
 
-  void on_command(const omni_msgs::msg::WheelCommand& cmd) {
+  // The plant's own clock and expectation for a command: its step k_ and the sim time of it
+  // (realtime: plus the part of the period elapsed on the wall clock).
+  runtime::Expectation command_expectation() const {
+    runtime::Expectation e;
+    e.expected = k_;
+    e.now = run_.time_of(k_);
+    if (realtime() && started_)
+      e.now += std::chrono::duration<double>(std::chrono::steady_clock::now() - period_start_).count() * timing_.time_scale;
+    e.window = runtime::seq_window(limits_.max_future, run_.control_rate);
+    e.max_future = limits_.max_future;
+    e.steps = run_.steps();  // a command never ends the run
+    e.end_writer = ~0ULL;
+    return e;
+  }
+
+  void on_command(const omni_msgs::msg::WheelCommand& cmd, const core::MessageInfo& info) {
     if (node_->is_finished()) return;
     if (teleop_.enabled) {
       ++commands_ignored_;  // teleoperated: the controller's commands do not drive the robot
       return;
     }
-    // Non-finite, absurd, stale or out-of-order commands never reach the plant.
-    if (guard_.check(cmd.seq(), wire::to_seconds(cmd.stamp()),
+    // Non-finite, absurd, stale, out-of-order or future commands never reach the plant.
+    const runtime::Expectation e = command_expectation();
+    if (guard_.check(runtime::origin_of(info), cmd.seq(), wire::to_seconds(cmd.stamp()),
                      {{&cmd.torque(), limits_.max_torque, limits_.max_torque},
                       {&cmd.wheel_speed_rpm(), limits_.max_rpm, limits_.max_rpm}},
-                     limits_.max_age) != runtime::Verdict::Accept)
+                     limits_.max_age, &e) != runtime::Verdict::Accept)
       return;
     if (realtime()) {
       // The command for the current period latches until its end; a late one (for an

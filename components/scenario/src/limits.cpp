@@ -12,6 +12,7 @@ InputLimits load_limits(const params::ParameterSet& p) {
   l.max_torque = p.get_double("limits.max_torque", Range::open_closed(0.0, 1e9), l.max_torque);
   l.max_rpm = p.get_double("limits.max_rpm", Range::open_closed(0.0, 1e9), l.max_rpm);
   l.max_age = p.get_double("limits.max_age", Range::open_closed(0.0, 1e9), l.max_age);
+  l.max_future = p.get_double("limits.max_future", Range::open_closed(0.0, 1e9), l.max_future);
   return l;
 }
 

@@ -2,10 +2,12 @@
 // control step (q_d, q_d_dot, q_d_ddot). The step protocol (repeats, end of run) is the
 // runtime's (runtime/step_input.hpp).
 #include <cmath>
+#include <cstdio>
 #include <optional>
 
 #include "omni/core/component.hpp"
 #include "omni/runtime/lockstep.hpp"
+#include "omni/runtime/origin.hpp"
 #include "omni/runtime/step_input.hpp"
 #include "omni/runtime/wire.hpp"
 #include "omni/scenario/scenario.hpp"
@@ -18,11 +20,14 @@ struct Config {
   sim::RunParams run;
   trajectory::TrajectoryParams trajectory;
   std::string clock_topic;
+  scenario::TimingParams timing;
+  scenario::InputLimits limits;
 };
 
 Config load_config(const params::ParameterSet& p) {
   Config c{scenario::load_run(p), scenario::load_trajectory(p),
-           p.get_string("clock_topic", {}, runtime::kDefaultClockTopic)};
+           p.get_string("clock_topic", {}, runtime::kDefaultClockTopic), scenario::load_timing(p),
+           scenario::load_limits(p)};
   p.check_all_used();
   return c;
 }
@@ -32,17 +37,32 @@ class TrajectorySource final : public core::Component {
   void on_configure(core::Node& node) override {
     node_ = &node;
     cfg_ = load_config(node.params());
-    clock_in_.emplace(node.resolve(cfg_.clock_topic), cfg_.run.steps());
+    clock_in_.emplace(node.resolve(cfg_.clock_topic), cfg_.run.steps(), runtime::pace_of(cfg_.run, cfg_.timing, cfg_.limits));
     reference_pub_ = node.create_publisher<omni_msgs::msg::Reference>("reference");
     clock_sub_ = node.create_subscription<rosgraph_msgs::msg::Clock>(
-        cfg_.clock_topic, [this](const rosgraph_msgs::msg::Clock& c) { on_clock(c); });
+        cfg_.clock_topic,
+        [this](const rosgraph_msgs::msg::Clock& c, const core::MessageInfo& info) { on_clock(c, runtime::origin_of(info)); });
+  }
+
+  void on_shutdown() override {
+    if (clock_in_ && clock_in_->guard().dropped() > 0)
+      std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), clock_in_->guard().summary().c_str());
   }
 
  private:
-  void on_clock(const rosgraph_msgs::msg::Clock& clock) {
+  void on_clock(const rosgraph_msgs::msg::Clock& clock, const runtime::SampleOrigin& from) {
+    // Not consumed while inactive: the guard would keep the tick as its writer's newest, and
+    // its retransmission, a repeat, would never be computed.
+    if (!node_->active()) return;
     // Step index from sim time: the simulator publishes t_k = k / rate (to the ns).
-    const long k = std::lround(wire::to_seconds(clock.clock()) * cfg_.run.control_rate);
-    switch (clock_in_->judge_step(k, out_.next())) {
+    const double t_clock = wire::to_seconds(clock.clock());
+    const double steps = t_clock * cfg_.run.control_rate;
+    const long k = std::isfinite(steps) && std::fabs(steps) < 1e15 ? std::lround(steps) : -1;
+    if (k < 0) {  // before the run, or no time at all: never a step
+      clock_in_->guard().count_drop(runtime::InputGuard::kOutOfBounds);
+      return;
+    }
+    switch (clock_in_->judge_step(from, k, t_clock, out_.next())) {
       case runtime::Action::EndOfRun: node_->finished(); return;
       case runtime::Action::Republish: reference_pub_->publish(*out_.message()); return;  // a retransmission
       case runtime::Action::Compute: break;
@@ -57,7 +77,8 @@ class TrajectorySource final : public core::Component {
     msg.q(wire::to_array(ref.q));
     msg.q_dot(wire::to_array(ref.q_dot));
     msg.q_ddot(wire::to_array(ref.q_ddot));
-    if (reference_pub_->publish(msg)) out_.computed(k, msg);  // not published while inactive: computed again
+    reference_pub_->publish(msg);
+    out_.computed(k, msg);
   }
 
   core::Node* node_ = nullptr;

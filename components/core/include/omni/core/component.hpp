@@ -49,6 +49,15 @@ class LifecyclePublisher {
     pub_->publish(msg);
     return true;
   }
+  // The same, marked as the end of the run (Publisher::publish_end_of_run).
+  bool publish_end_of_run(const T& msg) {
+    if (state_->load() != LifecycleState::Active) {
+      ++suppressed_;
+      return false;
+    }
+    pub_->publish_end_of_run(msg);
+    return true;
+  }
   Publisher<T>& raw() { return *pub_; }
   uint64_t suppressed() const { return suppressed_; }
 
@@ -120,6 +129,16 @@ class Node {
     auto sub = context_.create_subscription<T>(
         dds_topic_name(ns_, topic), [cb = std::move(callback)](const T& msg, const MessageInfo&) { cb(msg); }, qos,
         events);
+    context_.add_ros_node_endpoint(ns_, name_, sub->gid(), /*is_writer=*/false);
+    return sub;
+  }
+  // The same with the sample's MessageInfo (its writer, its end-of-run marker).
+  template <class T>
+  std::shared_ptr<Subscription<T>> create_subscription(const std::string& topic,
+                                                       std::function<void(const T&, const MessageInfo&)> callback,
+                                                       const QosProfile& qos = control_path_qos(),
+                                                       const SubscriptionEvents& events = {}) {
+    auto sub = context_.create_subscription<T>(dds_topic_name(ns_, topic), std::move(callback), qos, events);
     context_.add_ros_node_endpoint(ns_, name_, sub->gid(), /*is_writer=*/false);
     return sub;
   }

@@ -140,7 +140,20 @@ struct MessageInfo {
   bool intra_process = false;          // handed over inside this Context, never serialised
   uint64_t publisher_id = 0;           // stable hash of the writer's DDS GUID (same value on both paths;
                                        // with writers on demand, from the writer's creation on)
+  // The writer's DDS GUID (16 bytes; on both paths; a writer on demand not created yet has a
+  // placeholder of its participant's prefix and entity id 0xff......).
+  std::array<uint8_t, 16> publisher_gid{};
+  // The sample carries the time owner's explicit end-of-run marker
+  // (Publisher::publish_end_of_run): on DDS as the sample's related sample identity
+  // (PID_RELATED_SAMPLE_IDENTITY inline QoS, writer = the writer itself, sequence number
+  // kEndOfRunMarkerHigh:steps), intra-process as this flag. Readers of other vendors see an
+  // ordinary sample.
+  bool end_of_run = false;
 };
+
+// The high word of the related sample identity's sequence number that marks a sample as the
+// end of the run ("EOR!").
+inline constexpr int32_t kEndOfRunMarkerHigh = 0x454f5221;
 
 // DDS GUID of an endpoint or participant (16 bytes: prefix + entity id), as
 // ROS 2 lists it in ros_discovery_info.
@@ -242,6 +255,9 @@ class Publisher {
   // Thread-safe. Delivers to local subscriptions (intra-process) and to
   // remote DDS readers. After the Context is destroyed this is a no-op.
   void publish(const T& msg);
+  // The same, marked as the end of the run (MessageInfo::end_of_run): the time owner's last
+  // step, and each component's forward of it.
+  void publish_end_of_run(const T& msg);
 
   // Remote DDS readers + local intra-process subscriptions.
   size_t matched_subscriptions() const;

@@ -14,6 +14,13 @@ struct InputLimits {
   double max_torque = 100.0;        // wheel torque commands, N m
   double max_rpm = 20000.0;         // motor set points
   double max_age = 1.0;             // s of sim time: a sample this much older than the newest is stale
+  // s of graph time: a sample stamped further ahead of the receiver's own clock (sim time in
+  // lockstep, the wall clock on the graph's time scale in realtime) is dropped
+  // (future_stamp), and so is one whose seq lies more than ceil(max_future * control_rate)
+  // steps ahead of the step the receiver expects (seq_window). Across hosts, realtime
+  // clocks are the receivers' own: the bound holds the graph's steps, not the hosts'
+  // wall clocks, to it (docs/security.md "Samples from the future").
+  double max_future = 1.0;
 };
 
 InputLimits load_limits(const params::ParameterSet& p);
