@@ -19,6 +19,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <thread>
@@ -931,6 +933,30 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
     }
     wait_for_recorder(d, readers);
     if (o.verbose) std::fprintf(stderr, "omni launch: recording into %s (pid %d)\n", o.record.c_str(), recorder);
+  }
+
+  // The commander token (docs/security.md "One commander per robot"): every process of the
+  // launch gets the same OMNI_COMMAND_TOKEN; the controller's wheel_command samples carry it
+  // and the plant or bridge accepts commands only with it (others: foreign_writer). Set in
+  // the launcher's environment, it is passed on (the same secret on every host); else it is
+  // derived from the launch file's text, so that the per-host launches of one file agree.
+  {
+    std::string token;
+    if (const char* env = std::getenv("OMNI_COMMAND_TOKEN"); env != nullptr && *env != '\0') {
+      token = env;
+    } else {
+      std::ifstream in(d.file, std::ios::binary);
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      uint64_t h1 = 1469598103934665603ULL, h2 = 0x9e3779b97f4a7c15ULL;
+      for (unsigned char c : text) {
+        h1 = (h1 ^ c) * 1099511628211ULL;
+        h2 = (h2 ^ c) * 0x100000001b3ULL + 0x7f4a7c15ULL;
+      }
+      char hex[33];
+      std::snprintf(hex, sizeof hex, "%016llx%016llx", (unsigned long long)h1, (unsigned long long)h2);
+      token = hex;
+    }
+    for (auto& p : d.processes) p.env["OMNI_COMMAND_TOKEN"] = token;
   }
 
   // The start barrier, between processes that share a namespace (a respawned process does

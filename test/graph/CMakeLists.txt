@@ -11,20 +11,23 @@ target_link_libraries(bad_sample_injector PRIVATE omni_middleware)
 add_executable(raw_wire_writer raw_wire_writer.cpp)
 target_link_libraries(raw_wire_writer PRIVATE omni_middleware fastrtps fastcdr)
 
-add_executable(omni_graph_tests test_graph.cpp test_launch.cpp test_lifecycle.cpp test_bad_input.cpp test_teleop.cpp test_fleet.cpp test_scheduling.cpp)
+add_executable(omni_graph_tests test_graph.cpp test_launch.cpp test_lifecycle.cpp test_bad_input.cpp test_teleop.cpp test_fleet.cpp test_scheduling.cpp
+  test_wire_trust.cpp)
 target_link_libraries(omni_graph_tests PRIVATE omni_components GTest::gtest_main)
 target_compile_definitions(omni_graph_tests PRIVATE ${OMNI_TEST_DEFS}
   OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}"
   OMNI_GRAPH_MONITOR="$<TARGET_FILE:graph_monitor>"
-  OMNI_INJECTOR="$<TARGET_FILE:bad_sample_injector>")
-add_dependencies(omni_graph_tests omni graph_monitor bad_sample_injector)
+  OMNI_INJECTOR="$<TARGET_FILE:bad_sample_injector>"
+  OMNI_RAW_WIRE_WRITER="$<TARGET_FILE:raw_wire_writer>")
+add_dependencies(omni_graph_tests omni graph_monitor bad_sample_injector raw_wire_writer)
 gtest_discover_tests(omni_graph_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS graph)
 
 # Realtime runs measure wall-clock behaviour: they run alone (RUN_SERIAL), so that other
 # tests starting processes on the two cores do not starve them.
-add_executable(omni_realtime_tests test_realtime.cpp)
+add_executable(omni_realtime_tests test_realtime.cpp test_wire_trust_realtime.cpp)
 target_link_libraries(omni_realtime_tests PRIVATE omni_direct GTest::gtest_main)
 target_compile_definitions(omni_realtime_tests PRIVATE ${OMNI_TEST_DEFS}
-  OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}")
-add_dependencies(omni_realtime_tests omni)
+  OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}"
+  OMNI_RAW_WIRE_WRITER="$<TARGET_FILE:raw_wire_writer>")
+add_dependencies(omni_realtime_tests omni raw_wire_writer)
 gtest_discover_tests(omni_realtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE LABELS realtime)

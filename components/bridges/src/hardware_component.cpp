@@ -443,6 +443,7 @@ class HardwareBridge final : public core::Component {
     // Per writer, against the bridge's own clock (its step k_ and the wall clock into the
     // period): a stale, future, backward or out-of-window command is dropped and counted,
     // never applied (input_guard.hpp). Values are judged below: an unreadable one stops.
+    if (!commanders_.accept(info, guard_, node_->fully_qualified_name())) return;  // not the launch's commander
     runtime::Expectation e;
     e.expected = k_;
     e.now = run_.time_of(k_) +
@@ -546,6 +547,7 @@ class HardwareBridge final : public core::Component {
   runtime::InputWatchdog watchdog_;
   scenario::InputLimits limits_;
   runtime::InputGuard guard_{"wheel_command"};
+  runtime::CommandWriters commanders_;
   uint64_t skipped_ = 0, estops_ = 0, watchdog_stops_ = 0, bad_commands_ = 0, liveliness_stops_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> pose_pub_;
   std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;

@@ -71,6 +71,10 @@ class ControllerComponent final : public core::Component {
                           [this] { return !stopped_ && out_.next() > 0; }, [this] { on_inputs_stale(); });
     }
     command_pub_ = node.create_publisher<omni_msgs::msg::WheelCommand>("wheel_command", command_qos);
+    // Started by omni launch: the launch's commander token on every command (the plant side
+    // accepts commands only with it).
+    if (const core::Gid token = runtime::command_token_from_env(); token != core::Gid{})
+      command_pub_->raw().set_sender_token(token);
     status_pub_ = node.create_publisher<omni_msgs::msg::ControllerStatus>("controller_status");
     reference_sub_ = node.create_subscription<omni_msgs::msg::Reference>(
         "reference", [this](const omni_msgs::msg::Reference& r, const core::MessageInfo& info) {

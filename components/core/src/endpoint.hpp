@@ -31,6 +31,13 @@ inline bool is_end_of_run_marker(const dds::SampleInfo& info) {
   return r.sequence_number().high == kEndOfRunMarkerHigh && r.writer_guid() == info.sample_identity.writer_guid();
 }
 
+// The sender token a sample carries (Publisher::set_sender_token), all zero if none.
+inline Gid sender_token_of(const dds::SampleInfo& info) {
+  const rtps::SampleIdentity& r = info.related_sample_identity;
+  if (r.sequence_number().high != kSenderTokenHigh) return Gid{};
+  return gid_of(r.writer_guid());
+}
+
 // Anything owning a DDS entity of the participant; the Context detaches all
 // of them before deleting the participant.
 class EndpointBase {

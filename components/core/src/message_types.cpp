@@ -34,6 +34,8 @@ void Publisher<T>::publish(const T& msg) { impl_->publish(msg); }
 template <class T>
 void Publisher<T>::publish_end_of_run(const T& msg) { impl_->publish(msg, /*end_of_run=*/true); }
 template <class T>
+void Publisher<T>::set_sender_token(const std::array<uint8_t, 16>& token) { impl_->set_sender_token(token); }
+template <class T>
 size_t Publisher<T>::matched_subscriptions() const { return impl_->matched_subscriptions(); }
 template <class T>
 bool Publisher<T>::wait_for_subscriptions(size_t n, std::chrono::milliseconds timeout) const {

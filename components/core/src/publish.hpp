@@ -28,6 +28,7 @@ void PublisherImpl<T>::publish(const T& msg, bool end_of_run) {
       info.publisher_id = id_.load(std::memory_order_relaxed);
       info.publisher_gid = identity_gid();
       info.end_of_run = end_of_run;
+      if (has_token_.load(std::memory_order_acquire)) info.sender_token = token_;
       for (const auto& weak : *subs) {
         if (auto sub = weak.lock()) static_cast<SubscriptionImpl<T>*>(sub.get())->enqueue(msg, info);
       }
@@ -55,7 +56,16 @@ void PublisherImpl<T>::write_locked(const T& msg, bool end_of_run) {
     marker.writer_guid(writer_->guid());
     marker.sequence_number(rtps::SequenceNumber_t(kEndOfRunMarkerHigh, 0u));
     params.related_sample_identity(marker);
+  } else if (has_token_.load(std::memory_order_relaxed)) {
+    rtps::SampleIdentity token;
+    rtps::GUID_t g;
+    std::memcpy(g.guidPrefix.value, token_.data(), 12);
+    std::memcpy(g.entityId.value, token_.data() + 12, 4);
+    token.writer_guid(g);
+    token.sequence_number(rtps::SequenceNumber_t(kSenderTokenHigh, 0u));
+    params.related_sample_identity(token);
   }
+  const bool with_params = end_of_run || has_token_.load(std::memory_order_relaxed);
   if (loans_) {
     // Zero copy: borrow the sample from the writer's payload pool (shared
     // memory when data sharing is on), put the message bytes there (for a
@@ -75,7 +85,7 @@ void PublisherImpl<T>::write_locked(const T& msg, bool end_of_run) {
       header[0] = 0x00;
       header[2] = 0x00;
       header[3] = 0x00;
-      const bool written = end_of_run ? writer_->write(sample, params)
+      const bool written = with_params ? writer_->write(sample, params)
                                       : writer_->write(sample, rtps::c_InstanceHandle_Unknown) == ReturnCode_t::RETCODE_OK;
       if (written) {
         loaned_.fetch_add(1, std::memory_order_relaxed);
@@ -89,7 +99,7 @@ void PublisherImpl<T>::write_locked(const T& msg, bool end_of_run) {
     }
     // Pool exhausted (cannot happen with KEEP_LAST, but be safe): the copying path.
   }
-  if (end_of_run) writer_->write(const_cast<T*>(&msg), params);
+  if (with_params) writer_->write(const_cast<T*>(&msg), params);
   else writer_->write(const_cast<T*>(&msg));
   counters_->dds_serialized.fetch_add(1, std::memory_order_relaxed);
 }

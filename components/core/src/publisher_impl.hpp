@@ -132,6 +132,11 @@ class PublisherImpl : public EndpointBase, public ContextCore::LazyWriter, publi
   }
 
   void publish(const T& msg, bool end_of_run = false);
+  void set_sender_token(const Gid& token) {
+    std::lock_guard<std::mutex> wl(write_mutex_);
+    token_ = token;
+    has_token_.store(token != Gid{}, std::memory_order_release);
+  }
 
   size_t matched_subscriptions() const {
     return static_cast<size_t>(remote_readers_.load()) +
@@ -172,6 +177,8 @@ class PublisherImpl : public EndpointBase, public ContextCore::LazyWriter, publi
   const QosProfile qos_;
   mutable std::mutex write_mutex_;  // guards writer_ against detach during publish
   Gid gid_{};
+  Gid token_{};  // set_sender_token (write_mutex_; read without it once has_token_ is seen)
+  std::atomic<bool> has_token_{false};
   dds::DataWriter* writer_ = nullptr;
   std::atomic<bool> lazy_{false};  // no writer yet, waiting for a remote reader (changed under write_mutex_)
   std::atomic<bool> detached_{false};

@@ -274,6 +274,7 @@ class RawSubscriptionImpl : public EndpointBase, public dds::DataReaderListener 
     mi.publisher_id = guid_hash(info.sample_identity.writer_guid());
     mi.publisher_gid = gid_of(info.sample_identity.writer_guid());
     mi.end_of_run = is_end_of_run_marker(info);
+          mi.sender_token = sender_token_of(info);
     received_.fetch_add(1, std::memory_order_relaxed);
     callback_(sample.bytes, mi);
   }

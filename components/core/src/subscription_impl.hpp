@@ -166,6 +166,7 @@ class SubscriptionImpl : public SubscriptionBase,
       mi.publisher_id = guid_hash(writer);
       mi.publisher_gid = gid_of(writer);
       mi.end_of_run = is_end_of_run_marker(info);
+          mi.sender_token = sender_token_of(info);
       receive(std::move(msg), mi);
     }
   }
@@ -244,6 +245,7 @@ class SubscriptionImpl : public SubscriptionBase,
           mi.publisher_id = guid_hash(writer);
           mi.publisher_gid = gid_of(writer);
           mi.end_of_run = is_end_of_run_marker(info);
+          mi.sender_token = sender_token_of(info);
         }
         reader->return_loan(data, infos);
       }

@@ -341,6 +341,7 @@ class PlantSimulator final : public core::Component {
 
   void fill_diagnostics(runtime::DiagnosticStatus& s) {
     runtime::add_guard(s, guard_);
+    runtime::add_command_writers(s, commanders_, command_sub_->matched_publishers());
     runtime::add_value(s, "step", static_cast<uint64_t>(k_));
     if (deadlines_) {
       runtime::add_value(s, "deadline_misses", deadlines_->misses());
@@ -374,6 +375,8 @@ class PlantSimulator final : public core::Component {
       ++commands_ignored_;  // teleoperated: the controller's commands do not drive the robot
       return;
     }
+    // Only the launch's commander drives the robot; a stranger's command is counted and named.
+    if (!commanders_.accept(info, guard_, node_->fully_qualified_name())) return;
     // Non-finite, absurd, stale, out-of-order or future commands never reach the plant.
     const runtime::Expectation e = command_expectation();
     if (guard_.check(runtime::origin_of(info), cmd.seq(), wire::to_seconds(cmd.stamp()),
@@ -461,6 +464,7 @@ class PlantSimulator final : public core::Component {
   model::Vec3 held_torque_ = model::Vec3::Zero(), held_rpm_ = model::Vec3::Zero();
   scenario::InputLimits limits_;
   runtime::InputGuard guard_{"wheel_command"};
+  runtime::CommandWriters commanders_;
   int command_writers_alive_ = 0;
   uint64_t liveliness_stops_ = 0;
   runtime::DiagnosticsPublisher diagnostics_;

@@ -149,11 +149,16 @@ struct MessageInfo {
   // kEndOfRunMarkerHigh:steps), intra-process as this flag. Readers of other vendors see an
   // ordinary sample.
   bool end_of_run = false;
+  // The sender's token (Publisher::set_sender_token), all zero if it carries none: on DDS as
+  // the related sample identity (writer = the token, sequence number kSenderTokenHigh:0).
+  std::array<uint8_t, 16> sender_token{};
 };
 
 // The high word of the related sample identity's sequence number that marks a sample as the
 // end of the run ("EOR!").
 inline constexpr int32_t kEndOfRunMarkerHigh = 0x454f5221;
+// ... and a sender token ("TOK!").
+inline constexpr int32_t kSenderTokenHigh = 0x544f4b21;
 
 // DDS GUID of an endpoint or participant (16 bytes: prefix + entity id), as
 // ROS 2 lists it in ros_discovery_info.
@@ -258,6 +263,10 @@ class Publisher {
   // The same, marked as the end of the run (MessageInfo::end_of_run): the time owner's last
   // step, and each component's forward of it.
   void publish_end_of_run(const T& msg);
+  // Every sample published from now on carries `token` (MessageInfo::sender_token): an
+  // identity the launcher hands out (OMNI_COMMAND_TOKEN), which a reader can check. In
+  // plain text on an unsecured domain: it detects a stranger, only DDS Security keeps one out.
+  void set_sender_token(const std::array<uint8_t, 16>& token);
 
   // Remote DDS readers + local intra-process subscriptions.
   size_t matched_subscriptions() const;

@@ -24,6 +24,7 @@
 #include <string>
 
 #include "omni/runtime/input_guard.hpp"
+#include "omni/runtime/origin.hpp"
 #include "omni/core/component.hpp"
 
 namespace omni::runtime {
@@ -54,6 +55,20 @@ inline void add_guard(DiagnosticStatus& s, const InputGuard& g) {
   add_value(s, g.topic() + " accepted", g.accepted());
   for (int r = 0; r < InputGuard::kReasons; ++r) add_value(s, g.topic() + " " + InputGuard::reason_name(r), g.count(r));
   if (g.dropped() > 0) raise_level(s, diagnostic_level::WARN, "input samples dropped");
+}
+
+// A command topic's writers (origin.hpp CommandWriters): "wheel_command writers" (every
+// writer seen, by GUID), "wheel_command foreign_writers"; ERROR when a foreign writer spoke,
+// WARN when more than one writer is matched or seen.
+inline void add_command_writers(DiagnosticStatus& s, const CommandWriters& w, size_t matched) {
+  add_value(s, "wheel_command writers", w.seen_list());
+  if (!w.foreign().empty()) {
+    add_value(s, "wheel_command foreign_writers", w.foreign_list());
+    raise_level(s, diagnostic_level::ERROR, "wheel_command from a foreign writer: " + w.foreign_list());
+  }
+  if (matched > 1 || w.writers_seen() > 1)
+    raise_level(s, diagnostic_level::WARN,
+                std::to_string(std::max(matched, w.writers_seen())) + " wheel_command writers: " + w.seen_list());
 }
 
 class DiagnosticsPublisher {
