@@ -11,6 +11,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "../support/child.hpp"
 #include "../support/run_command.hpp"
@@ -29,9 +30,12 @@ TEST(WireTrust, LockstepSamplesFromTheFutureNeverCaptureAnInput) {
   // The graph first (it waits for the raw writer's clock reader: min_clock_subscribers 2),
   // paced so that the raw writer, which follows the clock, keeps up.
   Child graph(env + kOmni + " container --params " + kPaper +
-                  " --set plant.lockstep.min_clock_subscribers=2 --set plant.lockstep.max_speed=50"
+                  " --set plant.lockstep.min_clock_subscribers=2 --set plant.lockstep.max_speed=20"
                   " --component trajectory --component plant --component observer --component controller --log-dir " + dir,
               dir + "/graph.txt");
+  // The raw writer once the graph's participants exist: raw Fast DDS participants created
+  // before them were seen to miss them for the whole run.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   Child raw(env + std::string(OMNI_RAW_WIRE_WRITER) + " /omni 60"
                 " wheel_command:seqmax@20 wheel_command:future+1e6@21 wheel_command:seq+1000@22"
                 " state_estimate:seq+1000@25 state_estimate:future+1e6@30 state_estimate:seq=600@41 state_estimate:seqmax@42"
@@ -72,24 +76,29 @@ TEST(WireTrust, LockstepCommandsOfAForeignWriterAreDroppedAndNamed) {
   std::string text = ss.str();
   // The plant waits for the raw writer's clock reader and paces the run for it.
   text.replace(text.find("plant:\n  ros__parameters:\n"), 26,
-               "plant:\n  ros__parameters:\n    lockstep.min_clock_subscribers: 2\n    lockstep.max_speed: 50\n");
+               "plant:\n  ros__parameters:\n    lockstep.min_clock_subscribers: 2\n    lockstep.max_speed: 10\n");
   std::ofstream(dir + "/params.yaml") << text;
   const std::string env = graph_env();
   Child graph(env + kOmni + " launch " + kSrc + "/bringup/paper_processes.yaml --arg params=" + dir +
                   "/params.yaml --log-dir " + dir,
               dir + "/graph.txt");
+  // The raw writer once the graph's participants exist: raw Fast DDS participants created
+  // before them were seen to miss them for the whole run.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   Child raw(env + std::string(OMNI_RAW_WIRE_WRITER) + " /omni 60 wheel_command:drive@every", dir + "/raw.txt");
   ASSERT_EQ(graph.wait(std::chrono::seconds(60)), 0) << graph.output();
   ASSERT_EQ(raw.wait(std::chrono::seconds(10)), 0) << raw.output();
   const std::string out = graph.output();
+  const std::string sent = raw.output();
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(raw.output(), m, std::regex("sent wheel_command:drive ([0-9]+)"))) << raw.output();
-  EXPECT_GT(std::stoi(m[1]), 100) << raw.output();
+  ASSERT_TRUE(std::regex_search(sent, m, std::regex("sent wheel_command:drive ([0-9]+)"))) << sent;
+  const std::string forged = m[1];
+  EXPECT_GT(std::stoi(forged), 100) << sent;
   EXPECT_TRUE(std::regex_search(out, std::regex("/omni/plant: wheel_command from foreign writer [0-9a-f.]+\\|[0-9a-f.]+"))) << out;
+  // Every forged command the plant received before its end is a foreign_writer drop (the
+  // last few may come after it finished); the controller's 600 are accepted.
   ASSERT_TRUE(std::regex_search(out, m, std::regex("/omni/wheel_command: 600 accepted.*foreign_writer ([0-9]+)"))) << out;
-  EXPECT_EQ(m[1], raw.output().substr(raw.output().find("sent wheel_command:drive ") + 25,
-                                      raw.output().find('\n', raw.output().find("sent wheel_command:drive ")) -
-                                          raw.output().find("sent wheel_command:drive ") - 25));
+  EXPECT_GE(std::stoi(m[1]), std::stoi(forged) - 5) << out;
   const auto direct =
       run_command(kOmni + " simulate --quiet --scenario " + kSrc + "/config/paper_scenario.yaml --log " + dir + "/direct.log");
   ASSERT_EQ(direct.exit_code, 0) << direct.output;

@@ -10,6 +10,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "../support/child.hpp"
 #include "../support/run_command.hpp"
@@ -35,6 +36,9 @@ TEST(WireTrust, RealtimeSamplesFromTheFutureAreDroppedAndTheRobotKeepsItsControl
                   "/p30.yaml --log-dir " + dir,
               dir + "/graph.txt");
   // Attacks from step 100 (2.5 s of wall clock in), each once its writer has matched.
+  // The raw writer once the graph's participants exist: raw Fast DDS participants created
+  // before them were seen to miss them for the whole run.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   Child raw(env + std::string(OMNI_RAW_WIRE_WRITER) + " /omni 30 --steps 300"
                 " wheel_command:seqmax@100 state_estimate:seq+1000@105 state_estimate:future+1e6@110"
                 " reference:seqmax@115 ground_truth:seqmax@120 clock:seqmax@125 wheel_command:future+1e6@130"
@@ -45,7 +49,8 @@ TEST(WireTrust, RealtimeSamplesFromTheFutureAreDroppedAndTheRobotKeepsItsControl
   const std::string out = graph.output();
   EXPECT_NE(raw.output().find("sent 8\n"), std::string::npos) << raw.output();
   const std::pair<const char*, const char*> counted[] = {
-      {"/omni/wheel_command: [0-9]+ accepted", "future_stamp 1, seq_window 1"},
+      // A launch: the stranger's commands are refused before the guard, as foreign_writer.
+      {"/omni/wheel_command: [0-9]+ accepted", "foreign_writer 2"},
       {"/omni/state_estimate: [0-9]+ accepted", "future_stamp 1, seq_window 1, unmarked_end 1"},
       {"/omni/reference: [0-9]+ accepted", "seq_window 1"},
       {"/omni/ground_truth: [0-9]+ accepted", "seq_window 1"},
