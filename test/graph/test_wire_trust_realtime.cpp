@@ -39,13 +39,14 @@ TEST(WireTrust, RealtimeSamplesFromTheFutureAreDroppedAndTheRobotKeepsItsControl
   // The raw writer once the graph's participants exist: raw Fast DDS participants created
   // before them were seen to miss them for the whole run.
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  Child raw(env + std::string(OMNI_RAW_WIRE_WRITER) + " /omni 30 --steps 300"
+  Child raw(env + std::string(OMNI_RAW_WIRE_WRITER) + " /omni 20 --steps 300"
                 " wheel_command:seqmax@100 state_estimate:seq+1000@105 state_estimate:future+1e6@110"
                 " reference:seqmax@115 ground_truth:seqmax@120 clock:seqmax@125 wheel_command:future+1e6@130"
                 " state_estimate:seq=300@295",
             dir + "/raw.txt");
   ASSERT_EQ(graph.wait(std::chrono::seconds(40)), 0) << graph.output();
-  ASSERT_EQ(raw.wait(std::chrono::seconds(10)), 0) << raw.output();
+  // It ends on the last clock step, or after its 20 s if it missed that one.
+  ASSERT_EQ(raw.wait(std::chrono::seconds(25)), 0) << raw.output();
   const std::string out = graph.output();
   EXPECT_NE(raw.output().find("sent 8\n"), std::string::npos) << raw.output();
   const std::pair<const char*, const char*> counted[] = {
