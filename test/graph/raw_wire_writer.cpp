@@ -19,7 +19,7 @@
 //          mutate      a real sample of the step with random bytes flipped
 // The clock step comes from rt/clock (or NS/clock with --clock ns), at --rate HZ (10).
 // Prints "ready" once its clock reader exists, "sent N" at the end, and exits 0 on the end
-// of the run (clock step >= --steps, 600) or at TIMEOUT_S.
+// of the run (clock step >= --steps, 600), 3 s after the clock stopped, or at TIMEOUT_S.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -337,11 +337,12 @@ int main(int argc, char** argv) {
   // The clock (executor thread of clock_context); attacks run there.
   std::atomic<bool> ended{false};
   long last_step = -1;
-  const std::vector<omni::core::Gid> own = {};
+  std::chrono::steady_clock::time_point last_step_at{};
   auto on_step = [&](long k) {
     if (k >= steps) ended = true;
     if (k <= last_step || k >= steps) return;  // retransmissions: once per step
     last_step = k;
+    last_step_at = std::chrono::steady_clock::now();
     for (Attack& x : attacks) {
       const bool due = x.every ? k >= x.step : (k >= x.step && x.sent < x.count);
       // Not before its writer matched a reader of the graph (discovery may take a while on
@@ -361,7 +362,11 @@ int main(int argc, char** argv) {
   std::printf("ready\n");
   std::fflush(stdout);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (!ended && std::chrono::steady_clock::now() < deadline) clock_context.spin_once(std::chrono::milliseconds(10));
+  // Ends on the last step, or 3 s after the clock stopped (its last tick missed: the graph
+  // is gone), or at TIMEOUT_S.
+  while (!ended && std::chrono::steady_clock::now() < deadline &&
+         !(last_step >= 0 && std::chrono::steady_clock::now() - last_step_at > std::chrono::seconds(3)))
+    clock_context.spin_once(std::chrono::milliseconds(10));
   std::printf("clock writers matched %zu (participants %d, writers %d), last step %ld\n", clock_sub->matched_publishers(),
               disc.parts.load(), disc.writers.load(), last_step);
   std::printf("sent %ld\n", total);
