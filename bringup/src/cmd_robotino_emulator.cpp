@@ -19,7 +19,8 @@ constexpr const char* kHelp =
     "usage: omni robotino-emulator [--port P] [--host 127.0.0.1] [--time-scale S] [--rate HZ]\n"
     "         [--motor-time-constant S] [--friction A,B,C] [--odometry-noise SX,SY,SPHI] [--seed N]\n"
     "         [--initial-pose X,Y,PHI] [--command-timeout S] [--command-log FILE]\n"
-    "         [--fault KIND[:ENDPOINT[:COUNT]][@TIME] ...] [--latency-ms MS] [--duration S]\n\n"
+    "         [--fault KIND[:ENDPOINT[:COUNT]][@TIME] ...] [--latency-ms MS] [--duration S]\n"
+    "         [--link-latency-ms MEAN] [--link-jitter-ms SD] [--link-drop-rate P] [--truth-log FILE]\n\n"
     "An HTTP server with the Robotino REST endpoints (GET /data/odometry, POST /data/omnidrive,\n"
     "GET /data/bumper, GET /data/distancesensorarray) backed by the wheel-speed plant, with the\n"
     "real robot's 200 ms command timeout (robot time). Faults (reply faults hit the next COUNT\n"
@@ -29,7 +30,14 @@ constexpr const char* kHelp =
     "\"duration\":s, \"value\":m}; GET /emulator/state. --command-log writes one line per\n"
     "command ('cmd MONO ROBOT_T VX VY OMEGA'), timeout stop and fault. Prints\n"
     "'robotino-emulator listening on HOST:PORT' when ready; runs until SIGINT/SIGTERM\n"
-    "(or --duration wall seconds). --port 0 picks a free port.\n";
+    "(or --duration wall seconds). --port 0 picks a free port.\n\n"
+    "The network link (each direction, request and reply, robot-time ms; docs/robot.md):\n"
+    "--link-latency-ms MEAN and --link-jitter-ms SD delay every /data/* message by\n"
+    "max(0, N(MEAN, SD)); with probability --link-drop-rate P a message is lost and, as TCP\n"
+    "does, arrives one retransmission timeout (max(200 ms, 2 MEAN + 4 SD)) later. --seed N\n"
+    "seeds the odometry noise and the link. --latency-ms stays the delay of an injected\n"
+    "'latency' or 'drop' fault. --truth-log writes the plant's true pose every 10 ms robot\n"
+    "time ('pose MONO ROBOT_T X Y PHI'), to score a run against what the robot really did.\n";
 
 double number(Args& args, const std::string& name, double fallback, double lo, double hi) {
   const std::string v = args.value(name);
@@ -79,6 +87,10 @@ int robotino_emulator(const std::vector<std::string>& argv) {
   c.initial_pose = triple(args, "initial-pose", c.initial_pose, false);
   c.command_timeout = number(args, "command-timeout", 0.2, 1e-3, 100.0);
   c.command_log = args.value("command-log");
+  c.truth_log = args.value("truth-log");
+  c.link.latency_ms = number(args, "link-latency-ms", 0.0, 0.0, 10000.0);
+  c.link.jitter_ms = number(args, "link-jitter-ms", 0.0, 0.0, 10000.0);
+  c.link.drop_rate = number(args, "link-drop-rate", 0.0, 0.0, 0.5);
   const double latency = number(args, "latency-ms", 300.0, 0.0, 60000.0);
   const double duration = number(args, "duration", 0.0, 0.0, 1e7);
   for (const auto& spec : args.values("fault")) {

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <regex>
 #include <sstream>
@@ -89,8 +90,9 @@ struct Emulator {
 
 // The four components as separate `omni run` processes against an emulator.
 struct Graph {
-  Graph(const std::string& dir, int port, int domain, const std::string& bridge_extra = "") {
-    const std::string common = " --params " + kSrc + "/config/robotino.yaml --set '*.time_scale=4'";
+  Graph(const std::string& dir, int port, int domain, const std::string& bridge_extra = "",
+        const std::string& every_extra = "") {
+    const std::string common = " --params " + kSrc + "/config/robotino.yaml --set '*.time_scale=4' " + every_extra;
     const std::string env = env_for(domain);
     bridge = std::make_unique<Child>(env + kOmni + " run robot_bridge" + common + " --set hardware.robotino.port=" +
                                          std::to_string(port) + " " + bridge_extra, dir + "/bridge.txt");
@@ -188,6 +190,19 @@ struct Observer {
           std::lock_guard<std::mutex> lock(mutex);
           hardware.push_back(s);
         });
+    core::QosProfile diag_qos = core::control_path_qos();
+    diag_qos.depth = 4;
+    diag_sub = ctx->create_subscription<diagnostic_msgs::msg::DiagnosticArray>(
+        "rt/diagnostics",
+        [this](const diagnostic_msgs::msg::DiagnosticArray& a, const core::MessageInfo&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          for (const auto& st : a.status()) {
+            std::map<std::string, std::string> values;
+            for (const auto& kv : st.values()) values[kv.key()] = kv.value();
+            diagnostics.push_back({st.name(), st.level(), st.message(), values});
+          }
+        },
+        diag_qos);
     estop = ctx->create_publisher<omni_msgs::msg::Trigger>(core::dds_topic_name("/omni", "estop"));
     reset = ctx->create_publisher<omni_msgs::msg::Trigger>(core::dds_topic_name("/omni", "reset_fault"));
     lifecycle = ctx->create_publisher<lifecycle_msgs::msg::Transition>(core::dds_topic_name("/omni", "hardware/lifecycle"));
@@ -240,7 +255,37 @@ struct Observer {
     std::lock_guard<std::mutex> lock(mutex);
     return hardware.empty() ? omni_msgs::msg::HardwareStatus{} : hardware.back();
   }
+  struct Diagnostic {
+    std::string name;
+    uint8_t level;
+    std::string message;
+    std::map<std::string, std::string> values;
+  };
+  // Waits for a /diagnostics status of node `name`, received after index `from`, that
+  // satisfies `pred`.
+  bool wait_diagnostic(size_t from, const std::string& name, const std::function<bool(const Diagnostic&)>& pred,
+                       std::chrono::milliseconds timeout, Diagnostic* out = nullptr) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (size_t i = from; i < diagnostics.size(); ++i)
+          if (diagnostics[i].name == name && pred(diagnostics[i])) {
+            if (out) *out = diagnostics[i];
+            return true;
+          }
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return false;
+  }
+  size_t diagnostic_count() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return diagnostics.size();
+  }
   std::unique_ptr<core::Context> ctx;
+  std::shared_ptr<core::Subscription<diagnostic_msgs::msg::DiagnosticArray>> diag_sub;
+  std::vector<Diagnostic> diagnostics;
   std::shared_ptr<core::Subscription<omni_msgs::msg::ControllerStatus>> status_sub;
   std::shared_ptr<core::Subscription<omni_msgs::msg::HardwareStatus>> hw_sub;
   std::shared_ptr<core::Publisher<omni_msgs::msg::Trigger>> estop, reset;
@@ -413,6 +458,116 @@ TEST(HardwareGraph, BridgeKilledRobotStopsByItsOwnTimeout) {
   std::printf("bridge SIGKILL: the robot stopped itself %.1f ms (robot time) after the last command\n", silent * 1e3);
   EXPECT_GE(silent, 0.2);
   EXPECT_LT(silent, 0.3);
+  g.stop_all();
+}
+
+// CPU seconds (user + system) a process has used, from /proc/<pid>/stat.
+double cpu_seconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream rest(stat.substr(stat.rfind(')') + 2));  // after "pid (comm) "
+  std::string field;
+  unsigned long long utime = 0, stime = 0;
+  for (int i = 3; i <= 15 && rest >> field; ++i) {
+    if (i == 14) utime = std::stoull(field);
+    if (i == 15) stime = std::stoull(field);
+  }
+  return static_cast<double>(utime + stime) / ::sysconf(_SC_CLK_TCK);
+}
+
+size_t count_of(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// The robot goes away for 5 s (its emulator killed, the port refusing connections): the
+// bridge backs off (under 5 % of one core, from /proc/<pid>/stat), says so once a second,
+// the communication fault shows in hardware_status, controller_status and /diagnostics
+// (ERROR); when the robot is back the bridge says so and stays latched until reset_fault.
+TEST(HardwareGraph, UnreachableRobotKeepsTheBridgeCalmAndTheFaultVisible) {
+  const std::string dir = fresh_dir("unreachable");
+  auto emu = std::make_unique<Emulator>(dir, "emu");
+  ASSERT_GT(emu->port, 0);
+  const int port = emu->port;
+  const int domain = next_domain();
+  Observer obs(domain);
+  Graph g(dir, port, domain);
+  ASSERT_TRUE(wait_until_moving(emu->log, 20s)) << g.bridge->output();
+  const std::string bridge_node = "/omni/hardware";
+  ASSERT_TRUE(obs.wait_diagnostic(0, bridge_node, [](const Observer::Diagnostic& d) { return d.level == 0; }, 5s))
+      << "no OK /diagnostics from the bridge";
+  ::kill(emu->child.pid(), SIGKILL);
+  ASSERT_NE(emu->child.wait(5s), -1);
+  const size_t from = obs.status_count(), diag_from = obs.diagnostic_count();
+  ASSERT_TRUE(obs.wait_status(from, [](const omni_msgs::msg::ControllerStatus& s) { return s.hardware_fault() == 4; }, 3s))
+      << g.bridge->output();
+  EXPECT_EQ(obs.last_hardware().fault(), 4) << "communication fault in hardware_status";
+  // 5 s without the robot, from 0.5 s after it went: the bridge's CPU over that time.
+  std::this_thread::sleep_for(500ms);
+  const size_t lines_before = count_of(g.bridge->output(), "robotino_rest: no answer for");
+  const double cpu0 = cpu_seconds(g.bridge->pid());
+  const auto w0 = std::chrono::steady_clock::now();
+  std::this_thread::sleep_for(4500ms);
+  const double cpu = cpu_seconds(g.bridge->pid()) - cpu0;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  std::printf("robot unreachable: bridge CPU %.1f %% of one core over %.1f s\n", 100.0 * cpu / wall, wall);
+  EXPECT_LT(cpu / wall, 0.05) << g.bridge->output();
+  const std::string out = g.bridge->output();
+  EXPECT_EQ(count_of(out, "robotino_rest: the robot does not answer"), 1u) << out;
+  const size_t summaries = count_of(out, "robotino_rest: no answer for") - lines_before;
+  EXPECT_GE(summaries, 3u) << out;  // once a second, not once per failure
+  EXPECT_LE(summaries, 6u) << out;
+  Observer::Diagnostic d;
+  EXPECT_TRUE(obs.wait_diagnostic(diag_from, bridge_node, [](const Observer::Diagnostic& x) { return x.level == 2; }, 2s, &d))
+      << "the bridge's /diagnostics is not ERROR while the robot is gone";
+  EXPECT_EQ(d.values["link_down"], "true");
+  // Back on the same port.
+  Child again(kOmni + " robotino-emulator --port " + std::to_string(port) + " --time-scale 4 --command-log " + dir +
+                  "/again_cmd.log", dir + "/again_emu.txt");
+  ASSERT_TRUE(again.wait_for_output("listening on", 10s)) << again.output();
+  ASSERT_TRUE(g.bridge->wait_for_output("robotino_rest: the robot answers again", 5s)) << g.bridge->output();
+  EXPECT_NE(g.bridge->output().find("stays latched until reset_fault"), std::string::npos) << g.bridge->output();
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(obs.last_hardware().fault(), 4) << "the fault stays latched";
+  for (const auto& l : read_log(dir + "/again_cmd.log")) EXPECT_TRUE(l.kind != "cmd" || l.zero()) << "moved while latched";
+  const double t_reset = mono_now();
+  obs.trigger(*obs.reset);
+  EXPECT_TRUE(moving_after(dir + "/again_cmd.log", t_reset, 5s)) << g.bridge->output();
+  g.stop_all();
+  again.signal(SIGTERM);
+  again.wait(5s);
+}
+
+// Poses 150 ms (robot time) on their way back from the robot, at a control period of
+// 200 ms: many are older than a period when the controller's step uses them. Each is a
+// late input, counted in controller_status.deadline_misses and /diagnostics (late_input,
+// with the age distribution); the controller's end-of-run summary prints the distribution.
+TEST(HardwareGraph, LatePosesAreDeadlineMissesWithTheirAges) {
+  const std::string dir = fresh_dir("late");
+  Emulator emu(dir, "emu", "--link-latency-ms 150 --link-jitter-ms 10");
+  ASSERT_GT(emu.port, 0);
+  const int domain = next_domain();
+  Observer obs(domain);
+  Graph g(dir, emu.port, domain, "", "--set '*.duration=8'");
+  ASSERT_EQ(g.ctrl->wait(40s), 0) << g.ctrl->output();
+  omni_msgs::msg::ControllerStatus last;
+  ASSERT_TRUE(obs.wait_status(0, [](const omni_msgs::msg::ControllerStatus& s) { return s.seq() >= 35; }, 1s, &last));
+  EXPECT_GE(last.deadline_misses(), 5u) << g.ctrl->output();
+  Observer::Diagnostic d;
+  ASSERT_TRUE(obs.wait_diagnostic(0, "/omni/controller", [](const Observer::Diagnostic& x) {
+    const auto it = x.values.find("late_input");
+    return it != x.values.end() && std::stoul(it->second) >= 5;
+  }, 2s, &d)) << g.ctrl->output();
+  EXPECT_GT(std::stod(d.values["late_input age_p50_ms"]), 150.0);
+  EXPECT_LT(std::stod(d.values["late_input age_p50_ms"]), 450.0);
+  EXPECT_GE(std::stod(d.values["late_input age_max_ms"]), std::stod(d.values["late_input age_p99_ms"]));
+  static const std::regex summary("/omni/controller: ([0-9]+) poses used, age p50 ([0-9.]+) ms, p99 ([0-9.]+) ms, max ([0-9.]+) ms; ([0-9]+) late");
+  std::smatch m;
+  const std::string out = g.ctrl->output();
+  ASSERT_TRUE(std::regex_search(out, m, summary)) << out;
+  EXPECT_GT(std::stod(m[2]), 150.0) << out;
+  EXPECT_GE(std::stoul(m[5]), 5u) << out;
   g.stop_all();
 }
 

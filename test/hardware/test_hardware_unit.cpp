@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <thread>
 
@@ -17,6 +18,9 @@
 #include "omni/hardware/robotino_emulator.hpp"
 #include "omni/hardware/robotino_kinematics.hpp"
 #include "omni/hardware/robotino_rest.hpp"
+
+// Last: it pulls in <resolv.h>, whose _res macro breaks Eigen's headers.
+#include <httplib.h>
 
 using namespace omni;
 using namespace omni::hardware;
@@ -326,18 +330,20 @@ TEST(LaunchFiles, RobotAndSimDifferOnlyInThePlantProcess) {
 // ------------------------------------------------------------------ the REST bridge against the emulator
 namespace {
 struct Rig {
-  explicit Rig(const std::string& name, double scale = 1.0) {
+  explicit Rig(const std::string& name, double scale = 1.0,
+               const std::function<void(EmulatorConfig&, RobotinoRestConfig&)>& tweak = nullptr) {
     log = ::testing::TempDir() + "omni_hw_" + name + "_" + std::to_string(::getpid()) + ".log";
     EmulatorConfig ec;
     ec.time_scale = scale;
     ec.command_log = log;
+    RobotinoRestConfig rc;
+    rc.time_scale = scale;
+    rc.command_timeout = 0.3;
+    if (tweak) tweak(ec, rc);
     emulator = std::make_unique<RobotinoEmulator>(ec);
     std::string error;
     if (!emulator->start(&error)) ADD_FAILURE() << error;
-    RobotinoRestConfig rc;
     rc.port = emulator->port();
-    rc.time_scale = scale;
-    rc.command_timeout = 0.3;
     bridge = std::make_unique<RobotinoRest>(rc);
     if (!bridge->activate(&error)) ADD_FAILURE() << error;
   }
@@ -541,6 +547,150 @@ TEST(RestBridge, VelocityAndAccelerationLimitsHold) {
   EXPECT_GT(rig.bridge->status().limited, 5u);
 }
 
+// The largest gap between consecutive commands the emulator received in [from, to) (mono).
+double largest_command_gap(const std::vector<Cmd>& c, double from, double to) {
+  double gap = 0, last = -1;
+  for (const auto& x : c) {
+    if (x.mono < from || x.mono >= to) continue;
+    if (last >= 0) gap = std::max(gap, x.mono - last);
+    last = x.mono;
+  }
+  return gap;
+}
+double mono_seconds() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+uint64_t odometry_served(RobotinoEmulator& e) {
+  const std::string j = e.state_json();
+  const auto at = j.find("\"odometry_served\":");
+  return std::stoull(j.substr(at + 18));
+}
+
+TEST(RestBridge, AGetDelayedNeverDelaysAPostNorTheReverse) {
+  Rig rig("independent", 1.0, [](EmulatorConfig&, RobotinoRestConfig& rc) { rc.request_timeout_ms = 1000.0; });
+  rig.keep_driving(kSlow, 200ms);
+  // Odometry answers 200 ms late, five times in a row: the POSTs go on at the 20 Hz re-send
+  // (and every write()), never waiting for a GET.
+  const double t0 = mono_seconds();
+  const uint64_t served0 = odometry_served(*rig.emulator);
+  rig.inject("latency:odometry:5", 200.0);
+  rig.keep_driving(kSlow, 1000ms);
+  const double t1 = mono_seconds();
+  const uint64_t served1 = odometry_served(*rig.emulator);
+  EXPECT_LE(served1 - served0, 8u) << "the odometry was slow: about five answers in a second";
+  EXPECT_LT(largest_command_gap(rig.commands(), t0, t1), 0.08) << "a POST waited for a GET";
+  // The reverse: the POSTs answer 200 ms late; the odometry keeps its 50 Hz meanwhile.
+  rig.inject("latency:omnidrive:5", 200.0);
+  rig.keep_driving(kSlow, 1000ms);
+  const uint64_t served2 = odometry_served(*rig.emulator);
+  EXPECT_GE(served2 - served1, 35u) << "a GET waited for a POST";
+  EXPECT_GT(largest_command_gap(rig.commands(), t1, mono_seconds()), 0.15) << "the POSTs were delayed";
+  const auto st = rig.bridge->status();
+  EXPECT_EQ(st.timeouts, 0u) << st.summary();
+  EXPECT_EQ(st.fault, Fault::None) << st.summary();
+}
+
+TEST(RestBridge, UnreachableRobotBacksOffQuietlyAndWaitsForResetWhenBack) {
+  Rig rig("unreachable");
+  rig.keep_driving(kSlow, 300ms);
+  const int port = rig.emulator->port();
+  rig.emulator->stop();  // the port refuses connections now
+  ASSERT_TRUE(eventually([&] { return rig.bridge->status().fault == Fault::Communication; }, 2000ms));
+  const auto failed = [&] {
+    const auto s = rig.bridge->status();
+    return s.timeouts + s.connection_errors + s.http_errors;
+  };
+  const uint64_t before = failed();
+  timespec c0{}, c1{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+  const auto w0 = std::chrono::steady_clock::now();
+  rig.keep_driving(kSlow, 3000ms);  // the controller keeps asking
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  const double cpu = (c1.tv_sec - c0.tv_sec) + 1e-9 * (c1.tv_nsec - c0.tv_nsec);
+  // Three threads backing off from 50 ms to 1 s: a few dozen calls in 3 s, not thousands.
+  EXPECT_LT(failed() - before, 40u) << rig.bridge->status().summary();
+  EXPECT_LT(cpu / wall, 0.05) << "CPU " << cpu << " s in " << wall << " s";
+  EXPECT_TRUE(rig.bridge->status().link_down);
+  // The robot is back on the same port: the bridge notices, stays latched until reset.
+  EmulatorConfig ec;
+  ec.port = port;
+  ec.command_log = rig.log;
+  rig.emulator = std::make_unique<RobotinoEmulator>(ec);
+  std::string error;
+  ASSERT_TRUE(rig.emulator->start(&error)) << error;
+  ASSERT_TRUE(eventually([&] { return !rig.bridge->status().link_down; }, 3000ms)) << rig.bridge->status().summary();
+  rig.keep_driving(kSlow, 300ms);
+  EXPECT_EQ(rig.bridge->status().fault, Fault::Communication);
+  EXPECT_EQ(rig.last_command(), Vec3::Zero()) << "moved again before reset_fault";
+  rig.bridge->reset_fault();
+  rig.keep_driving(kSlow, 400ms);
+  EXPECT_GT(rig.last_command().norm(), 0.0);
+}
+
+TEST(RestBridge, AWiFiLinkIsMeasuredAndNeedsNoTimeouts) {
+  // 40 ms each way, 10 ms jitter, no drops: round trips of 80 +- 14 ms, against a request
+  // timeout floor of 100 ms that a fixed timeout would miss about one time in ten.
+  Rig rig("wifi", 1.0, [](EmulatorConfig& ec, RobotinoRestConfig&) {
+    ec.link.latency_ms = 40.0;
+    ec.link.jitter_ms = 10.0;
+    ec.seed = 3;
+  });
+  std::vector<double> ages;
+  const auto end = std::chrono::steady_clock::now() + 3000ms;
+  while (std::chrono::steady_clock::now() < end) {
+    rig.drive(kSlow);
+    const PoseSample s = rig.bridge->read(0.0);
+    if (s.valid) ages.push_back(s.age);
+    std::this_thread::sleep_for(50ms);
+  }
+  const auto st = rig.bridge->status();
+  EXPECT_NEAR(st.round_trip_ms, 80.0, 20.0) << st.summary();
+  EXPECT_GT(st.request_timeout_ms, 100.0) << "adapted above the floor: " << st.summary();
+  EXPECT_LE(st.timeouts, 1u) << st.summary();
+  EXPECT_EQ(st.fault, Fault::None) << st.summary();
+  ASSERT_GE(ages.size(), 15u) << st.summary();
+  std::sort(ages.begin(), ages.end());
+  const double median = ages[ages.size() / 2];
+  // The age of a pose: 40 ms on the way back, plus up to one poll interval (one round trip).
+  EXPECT_GT(median, 0.035);
+  EXPECT_LT(median, 0.13);
+}
+
+TEST(Emulator, LinkDelaysAndDropsAsConfigured) {
+  EmulatorConfig ec;
+  ec.link.latency_ms = 15.0;
+  ec.link.jitter_ms = 3.0;
+  ec.link.drop_rate = 0.15;
+  ec.seed = 11;
+  RobotinoEmulator emu(ec);
+  std::string error;
+  ASSERT_TRUE(emu.start(&error)) << error;
+  httplib::Client c("127.0.0.1", emu.port());
+  c.set_keep_alive(true);
+  c.set_tcp_nodelay(true);
+  c.set_read_timeout(std::chrono::seconds(2));
+  std::vector<double> rtt;
+  int slow = 0;
+  for (int i = 0; i < 40; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = c.Get("/data/odometry");
+    ASSERT_TRUE(r && r->status == 200);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (ms > 150.0) ++slow;  // a retransmission (>= 200 ms) on one of the two ways
+    else rtt.push_back(ms);
+  }
+  std::sort(rtt.begin(), rtt.end());
+  ASSERT_FALSE(rtt.empty());
+  EXPECT_NEAR(rtt[rtt.size() / 2], 30.0, 5.0) << "twice the one-way latency";
+  const std::string j = emu.state_json();
+  const int drops = std::stoi(j.substr(j.find("\"link_drops\":") + 13));
+  // Every dropped message cost one retransmission timeout (both ways of one request: 1 in 44).
+  EXPECT_LE(slow, drops) << j;
+  EXPECT_GE(slow, drops - 2) << j;
+  EXPECT_GE(drops, 3) << j;     // 80 messages at 15 %: 12 expected
+  EXPECT_LE(drops, 24) << j;
+  emu.stop();
+}
+
 TEST(RestBridge, UnreachableRobotIsAnActivationError) {
   RobotinoRestConfig rc;
   rc.port = 1;  // nothing listens there
@@ -551,7 +701,6 @@ TEST(RestBridge, UnreachableRobotIsAnActivationError) {
 }
 
 // ------------------------------------------------------------------ the emulator as a process, the CLI
-#include <httplib.h>
 #include <signal.h>
 
 #include "../support/child.hpp"

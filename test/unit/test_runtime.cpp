@@ -9,6 +9,7 @@
 #include <string>
 
 #include "omni/runtime/faults.hpp"
+#include "omni/runtime/input_age.hpp"
 #include "omni/runtime/step_input.hpp"
 
 using namespace omni::runtime;
@@ -122,4 +123,25 @@ TEST(RuntimeFaults, CodesOnTheWireAreNamed) {
   EXPECT_STREQ(fault_name(ControllerFault::EstimateDeadline), "state_estimate_deadline");
   EXPECT_EQ(code(HardwareFault::EmergencyStop), 3);
   EXPECT_STREQ(fault_name(HardwareFault::Communication), "communication");
+}
+
+TEST(RuntimeInputAge, LateInputsAndTheAgeDistribution) {
+  InputAge ages(0.2);  // a 0.2 s control period
+  EXPECT_EQ(ages.percentile(0.5), 0.0);
+  for (int i = 1; i <= 100; ++i) ages.add(0.004 * i);  // 4 ms .. 400 ms
+  EXPECT_EQ(ages.count(), 100u);
+  EXPECT_EQ(ages.late(), 50u);  // 204 .. 400 ms are older than the period; 200 ms is not
+  EXPECT_DOUBLE_EQ(ages.max(), 0.4);
+  EXPECT_NEAR(ages.percentile(0.5), 0.2, 0.2 * 0.021);   // within one 2 % bin, never below
+  EXPECT_GE(ages.percentile(0.5), 0.2);
+  EXPECT_NEAR(ages.percentile(0.99), 0.396, 0.396 * 0.021);
+  EXPECT_DOUBLE_EQ(ages.percentile(1.0), 0.4);           // capped at the exact maximum
+  EXPECT_FALSE(ages.add(-0.01)) << "a stamp after the step's time is age 0, never late";
+  EXPECT_FALSE(ages.add(0.0));
+  EXPECT_TRUE(ages.add(1e6)) << "beyond the last bin: still counted";
+  EXPECT_EQ(ages.count(), 103u);
+  EXPECT_NE(ages.summary("poses used").find("103 poses used, age p50"), std::string::npos) << ages.summary("poses used");
+  InputAge off;  // no period: nothing is late
+  EXPECT_FALSE(off.add(5.0));
+  EXPECT_EQ(off.late(), 0u);
 }

@@ -26,6 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <memory>
 #include <optional>
 
@@ -34,6 +35,7 @@
 #include "omni/runtime/watchdog.hpp"
 #include "omni/scenario/scenario.hpp"
 #include "omni/runtime/deadline.hpp"
+#include "omni/runtime/diagnostics.hpp"
 #include "omni/runtime/wire.hpp"
 #include "omni/core/component.hpp"
 #include "omni/core/messages.hpp"
@@ -52,6 +54,7 @@ struct BridgeConfig {
   std::string type = "robotino_rest";  // robotino_rest | mock
   hardware::RobotinoRestConfig rest;
   double command_timeout_periods = 1.5;
+  double stale_warn_fraction = 0.25;  // /diagnostics WARN while more of the last second's reads were stale
   bool start_on_reference = true;
   hardware::MoveToStartParams move;
   std::string clock_topic = runtime::kDefaultClockTopic;
@@ -71,6 +74,14 @@ BridgeConfig load_bridge(const params::ParameterSet& p, const sim::RunParams& ru
   r.poll_rate = p.get_double("robotino.poll_rate", Range::closed(0.1, 1000.0), r.poll_rate);
   r.connect_timeout_ms = p.get_double("robotino.connect_timeout_ms", Range::closed(1.0, 10000.0), r.connect_timeout_ms);
   r.request_timeout_ms = p.get_double("robotino.request_timeout_ms", Range::closed(1.0, 10000.0), r.request_timeout_ms);
+  r.request_timeout_max_ms = p.get_double("robotino.request_timeout_max_ms", Range::closed(r.request_timeout_ms, 60000.0),
+                                          std::max(r.request_timeout_ms, r.request_timeout_max_ms));
+  r.min_pose_age = p.get_double("robotino.min_pose_age", Range::closed(0.0, 10.0), r.min_pose_age);
+  r.max_pose_age = p.get_double("robotino.max_pose_age", Range::closed(r.min_pose_age, 10.0),
+                                std::max(r.min_pose_age, r.max_pose_age));
+  r.backoff_min_ms = p.get_double("robotino.backoff_min_ms", Range::closed(1.0, 10000.0), r.backoff_min_ms);
+  r.backoff_max_ms = p.get_double("robotino.backoff_max_ms", Range::closed(r.backoff_min_ms, 60000.0),
+                                  std::max(r.backoff_min_ms, r.backoff_max_ms));
   r.max_consecutive_failures = p.get_int("robotino.max_consecutive_failures", Range::closed(1, 1000), r.max_consecutive_failures);
   r.use_bumper = p.get_bool("robotino.use_bumper", r.use_bumper);
   r.use_distance_sensors = p.get_bool("robotino.use_distance_sensors", r.use_distance_sensors);
@@ -83,6 +94,7 @@ BridgeConfig load_bridge(const params::ParameterSet& p, const sim::RunParams& ru
   r.limits.max_linear_accel = p.get_double("limits.max_linear_accel", Range::open_closed(0.0, 50.0), r.limits.max_linear_accel);
   r.limits.max_angular_accel = p.get_double("limits.max_angular_accel", Range::open_closed(0.0, 200.0), r.limits.max_angular_accel);
   c.command_timeout_periods = p.get_double("command_timeout_periods", Range::closed(0.5, 100.0), 1.5);
+  c.stale_warn_fraction = p.get_double("stale_warn_fraction", Range::closed(0.0, 1.0), c.stale_warn_fraction);
   auto& m = c.move;
   m.enabled = p.get_bool("move_to_start.enabled", false);
   m.max_speed = p.get_double("move_to_start.max_speed", Range::open_closed(0.0, r.limits.max_linear_speed), m.max_speed);
@@ -155,9 +167,11 @@ class HardwareBridge final : public core::Component {
       hardware_->reset_fault();
       publish_status();
     });
+    diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { fill_diagnostics(s); });
   }
 
   void on_activate() override {
+    diagnostics_.start();  // also while the robot is not reachable yet
     std::string error;
     if (!hardware_->activate(&error)) {
       // Not reachable (yet): say so and try again; nothing is published meanwhile.
@@ -200,6 +214,7 @@ class HardwareBridge final : public core::Component {
   }
 
   void on_shutdown() override {
+    diagnostics_.shutdown();
     if (hardware_active_) hardware_->deactivate();
     hardware_active_ = false;
     const std::string fqn = node_ ? node_->fully_qualified_name() : "hardware";
@@ -207,9 +222,10 @@ class HardwareBridge final : public core::Component {
     if (move_.moves > 0) std::fprintf(stderr, "%s move_to_start: %s\n", fqn.c_str(), move_.summary.c_str());
     if (hardware_)
       std::fprintf(stderr,
-                   "%s hardware: %s; %llu periods without a pose, %llu estops, %llu watchdog stops, "
-                   "%llu unusable commands\n",
+                   "%s hardware: %s; %llu periods without a pose, %llu with the newest one once more, %llu estops, "
+                   "%llu watchdog stops, %llu unusable commands\n",
                    fqn.c_str(), hardware_->status().summary().c_str(), (unsigned long long)skipped_,
+                   (unsigned long long)repeated_,
                    (unsigned long long)estops_, (unsigned long long)watchdog_stops_, (unsigned long long)bad_commands_);
   }
 
@@ -258,8 +274,10 @@ class HardwareBridge final : public core::Component {
     const auto fqn = node_->fully_qualified_name();
     const double now = hardware_time();
     const hardware::PoseSample sample = hardware_->read(now);
+    note_read(sample.valid);
     if (sample.valid) {
       last_pose_ = to_graph_frame(sample.q);
+      last_age_ = sample.age;
       move_.have_pose = true;
     }
     const auto fault = hardware_->status().fault;
@@ -334,6 +352,58 @@ class HardwareBridge final : public core::Component {
     again();
   }
 
+  // ---------------------------------------------------------------- /diagnostics
+  // The reads of the last second of wall clock (the control periods and the move's ticks).
+  void note_read(bool valid) {
+    const auto now = std::chrono::steady_clock::now();
+    reads_.push_back({now, !valid});
+    while (!reads_.empty() && now - reads_.front().first > std::chrono::seconds(1)) reads_.pop_front();
+  }
+
+  // ERROR while the link is down or a fault is latched; WARN while more than
+  // stale_warn_fraction of the last second's reads found no usable pose.
+  void fill_diagnostics(runtime::DiagnosticStatus& s) {
+    if (!hardware_) return;
+    const hardware::HardwareStatus h = hardware_->status();
+    const auto now = std::chrono::steady_clock::now();
+    uint64_t recent = 0, stale = 0;
+    for (const auto& r : reads_)
+      if (now - r.first <= std::chrono::seconds(1)) {
+        ++recent;
+        stale += r.second;
+      }
+    const double fraction = recent ? static_cast<double>(stale) / recent : 0.0;
+    char buf[32];
+    const auto num = [&buf](double v, const char* fmt) {
+      std::snprintf(buf, sizeof buf, fmt, v);
+      return std::string(buf);
+    };
+    runtime::add_value(s, "fault", hardware::fault_name(h.fault));
+    runtime::add_value(s, "phase", static_cast<uint64_t>(phase_));
+    runtime::add_value(s, "link_down", h.link_down ? "true" : "false");
+    runtime::add_value(s, "round_trip_ms", num(h.round_trip_ms, "%.2f"));
+    runtime::add_value(s, "round_trip_dev_ms", num(h.round_trip_dev_ms, "%.2f"));
+    runtime::add_value(s, "request_timeout_ms", num(h.request_timeout_ms, "%.1f"));
+    runtime::add_value(s, "pose_age_limit_ms", num(1e3 * h.pose_age_limit, "%.1f"));
+    runtime::add_value(s, "stale_fraction_1s", num(fraction, "%.3f"));
+    runtime::add_value(s, "reads_ok", h.reads_ok);
+    runtime::add_value(s, "stale_reads", h.stale_reads);
+    runtime::add_value(s, "too_old", h.too_old);
+    runtime::add_value(s, "timeouts", h.timeouts);
+    runtime::add_value(s, "connection_errors", h.connection_errors);
+    runtime::add_value(s, "http_errors", h.http_errors);
+    runtime::add_value(s, "malformed", h.malformed + h.non_finite);
+    runtime::add_value(s, "periods_without_pose", skipped_);
+    runtime::add_value(s, "periods_with_pose_repeated", repeated_);
+    if (recent > 0 && fraction > config_.stale_warn_fraction)
+      runtime::raise_level(s, runtime::diagnostic_level::WARN,
+                           num(100.0 * fraction, "%.0f") + " % of the last second's reads were stale");
+    if (h.link_down) runtime::raise_level(s, runtime::diagnostic_level::ERROR, "link down: the robot does not answer");
+    if (h.fault != hardware::Fault::None)
+      runtime::raise_level(s, runtime::diagnostic_level::ERROR, std::string("fault ") + hardware::fault_name(h.fault) +
+                                                                   " latched: robot stopped until reset_fault");
+  }
+
   // ---------------------------------------------------------------- /<ns>/hardware_status
   void status_tick(uint64_t generation) {
     if (generation != status_generation_ || !node_->active() || node_->is_finished()) return;
@@ -404,14 +474,32 @@ class HardwareBridge final : public core::Component {
       // now would find nothing newer).
       pose_from_move_ = false;
       fresh = true;
+      last_acquired_ = -last_age_;
+      have_pose_ = true;
     } else {
       const hardware::PoseSample sample = hardware_->read(run_offset_ + t);
-      if (sample.valid) last_pose_ = to_graph_frame(sample.q);
+      note_read(sample.valid);
+      if (sample.valid) {
+        last_pose_ = to_graph_frame(sample.q);
+        last_age_ = sample.age;
+        last_acquired_ = t - sample.age;
+        have_pose_ = true;
+      }
       fresh = sample.valid;
+      // No new sample this period (the link's round trip is longer than a period, or one
+      // was lost): the newest one once more, stamped with its own acquisition time, while
+      // it is within the tolerated age; the controller sees how old it is (a late input
+      // once older than a period) and may predict it forward. Never a guessed pose.
+      if (!fresh && !last && have_pose_ && t - last_acquired_ <= hardware_->status().pose_age_limit) {
+        fresh = true;
+        ++repeated_;
+      }
     }
     if (fresh || (last && have_origin_)) {
       omni_msgs::msg::MeasuredPose pose;
-      pose.stamp(stamp);
+      // The pose's acquisition time on the graph's clock (its age before this step's time;
+      // never before step 0), from which the controller's step knows how old it is.
+      pose.stamp(fresh && !last ? wire::to_time(std::max(0.0, last_acquired_)) : stamp);
       pose.seq(static_cast<uint64_t>(k_));
       pose.q(wire::to_array(last_pose_));  // the final step only marks the end of the run
       pose_pub_->publish(pose);
@@ -512,6 +600,12 @@ class HardwareBridge final : public core::Component {
                  last_pose_ = hardware::Vec3::Zero();
   bool have_origin_ = false;
   hardware::AngleUnwrapper unwrap_;
+  double last_age_ = 0.0;       // robot s: the age of last_pose_ when it was read
+  double last_acquired_ = 0.0;  // graph s: when last_pose_ was measured (estimated)
+  bool have_pose_ = false;      // a pose read since step 0
+  uint64_t repeated_ = 0;       // periods that published the newest pose once more
+  std::deque<std::pair<std::chrono::steady_clock::time_point, bool>> reads_;  // (when, stale)
+  runtime::DiagnosticsPublisher diagnostics_;
   long k_ = 0;
   bool started_ = false;
   uint64_t generation_ = 0;

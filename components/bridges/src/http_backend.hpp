@@ -34,7 +34,7 @@ struct EmulatorBackend {
 
 // Bumped whenever these interfaces or the config structs change: the loader refuses a
 // module built from other sources (a stale build directory) instead of misusing it.
-inline constexpr int kHttpModuleAbi = 1;
+inline constexpr int kHttpModuleAbi = 2;
 
 struct HttpModuleApi {
   int abi;

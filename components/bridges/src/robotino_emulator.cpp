@@ -22,7 +22,8 @@ using model::Vec3;
 
 namespace {
 struct EmulatorImpl {
-  explicit EmulatorImpl(EmulatorConfig c) : config(std::move(c)), plant(config.plant), rng(config.seed) {
+  explicit EmulatorImpl(EmulatorConfig c)
+      : config(std::move(c)), plant(config.plant), rng(config.seed), link_rng(config.seed * 2654435761u + 1u) {
     state.q = config.initial_pose;
   }
   EmulatorConfig config;
@@ -40,9 +41,13 @@ struct EmulatorImpl {
   bool timed_out = false;
   Clock::time_point start_wall;
   std::mt19937 rng;
+  std::mt19937 link_rng;  // its own stream: the link's draws do not shift the odometry noise
+  uint64_t link_messages = 0, link_drops = 0;
   uint64_t odometry_served = 0, commands = 0, rejected = 0, timeouts = 0, faults_applied = 0;
   std::vector<EmulatorFault> faults;  // remaining
   std::FILE* log = nullptr;
+  std::FILE* truth = nullptr;
+  double next_truth = 0.0;
 
   double now_robot() const {
     return std::chrono::duration<double>(Clock::now() - start_wall).count() * config.time_scale;
@@ -85,8 +90,53 @@ struct EmulatorImpl {
         sim::rk4_step(plant, state, rpm_for(command), h);
         robot_time += h;
         ++state.period;
+        if (truth && robot_time >= next_truth) {
+          // The wall time this robot time stands for (the loop may run behind it).
+          const double mono = mono_now() - (target - robot_time) / config.time_scale;
+          std::fprintf(truth, "pose %.6f %.6f %.9g %.9g %.9g\n", mono, robot_time, state.q(0), state.q(1), state.q(2));
+          std::fflush(truth);
+          next_truth = robot_time + 0.01 - 1e-9;
+        }
       }
     }
+  }
+
+  // One message's trip over the emulated link, in wall time (mutex held).
+  std::chrono::nanoseconds link_trip() {
+    const LinkParams& l = config.link;
+    if (!l.active()) return std::chrono::nanoseconds(0);
+    std::normal_distribution<double> n(l.latency_ms, l.jitter_ms);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    double ms = l.jitter_ms > 0.0 ? std::max(0.0, n(link_rng)) : l.latency_ms;
+    ++link_messages;
+    if (l.drop_rate > 0.0 && u(link_rng) < l.drop_rate) {
+      ++link_drops;
+      ms += std::max(200.0, 2.0 * l.latency_ms + 4.0 * l.jitter_ms);  // TCP's retransmission
+    }
+    return std::chrono::nanoseconds(static_cast<int64_t>(ms / config.time_scale * 1e6));
+  }
+  // The request's way to the robot: sleeps it; returns the reply's way back, for reply_trip.
+  std::chrono::nanoseconds request_trip() {
+    std::chrono::nanoseconds up, down;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      up = link_trip();
+      down = link_trip();
+    }
+    if (up.count() > 0) std::this_thread::sleep_for(up);
+    return down;
+  }
+  static void reply_trip(std::chrono::nanoseconds down) {
+    if (down.count() > 0) std::this_thread::sleep_for(down);
+  }
+  // An endpoint behind the link.
+  template <class H>
+  httplib::Server::Handler linked(H handler) {
+    return [this, handler](const httplib::Request& req, httplib::Response& res) {
+      const auto down = request_trip();
+      handler(req, res);
+      reply_trip(down);
+    };
   }
 
   // The reply fault due now for `endpoint`, if any (mutex held); consumes one count.
@@ -142,7 +192,7 @@ struct EmulatorImpl {
   }
 
   void routes() {
-    server.Get("/data/odometry", [this](const httplib::Request&, httplib::Response& res) {
+    server.Get("/data/odometry", linked([this](const httplib::Request&, httplib::Response& res) {
       std::optional<EmulatorFault> f;
       {
         std::lock_guard<std::mutex> lock(mutex);
@@ -160,8 +210,8 @@ struct EmulatorImpl {
       if (f && f->kind == "nan") x = std::nan("");
       const nlohmann::json j = {x, y, rot, v(0), v(1), v(2), odometry_served};
       res.set_content(j.dump(), "application/json");  // NaN serialises as null, as in JSON it must
-    });
-    server.Post("/data/omnidrive", [this](const httplib::Request& req, httplib::Response& res) {
+    }));
+    server.Post("/data/omnidrive", linked([this](const httplib::Request& req, httplib::Response& res) {
       std::optional<EmulatorFault> f;
       {
         std::lock_guard<std::mutex> lock(mutex);
@@ -192,8 +242,8 @@ struct EmulatorImpl {
       timed_out = false;
       log_line("cmd %.6f %.6f %.9g %.9g %.9g\n", mono_now(), last_command_time, v(0), v(1), v(2));
       res.set_content("{}", "application/json");
-    });
-    server.Get("/data/bumper", [this](const httplib::Request&, httplib::Response& res) {
+    }));
+    server.Get("/data/bumper", linked([this](const httplib::Request&, httplib::Response& res) {
       std::optional<EmulatorFault> f;
       bool pressed;
       {
@@ -203,8 +253,8 @@ struct EmulatorImpl {
       }
       if (apply(f, res, "{}")) return;
       res.set_content(nlohmann::json({{"value", pressed}}).dump(), "application/json");
-    });
-    server.Get("/data/distancesensorarray", [this](const httplib::Request&, httplib::Response& res) {
+    }));
+    server.Get("/data/distancesensorarray", linked([this](const httplib::Request&, httplib::Response& res) {
       std::optional<EmulatorFault> f;
       double near = config.free_distance;
       {
@@ -217,7 +267,7 @@ struct EmulatorImpl {
       for (int i = 0; i < 9; ++i) j.push_back(i == 0 ? near : config.free_distance);
       if (f && f->kind == "nan") j[1] = std::nan("");
       res.set_content(j.dump(), "application/json");
-    });
+    }));
     server.Post("/emulator/fault", [this](const httplib::Request& req, httplib::Response& res) {
       const auto j = nlohmann::json::parse(req.body, nullptr, false);
       try {
@@ -257,6 +307,8 @@ struct EmulatorImpl {
     j["odometry_served"] = odometry_served;
     j["faults_applied"] = faults_applied;
     j["timed_out"] = timed_out;
+    j["link_messages"] = link_messages;  // messages over the emulated link (requests and replies)
+    j["link_drops"] = link_drops;
     return j.dump();
   }
 };
@@ -286,6 +338,13 @@ bool EmulatorHttp::start(std::string* error) {
     m.log = std::fopen(m.config.command_log.c_str(), "w");
     if (!m.log) {
       if (error) *error = "cannot write the command log " + m.config.command_log;
+      return false;
+    }
+  }
+  if (!m.config.truth_log.empty()) {
+    m.truth = std::fopen(m.config.truth_log.c_str(), "w");
+    if (!m.truth) {
+      if (error) *error = "cannot write the truth log " + m.config.truth_log;
       return false;
     }
   }
@@ -319,6 +378,8 @@ void EmulatorHttp::stop() {
   if (m.physics_thread.joinable()) m.physics_thread.join();
   if (m.log) std::fclose(m.log);
   m.log = nullptr;
+  if (m.truth) std::fclose(m.truth);
+  m.truth = nullptr;
 }
 
 int EmulatorHttp::port() const { return impl_->bound_port; }
@@ -335,13 +396,17 @@ double EmulatorHttp::robot_time() const { return impl_->now_robot(); }
 std::string EmulatorHttp::summary() const {
   auto& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "robotino-emulator: %.2f s robot time, %llu commands, %llu rejected, %llu timeout stops, "
-                "%llu odometry samples, %llu faults injected",
-                m.robot_time, (unsigned long long)m.commands, (unsigned long long)m.rejected,
-                (unsigned long long)m.timeouts, (unsigned long long)m.odometry_served,
-                (unsigned long long)m.faults_applied);
+  char buf[512];
+  int n = std::snprintf(buf, sizeof buf,
+                        "robotino-emulator: %.2f s robot time, %llu commands, %llu rejected, %llu timeout stops, "
+                        "%llu odometry samples, %llu faults injected",
+                        m.robot_time, (unsigned long long)m.commands, (unsigned long long)m.rejected,
+                        (unsigned long long)m.timeouts, (unsigned long long)m.odometry_served,
+                        (unsigned long long)m.faults_applied);
+  if (m.config.link.active() && n > 0 && n < static_cast<int>(sizeof buf))
+    std::snprintf(buf + n, sizeof buf - n, "; link %g +- %g ms each way, %llu of %llu messages dropped and retransmitted",
+                  m.config.link.latency_ms, m.config.link.jitter_ms, (unsigned long long)m.link_drops,
+                  (unsigned long long)m.link_messages);
   return buf;
 }
 

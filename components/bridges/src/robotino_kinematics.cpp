@@ -55,15 +55,17 @@ Vec3 limit_velocity(const MotionLimits& l, const Vec3& wanted, const Vec3& previ
 }
 
 std::string HardwareStatus::summary() const {
-  char buf[512];
+  char buf[768];
   std::snprintf(buf, sizeof buf,
                 "fault %s, %llu reads ok, %llu writes ok, %llu timeouts, %llu http errors, %llu connection errors, %llu malformed, "
-                "%llu non-finite, %llu odometry seq gaps, %llu stale reads, %llu limited, %llu zero commands",
+                "%llu non-finite, %llu odometry seq gaps, %llu stale reads (%llu too old), %llu limited, %llu zero commands; "
+                "round trip %.1f +- %.1f ms, request timeout %.0f ms, pose age limit %.0f ms",
                 fault_name(fault), (unsigned long long)reads_ok, (unsigned long long)writes_ok,
                 (unsigned long long)timeouts, (unsigned long long)http_errors,
                 (unsigned long long)connection_errors, (unsigned long long)malformed,
                 (unsigned long long)non_finite, (unsigned long long)seq_gaps, (unsigned long long)stale_reads,
-                (unsigned long long)limited, (unsigned long long)zero_commands);
+                (unsigned long long)too_old, (unsigned long long)limited, (unsigned long long)zero_commands, round_trip_ms,
+                round_trip_dev_ms, request_timeout_ms, 1e3 * pose_age_limit);
   return buf;
 }
 

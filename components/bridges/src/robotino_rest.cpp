@@ -3,7 +3,9 @@
 
 #include <httplib.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -16,6 +18,8 @@ using Clock = std::chrono::steady_clock;
 
 // ------------------------------------------------------------------ the bridge
 namespace {
+using Ms = std::chrono::duration<double, std::milli>;
+
 struct RestImpl {
   explicit RestImpl(RobotinoRestConfig c) : config(std::move(c)) {}
   RobotinoRestConfig config;
@@ -25,11 +29,12 @@ struct RestImpl {
   bool active = false;
   bool urgent = false;
   std::atomic<bool> running{false};
-  std::thread drive_thread, sensor_thread;
+  std::thread drive_thread, odometry_thread, safety_thread;
 
   // Shared state (under mutex).
   HardwareStatus status;
   Fault fault = Fault::None;
+  uint64_t resets = 0;          // reset_fault() calls: a thread backing off retries at once
   Vec3 target = Vec3::Zero();   // robot-frame velocity the controller asks for (before limits)
   bool stop_requested = false;
   bool watchdog_tripped = false;
@@ -38,6 +43,8 @@ struct RestImpl {
   Vec3 sent = Vec3::Zero();     // last velocity POSTed
   bool have_odometry = false;
   OdometryReading odometry;
+  Clock::time_point odometry_acquired{};  // estimated: the middle of its request's round trip
+  double poll_interval_ms = 0.0;          // smoothed wall time between new odometry samples
   uint64_t returned_seq = 0;
   bool returned_any = false;
   bool have_odometry_seq = false;
@@ -45,60 +52,178 @@ struct RestImpl {
   double latest_phi = 0.0;
   int failures_drive = 0, failures_odometry = 0, failures_bumper = 0, failures_distance = 0;
 
+  // The link: RFC 6298 smoothing of the answered requests' round trips (wall ms).
+  bool have_rtt = false;
+  double srtt_ms = 0.0, rttvar_ms = 0.0;
+  static constexpr double kServerMarginMs = 20.0;  // the robot's own handling time on top of the link
+
+  // While down: one summary line a second.
+  bool down = false;
+  Clock::time_point down_since{}, next_summary{};
+  uint64_t down_failures = 0, window_failures = 0;
+  std::string last_failure;
+
   std::chrono::nanoseconds wall(double robot_seconds) const {
     return std::chrono::nanoseconds(static_cast<int64_t>(robot_seconds / config.time_scale * 1e9));
   }
 
-  std::unique_ptr<httplib::Client> make_client() const {
-    auto c = std::make_unique<httplib::Client>(config.address, config.port);
-    const auto ms = [](double v) { return std::chrono::microseconds(static_cast<int64_t>(v * 1000.0)); };
-    c->set_keep_alive(true);
-    c->set_tcp_nodelay(true);  // small requests: no Nagle/delayed-ACK stall of 40 ms each
-    c->set_connection_timeout(ms(config.connect_timeout_ms));
-    c->set_read_timeout(ms(config.request_timeout_ms));
-    c->set_write_timeout(ms(config.request_timeout_ms));
-    return c;
+  // The timeout every request gets now (mutex held).
+  double timeout_ms() const {
+    const double adaptive = have_rtt ? srtt_ms + 4.0 * rttvar_ms + kServerMarginMs : 0.0;
+    return std::clamp(adaptive, config.request_timeout_ms, std::max(config.request_timeout_ms, config.request_timeout_max_ms));
+  }
+  void add_round_trip(double r) {  // mutex held
+    if (!have_rtt) {
+      have_rtt = true;
+      srtt_ms = r;
+      rttvar_ms = r / 2.0;
+    } else {
+      rttvar_ms = 0.75 * rttvar_ms + 0.25 * std::abs(srtt_ms - r);
+      srtt_ms = 0.875 * srtt_ms + 0.125 * r;
+    }
+  }
+  // Robot s: the oldest sample read() still uses (mutex held).
+  double pose_age_limit() const {
+    const double wall_ms = srtt_ms / 2.0 + 4.0 * rttvar_ms + 2.0 * std::max(poll_interval_ms, 1e3 / config.poll_rate / config.time_scale);
+    return std::clamp(wall_ms * 1e-3 * config.time_scale, config.min_pose_age, std::max(config.min_pose_age, config.max_pose_age));
   }
 
-  // Latch (mutex held).
-  void latch(Fault f, const char* why) {
-    if (fault == Fault::None) {
-      fault = f;
-      ++status.faults_latched;
-      if (f == Fault::Bumper) ++status.bumper_stops;
-      if (f == Fault::Obstacle) ++status.obstacle_stops;
-      if (f == Fault::Communication) ++status.communication_stops;
-      std::fprintf(stderr, "robotino_rest: fault %s (%s): stopping the robot\n", fault_name(f), why);
+  std::unique_ptr<httplib::Client> make_client() const {
+    auto c = std::make_unique<httplib::Client>(config.address, config.port);
+    c->set_keep_alive(true);
+    c->set_tcp_nodelay(true);  // small requests: no Nagle/delayed-ACK stall of 40 ms each
+    c->set_connection_timeout(us(config.connect_timeout_ms));
+    c->set_read_timeout(us(config.request_timeout_ms));
+    c->set_write_timeout(us(config.request_timeout_ms));
+    return c;
+  }
+  static std::chrono::microseconds us(double ms) { return std::chrono::microseconds(static_cast<int64_t>(ms * 1000.0)); }
+
+  // One request with the timeout of the moment; its round trip feeds the estimate when
+  // answered. *sent / *received: wall clock around it.
+  template <class F>
+  httplib::Result request(httplib::Client& client, F call, Clock::time_point* sent = nullptr,
+                          Clock::time_point* received = nullptr) {
+    double t;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      t = timeout_ms();
     }
+    client.set_read_timeout(us(t));
+    client.set_write_timeout(us(t));
+    const auto t0 = Clock::now();
+    httplib::Result r = call(client);
+    const auto t1 = Clock::now();
+    if (r) {
+      std::lock_guard<std::mutex> lock(mutex);
+      add_round_trip(Ms(t1 - t0).count());
+    }
+    if (sent) *sent = t0;
+    if (received) *received = t1;
+    return r;
+  }
+
+  // Latch (mutex held): the drive thread sends zero at once when the fault is new.
+  void latch(Fault f, const char* why) {
+    if (fault != Fault::None) return;  // already latched: nothing new to send
+    fault = f;
+    ++status.faults_latched;
+    if (f == Fault::Bumper) ++status.bumper_stops;
+    if (f == Fault::Obstacle) ++status.obstacle_stops;
+    if (f == Fault::Communication) ++status.communication_stops;
+    std::fprintf(stderr, "robotino_rest: fault %s (%s): stopping the robot\n", fault_name(f), why);
     urgent = true;
     wake.notify_all();
   }
 
-  // Counts a failed call (mutex held); returns the consecutive count afterwards.
+  int worst_failures() const {
+    return std::max(std::max(failures_drive, failures_odometry), std::max(failures_bumper, failures_distance));
+  }
+
+  // Counts a failed call (mutex held).
   void failed(const httplib::Result& r, int* consecutive, const char* endpoint) {
+    std::string what;
     if (!r) {
       const auto e = r.error();
-      if (e == httplib::Error::Read || e == httplib::Error::ConnectionTimeout || e == httplib::Error::Write)
+      if (e == httplib::Error::Read || e == httplib::Error::ConnectionTimeout || e == httplib::Error::Write) {
         ++status.timeouts;
-      else
+        // No answer in time: a longer round trip than the estimate (Karn: not a sample,
+        // but the timeout backs off as TCP's does).
+        if (have_rtt) rttvar_ms = std::min(2.0 * rttvar_ms + 1.0, config.request_timeout_max_ms);
+      } else {
         ++status.connection_errors;
+      }
+      what = httplib::to_string(e);
     } else {
       ++status.http_errors;
+      what = "status " + std::to_string(r->status);
     }
-    if (++*consecutive >= config.max_consecutive_failures) latch(Fault::Communication, endpoint);
+    count_failure(consecutive, endpoint, what);
   }
   void bad_body(bool non_finite, int* consecutive, const char* endpoint) {
     if (non_finite) ++status.non_finite; else ++status.malformed;
-    if (++*consecutive >= config.max_consecutive_failures) latch(Fault::Communication, endpoint);
+    count_failure(consecutive, endpoint, non_finite ? "non-finite value" : "malformed answer");
+  }
+  void count_failure(int* consecutive, const char* endpoint, const std::string& what) {
+    ++*consecutive;
+    const auto now = Clock::now();
+    last_failure = std::string(endpoint) + ": " + what;
+    if (*consecutive >= config.max_consecutive_failures) latch(Fault::Communication, endpoint);
+    if (!down && *consecutive >= config.max_consecutive_failures) {
+      down = true;
+      down_since = now;
+      next_summary = now + std::chrono::seconds(1);
+      down_failures = window_failures = 0;
+      std::fprintf(stderr,
+                   "robotino_rest: the robot does not answer (%s, %d in a row): retrying with a back-off of %g ms "
+                   "doubling to %g ms, one summary line a second\n",
+                   last_failure.c_str(), *consecutive, config.backoff_min_ms, config.backoff_max_ms);
+    }
+    if (!down) return;
+    ++down_failures;
+    ++window_failures;
+    if (now >= next_summary) {
+      std::fprintf(stderr, "robotino_rest: no answer for %.1f s: %llu failed calls in the last second (last %s); fault %s\n",
+                   std::chrono::duration<double>(now - down_since).count(), (unsigned long long)window_failures,
+                   last_failure.c_str(), fault_name(fault));
+      window_failures = 0;
+      next_summary = now + std::chrono::seconds(1);
+    }
+  }
+  // A call was answered (mutex held): *consecutive is 0 again; the link is up again once no
+  // endpoint keeps failing.
+  void answered(int* consecutive) {
+    *consecutive = 0;
+    if (!down || worst_failures() >= config.max_consecutive_failures) return;
+    down = false;
+    std::fprintf(stderr, "robotino_rest: the robot answers again after %.1f s (%llu failed calls meanwhile)%s\n",
+                 std::chrono::duration<double>(Clock::now() - down_since).count(), (unsigned long long)down_failures,
+                 fault != Fault::None ? (std::string("; fault ") + fault_name(fault) + " stays latched until reset_fault").c_str()
+                                      : "");
+  }
+
+  // The wait before a thread's next call while its endpoint keeps failing: 0 below
+  // max_consecutive_failures, then backoff_min_ms doubling to backoff_max_ms (wall clock).
+  std::chrono::nanoseconds backoff(int consecutive) const {
+    const int over = consecutive - config.max_consecutive_failures;
+    if (over < 0) return std::chrono::nanoseconds(0);
+    const double ms = std::min(config.backoff_max_ms, config.backoff_min_ms * std::ldexp(1.0, std::min(over, 30)));
+    return std::chrono::nanoseconds(static_cast<int64_t>(ms * 1e6));
+  }
+  // Sleeps `d` unless stopped or reset meanwhile (mutex held through `lock`).
+  void back_off(std::unique_lock<std::mutex>& lock, std::chrono::nanoseconds d) {
+    const uint64_t r = resets;
+    wake.wait_for(lock, d, [this, r] { return !running || resets != r; });
   }
 
   bool post_velocity(httplib::Client& client, const Vec3& v) {
     const nlohmann::json body = {v(0), v(1), v(2)};
-    auto r = client.Post("/data/omnidrive", body.dump(), "application/json");
+    const std::string text = body.dump();
+    auto r = request(client, [&](httplib::Client& c) { return c.Post("/data/omnidrive", text, "application/json"); });
     std::lock_guard<std::mutex> lock(mutex);
     if (r && r->status == 200) {
       ++status.writes_ok;
-      failures_drive = 0;
+      answered(&failures_drive);
       sent = v;
       return true;
     }
@@ -115,7 +240,9 @@ struct RestImpl {
       Vec3 v = Vec3::Zero();
       {
         std::unique_lock<std::mutex> lock(mutex);
-        wake.wait_for(lock, tick, [this] { return urgent || !running; });
+        const auto pause = backoff(failures_drive);
+        if (pause.count() > 0) back_off(lock, pause);  // unreachable: no tight retry loop
+        else wake.wait_for(lock, tick, [this] { return urgent || !running; });
         urgent = false;
         if (!running) break;
         const auto now = Clock::now();
@@ -141,24 +268,32 @@ struct RestImpl {
     }
   }
 
-  void sensor_loop() {
+  // Polls at poll_rate, or back to back when a round trip takes longer; backs off while
+  // the endpoint(s) keep failing.
+  template <class Poll, class Failures>
+  void poll_loop(Poll poll, Failures failures) {
     auto client = make_client();
     const auto tick = wall(1.0 / config.poll_rate);
     auto next = Clock::now();
     while (running) {
-      poll_odometry(*client);
-      if (config.use_bumper) poll_bumper(*client);
-      if (config.use_distance_sensors) poll_distances(*client);
+      poll(*client);
       next += tick;
       const auto now = Clock::now();
       if (next < now) next = now;  // a slow answer: no burst of catch-up requests
       std::unique_lock<std::mutex> lock(mutex);
-      wake.wait_until(lock, next, [this] { return !running; });
+      const auto pause = backoff(failures());
+      if (pause.count() > 0) {
+        back_off(lock, pause);
+        next = Clock::now();
+      } else {
+        wake.wait_until(lock, next, [this] { return !running; });
+      }
     }
   }
 
   void poll_odometry(httplib::Client& client) {
-    auto r = client.Get("/data/odometry");
+    Clock::time_point sent, received;
+    auto r = request(client, [](httplib::Client& c) { return c.Get("/data/odometry"); }, &sent, &received);
     std::lock_guard<std::mutex> lock(mutex);
     if (!r || r->status != 200) {
       failed(r, &failures_odometry, "odometry");
@@ -170,34 +305,42 @@ struct RestImpl {
       bad_body(non_finite, &failures_odometry, "odometry");
       return;
     }
-    failures_odometry = 0;
+    answered(&failures_odometry);
     if (have_odometry_seq && o.seq > last_odometry_seq + 1) status.seq_gaps += o.seq - last_odometry_seq - 1;
-    if (have_odometry_seq && o.seq <= last_odometry_seq) return;  // not newer: nothing to use
+    if (have_odometry_seq && o.seq <= last_odometry_seq) return;  // not newer: its first answer's time stands
+    // The robot sampled it while the request was with it: the middle of the round trip
+    // (a symmetric link; the REST answer carries no time of its own).
+    const auto acquired = sent + (received - sent) / 2;
+    if (have_odometry) {
+      const double gap = Ms(acquired - odometry_acquired).count();
+      poll_interval_ms = poll_interval_ms == 0.0 ? gap : 0.875 * poll_interval_ms + 0.125 * gap;
+    }
     have_odometry_seq = true;
     last_odometry_seq = o.seq;
     odometry = o;
+    odometry_acquired = acquired;
     have_odometry = true;
     latest_phi = o.rot;
   }
 
   void poll_bumper(httplib::Client& client) {
-    auto r = client.Get("/data/bumper");
+    auto r = request(client, [](httplib::Client& c) { return c.Get("/data/bumper"); });
     std::lock_guard<std::mutex> lock(mutex);
     if (!r || r->status != 200) return failed(r, &failures_bumper, "bumper");
     bool pressed = false;
     if (!parse_bumper(r->body, &pressed)) return bad_body(false, &failures_bumper, "bumper");
-    failures_bumper = 0;
+    answered(&failures_bumper);
     if (pressed) latch(Fault::Bumper, "bumper pressed");
   }
 
   void poll_distances(httplib::Client& client) {
-    auto r = client.Get("/data/distancesensorarray");
+    auto r = request(client, [](httplib::Client& c) { return c.Get("/data/distancesensorarray"); });
     std::lock_guard<std::mutex> lock(mutex);
     if (!r || r->status != 200) return failed(r, &failures_distance, "distancesensorarray");
     std::vector<double> d;
     bool non_finite = false;
     if (!parse_distances(r->body, &d, &non_finite)) return bad_body(non_finite, &failures_distance, "distancesensorarray");
-    failures_distance = 0;
+    answered(&failures_distance);
     for (double x : d) {
       if (config.min_distance > 0.0 && x < config.min_distance) {
         latch(Fault::Obstacle, "distance sensor below min_distance");
@@ -206,14 +349,31 @@ struct RestImpl {
     }
   }
 
+  void start_threads() {
+    running = true;
+    drive_thread = std::thread([this] { drive_loop(); });
+    odometry_thread = std::thread([this] {
+      poll_loop([this](httplib::Client& c) { poll_odometry(c); }, [this] { return failures_odometry; });
+    });
+    if (config.use_bumper || config.use_distance_sensors)
+      safety_thread = std::thread([this] {
+        poll_loop(
+            [this](httplib::Client& c) {
+              if (config.use_bumper) poll_bumper(c);
+              if (config.use_distance_sensors) poll_distances(c);
+            },
+            [this] { return std::max(failures_bumper, failures_distance); });
+      });
+  }
+
   void stop_threads() {
     {
       std::lock_guard<std::mutex> lock(mutex);
       running = false;
       wake.notify_all();
     }
-    if (drive_thread.joinable()) drive_thread.join();
-    if (sensor_thread.joinable()) sensor_thread.join();
+    for (auto* t : {&drive_thread, &odometry_thread, &safety_thread})
+      if (t->joinable()) t->join();
   }
 };
 
@@ -260,10 +420,9 @@ bool RestHttp::activate(std::string* error) {
     m.watchdog_tripped = false;
     m.sent.setZero();
     m.failures_drive = m.failures_odometry = m.failures_bumper = m.failures_distance = 0;
+    m.down = false;
   }
-  m.running = true;
-  m.drive_thread = std::thread([&m] { m.drive_loop(); });
-  m.sensor_thread = std::thread([&m] { m.sensor_loop(); });
+  m.start_threads();
   return true;
 }
 
@@ -292,8 +451,15 @@ PoseSample RestHttp::read(double /*time*/) {
     ++m.status.stale_reads;  // nothing new since the last period: skip, never repeat
     return s;
   }
+  const double age = std::max(0.0, std::chrono::duration<double>(Clock::now() - m.odometry_acquired).count() * m.config.time_scale);
+  if (age > m.pose_age_limit()) {
+    ++m.status.stale_reads;  // new, but too old to steer by
+    ++m.status.too_old;
+    return s;
+  }
   s.q = Vec3(m.odometry.x, m.odometry.y, m.odometry.rot);
   s.seq = m.odometry.seq;
+  s.age = age;
   s.valid = true;
   m.returned_seq = m.odometry.seq;
   m.returned_any = true;
@@ -330,6 +496,8 @@ void RestHttp::reset_fault() {
   if (m.fault != Fault::None) std::fprintf(stderr, "robotino_rest: fault %s reset\n", fault_name(m.fault));
   m.fault = Fault::None;
   m.failures_drive = m.failures_odometry = m.failures_bumper = m.failures_distance = 0;
+  ++m.resets;  // a thread backing off tries again now
+  m.wake.notify_all();
   m.sent.setZero();  // resume from rest under the acceleration limit
 }
 
@@ -338,6 +506,11 @@ HardwareStatus RestHttp::status() const {
   std::lock_guard<std::mutex> lock(m.mutex);
   HardwareStatus s = m.status;
   s.fault = m.fault;
+  s.link_down = m.down;
+  s.round_trip_ms = m.srtt_ms;
+  s.round_trip_dev_ms = m.rttvar_ms;
+  s.request_timeout_ms = m.timeout_ms();
+  s.pose_age_limit = m.pose_age_limit();
   return s;
 }
 

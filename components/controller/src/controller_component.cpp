@@ -14,6 +14,7 @@
 #include "omni/runtime/deadline.hpp"
 #include "omni/runtime/diagnostics.hpp"
 #include "omni/runtime/faults.hpp"
+#include "omni/runtime/input_age.hpp"
 #include "omni/runtime/run_log.hpp"
 #include "omni/runtime/step_input.hpp"
 #include "omni/runtime/watchdog.hpp"
@@ -48,6 +49,7 @@ class ControllerComponent final : public core::Component {
     node_ = &node;
     cfg_ = load_config(node.params());
     controller_.emplace(cfg_.controller);
+    ages_ = runtime::InputAge(cfg_.run.period());
     checkpoints_.configure(node, cfg_.checkpoint, *controller_, state_);
     reference_in_.emplace(node.resolve("reference"), cfg_.run.steps());
     estimate_in_.emplace(node.resolve("state_estimate"), cfg_.run.steps());
@@ -98,7 +100,12 @@ class ControllerComponent final : public core::Component {
   void on_shutdown() override {
     diagnostics_.shutdown();
     checkpoints_.save(out_.next(), *controller_, state_);
-    if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
+    if (deadlines_) {
+      std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
+      std::fprintf(stderr, "%s: %s\n", node_->fully_qualified_name().c_str(),
+                   ages_.summary(cfg_.controller.predict_by_age ? "poses used (predicted forward by their age)" : "poses used")
+                       .c_str());
+    }
     if (missing_from_ >= 0)
       std::fprintf(stderr, "%s: missing steps %ld-%ld (%ld steps, while the controller was restarted)\n",
                    node_->fully_qualified_name().c_str(), missing_from_, missing_to_, missing_to_ - missing_from_ + 1);
@@ -154,8 +161,16 @@ class ControllerComponent final : public core::Component {
     const trajectory::ReferencePoint ref{wire::to_vec(reference.q()), wire::to_vec(reference.q_dot()),
                                          wire::to_vec(reference.q_ddot())};
     const observer::Estimate est{wire::to_vec(estimate.q()), wire::to_vec(estimate.q_dot())};
+    // The pose's age at this step: the step's time minus the pose's acquisition stamp (the
+    // observer passes the measurement's stamp on). Older than one period: a late input.
+    const double age = cfg_.run.time_of(k) - wire::to_seconds(estimate.stamp());
+    if (ages_.add(age)) ++late_inputs_;
+    // Delay compensation: the law sees where the robot is now, q + q_dot * age (the log
+    // keeps the pose as measured).
+    observer::Estimate now = est;
+    if (cfg_.controller.predict_by_age && age > 0.0) now.q += est.q_dot * std::min(age, cfg_.controller.max_prediction);
     if (replay_from_ >= 0) replay(k);
-    const control::ControllerOutput out = control::step(*controller_, state_, ref, est, cfg_.run.period());
+    const control::ControllerOutput out = control::step(*controller_, state_, ref, now, cfg_.run.period());
     publish_step(k, estimate.stamp(), ref, est, out);
   }
 
@@ -195,7 +210,7 @@ class ControllerComponent final : public core::Component {
     omni_msgs::msg::ControllerStatus status;
     status.stamp(stamp);
     status.seq(static_cast<uint64_t>(k));
-    status.deadline_misses(deadlines_ ? static_cast<uint32_t>(deadlines_->misses()) : 0);
+    status.deadline_misses(deadlines_ ? static_cast<uint32_t>(deadlines_->misses() + late_inputs_) : 0);
     status.dropped_samples(
         static_cast<uint32_t>(reference_in_->guard().dropped() + estimate_in_->guard().dropped()));
     status.hardware_fault(hardware_fault_);
@@ -308,7 +323,19 @@ class ControllerComponent final : public core::Component {
   void fill_diagnostics(runtime::DiagnosticStatus& s) {
     runtime::add_guard(s, reference_in_->guard());
     runtime::add_guard(s, estimate_in_->guard());
-    runtime::add_value(s, "deadline_misses", deadlines_ ? deadlines_->misses() : 0);
+    runtime::add_value(s, "deadline_misses", deadlines_ ? deadlines_->misses() + late_inputs_ : 0);
+    // Late inputs: steps whose pose was older than one control period (counted in
+    // deadline_misses too), and the age distribution of the poses the steps used.
+    char ms[32];
+    const auto fmt = [&ms](double seconds) {
+      std::snprintf(ms, sizeof ms, "%.2f", 1e3 * seconds);
+      return std::string(ms);
+    };
+    runtime::add_value(s, "late_input", late_inputs_);
+    runtime::add_value(s, "late_input age_p50_ms", fmt(ages_.percentile(0.5)));
+    runtime::add_value(s, "late_input age_p99_ms", fmt(ages_.percentile(0.99)));
+    runtime::add_value(s, "late_input age_max_ms", fmt(ages_.max()));
+    if (late_inputs_ > 0) runtime::raise_level(s, runtime::diagnostic_level::WARN, "late inputs: poses older than a period");
     runtime::add_value(s, "state_estimate dds_deadline_misses", estimate_deadline_misses_);
     const ControllerFault fault =
         fault_reported_ ? ControllerFault::NonFinite : stopped_ ? last_fault_ : ControllerFault::None;
@@ -347,6 +374,8 @@ class ControllerComponent final : public core::Component {
   bool deadline_stop_ = false;  // stopped by the state_estimate DDS deadline
   ControllerFault last_fault_ = ControllerFault::None;
   uint64_t estimate_deadline_misses_ = 0;
+  runtime::InputAge ages_;
+  uint64_t late_inputs_ = 0;
   uint8_t hardware_fault_ = 0;
   uint32_t hardware_errors_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::WheelCommand>> command_pub_;

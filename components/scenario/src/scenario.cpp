@@ -212,6 +212,8 @@ control::ControllerParams load_controller(const ParameterSet& p) {
   c.smc.boundary = vec3(p.get_doubles("smc.boundary", 3, Range::open_closed(0.0, 1e4), list(c.smc.boundary)));
   c.torque_limit = p.get_double("torque_limit", Range::open_closed(0.0, 1e6), c.torque_limit);
   c.combined_error_limit = p.get_double("combined_error_limit", Range::open_closed(0.0, 1e12), c.combined_error_limit);
+  c.predict_by_age = p.get_string("delay_compensation", {"none", "predict"}, "none") == "predict";
+  c.max_prediction = p.get_double("delay_compensation_max_age", Range::open_closed(0.0, 10.0), c.max_prediction);
   auto& t = c.torque_to_speed;
   const std::string mode = p.get_string("torque_to_speed.mode", {"gain", "filter"}, "gain");
   t.mode = mode == "gain" ? control::TorqueToSpeedParams::Mode::Gain : control::TorqueToSpeedParams::Mode::Filter;

@@ -26,6 +26,7 @@ struct PoseSample {
   Vec3 q = Vec3::Zero();  // x (m), y (m), phi (rad) in the odometry frame; phi may be wrapped
   uint64_t seq = 0;       // the hardware's own sample counter
   bool valid = false;     // false: no fresh, well-formed sample (the step is skipped, never guessed)
+  double age = 0.0;       // robot s from the pose's (estimated) acquisition to this read(); >= 0
 };
 
 // What the controller asks for, as on /<ns>/wheel_command.
@@ -60,13 +61,20 @@ struct HardwareStatus {
   uint64_t malformed = 0;         // unparseable body, wrong array length, wrong type
   uint64_t non_finite = 0;        // NaN/inf in a reading
   uint64_t seq_gaps = 0;          // odometry samples the robot counted but we never got
-  uint64_t stale_reads = 0;       // read() found no sample newer than the last one
+  uint64_t stale_reads = 0;       // read() found no usable sample: none newer than the last one, or too old
+  uint64_t too_old = 0;           //   of which: the newest sample was older than the tolerated pose age
   uint64_t limited = 0;           // commands cut by the velocity or acceleration limits
   uint64_t zero_commands = 0;     // times the hardware was brought to rest (watchdog, stop, fault)
   uint64_t faults_latched = 0;    // faults latched (any kind), cumulative
   uint64_t bumper_stops = 0;      // of which: bumper pressed
   uint64_t obstacle_stops = 0;    //           distance sensor below min_distance
   uint64_t communication_stops = 0;  //        repeated failed calls
+  // The link as the implementation sees it (0 when it has no link to measure).
+  bool link_down = false;         // an endpoint keeps failing (max_consecutive_failures in a row)
+  double round_trip_ms = 0.0;     // smoothed request round trip (wall ms), and its mean deviation
+  double round_trip_dev_ms = 0.0;
+  double request_timeout_ms = 0.0;  // the timeout every request gets now (adapted to the round trip)
+  double pose_age_limit = 0.0;    // robot s: a newer sample older than this is not used (stale)
   std::string summary() const;
 };
 

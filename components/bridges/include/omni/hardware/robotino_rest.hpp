@@ -4,11 +4,27 @@
 //   GET  /data/bumper              -> {"value": bool}
 //   GET  /data/distancesensorarray -> [d1 .. d9]  (m)
 //
-// Two threads of its own, each with a keep-alive client and timeouts on every request:
-// the drive thread POSTs the (limited) velocity at a fixed rate, because the robot stops
-// by itself when no command came for 200 ms; the sensor thread polls odometry, bumper and
-// distances. A slow sensor answer therefore never delays a drive command. read() and
-// write() only touch shared state under a mutex and return at once.
+// Three threads of its own, each with a keep-alive client (TCP_NODELAY) and a timeout on
+// every request: the drive thread POSTs the (limited) velocity at a fixed rate, because the
+// robot stops by itself when no command came for 200 ms; the odometry thread polls the pose;
+// the safety thread polls bumper and distances. A slow answer on one never delays another
+// (a GET never waits for a POST, nor the reverse). read() and write() only touch shared
+// state under a mutex and return at once.
+//
+// The link (docs/robot.md): every answered request's round trip feeds a smoothed estimate
+// (RFC 6298: srtt, rttvar); the request timeout is srtt + 4 rttvar + the server's margin,
+// clamped to [request_timeout_ms, request_timeout_max_ms]. The odometry poll runs back to
+// back when the round trip is longer than 1/poll_rate (one request in flight). Each pose is
+// stamped with its estimated acquisition time, the middle of its request's round trip (the
+// robot's seq tells a repeated sample from a new one); read() gives its age. A sample older
+// than the tolerated age, one-way delay + 4 rttvar + 2 poll intervals (the measured ones),
+// clamped to [min_pose_age, max_pose_age], is stale: counted, not used.
+//
+// An unreachable robot: once an endpoint failed max_consecutive_failures times in a row the
+// fault latches (below) and its thread retries with a back-off doubling from backoff_min_ms
+// to backoff_max_ms (the robot's own 200 ms timeout has stopped it); one summary line a
+// second instead of one per failure; when the robot answers again the bridge says so and
+// stays latched until reset_fault().
 //
 // Safety (all of it latches until reset_fault() or deactivate/activate, except the
 // watchdog, which clears with the next fresh command):
@@ -36,7 +52,12 @@ struct RobotinoRestConfig {
   double resend_rate = 20.0;      // Hz (robot time): drive commands between control updates
   double poll_rate = 50.0;        // Hz (robot time): odometry, bumper, distance sensors (pose age <= 20 ms)
   double connect_timeout_ms = 100.0;  // wall clock, every request
-  double request_timeout_ms = 100.0;  // wall clock, read and write of every request
+  double request_timeout_ms = 100.0;  // wall clock, read and write of every request: the floor ...
+  double request_timeout_max_ms = 1000.0;  // ... and the ceiling of the adaptive timeout
+  double min_pose_age = 0.1;      // robot s: the floor ...
+  double max_pose_age = 0.5;      // ... and the ceiling of the tolerated pose age
+  double backoff_min_ms = 50.0;   // wall clock: retry spacing while an endpoint keeps failing ...
+  double backoff_max_ms = 1000.0; // ... doubling up to this
   int max_consecutive_failures = 3;   // on one endpoint -> communication fault
   double command_timeout = 0.3;   // robot s without write() -> zero velocity (watchdog)
   bool use_bumper = true;

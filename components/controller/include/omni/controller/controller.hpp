@@ -124,6 +124,12 @@ struct ControllerParams {
   // combined_error_limit, or any non-finite input or result, latches the fault mode.
   double torque_limit = 10.0;
   double combined_error_limit = 1e6;
+  // Delay compensation (the controller component, realtime; docs/robot.md): the estimate's
+  // pose is predicted forward by its age, q + q_dot * min(age, max_prediction), where age is
+  // the step's time minus the pose's acquisition stamp. Lockstep poses are stamped with
+  // their step's time (age 0): a no-op there.
+  bool predict_by_age = false;
+  double max_prediction = 0.5;  // s
 };
 
 // n neurons with centres evenly spaced over [-1/2, 1/2] (times gamma, the paper's span) and
