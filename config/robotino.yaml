@@ -53,14 +53,20 @@ hardware:
       angle_tolerance: 0.02       # rad: ... and this of the reference's start
       timeout: 120.0              # s: not there by then -> stop, latch fault move_to_start
     command_timeout_periods: 1.5  # no fresh wheel command for 0.3 s -> zero velocity
+    stale_warn_fraction: 0.25     # /diagnostics WARN while more of the last second's reads were stale
     robotino:
       address: 127.0.0.1          # the robot's address (its REST API on port 80)
       port: 80
       resend_rate: 20.0           # Hz: the robot stops by itself after 200 ms without a command
       poll_rate: 50.0             # Hz: odometry, bumper, distance sensors (a pose is <= 20 ms old)
       connect_timeout_ms: 100.0
-      request_timeout_ms: 100.0
+      request_timeout_ms: 100.0   # the floor of the adaptive request timeout (docs/robot.md) ...
+      request_timeout_max_ms: 1000.0  # ... and its ceiling
+      min_pose_age: 0.3           # s: the tolerated age of a pose adapts to the link within these
+      max_pose_age: 0.5
       max_consecutive_failures: 3
+      backoff_min_ms: 50.0        # retries while the robot does not answer, doubling ...
+      backoff_max_ms: 1000.0      # ... up to this
       use_bumper: true
       use_distance_sensors: true
       min_distance: 0.05          # m
@@ -95,3 +101,4 @@ controller:
       mode: gain
       gain: 1760.1
       clamp_rpm: 3600.0
+    delay_compensation: none    # predict: the pose predicted over its age (docs/robot.md)

@@ -571,6 +571,30 @@ TEST(HardwareGraph, LatePosesAreDeadlineMissesWithTheirAges) {
   g.stop_all();
 }
 
+// A Wi-Fi link, 40 ms each way with 7 ms jitter (round trips of 80 +- 10 ms, one in a
+// hundred messages lost): the move to the start arrives and the run starts.
+TEST(HardwareGraph, MoveToStartArrivesOverA80msRoundTripLink) {
+  const std::string dir = fresh_dir("move_wifi");
+  Emulator emu(dir, "emu", "--initial-pose 0.6,0.1,-1.3 --link-latency-ms 40 --link-jitter-ms 7 --link-drop-rate 0.01");
+  ASSERT_GT(emu.port, 0);
+  const int domain = next_domain();
+  Observer obs(domain);
+  Graph g(dir, emu.port, domain, "--set hardware.move_to_start.enabled=true --set hardware.initial_pose=odometry",
+          "--set '*.duration=4'");
+  ASSERT_TRUE(g.bridge->wait_for_output("move_to_start: arrived", 30s)) << g.bridge->output();
+  ASSERT_EQ(g.ctrl->wait(30s), 0) << g.ctrl->output();
+  const MoveSummary m = move_summary(g.bridge->output());
+  ASSERT_TRUE(m.found) << g.bridge->output();
+  std::printf("move to the start over an 80 ms round trip link: %.2f s robot time, final error %.1f mm, %.4f rad\n",
+              m.seconds, m.error_mm, m.error_rad);
+  EXPECT_LT(m.error_mm, 10.0);
+  EXPECT_LT(m.error_rad, 0.02);
+  EXPECT_EQ(g.bridge->output().find("fault communication"), std::string::npos) << g.bridge->output();
+  ASSERT_TRUE(obs.wait_status(0, [](const omni_msgs::msg::ControllerStatus& s) { return s.seq() >= 15; }, 2s))
+      << "the run did not go on after the move";
+  g.stop_all();
+}
+
 TEST(HardwareGraph, EstopLatchesUntilResetAndSigtermStops) {
   const std::string dir = fresh_dir("estop");
   Emulator emu(dir, "emu");

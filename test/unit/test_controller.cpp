@@ -4,6 +4,7 @@
 #include <random>
 
 #include "omni/controller/controller.hpp"
+#include "omni/controller/delay_predictor.hpp"
 #include "omni/sim/plant.hpp"
 
 using namespace omni;
@@ -227,4 +228,39 @@ TEST(FastSinCos, WithinAnUlpOfTheCLibrary) {
   EXPECT_TRUE(std::isnan(s) && std::isnan(c));
   sin_cos_fast(INFINITY, s, c);
   EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}
+
+// The delay predictor against the kinematics written out independently: a constant set
+// point held long enough moves the robot at T_r(phi) omega; the prediction adds exactly the
+// motion after the pose's stamp, and nothing without an age or a lead.
+TEST(DelayPredictor, AddsTheMotionOfTheCommandsSentAfterThePosesStamp) {
+  control::DelayPredictorParams p;
+  p.gear_ratio = 16.0;
+  p.motor_lag = 0.0;  // wheels at their set point at once
+  p.max_horizon = 0.5;
+  control::DelayPredictor d(p);
+  const model::Vec3 rpm(600.0, -300.0, 150.0);
+  const model::Vec3 omega = rpm * (2.0 * M_PI / 60.0 / 16.0);
+  for (int k = 0; k <= 10; ++k) d.commanded(0.2 * k, rpm);
+  const model::Vec3 q(0.5, -0.2, 0.3);
+  d.measured(1.9, q);
+  const model::Vec3 v = model::wheel_to_body(p.robot, 0.3) * omega;  // Eq. 10
+  EXPECT_TRUE(d.predict(1.9, 0.0).isApprox(q));                       // age 0, no lead: the pose itself
+  EXPECT_LT((d.predict(2.0, 0.0) - (q + 0.1 * v)).norm(), 1e-9);     // 0.1 s old
+  EXPECT_LT((d.predict(2.0, 0.05) - (q + 0.15 * v)).norm(), 1e-9);   // and 50 ms on its way
+  EXPECT_LT((d.predict(9.0, 0.0) - (q + 0.5 * v)).norm(), 1e-9);     // never beyond max_horizon
+  d.measured(1.9, q + model::Vec3(1, 1, 1));                          // a repeat (same stamp) adds nothing
+  EXPECT_LT((d.predict(2.0, 0.0) - (q + 0.1 * v)).norm(), 1e-9);
+  // A stop sent at 2.0 s acting 50 ms later: the motion ends there.
+  d.commanded(2.0, model::Vec3::Zero());
+  EXPECT_LT((d.predict(2.2, 0.05) - (q + 0.15 * v)).norm(), 1e-9);
+  // With the motor lag the wheels take time: less motion than at once, more than none.
+  p.motor_lag = 0.1;
+  control::DelayPredictor lagged(p);
+  lagged.commanded(1.0, model::Vec3::Zero());
+  lagged.commanded(1.8, rpm);
+  lagged.measured(1.8, q);
+  const double moved = (lagged.predict(2.0, 0.0) - q).norm(), at_once = 0.2 * v.norm();
+  EXPECT_GT(moved, 0.3 * at_once);
+  EXPECT_LT(moved, 0.7 * at_once);  // 0.2 s - 0.1 (1 - e^-2) = 0.1135 s of the 0.2 s
 }

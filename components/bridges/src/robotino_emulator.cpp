@@ -351,6 +351,9 @@ bool EmulatorHttp::start(std::string* error) {
   m.faults = m.config.faults;
   m.routes();
   m.server.set_keep_alive_max_count(1000000);
+  // One thread per open connection: the bridge keeps five, and a connection it gave up on
+  // (a lost message) holds its thread until the retransmission is served.
+  m.server.new_task_queue = [] { return new httplib::ThreadPool(32); };
   m.server.set_tcp_nodelay(true);
   if (m.config.port == 0) {
     m.bound_port = m.server.bind_to_any_port(m.config.host);

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <vector>
 
 namespace omni::hardware {
 
@@ -29,7 +30,8 @@ struct RestImpl {
   bool active = false;
   bool urgent = false;
   std::atomic<bool> running{false};
-  std::thread drive_thread, odometry_thread, safety_thread;
+  std::thread drive_thread, safety_thread;
+  std::vector<std::thread> drive_workers, odometry_threads;
 
   // Shared state (under mutex).
   HardwareStatus status;
@@ -40,7 +42,16 @@ struct RestImpl {
   bool watchdog_tripped = false;
   Clock::time_point last_write{};
   bool have_command = false;
-  Vec3 sent = Vec3::Zero();     // last velocity POSTed
+  Vec3 sent = Vec3::Zero();     // last velocity POSTed (the newest of those answered)
+  uint64_t sent_order = 0;
+  // The drive connections' queue: the newest velocity decided, taken by a free connection.
+  std::condition_variable post_wake;
+  Vec3 handed = Vec3::Zero();   // the last velocity decided (the acceleration limit's previous)
+  Vec3 pending = Vec3::Zero();
+  uint64_t pending_order = 0, handed_order = 0;
+  bool has_pending = false;
+  static constexpr int kDriveConnections = 3;
+  static constexpr int kOdometryConnections = 2;
   bool have_odometry = false;
   OdometryReading odometry;
   Clock::time_point odometry_acquired{};  // estimated: the middle of its request's round trip
@@ -216,7 +227,9 @@ struct RestImpl {
     wake.wait_for(lock, d, [this, r] { return !running || resets != r; });
   }
 
-  bool post_velocity(httplib::Client& client, const Vec3& v) {
+  // POSTs one velocity; `order`: its place among the commands handed out (a later one that
+  // completed first stays what was sent).
+  bool post_velocity(httplib::Client& client, const Vec3& v, uint64_t order = 0) {
     const nlohmann::json body = {v(0), v(1), v(2)};
     const std::string text = body.dump();
     auto r = request(client, [&](httplib::Client& c) { return c.Post("/data/omnidrive", text, "application/json"); });
@@ -224,57 +237,85 @@ struct RestImpl {
     if (r && r->status == 200) {
       ++status.writes_ok;
       answered(&failures_drive);
-      sent = v;
+      if (order == 0 || order > sent_order) {
+        sent = v;
+        sent_order = order;
+      }
       return true;
     }
     failed(r, &failures_drive, "omnidrive");
     return false;
   }
 
+  // Decides the velocity at every re-send tick and at once on a new command or a stop, and
+  // hands it to whichever of the drive connections is free: a POST lost on the link (held
+  // up a TCP retransmission timeout on its connection) does not hold up the next one.
   void drive_loop() {
-    auto client = make_client();
     const auto tick = wall(1.0 / config.resend_rate);
     auto last = Clock::now();
     bool was_zero = true;
     while (running) {
+      std::unique_lock<std::mutex> lock(mutex);
+      const auto pause = backoff(failures_drive);
+      if (pause.count() > 0) back_off(lock, pause);  // unreachable: no tight retry loop
+      else wake.wait_for(lock, tick, [this] { return urgent || !running; });
+      urgent = false;
+      if (!running) break;
+      const auto now = Clock::now();
+      const double dt = std::chrono::duration<double>(now - last).count() * config.time_scale;
+      last = now;
+      if (have_command && !watchdog_tripped && now - last_write > wall(config.command_timeout)) {
+        watchdog_tripped = true;
+        std::fprintf(stderr, "robotino_rest: no fresh wheel command for %.3g s: commanding zero\n",
+                     config.command_timeout);
+      }
+      const bool halt = !active || fault != Fault::None || stop_requested || watchdog_tripped || !have_command;
       Vec3 v = Vec3::Zero();
+      if (halt) {
+        if (!was_zero) ++status.zero_commands;  // stops bypass the acceleration limit: zero now, the robot brakes
+      } else {
+        bool limited = false;
+        v = limit_velocity(config.limits, target, handed, dt, &limited);
+        if (limited) ++status.limited;
+      }
+      was_zero = halt;
+      handed = v;
+      pending = v;
+      pending_order = ++handed_order;
+      has_pending = true;
+      post_wake.notify_one();
+    }
+    post_wake.notify_all();
+  }
+
+  void drive_worker() {
+    auto client = make_client();
+    while (true) {
+      Vec3 v;
+      uint64_t order;
       {
         std::unique_lock<std::mutex> lock(mutex);
-        const auto pause = backoff(failures_drive);
-        if (pause.count() > 0) back_off(lock, pause);  // unreachable: no tight retry loop
-        else wake.wait_for(lock, tick, [this] { return urgent || !running; });
-        urgent = false;
-        if (!running) break;
-        const auto now = Clock::now();
-        const double dt = std::chrono::duration<double>(now - last).count() * config.time_scale;
-        last = now;
-        if (have_command && !watchdog_tripped && now - last_write > wall(config.command_timeout)) {
-          watchdog_tripped = true;
-          std::fprintf(stderr, "robotino_rest: no fresh wheel command for %.3g s: commanding zero\n",
-                       config.command_timeout);
-        }
-        const bool halt = !active || fault != Fault::None || stop_requested || watchdog_tripped || !have_command;
-        if (halt) {
-          v.setZero();  // stops bypass the acceleration limit: zero now, the robot brakes
-          if (!was_zero) ++status.zero_commands;
-        } else {
-          bool limited = false;
-          v = limit_velocity(config.limits, target, sent, dt, &limited);
-          if (limited) ++status.limited;
-        }
-        was_zero = halt;
+        post_wake.wait(lock, [this] { return has_pending || !running; });
+        if (!running) return;
+        v = pending;
+        order = pending_order;
+        has_pending = false;
       }
-      post_velocity(*client, v);
+      post_velocity(*client, v, order);
     }
   }
 
-  // Polls at poll_rate, or back to back when a round trip takes longer; backs off while
-  // the endpoint(s) keep failing.
+  // Polls every `every` (robot s) starting `offset` later, or back to back when a round
+  // trip takes longer; backs off while the endpoint(s) keep failing.
   template <class Poll, class Failures>
-  void poll_loop(Poll poll, Failures failures) {
+  void poll_loop(Poll poll, Failures failures, double every, double offset = 0.0) {
     auto client = make_client();
-    const auto tick = wall(1.0 / config.poll_rate);
-    auto next = Clock::now();
+    const auto tick = wall(every);
+    auto next = Clock::now() + wall(offset);
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      wake.wait_until(lock, next, [this] { return !running; });
+    }
     while (running) {
       poll(*client);
       next += tick;
@@ -349,12 +390,22 @@ struct RestImpl {
     }
   }
 
+  // The drive scheduler and its connections; the odometry on connections of its own, each
+  // polling at poll_rate / kOdometryConnections, evenly staggered (a GET held up on one
+  // leaves the others polling; the robot's seq orders what arrives); bumper and distances
+  // on one more.
   void start_threads() {
     running = true;
+    handed = sent = Vec3::Zero();
+    has_pending = false;
     drive_thread = std::thread([this] { drive_loop(); });
-    odometry_thread = std::thread([this] {
-      poll_loop([this](httplib::Client& c) { poll_odometry(c); }, [this] { return failures_odometry; });
-    });
+    for (int i = 0; i < kDriveConnections; ++i) drive_workers.emplace_back([this] { drive_worker(); });
+    const double every = kOdometryConnections / config.poll_rate;
+    for (int i = 0; i < kOdometryConnections; ++i)
+      odometry_threads.emplace_back([this, every, i] {
+        poll_loop([this](httplib::Client& c) { poll_odometry(c); }, [this] { return failures_odometry; }, every,
+                  every * i / kOdometryConnections);
+      });
     if (config.use_bumper || config.use_distance_sensors)
       safety_thread = std::thread([this] {
         poll_loop(
@@ -362,7 +413,7 @@ struct RestImpl {
               if (config.use_bumper) poll_bumper(c);
               if (config.use_distance_sensors) poll_distances(c);
             },
-            [this] { return std::max(failures_bumper, failures_distance); });
+            [this] { return std::max(failures_bumper, failures_distance); }, 1.0 / config.poll_rate);
       });
   }
 
@@ -371,9 +422,15 @@ struct RestImpl {
       std::lock_guard<std::mutex> lock(mutex);
       running = false;
       wake.notify_all();
+      post_wake.notify_all();
     }
-    for (auto* t : {&drive_thread, &odometry_thread, &safety_thread})
+    for (auto* t : {&drive_thread, &safety_thread})
       if (t->joinable()) t->join();
+    for (auto* v : {&drive_workers, &odometry_threads}) {
+      for (auto& t : *v)
+        if (t.joinable()) t.join();
+      v->clear();
+    }
   }
 };
 
@@ -499,6 +556,7 @@ void RestHttp::reset_fault() {
   ++m.resets;  // a thread backing off tries again now
   m.wake.notify_all();
   m.sent.setZero();  // resume from rest under the acceleration limit
+  m.handed.setZero();
 }
 
 HardwareStatus RestHttp::status() const {

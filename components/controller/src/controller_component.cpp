@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "omni/controller/delay_predictor.hpp"
 #include "omni/core/component.hpp"
 #include "omni/runtime/checkpointing.hpp"
 #include "omni/runtime/deadline.hpp"
@@ -49,6 +50,8 @@ class ControllerComponent final : public core::Component {
     node_ = &node;
     cfg_ = load_config(node.params());
     controller_.emplace(cfg_.controller);
+    predictor_ = control::DelayPredictor({cfg_.controller.robot, cfg_.controller.prediction_gear_ratio,
+                                          cfg_.controller.prediction_motor_lag, cfg_.controller.max_prediction});
     ages_ = runtime::InputAge(cfg_.run.period());
     checkpoints_.configure(node, cfg_.checkpoint, *controller_, state_);
     reference_in_.emplace(node.resolve("reference"), cfg_.run.steps());
@@ -165,12 +168,19 @@ class ControllerComponent final : public core::Component {
     // observer passes the measurement's stamp on). Older than one period: a late input.
     const double age = cfg_.run.time_of(k) - wire::to_seconds(estimate.stamp());
     if (ages_.add(age)) ++late_inputs_;
-    // Delay compensation: the law sees where the robot is now, q + q_dot * age (the log
-    // keeps the pose as measured).
+    // Delay compensation: the law sees where the robot is now (the log keeps the pose as
+    // measured).
     observer::Estimate now = est;
-    if (cfg_.controller.predict_by_age && age > 0.0) now.q += est.q_dot * std::min(age, cfg_.controller.max_prediction);
+    if (cfg_.controller.predict_by_age) {
+      predictor_.measured(wire::to_seconds(estimate.stamp()), est.q);
+      // The command's way to the robot: as set, or (negative) the link's one-way delay as
+      // the youngest poses show it (their 10th percentile of age: a symmetric link).
+      const double lead = cfg_.controller.prediction_lead >= 0.0 ? cfg_.controller.prediction_lead : ages_.percentile(0.1);
+      now.q = predictor_.predict(cfg_.run.time_of(k), lead);
+    }
     if (replay_from_ >= 0) replay(k);
     const control::ControllerOutput out = control::step(*controller_, state_, ref, now, cfg_.run.period());
+    if (cfg_.controller.predict_by_age) predictor_.commanded(cfg_.run.time_of(k), out.wheel_speed_rpm);
     publish_step(k, estimate.stamp(), ref, est, out);
   }
 
@@ -227,6 +237,7 @@ class ControllerComponent final : public core::Component {
     zero.seq(static_cast<uint64_t>(out_.next()));
     zero.mode(1);  // stop
     command_pub_->publish(zero);
+    if (cfg_.controller.predict_by_age) predictor_.commanded(cfg_.run.time_of(out_.next()), model::Vec3::Zero());
     omni_msgs::msg::ControllerStatus status = status_base(out_.next(), stamp);
     status.fault(runtime::code(fault));
     status_pub_->publish(status);
@@ -376,6 +387,7 @@ class ControllerComponent final : public core::Component {
   uint64_t estimate_deadline_misses_ = 0;
   runtime::InputAge ages_;
   uint64_t late_inputs_ = 0;
+  control::DelayPredictor predictor_;
   uint8_t hardware_fault_ = 0;
   uint32_t hardware_errors_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::WheelCommand>> command_pub_;

@@ -214,6 +214,10 @@ control::ControllerParams load_controller(const ParameterSet& p) {
   c.combined_error_limit = p.get_double("combined_error_limit", Range::open_closed(0.0, 1e12), c.combined_error_limit);
   c.predict_by_age = p.get_string("delay_compensation", {"none", "predict"}, "none") == "predict";
   c.max_prediction = p.get_double("delay_compensation_max_age", Range::open_closed(0.0, 10.0), c.max_prediction);
+  c.prediction_lead = p.get_double("delay_compensation_lead", Range::closed(-1.0, 10.0), c.prediction_lead);
+  c.prediction_gear_ratio =
+      p.get_double("delay_compensation_gear_ratio", Range::open_closed(0.0, 1000.0), c.prediction_gear_ratio);
+  c.prediction_motor_lag = p.get_double("delay_compensation_motor_lag", Range::closed(0.0, 10.0), c.prediction_motor_lag);
   auto& t = c.torque_to_speed;
   const std::string mode = p.get_string("torque_to_speed.mode", {"gain", "filter"}, "gain");
   t.mode = mode == "gain" ? control::TorqueToSpeedParams::Mode::Gain : control::TorqueToSpeedParams::Mode::Filter;

@@ -4,11 +4,13 @@
 //   GET  /data/bumper              -> {"value": bool}
 //   GET  /data/distancesensorarray -> [d1 .. d9]  (m)
 //
-// Three threads of its own, each with a keep-alive client (TCP_NODELAY) and a timeout on
-// every request: the drive thread POSTs the (limited) velocity at a fixed rate, because the
-// robot stops by itself when no command came for 200 ms; the odometry thread polls the pose;
-// the safety thread polls bumper and distances. A slow answer on one never delays another
-// (a GET never waits for a POST, nor the reverse). read() and write() only touch shared
+// Threads of its own, each with a keep-alive client (TCP_NODELAY) and a timeout on every
+// request: the drive thread decides the (limited) velocity at a fixed rate, because the
+// robot stops by itself when no command came for 200 ms, and at once on a new command or a
+// stop, and hands it to whichever of three drive connections is free; two odometry threads
+// poll the pose, staggered; a safety thread polls bumper and distances. A slow answer on
+// one never delays another (a GET never waits for a POST, nor the reverse, and a message
+// lost on the link holds up only its own connection). read() and write() only touch shared
 // state under a mutex and return at once.
 //
 // The link (docs/robot.md): every answered request's round trip feeds a smoothed estimate
@@ -54,7 +56,7 @@ struct RobotinoRestConfig {
   double connect_timeout_ms = 100.0;  // wall clock, every request
   double request_timeout_ms = 100.0;  // wall clock, read and write of every request: the floor ...
   double request_timeout_max_ms = 1000.0;  // ... and the ceiling of the adaptive timeout
-  double min_pose_age = 0.1;      // robot s: the floor ...
+  double min_pose_age = 0.3;      // robot s: the floor ...
   double max_pose_age = 0.5;      // ... and the ceiling of the tolerated pose age
   double backoff_min_ms = 50.0;   // wall clock: retry spacing while an endpoint keeps failing ...
   double backoff_max_ms = 1000.0; // ... doubling up to this

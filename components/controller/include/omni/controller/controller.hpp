@@ -124,12 +124,16 @@ struct ControllerParams {
   // combined_error_limit, or any non-finite input or result, latches the fault mode.
   double torque_limit = 10.0;
   double combined_error_limit = 1e6;
-  // Delay compensation (the controller component, realtime; docs/robot.md): the estimate's
-  // pose is predicted forward by its age, q + q_dot * min(age, max_prediction), where age is
-  // the step's time minus the pose's acquisition stamp. Lockstep poses are stamped with
-  // their step's time (age 0): a no-op there.
+  // Delay compensation (the controller component, realtime; docs/robot.md): the law sees
+  // the pose predicted from its acquisition stamp to the step's time plus prediction_lead
+  // (delay_predictor.hpp). Off by default; lockstep poses are stamped with their step's
+  // time (age 0) and their lead (auto) is 0.
   bool predict_by_age = false;
-  double max_prediction = 0.5;  // s
+  double max_prediction = 0.5;   // s
+  double prediction_gear_ratio = 16.0;  // motor rpm per wheel rpm (the Robotino's)
+  double prediction_motor_lag = 0.1;    // s
+  double prediction_lead = -1.0;  // s beyond the step's time (the command's own way to the robot);
+                                  // negative: the 10th percentile of the poses' ages (the link's one way)
 };
 
 // n neurons with centres evenly spaced over [-1/2, 1/2] (times gamma, the paper's span) and
