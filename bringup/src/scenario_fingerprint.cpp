@@ -175,6 +175,11 @@ void controller_params(const Dump& d, const control::ControllerParams& c) {
   d.number("torque_to_speed.clamp_rpm", t.clamp_rpm);
   d.number("torque_limit", c.torque_limit);
   d.number("combined_error_limit", c.combined_error_limit);
+  d.text("delay_compensation", c.predict_by_age ? "predict" : "none");
+  d.number("delay_compensation_max_age", c.max_prediction);
+  d.number("delay_compensation_lead", c.prediction_lead);
+  d.number("delay_compensation_gear_ratio", c.prediction_gear_ratio);
+  d.number("delay_compensation_motor_lag", c.prediction_motor_lag);
 }
 
 }  // namespace

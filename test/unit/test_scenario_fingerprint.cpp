@@ -189,6 +189,11 @@ TEST(ScenarioFingerprint, EveryParameterTheLoaderReadsChangesTheHash) {
       {"torque_to_speed.clamp_rpm", {"controller.torque_to_speed.clamp_rpm=3000"}, {}},
       {"torque_limit", {"controller.torque_limit=5"}, {}},
       {"combined_error_limit", {"controller.combined_error_limit=1e5"}, {}},
+      {"delay_compensation", {"controller.delay_compensation=predict"}, {}},
+      {"delay_compensation_max_age", {"controller.delay_compensation_max_age=0.3"}, {}},
+      {"delay_compensation_lead", {"controller.delay_compensation_lead=0.04"}, {}},
+      {"delay_compensation_gear_ratio", {"controller.delay_compensation_gear_ratio=20"}, {}},
+      {"delay_compensation_motor_lag", {"controller.delay_compensation_motor_lag=0.2"}, {}},
   };
   std::set<std::string> covered;
   for (const auto& c : changes) {

@@ -459,8 +459,12 @@ RestHttp::~RestHttp() { deactivate(); }
 bool RestHttp::activate(std::string* error) {
   auto& m = *impl_;
   if (m.running) return true;
-  // Reach the robot once before starting: a wrong address is an error at activation.
+  // Reach the robot once before starting: a wrong address is an error at activation. Nothing
+  // is known of the link yet: this request may take the timeout's ceiling.
   auto client = m.make_client();
+  const auto ceiling = RestImpl::us(std::max(m.config.request_timeout_ms, m.config.request_timeout_max_ms));
+  client->set_read_timeout(ceiling);
+  client->set_write_timeout(ceiling);
   auto r = client->Get("/data/odometry");
   if (!r || r->status != 200) {
     if (error)
