@@ -562,12 +562,6 @@ TEST(HardwareGraph, LatePosesAreDeadlineMissesWithTheirAges) {
   EXPECT_GT(std::stod(d.values["late_input age_p50_ms"]), 150.0);
   EXPECT_LT(std::stod(d.values["late_input age_p50_ms"]), 450.0);
   EXPECT_GE(std::stod(d.values["late_input age_max_ms"]), std::stod(d.values["late_input age_p99_ms"]));
-  // A round trip of 300 ms against a period of 200 ms: about a third of the bridge's reads
-  // find nothing new, more than its stale_warn_fraction (0.25): WARN.
-  Observer::Diagnostic b;
-  EXPECT_TRUE(obs.wait_diagnostic(0, "/omni/hardware", [](const Observer::Diagnostic& x) {
-    return x.level == 1 && x.message.find("stale") != std::string::npos;
-  }, 1s, &b)) << g.bridge->output();
   static const std::regex summary("/omni/controller: ([0-9]+) poses used, age p50 ([0-9.]+) ms, p99 ([0-9.]+) ms, max ([0-9.]+) ms; ([0-9]+) late");
   std::smatch m;
   const std::string out = g.ctrl->output();

@@ -59,7 +59,7 @@ struct RestImpl {
   uint64_t returned_seq = 0;
   bool returned_any = false;
   bool have_odometry_seq = false;
-  uint64_t last_odometry_seq = 0;
+  uint64_t last_odometry_seq = 0, first_odometry_seq = 0;
   double latest_phi = 0.0;
   int failures_drive = 0, failures_odometry = 0, failures_bumper = 0, failures_distance = 0;
 
@@ -348,7 +348,13 @@ struct RestImpl {
     }
     answered(&failures_odometry);
     if (have_odometry_seq && o.seq > last_odometry_seq + 1) status.seq_gaps += o.seq - last_odometry_seq - 1;
-    if (have_odometry_seq && o.seq <= last_odometry_seq) return;  // not newer: its first answer's time stands
+    if (have_odometry_seq && o.seq <= last_odometry_seq) {
+      // Not newer: never used. One the other odometry connection overtook was counted as a
+      // gap when the newer one came; it arrived after all.
+      if (o.seq > first_odometry_seq && o.seq < last_odometry_seq && status.seq_gaps > 0) --status.seq_gaps;
+      return;
+    }
+    if (!have_odometry_seq) first_odometry_seq = o.seq;
     // The robot sampled it while the request was with it: the middle of the round trip
     // (a symmetric link; the REST answer carries no time of its own).
     const auto acquired = sent + (received - sent) / 2;
