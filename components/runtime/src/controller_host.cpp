@@ -10,9 +10,11 @@
 #include <string>
 #include <vector>
 
+#include "omni/controller/delay_predictor.hpp"
 #include "omni/runtime/deadline.hpp"
 #include "omni/runtime/diagnostics.hpp"
 #include "omni/runtime/faults.hpp"
+#include "omni/runtime/input_age.hpp"
 #include "omni/runtime/origin.hpp"
 #include "omni/runtime/run_log.hpp"
 #include "omni/runtime/step_input.hpp"
@@ -32,6 +34,9 @@ struct ControllerHost::Impl {
       throw params::ConfigError(node.params().origin("checkpoint.file"), node.params().node_name() + ".checkpoint.file",
                                 "this controller learns nothing to checkpoint");
     if (learnt.controller != nullptr) checkpoints_.configure(node, cfg_.checkpoint, *learnt.controller, *learnt.state);
+    const control::ControllerParams& pc = cfg_.prediction;
+    predictor_ = control::DelayPredictor({pc.robot, pc.prediction_gear_ratio, pc.prediction_motor_lag, pc.max_prediction});
+    ages_ = InputAge(cfg_.run.period());
     const Pace pace = pace_of(cfg_.run, cfg_.timing, cfg_.limits);
     reference_in_.emplace(node.resolve("reference"), cfg_.run.steps(), pace);
     estimate_in_.emplace(node.resolve("state_estimate"), cfg_.run.steps(), pace);
@@ -89,7 +94,12 @@ struct ControllerHost::Impl {
     diagnostics_.shutdown();
     const LearntState learnt = law_ ? law_->learnt_state() : LearntState{};
     if (learnt.controller != nullptr) checkpoints_.save(out_.next(), *learnt.controller, *learnt.state);
-    if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
+    if (deadlines_) {
+      std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
+      std::fprintf(stderr, "%s: %s\n", node_->fully_qualified_name().c_str(),
+                   ages_.summary(cfg_.prediction.predict_by_age ? "poses used (predicted forward by their age)" : "poses used")
+                       .c_str());
+    }
     if (missing_from_ >= 0)
       std::fprintf(stderr, "%s: missing steps %ld-%ld (%ld steps, while the controller was restarted)\n",
                    node_->fully_qualified_name().c_str(), missing_from_, missing_to_, missing_to_ - missing_from_ + 1);
@@ -148,8 +158,25 @@ struct ControllerHost::Impl {
     const trajectory::ReferencePoint ref{wire::to_vec(reference.q()), wire::to_vec(reference.q_dot()),
                                          wire::to_vec(reference.q_ddot())};
     const observer::Estimate est{wire::to_vec(estimate.q()), wire::to_vec(estimate.q_dot())};
+    // The pose's age at this step: the step's time minus the pose's acquisition stamp (the
+    // observer passes the measurement's stamp on). Older than one period: a late input.
+    const double age = cfg_.run.time_of(k) - wire::to_seconds(estimate.stamp());
+    if (ages_.add(age)) ++late_inputs_;
+    // Delay compensation: the law sees where the robot is now (the log keeps the pose as
+    // measured).
+    const control::ControllerParams& pc = cfg_.prediction;
+    observer::Estimate now = est;
+    if (pc.predict_by_age) {
+      predictor_.measured(wire::to_seconds(estimate.stamp()), est.q);
+      // The command's way to the robot: as set, or (negative) the link's one-way delay as
+      // the youngest poses show it (their 10th percentile of age: a symmetric link).
+      const double lead = pc.prediction_lead >= 0.0 ? pc.prediction_lead : ages_.percentile(0.1);
+      now.q = predictor_.predict(cfg_.run.time_of(k), lead);
+    }
     if (replay_from_ >= 0) replay(k);
-    publish_step(k, estimate.stamp(), ref, est, checked_step(ref, est));
+    const control::ControllerOutput out = checked_step(ref, now);
+    if (pc.predict_by_age) predictor_.commanded(cfg_.run.time_of(k), out.wheel_speed_rpm);
+    publish_step(k, estimate.stamp(), ref, est, out);
   }
 
   // The law's step, trusted only when its command is finite: a law that returns a
@@ -206,7 +233,7 @@ struct ControllerHost::Impl {
     omni_msgs::msg::ControllerStatus status;
     status.stamp(stamp);
     status.seq(static_cast<uint64_t>(k));
-    status.deadline_misses(deadlines_ ? static_cast<uint32_t>(deadlines_->misses()) : 0);
+    status.deadline_misses(deadlines_ ? static_cast<uint32_t>(deadlines_->misses() + late_inputs_) : 0);
     status.dropped_samples(
         static_cast<uint32_t>(reference_in_->guard().dropped() + estimate_in_->guard().dropped()));
     status.hardware_fault(hardware_fault_);
@@ -223,6 +250,7 @@ struct ControllerHost::Impl {
     zero.seq(static_cast<uint64_t>(out_.next()));
     zero.mode(1);  // stop
     command_pub_->publish(zero);
+    if (cfg_.prediction.predict_by_age) predictor_.commanded(cfg_.run.time_of(out_.next()), model::Vec3::Zero());
     omni_msgs::msg::ControllerStatus status = status_base(out_.next(), stamp);
     status.fault(code(fault));
     status_pub_->publish(status);
@@ -319,7 +347,19 @@ struct ControllerHost::Impl {
   void fill_diagnostics(DiagnosticStatus& s) {
     add_guard(s, reference_in_->guard());
     add_guard(s, estimate_in_->guard());
-    add_value(s, "deadline_misses", deadlines_ ? deadlines_->misses() : 0);
+    add_value(s, "deadline_misses", deadlines_ ? deadlines_->misses() + late_inputs_ : 0);
+    // Late inputs: steps whose pose was older than one control period (counted in
+    // deadline_misses too), and the age distribution of the poses the steps used.
+    char ms[32];
+    const auto fmt = [&ms](double seconds) {
+      std::snprintf(ms, sizeof ms, "%.2f", 1e3 * seconds);
+      return std::string(ms);
+    };
+    add_value(s, "late_input", late_inputs_);
+    add_value(s, "late_input age_p50_ms", fmt(ages_.percentile(0.5)));
+    add_value(s, "late_input age_p99_ms", fmt(ages_.percentile(0.99)));
+    add_value(s, "late_input age_max_ms", fmt(ages_.max()));
+    if (late_inputs_ > 0) raise_level(s, diagnostic_level::WARN, "late inputs: poses older than a period");
     add_value(s, "state_estimate dds_deadline_misses", estimate_deadline_misses_);
     const ControllerFault fault =
         fault_reported_ ? ControllerFault::NonFinite : stopped_ ? last_fault_ : ControllerFault::None;
@@ -359,6 +399,9 @@ struct ControllerHost::Impl {
   bool deadline_stop_ = false;  // stopped by the state_estimate DDS deadline
   ControllerFault last_fault_ = ControllerFault::None;
   uint64_t estimate_deadline_misses_ = 0;
+  InputAge ages_;
+  uint64_t late_inputs_ = 0;
+  control::DelayPredictor predictor_;
   uint8_t hardware_fault_ = 0;
   uint32_t hardware_errors_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::WheelCommand>> command_pub_;

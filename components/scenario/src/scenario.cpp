@@ -173,6 +173,15 @@ ObserverConfig load_observer(const ParameterSet& p, const RunParams& run) {
   return c;
 }
 
+void load_delay_compensation(const ParameterSet& p, control::ControllerParams& c) {
+  c.predict_by_age = p.get_string("delay_compensation", {"none", "predict"}, "none") == "predict";
+  c.max_prediction = p.get_double("delay_compensation_max_age", Range::open_closed(0.0, 10.0), c.max_prediction);
+  c.prediction_lead = p.get_double("delay_compensation_lead", Range::closed(-1.0, 10.0), c.prediction_lead);
+  c.prediction_gear_ratio =
+      p.get_double("delay_compensation_gear_ratio", Range::open_closed(0.0, 1000.0), c.prediction_gear_ratio);
+  c.prediction_motor_lag = p.get_double("delay_compensation_motor_lag", Range::closed(0.0, 10.0), c.prediction_motor_lag);
+}
+
 control::ControllerParams load_controller_model(const ParameterSet& p) {
   control::ControllerParams c;
   c.robot = load_robot(p);
@@ -180,6 +189,7 @@ control::ControllerParams load_controller_model(const ParameterSet& p) {
   c.lambda = vec3(p.get_doubles("lambda", 3, Range::open_closed(0.0, 1e4), list(c.lambda)));
   c.torque_limit = p.get_double("torque_limit", Range::open_closed(0.0, 1e6), c.torque_limit);
   c.combined_error_limit = p.get_double("combined_error_limit", Range::open_closed(0.0, 1e12), c.combined_error_limit);
+  load_delay_compensation(p, c);
   auto& t = c.torque_to_speed;
   const std::string mode = p.get_string("torque_to_speed.mode", {"gain", "filter"}, "gain");
   t.mode = mode == "gain" ? control::TorqueToSpeedParams::Mode::Gain : control::TorqueToSpeedParams::Mode::Filter;

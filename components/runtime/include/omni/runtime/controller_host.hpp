@@ -7,7 +7,9 @@
 //   outputs   `wheel_command` (with the liveliness lease the plant side watches) and
 //             `controller_status`, each step; a zero command on a fault
 //   health    realtime: the state_estimate DDS deadline and the input watchdog (zero command,
-//             resume on the next estimate); /diagnostics; the end-of-run summary
+//             resume on the next estimate); the age of the poses used (late inputs: older than
+//             a period), with delay_compensation: predict, the pose predicted forward by its
+//             age; /diagnostics; the end-of-run summary
 //   files     the 34-column run log (run_log.hpp); checkpoints of what the law learnt, and
 //             after a respawn the replay of the logged steps since the checkpoint
 //   optional  `hardware_status` of a robot bridge, folded into every status
@@ -71,6 +73,9 @@ class ControllerHost : public core::Component {
     scenario::TimingParams timing;
     scenario::InputLimits limits;
     CheckpointConfig checkpoint;
+    // robot.* and delay_compensation*: the pose the law sees, predicted forward by its age
+    // from the commands sent (control/delay_predictor.hpp), for every law alike.
+    control::ControllerParams prediction;
   };
   // Reads the host's keys and, through `make_law`, the law's (in the order the controller's
   // keys have always been read); then requires every key of the section to have been read by
@@ -82,6 +87,8 @@ class ControllerHost : public core::Component {
     host.timing = scenario::load_timing(p);
     host.limits = scenario::load_limits(p);
     host.checkpoint = load_checkpoint_config(p);
+    host.prediction.robot = scenario::load_robot(p);
+    scenario::load_delay_compensation(p, host.prediction);
     p.check_all_used();
     return law;
   }

@@ -36,8 +36,12 @@ ObserverConfig load_observer(const params::ParameterSet& p);  // run clock read 
 // (load_controller_model) and the keys of each law (rbf.*, pid.*, smc.*).
 control::ControllerParams load_controller(const params::ParameterSet& p);
 // What any controller of this robot reads, whatever its law: robot.*, inertia_scale
-// (M_hat), lambda (Eq. 20), torque_limit, combined_error_limit and torque_to_speed.*.
+// (M_hat), lambda (Eq. 20), torque_limit, combined_error_limit, delay_compensation* and
+// torque_to_speed.*.
 control::ControllerParams load_controller_model(const params::ParameterSet& p);
+// delay_compensation (none | predict) and its delay_compensation_* keys: the pose predicted
+// forward by its age from the commands sent (the controller host applies it to every law).
+void load_delay_compensation(const params::ParameterSet& p, control::ControllerParams& c);
 
 // The inputs of the robust variant's design rule (control::design_robust): the reference's peak
 // |q_d_dot| per coordinate, sampled at every control period of the run, the bandwidth of the
