@@ -13,7 +13,7 @@
       wheel_radius: 0.051     # r, m
       body_radius: 0.27       # R_r, m
 
-trajectory:
+/**/trajectory:
   ros__parameters:
     type: circle
     circle:
@@ -22,7 +22,7 @@ trajectory:
       center: [0.0, 0.0]
       heading_offset: 1.5707963267948966  # phi_d = -(a t + pi/2)
 
-plant:
+/**/plant:
   ros__parameters:
     model: torque             # torque (Eq. 17) | wheel_speed (the real Robotino's input)
     rate: 400.0               # Hz, RK4 (Sec. 4.1)
@@ -31,7 +31,7 @@ plant:
       coulomb: [0.0, 0.0, 0.0]
     initial_state: on_reference   # q(0) = q_d(0), q_dot(0) = q_d_dot(0)
 
-observer:
+/**/observer:
   ros__parameters:
     type: ideal               # ideal (the paper's simulation) | sliding_mode (the robot)
     sliding_mode:
@@ -40,7 +40,7 @@ observer:
       filter_gain: 1.0
       substeps: 1
 
-controller:
+/**/controller:
   ros__parameters:
     type: intelligent         # intelligent | conventional (computed torque: d_hat = 0)
     inertia_scale: 1.1        # M_hat = 1.1 M (10 % error, Sec. 4.1); 0.9 is the other option
@@ -48,7 +48,7 @@ controller:
     rbf:
       gamma: [0.5, 0.5, 3.0]
       eta: [30.0, 30.0, 35.0]
-      weight_bound: [10.0, 10.0, 10.0]   # mu of Eq. 24: see README "weight bound"
+      weight_bound: [10.0, 10.0, 10.0]   # mu of Eq. 24: see docs/reproduction.md
       projection: true
     torque_to_speed:
       mode: gain              # gain (rpm = K tau, what the experiment applied) | filter

@@ -15,7 +15,7 @@
       wheel_radius: 0.051
       body_radius: 0.27
 
-trajectory:
+/**/trajectory:
   ros__parameters:
     type: circle
     circle:
@@ -25,7 +25,7 @@ trajectory:
       heading_offset: 1.5707963267948966
 
 # The simulator standing in for the robot (sim_realtime.yaml).
-plant:
+/**/plant:
   ros__parameters:
     model: wheel_speed
     rate: 400.0
@@ -37,7 +37,7 @@ plant:
     initial_state: on_reference
 
 # The bridge to the robot (robot_realtime.yaml): components/bridges/src/hardware_component.cpp.
-hardware:
+/**/hardware:
   ros__parameters:
     type: robotino_rest
     initial_pose: on_reference    # the robot's pose at start is taken as the circle's start
@@ -72,7 +72,7 @@ hardware:
       max_linear_accel: 0.5
       max_angular_accel: 2.0
 
-observer:
+/**/observer:
   ros__parameters:
     type: sliding_mode
     sliding_mode:
@@ -81,7 +81,7 @@ observer:
       filter_gain: 1.0
       substeps: 1
 
-controller:
+/**/controller:
   ros__parameters:
     type: intelligent
     inertia_scale: 1.1

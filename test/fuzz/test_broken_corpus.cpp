@@ -96,7 +96,7 @@ std::vector<Case> corpus() {
   c.push_back({"empty", ""});
   c.push_back({"only_comments", "# nothing here\n\n   \n"});
   c.push_back({"unknown_wildcard_key", replace_first(paper, "control_rate:", "contrl_rate:")});
-  c.push_back({"misspelt_section", replace_first(paper, "\ncontroller:", "\ncontoller:")});
+  c.push_back({"misspelt_section", replace_first(paper, "\n/**/controller:", "\n/**/contoller:")});
   c.push_back({"duplicate_key", replace_first(paper, "    duration: 60.0", "    duration: 60.0\n    duration: 30.0")});
   c.push_back({"trailing_garbage", replace_first(paper, "duration: 60.0", "duration: 60.0abc")});
   c.push_back({"too_long_in_memory", replace_first(paper, "duration: 60.0", "duration: 1e7"), false, true});

@@ -260,3 +260,46 @@ TEST(ParamFiles, TheShippedFilesStillLoad) {
   params::declare_node_name("hardware");
   EXPECT_EQ(refusal({std::string(OMNI_SOURCE_DIR) + "/config/robotino.yaml"}), "");
 }
+
+// ---- issue 20: section names as ROS 2 reads them ----
+TEST(ParamSections, DoubleStarNodeAppliesInEveryNamespace) {
+  const std::string f = write_temp("ds", "/**/controller:\n  ros__parameters:\n    type: conventional\n");
+  for (const char* ns : {"", "/omni", "/robot_7", "/fleet/robot_7"})
+    EXPECT_EQ(scenario::load_scenario({kPaper, f}, {}, ns).controller.kind, control::ControllerKind::Conventional) << ns;
+  // The shipped files name their nodes that way.
+  EXPECT_EQ(scenario::load_scenario({kPaper}, {}, "/robot_3").controller.eta, model::Vec3(30, 30, 35));
+}
+
+TEST(ParamSections, WildcardsMatchAsInRos2) {
+  const std::string f = write_temp("wild_ns", "/robot_*/controller:\n  ros__parameters:\n    type: conventional\n"
+                                              "/fleet/*:\n  ros__parameters:\n    duration: 30.0\n");
+  EXPECT_EQ(scenario::load_scenario({kPaper, f}, {}, "/robot_1").controller.kind, control::ControllerKind::Conventional);
+  EXPECT_EQ(scenario::load_scenario({kPaper, f}, {}, "/other").controller.kind, control::ControllerKind::Intelligent);
+  EXPECT_EQ(scenario::load_scenario({kPaper, f}, {}, "/omni/robot_1").controller.kind, control::ControllerKind::Intelligent);
+  EXPECT_EQ(scenario::load_scenario({kPaper, f}, {}, "/fleet").run.steps(), 300);  // every node of /fleet
+  EXPECT_EQ(scenario::load_scenario({kPaper, f}, {}, "/omni").run.steps(), 600);
+}
+
+TEST(ParamSections, FullNameWinsOverTheWildcardAndLaterFilesWin) {
+  const std::string f = write_temp("prec", "/robot_2/controller:\n  ros__parameters:\n    lambda: [2.0, 2.0, 2.0]\n"
+                                           "/**/controller:\n  ros__parameters:\n    lambda: [3.0, 3.0, 3.0]\n");
+  // Within a file, node sections apply in file order: the later /**/controller wins.
+  EXPECT_EQ(scenario::load_scenario({kPaper, f}, {}, "/robot_2").controller.lambda, model::Vec3(3, 3, 3));
+  const std::string g = write_temp("prec2", "/robot_2/controller:\n  ros__parameters:\n    lambda: [2.0, 2.0, 2.0]\n");
+  EXPECT_EQ(scenario::load_scenario({kPaper, f, g}, {}, "/robot_2").controller.lambda, model::Vec3(2, 2, 2));
+  EXPECT_EQ(scenario::load_scenario({kPaper, f, g}, {}, "/robot_1").controller.lambda, model::Vec3(3, 3, 3));
+}
+
+TEST(ParamSections, BadPatternsAndMisspeltNodesAreRefusedWithTheLine) {
+  const std::string bad = write_temp("bad_pat", "/**//controller:\n  ros__parameters:\n    type: conventional\n");
+  std::string m = refusal({kPaper, bad});
+  EXPECT_NE(m.find(bad + ": key '/**//controller': line 1: a section name with a wildcard"), std::string::npos) << m;
+  const std::string typo = write_temp("typo_pat", "/**/contoller:\n  ros__parameters:\n    type: conventional\n");
+  m = refusal({kPaper, typo});
+  EXPECT_NE(m.find(typo + ": key '/**/contoller': line 1: unknown node section"), std::string::npos) << m;
+  EXPECT_NE(m.find("did you mean controller?"), std::string::npos) << m;
+  const std::string key = write_temp("bad_key", "/**/controller:\n  ros__parameters:\n    etaa: 3\n");
+  m = refusal({kPaper, key});
+  EXPECT_NE(m.find("etaa"), std::string::npos) << m;
+  EXPECT_NE(m.find("unknown parameter"), std::string::npos) << m;
+}

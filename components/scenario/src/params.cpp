@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fnmatch.h>
 #include <fstream>
 #include <iterator>
 #include <mutex>
@@ -57,6 +58,45 @@ void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::st
     replace(out, prefix, node);
   }
 }
+
+// The tokens of a fully qualified name or section key ("/a/b/c" -> a, b, c).
+std::vector<std::string> name_tokens(const std::string& name) {
+  std::vector<std::string> out;
+  std::size_t at = 1;
+  while (at <= name.size()) {
+    const std::size_t next = std::min(name.find('/', at), name.size());
+    out.push_back(name.substr(at, next - at));
+    at = next + 1;
+  }
+  return out;
+}
+
+// ROS 2's section wildcards, token by token: "**" matches any number of tokens (none too),
+// a token with "*" matches one token (fnmatch within it: "robot_*").
+bool tokens_match(const std::vector<std::string>& pat, std::size_t p, const std::vector<std::string>& name,
+                  std::size_t n) {
+  if (p == pat.size()) return n == name.size();
+  if (pat[p] == "**") {
+    for (std::size_t k = n; k <= name.size(); ++k)
+      if (tokens_match(pat, p + 1, name, k)) return true;
+    return false;
+  }
+  return n < name.size() && ::fnmatch(pat[p].c_str(), name[n].c_str(), 0) == 0 && tokens_match(pat, p + 1, name, n + 1);
+}
+
+// A section key with a wildcard ("/**/controller", "/robot_*/plant", "/fleet/*"), checked:
+// it starts with "/" and has no empty token.
+bool is_pattern(const std::string& key) { return key != "/**" && key.find('*') != std::string::npos; }
+void check_pattern(const std::string& key, const std::string& file, const YAML::Node& at) {
+  bool empty_token = key.empty() || key.front() != '/';
+  for (const auto& t : name_tokens(key)) empty_token = empty_token || t.empty();
+  if (empty_token)
+    throw ConfigError(file, key, "line " + std::to_string(at.Mark().line + 1) +
+                                     ": a section name with a wildcard is a full name, /NAMESPACE/NODE, "
+                                     "with * for one name and ** for any number of them (e.g. /**/controller)");
+}
+// Whether the pattern's last token is a wildcard: then it sets several nodes' keys, like "/**".
+bool pattern_names_many(const std::string& key) { return name_tokens(key).back().find('*') != std::string::npos; }
 
 // A process reads the same parameter file once per node and once more for the container's
 // checks (about ten times for the paper scenario in one container). The parsed document is
@@ -119,9 +159,17 @@ ParameterSet ParameterSet::load(const std::vector<std::string>& files, const std
     for (int pass = 0; pass < 2; ++pass) {
       for (const auto& kv : root) {
         const std::string key = key_text(kv.first, file, "");
-        const bool wildcard = key == "/**";
-        const bool mine = key == node_name || key == full || key == "/" + node_name ||
-                          (!ns.empty() && key == full.substr(1));
+        // Pass 0: "/**" and patterns ending in a wildcard (every node's keys); pass 1: this
+        // node's own sections (bare name, full name, or a pattern naming the node).
+        bool wildcard = key == "/**", mine = false;
+        if (is_pattern(key)) {
+          check_pattern(key, file, kv.first);
+          const bool match = tokens_match(name_tokens(key), 0, name_tokens(full.front() == '/' ? full : "/" + full), 0);
+          wildcard = match && pattern_names_many(key);
+          mine = match && !wildcard;
+        } else {
+          mine = key == node_name || key == full || key == "/" + node_name || (!ns.empty() && key == full.substr(1));
+        }
         if ((pass == 0 && !wildcard) || (pass == 1 && !mine)) continue;
         const YAML::Node section = kv.second;
         if (!section.IsMap() || !section["ros__parameters"])
@@ -356,6 +404,10 @@ void check_node_sections(const std::vector<std::string>& files, const std::set<s
     for (const auto& kv : root) {
       const std::string key = key_text(kv.first, file, "");
       if (key == "/**") continue;
+      if (is_pattern(key)) {
+        check_pattern(key, file, kv.first);
+        if (pattern_names_many(key)) continue;  // "/fleet/*": whichever nodes it matches
+      }
       const auto slash = key.rfind('/');
       const std::string name = slash == std::string::npos ? key : key.substr(slash + 1);
       if (known.count(name)) continue;

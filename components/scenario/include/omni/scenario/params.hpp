@@ -2,10 +2,18 @@
 //
 //   /**:                       # every node
 //     ros__parameters: {control_rate: 10.0}
-//   controller:                # one node by name (or /<namespace>/<name>)
+//   /**/controller:            # the node named controller, in any namespace
 //     ros__parameters:
 //       type: intelligent
 //       rbf: {eta: [30.0, 30.0, 35.0]}   # nested maps become dotted names: rbf.eta
+//
+// Section names, as ROS 2 reads them: "/**" (every node), a full name ("/omni/controller"),
+// or a full name with wildcards ("/**/controller": any namespace; "/robot_*/plant": "*"
+// matches one name). A pattern whose last name is a wildcard ("/fleet/*") sets keys of
+// every node it matches, like "/**". A bare name ("controller") is accepted too and, unlike
+// in ROS 2 (where it means "/controller"), matches that node in any namespace. Precedence
+// within a file: "/**" and patterns ending in a wildcard first, then the node's own
+// sections in file order; later files win over earlier ones.
 //
 // A ParameterSet holds the parameters of one node, merged from the files in order
 // (later files and then command-line overrides win), each value remembering the file it
@@ -115,8 +123,8 @@ class ParameterSet {
 void declare_node_name(const std::string& name);
 std::set<std::string> declared_node_names();
 
-// Every top-level section of `files` must be "/**" or name a node (bare, or /ns/name) of
-// declared_node_names() or `more_names`; else ConfigError naming the file, the line and the
+// Every top-level section of `files` must be "/**", a pattern ending in a wildcard, or name a
+// node (bare, /ns/name or /**/name) of declared_node_names() or `more_names`; else ConfigError naming the file, the line and the
 // section, with "did you mean controller?" for the closest known name.
 void check_node_sections(const std::vector<std::string>& files, const std::set<std::string>& more_names = {});
 
