@@ -36,7 +36,7 @@ endif()
 add_library(omni_cli_commands OBJECT ${OMNI_CLI_SOURCES})
 # omni study draws its plots with tools/study_plots.py of this source tree.
 set_property(SOURCE src/cmd_study.cpp APPEND PROPERTY COMPILE_DEFINITIONS OMNI_SOURCE_DIR_FOR_TOOLS="${PROJECT_SOURCE_DIR}")
-target_link_libraries(omni_cli_commands PUBLIC omni_direct PkgConfig::OMNI_ZSTD PkgConfig::OMNI_LZ4)
+target_link_libraries(omni_cli_commands PUBLIC omni_direct PkgConfig::OMNI_ZSTD PkgConfig::OMNI_LZ4 PRIVATE CLI11::CLI11)
 if(TARGET omni_components)
   target_link_libraries(omni_cli_commands PUBLIC omni_components)
   # cmd_report reads recordings (.mcap) only when the wire types are built.

@@ -71,6 +71,8 @@ endfunction()
 # --- always ------------------------------------------------------------------------------
 omni_find_package(Eigen3 DEB libeigen3-dev 3.3 NO_MODULE)
 omni_find_package(yaml-cpp DEB libyaml-cpp-dev)
+# The omni command line's parser (bringup/src/cli.cpp).
+omni_find_package(CLI11 DEB libcli11-dev CONFIG)
 find_package(Threads REQUIRED)
 omni_find_package(PkgConfig DEB pkg-config)
 # Chunk compression of recordings (omni record --compression zstd|lz4), as rosbag2 does it.

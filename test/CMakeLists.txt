@@ -31,6 +31,7 @@ gtest_discover_tests(omni_unit_tests DISCOVERY_TIMEOUT 60)
 add_executable(omni_scenario_tests
   integration/test_paper_scenario.cpp
   integration/test_cli.cpp
+  integration/test_cli_conventions.cpp
   integration/test_study_scenarios.cpp
   integration/test_study_cli.cpp
 )

@@ -2,6 +2,7 @@
 // recording that a crash left without its summary (`omni bag reindex`, like `ros2 bag reindex`).
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <ctime>
 #include <map>
 #include <regex>
@@ -13,18 +14,6 @@
 
 namespace omni::cli {
 namespace {
-
-constexpr const char* kHelp =
-    "usage: omni bag info FILE.mcap\n"
-    "       omni bag reindex FILE.mcap[.active]\n\n"
-    "info: the file's size, storage, compression and schema encoding, its duration, start and\n"
-    "end (log time), message count, seq gaps (omni_msgs samples missing between the first and\n"
-    "last recorded of a topic), and per topic its type, message count, frequency and the\n"
-    "QoS its publishers offered, as `ros2 bag info` prints them. A file without its summary (a\n"
-    "recorder that crashed) is reported as recoverable, with the messages it still holds.\n"
-    "reindex: rewrites such a file (FILE.mcap.active, or a FILE.mcap missing its summary) into\n"
-    "a complete FILE.mcap with summary and indexes that seeking readers open; the .active file\n"
-    "is removed once FILE.mcap is in place. A complete file is left as it is.\n";
 
 std::string human_size(uint64_t bytes) {
   const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
@@ -180,17 +169,27 @@ int reindex(const std::string& path) {
   }
 }
 
-int bag(const std::vector<std::string>& argv) {
-  Args args("bag", argv);
-  if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
-  const auto pos = args.positionals();
-  args.finish();
-  if (pos.size() != 2 || (pos[0] != "info" && pos[0] != "reindex"))
-    args.usage_error("expected 'info FILE.mcap' or 'reindex FILE.mcap'");
-  return pos[0] == "info" ? info(pos[1]) : reindex(pos[1]);
+Run define(Options& o) {
+  auto file = std::make_shared<std::string>();
+  o.description("What a recording holds (info) and the repair of a crashed one (reindex).");
+  Options info_cmd = o.subcommand("info", "what FILE.mcap holds, as `ros2 bag info` prints it");
+  info_cmd.description(
+      "The file's size, storage, compression and schema encoding, its duration, start and end (log time), "
+      "message count, seq gaps (omni_msgs samples missing between the first and last recorded of a topic), and "
+      "per topic its type, message count, frequency and the QoS its publishers offered. A file without its "
+      "summary (a recorder that crashed) is reported as recoverable, with the messages it still holds.");
+  info_cmd.positional("FILE.mcap", *file, "the recording");
+  Options reindex_cmd = o.subcommand("reindex", "rewrite a crashed recording into a complete FILE.mcap");
+  reindex_cmd.description(
+      "Rewrites FILE.mcap.active, or a FILE.mcap missing its summary, into a complete FILE.mcap with summary and "
+      "indexes that seeking readers open; the .active file is removed once FILE.mcap is in place. A complete "
+      "file is left as it is.");
+  reindex_cmd.positional("FILE.mcap", *file, "the recording (FILE.mcap or FILE.mcap.active)");
+  o.require_subcommand();
+  return [info_cmd, file] { return info_cmd.chosen() ? info(*file) : reindex(*file); };
 }
 
-const Register reg("bag", "what a recording holds (info) and the repair of a crashed one (reindex)", bag);
+const Register reg("bag", "what a recording holds (info) and the repair of a crashed one (reindex)", define);
 
 }  // namespace
 }  // namespace omni::cli

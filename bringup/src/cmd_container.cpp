@@ -1,7 +1,7 @@
 // omni container / omni run: component processes.
 #include <cstdio>
 #include <cstdlib>
-#include <sys/stat.h>
+#include <memory>
 
 #include "omni/bringup/cli.hpp"
 #include "omni/core/container.hpp"
@@ -9,56 +9,49 @@
 namespace omni::cli {
 namespace {
 
-constexpr const char* kContainerHelp =
-    "usage: omni container --component PLUGIN[:NODE][@NAMESPACE] [--component ...] --params FILE [--params FILE2 ...]\n"
-    "                      [--ns /omni] [--name NAME] [--set [/NAMESPACE/]node.key=value ...] [--log-dir DIR]\n"
-    "                      [--profile FASTDDS.xml] [--resume]\n\n"
-    "Loads components into one process (one DDS participant; co-located components talk\n"
-    "without serialisation), configures and activates them, and runs until they finish or\n"
-    "SIGINT/SIGTERM. A component runs in --ns unless it names its own namespace\n"
-    "(--component controller@/robot_3): one container can hold several robots, each in its\n"
-    "namespace. --set node.key=value sets that node's key in every namespace, *.key=value\n"
-    "every node's; prefixed with a namespace (/robot_3/trajectory.circle.center=[4.5,0],\n"
-    "/robot_3/*.duration=30) only in that namespace. Components: %s\n";
-
-constexpr const char* kRunHelp =
-    "usage: omni run PLUGIN [--node NODE] --params FILE [...] [--ns /omni] [--set node.key=value ...]\n"
-    "                [--log-dir DIR] [--profile FASTDDS.xml] [--resume]\n\n"
-    "Runs one component in its own process. Components: %s\n";
-
 std::string known_components() {
   std::string s;
   for (const auto& kv : core::component_registry()) s += (s.empty() ? "" : ", ") + kv.first;
   return s;
 }
 
-core::ContainerOptions common_options(Args& args) {
-  core::ContainerOptions o;
-  o.param_files = args.values("params");
-  o.overrides = args.values("set");
-  const std::string ns = args.value("ns");
-  if (!ns.empty()) o.ns = ns;
-  const std::string name = args.value("name");
-  if (!name.empty()) o.name = name;
-  o.log_dir = args.value("log-dir");
-  o.profile_file = args.value("profile");
-  // --resume: a restarted controller loads its last checkpoint (checkpoint.file).
-  if (args.flag("resume")) o.overrides.push_back("*.checkpoint.resume=true");
-  if (o.param_files.empty()) args.usage_error("--params FILE is required");
-  if (!o.log_dir.empty()) {
-    struct stat st;
-    if (::stat(o.log_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-      args.usage_error("--log-dir " + o.log_dir + " is not a directory");
-  }
-  return o;
+struct ProcessArgs {
+  std::vector<std::string> params, overrides, components, positional;
+  std::string ns, name, log_dir, profile, node;
+  bool resume = false;
+};
+
+// The options omni container and omni run share.
+void common_options(Options& o, ProcessArgs& a) {
+  o.list("--params", a.params, "FILE", "parameter file (ROS 2 params layout), required");
+  o.option("--ns", a.ns, "NAMESPACE", "namespace of the components (default /omni)");
+  o.option("--name", a.name, "NAME", "the process's node name on the DDS graph");
+  o.list("--set", a.overrides, "[/NS/]NODE.KEY=VALUE", "override one parameter (NODE or * for every node)");
+  o.option("--log-dir", a.log_dir, "DIR", "the controller writes <namespace>.log here (created when missing)");
+  o.option("--profile", a.profile, "FASTDDS.xml", "Fast DDS XML profiles (default: $OMNI_FASTDDS_PROFILE)");
+  o.flag("--resume", a.resume, "a restarted controller loads its last checkpoint (checkpoint.file)");
 }
 
-int run_checked(Args& args, const core::ContainerOptions& o) {
+core::ContainerOptions container_options(const Options& o, const ProcessArgs& a) {
+  core::ContainerOptions c;
+  c.param_files = a.params;
+  c.overrides = a.overrides;
+  if (!a.ns.empty()) c.ns = a.ns;
+  if (!a.name.empty()) c.name = a.name;
+  c.log_dir = a.log_dir;
+  c.profile_file = a.profile;
+  if (a.resume) c.overrides.push_back("*.checkpoint.resume=true");
+  if (c.param_files.empty()) o.fail("--params FILE is required");
+  make_directory(o, "--log-dir", c.log_dir);
+  return c;
+}
+
+int run_checked(const Options& o, const core::ContainerOptions& c) {
   int code = kExitFailure;
   try {
-    code = core::run_container(o);
+    code = core::run_container(c);
   } catch (const std::invalid_argument& e) {
-    args.usage_error(e.what());
+    o.fail(e.what());
   }
   // Everything of the run is done (logs committed, every DDS entity deleted, readers'
   // acknowledgements awaited): skip the static teardown of Fast DDS's factory, which
@@ -68,40 +61,50 @@ int run_checked(Args& args, const core::ContainerOptions& o) {
   std::_Exit(code);
 }
 
-int container(const std::vector<std::string>& argv) {
-  Args args("container", argv);
-  if (args.flag("help")) { std::printf(kContainerHelp, known_components().c_str()); return kExitOk; }
-  core::ContainerOptions o = common_options(args);
-  for (const auto& c : args.values("component")) {
-    // PLUGIN[:NODE][@NAMESPACE]
-    const auto at = c.find('@');
-    const std::string what = c.substr(0, at);
-    const std::string ns = at == std::string::npos ? "" : c.substr(at + 1);
-    if (at != std::string::npos && ns.empty())
-      args.usage_error("--component " + c + ": expected PLUGIN[:NODE][@NAMESPACE], the namespace is empty");
-    const auto colon = what.find(':');
-    o.components.push_back({what.substr(0, colon), colon == std::string::npos ? "" : what.substr(colon + 1), ns});
-  }
-  args.finish();
-  if (o.components.empty()) args.usage_error("at least one --component is required");
-  return run_checked(args, o);
+Run define_container(Options& o) {
+  auto a = std::make_shared<ProcessArgs>();
+  o.description("Loads components into one process (one DDS participant; co-located components talk without "
+                "serialisation), configures and activates them, and runs until they finish or SIGINT/SIGTERM.");
+  o.list("--component", a->components, "PLUGIN[:NODE][@NS]",
+         "a component to load, in --ns unless it names its own namespace (controller@/robot_3)");
+  common_options(o, *a);
+  o.footer("--set node.key=value sets that node's key in every namespace, *.key=value every node's; prefixed "
+           "with a namespace (/robot_3/trajectory.circle.center=[4.5,0], /robot_3/*.duration=30) only in that "
+           "namespace. Components: " + known_components() + ".");
+  return [o, a] {
+    core::ContainerOptions c = container_options(o, *a);
+    for (const auto& spec : a->components) {
+      // PLUGIN[:NODE][@NAMESPACE]
+      const auto at = spec.find('@');
+      const std::string what = spec.substr(0, at);
+      const std::string ns = at == std::string::npos ? "" : spec.substr(at + 1);
+      if (at != std::string::npos && ns.empty())
+        o.fail("--component " + spec + ": expected PLUGIN[:NODE][@NAMESPACE], the namespace is empty");
+      const auto colon = what.find(':');
+      c.components.push_back({what.substr(0, colon), colon == std::string::npos ? "" : what.substr(colon + 1), ns});
+    }
+    if (c.components.empty()) o.fail("at least one --component is required");
+    return run_checked(o, c);
+  };
 }
 
-int run(const std::vector<std::string>& argv) {
-  Args args("run", argv);
-  if (args.flag("help")) { std::printf(kRunHelp, known_components().c_str()); return kExitOk; }
-  core::ContainerOptions o = common_options(args);
-  const std::string node = args.value("node");
-  const auto pos = args.positionals();
-  args.finish();
-  if (pos.size() != 1) args.usage_error("expected exactly one component name");
-  o.components.push_back({pos[0], node, ""});
-  if (o.name == "omni_container") o.name = "omni_" + pos[0];
-  return run_checked(args, o);
+Run define_run(Options& o) {
+  auto a = std::make_shared<ProcessArgs>();
+  o.description("Runs one component in its own process; it says which peers it waits for before its first step.");
+  o.positionals("PLUGIN", a->positional, "the component: " + known_components());
+  o.option("--node", a->node, "NODE", "its node name (default: the plugin's)");
+  common_options(o, *a);
+  return [o, a] {
+    core::ContainerOptions c = container_options(o, *a);
+    if (a->positional.size() != 1) o.fail("expected exactly one component name");
+    c.components.push_back({a->positional[0], a->node, ""});
+    if (c.name == "omni_container") c.name = "omni_" + a->positional[0];
+    return run_checked(o, c);
+  };
 }
 
-const Register reg_container("container", "run several components in one process (intra-process hops)", container);
-const Register reg_run("run", "run one component in its own process", run);
+const Register reg_container("container", "run several components in one process (intra-process hops)", define_container);
+const Register reg_run("run", "run one component in its own process", define_run);
 
 }  // namespace
 }  // namespace omni::cli

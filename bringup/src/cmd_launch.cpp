@@ -3,7 +3,7 @@
 
 #include <climits>
 #include <cstdio>
-#include <sys/stat.h>
+#include <memory>
 
 #include "omni/bringup/cli.hpp"
 #include "omni/bringup/launch.hpp"
@@ -11,29 +11,6 @@
 
 namespace omni::cli {
 namespace {
-
-constexpr const char* kHelp =
-    "usage: omni launch FILE [--arg name=value ...] [--check] [--log-dir DIR] [--profile FASTDDS.xml] [--verbose]\n"
-    "                   [--record FILE.mcap] [--secure KEYSTORE] [--host NAME]\n\n"
-    "Starts the processes of a launch file (bringup/*.yaml), supervises them and stops them\n"
-    "all on Ctrl-C / SIGTERM, or when one of them fails (on_exit: shutdown). --check validates\n"
-    "the launch file and everything it names (components, parameter files and values,\n"
-    "arguments, unique names) without starting anything. Processes that share a namespace\n"
-    "start together: each creates its DDS endpoints only once all of them know each other's\n"
-    "participants (OMNI_LAUNCH_BARRIER; at most 3 s, then a warning). --log-dir makes the controller of\n"
-    "every namespace write its 34-column log there (<namespace>.log). --record records every\n"
-    "topic of the graph into FILE.mcap (see omni record, docs/recording.md) from the first\n"
-    "message; log time is sim time when the simulator runs in lockstep, else the wall clock.\n"
-    "--secure runs the graph with DDS Security (see omni security): every process joins with\n"
-    "its enclave of KEYSTORE (its `enclave:` key, else /<ns>/<node> for one component,\n"
-    "/<ns>/<process name> for a container of several; /omni_record for --record), set through\n"
-    "ROS_SECURITY_ENABLE/KEYSTORE/STRATEGY=Enforce/ENCLAVE_OVERRIDE; nothing starts unless every\n"
-    "enclave exists and is valid (with --check too).\n"
-    "A launch over several hosts declares `hosts:` (NAME: {netns: NAMESPACE, env: {...}}) and\n"
-    "gives processes `host: NAME`: each process runs in its host's Linux network namespace\n"
-    "(`ip netns` name or absolute path; entered with setns(2)) with its host's env added (e.g.\n"
-    "ROS_DISCOVERY_SERVER). --host NAME starts only the processes of host NAME: one\n"
-    "`omni launch --host NAME` per machine of a real deployment.\n";
 
 std::string self_exe() {
   char buf[PATH_MAX];
@@ -43,26 +20,47 @@ std::string self_exe() {
   return buf;
 }
 
-int launch(const std::vector<std::string>& argv) {
-  Args args("launch", argv);
-  if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
-  const auto launch_args = args.values("arg");
-  const bool check = args.flag("check");
+struct LaunchArgs {
+  std::string file, host;
+  std::vector<std::string> args;
+  bool check = false;
   bringup::LaunchOptions o;
-  o.log_dir = args.value("log-dir");
-  o.profile_file = args.value("profile");
-  o.verbose = args.flag("verbose");
-  o.record = args.value("record");
-  o.secure = args.value("secure");
-  const std::string host = args.value("host");
-  const auto files = args.positionals();
-  args.finish();
-  if (files.size() != 1) args.usage_error("expected one launch file");
-  if (!o.log_dir.empty()) {
-    struct stat st;
-    if (::stat(o.log_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-      args.usage_error("--log-dir " + o.log_dir + " is not a directory");
-  }
+};
+
+int launch(const Options& opts, LaunchArgs& a);
+
+Run define(Options& o) {
+  auto a = std::make_shared<LaunchArgs>();
+  o.description(
+      "Starts the processes of a launch file (bringup/*.yaml), supervises them and stops them all on Ctrl-C / "
+      "SIGTERM, or when one of them fails (on_exit: shutdown). Prints a line when a process starts, exits or "
+      "respawns, and one with the outcome.");
+  o.positional("FILE", a->file, "the launch file");
+  o.list("--arg", a->args, "NAME=VALUE", "a launch argument");
+  o.flag("--check", a->check, "validate the file and everything it names; start nothing");
+  o.option("--log-dir", a->o.log_dir, "DIR", "each namespace's controller writes <namespace>.log here (created when missing)");
+  o.option("--profile", a->o.profile_file, "FASTDDS.xml", "Fast DDS XML profiles (default: $OMNI_FASTDDS_PROFILE)");
+  o.option("--record", a->o.record, "FILE.mcap", "record every topic of the graph from its first message (docs/recording.md)");
+  o.option("--secure", a->o.secure, "KEYSTORE", "run with DDS Security, each process with its enclave (docs/security.md)");
+  o.option("--host", a->host, "NAME", "start only the processes of host NAME (docs/fleets.md)");
+  o.flag("-q,--quiet", a->o.quiet, "print errors only, not the processes' start and exit lines");
+  o.flag("-v,--verbose", a->o.verbose, "also print the start barrier and the recorder");
+  o.footer(
+      "Processes that share a namespace start together: each creates its DDS endpoints once all of them know "
+      "each other (at most 3 s, then a warning). With --record, log time is sim time in lockstep, else the wall "
+      "clock. --secure: nothing starts unless every enclave exists and is valid (with --check too).");
+  return [o, a] { return launch(o, *a); };
+}
+
+int launch(const Options& opts, LaunchArgs& a) {
+  bringup::LaunchOptions& o = a.o;
+  const auto& launch_args = a.args;
+  const bool check = a.check;
+  const std::string& host = a.host;
+  const std::vector<std::string> files{a.file};
+  if (o.quiet && o.verbose) opts.fail("--quiet and --verbose exclude each other");
+  if (!check) make_directory(opts, "--log-dir", o.log_dir);
+  if (!check) make_parent_directory(opts, "--record", o.record);
   o.self_exe = self_exe();
   if (g_command_runner != nullptr)
     o.run_in_child = [](const std::vector<std::string>& a) { return g_command_runner(a.at(0), {a.begin() + 1, a.end()}); };
@@ -103,7 +101,7 @@ int launch(const std::vector<std::string>& argv) {
   }
 }
 
-const Register reg("launch", "start, supervise and stop the processes of a launch file", launch);
+const Register reg("launch", "start, supervise and stop the processes of a launch file", define);
 
 }  // namespace
 }  // namespace omni::cli

@@ -27,7 +27,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <cmath>
 #include <cstdio>
+#include <memory>
 #include <mutex>
 #include <regex>
 #include <set>
@@ -40,42 +42,6 @@
 
 namespace omni::cli {
 namespace {
-
-constexpr const char* kHelp =
-    "usage: omni record FILE.mcap [--ns /omni ...] [--topic /name[:pkg/msg/Type] ...] [--exclude REGEX ...]\n"
-    "                   [--use-sim-time] [--schema-encoding ros2msg|ros2idl] [--compression none|zstd|lz4]\n"
-    "                   [--max-bag-size BYTES] [--max-bag-duration SECONDS] [--duration SECONDS]\n"
-    "                   [--best-effort] [--profile FASTDDS.xml] [--ready-fd FD] [--quiet]\n\n"
-    "Records every topic of the graph into FILE.mcap as rosbag2 does (profile ros2, schemas\n"
-    "ros2msg, messages cdr, offered_qos_profiles per channel, a rosbag2 Metadata record):\n"
-    "the topics of each namespace (default /omni: reference, measured_pose, state_estimate,\n"
-    "wheel_command, controller_status, ground_truth, clock, odom, reference_path), /clock,\n"
-    "/tf, /tf_static, /diagnostics from their first sample, and any other topic of a wire type\n"
-    "from the moment DDS discovery shows its publisher. --topic records only the topics named\n"
-    "(--topics is the same; the type is inferred from the name, else taken from discovery);\n"
-    "--exclude drops the topics whose name matches REGEX.\n"
-    "--use-sim-time: log time is the simulation time (lockstep graphs: each message's step,\n"
-    "from its namespace's /clock); publish time stays the wall clock. Default: wall clock.\n"
-    "--schema-encoding ros2idl writes the IDL instead of the .msg text.\n"
-    "--compression: chunk compression (default none, like rosbag2). --max-bag-size (bytes) and\n"
-    "--max-bag-duration (seconds of log time) split the recording into FILE_0.mcap, FILE_1.mcap...\n"
-    "Runs until SIGINT/SIGTERM or --duration, then closes the file (summary, footer). While\n"
-    "it runs the file is FILE.mcap.active; a leftover *.active is a recording that did not\n"
-    "finish (chunks are flushed every second): `omni bag reindex` repairs it.\n"
-    "--ready-fd: write the number of readers to FD once they exist (used by omni launch --record).\n";
-
-double positive_number(Args& args, const std::string& name) {
-  const std::string v = args.value(name);
-  if (v.empty()) return 0;
-  try {
-    size_t used = 0;
-    const double d = std::stod(v, &used);
-    if (used != v.size() || !(d > 0)) throw std::invalid_argument(v);
-    return d;
-  } catch (...) {
-    args.usage_error("--" + name + " must be a positive number, got '" + v + "'");
-  }
-}
 
 // The namespace of a ROS name ("/omni/odom" -> "/omni", "/tf" -> "").
 std::string namespace_of(const std::string& topic) { return topic.substr(0, topic.rfind('/')); }
@@ -94,61 +60,81 @@ bringup::OfferedQos offered(const core::QosProfile& q) {
   return o;
 }
 
-int record(const std::vector<std::string>& argv) {
-  Args args("record", argv);
-  if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
-  auto namespaces = args.values("ns");
-  auto topic_specs = args.values("topic");
-  for (const auto& t : args.values("topics")) topic_specs.push_back(t);
-  const auto exclude_specs = args.values("exclude");
-  const double duration = positive_number(args, "duration");
-  const bool best_effort = args.flag("best-effort");
-  const bool quiet = args.flag("quiet");
-  const bool use_sim_time = args.flag("use-sim-time");
-  const std::string profile = args.value("profile");
-  const std::string ready_fd_s = args.value("ready-fd");
-  std::string schema_encoding = args.value("schema-encoding");
-  if (schema_encoding.empty()) schema_encoding = "ros2msg";
-  const std::string compression_s = args.value("compression");
-  const std::string max_size_s = args.value("max-bag-size");
-  const double max_duration = positive_number(args, "max-bag-duration");
-  const auto files = args.positionals();
-  args.finish();
-  if (files.size() != 1) args.usage_error("expected one output file FILE.mcap");
-  if (schema_encoding != "ros2msg" && schema_encoding != "ros2idl")
-    args.usage_error("--schema-encoding must be ros2msg or ros2idl, got '" + schema_encoding + "'");
+struct RecordArgs {
+  std::string file, profile, schema_encoding = "ros2msg", compression;
+  std::vector<std::string> namespaces, topics, excludes;
+  double duration = 0, max_duration = 0;
+  double max_size = 0;  // bytes
+  int ready_fd = -1;
+  bool best_effort = false, quiet = false, use_sim_time = false;
+};
+
+int record(const Options& o, RecordArgs& a);
+
+Run define(Options& o) {
+  auto a = std::make_shared<RecordArgs>();
+  o.description(
+      "Records every topic of the graph into FILE.mcap as rosbag2 does (profile ros2, ros2msg schemas, cdr "
+      "messages, offered_qos_profiles per channel, a rosbag2 Metadata record): the topics of each namespace, "
+      "/clock, /tf, /tf_static, /diagnostics from their first sample, and any other topic of a wire type from "
+      "the moment DDS discovery shows its publisher. Runs until SIGINT/SIGTERM or --duration.");
+  o.positional("FILE.mcap", a->file, "the recording (FILE.mcap.active while it runs)");
+  o.list("--ns", a->namespaces, "NAMESPACE", "record this namespace's topics (default /omni)");
+  o.list("--topics,--topic", a->topics, "/NAME[:PKG/msg/TYPE]",
+         "record only the named topics (the type from the name, else from discovery)");
+  o.list("--exclude", a->excludes, "REGEX", "drop the topics whose name matches");
+  o.flag("--use-sim-time", a->use_sim_time,
+         "log time is the simulation time (each message's step, from its namespace's clock); default: wall clock");
+  o.choice("--schema-encoding", a->schema_encoding, {"ros2msg", "ros2idl"}, "schemas as .msg text or IDL (default ros2msg)");
+  o.option("--compression", a->compression, "none|zstd|lz4", "chunk compression (default none, like rosbag2)");
+  o.option("--max-bag-size", a->max_size, "BYTES", "split into FILE_0.mcap, FILE_1.mcap... at this size");
+  o.option("--max-bag-duration", a->max_duration, "S", "split at this many seconds of log time");
+  o.option("--duration", a->duration, "S", "stop after S seconds");
+  o.flag("--best-effort", a->best_effort, "subscribe BEST_EFFORT");
+  o.option("--profile", a->profile, "FASTDDS.xml", "Fast DDS XML profiles (default: $OMNI_FASTDDS_PROFILE)");
+  o.option("--ready-fd", a->ready_fd, "FD", "write the number of readers to FD once they exist (omni launch --record)");
+  o.flag("-q,--quiet", a->quiet, "print nothing but errors");
+  o.footer("A leftover FILE.mcap.active is a recording that did not finish (chunks are flushed every second): "
+           "`omni bag reindex` repairs it. See docs/recording.md.");
+  return [o, a] { return record(o, *a); };
+}
+
+int record(const Options& o, RecordArgs& a) {
+  auto& namespaces = a.namespaces;
+  const auto& topic_specs = a.topics;
+  const auto& exclude_specs = a.excludes;
+  const auto positive = [&](const char* name, double v) {
+    if (v < 0 || !std::isfinite(v)) o.fail(std::string("--") + name + " must be a positive number, got " + std::to_string(v));
+    return v;
+  };
+  const double duration = positive("duration", a.duration);
+  const bool best_effort = a.best_effort;
+  const bool quiet = a.quiet;
+  const bool use_sim_time = a.use_sim_time;
+  const std::string& profile = a.profile;
+  const std::string& schema_encoding = a.schema_encoding;
+  const double max_duration = positive("max-bag-duration", a.max_duration);
+  const std::vector<std::string> files{a.file};
+  if (o.given("--duration") && !(duration > 0)) o.fail("--duration must be a positive number");
+  if (o.given("--max-bag-size") && a.max_size <= 0)
+    o.fail("--max-bag-size must be a positive number of bytes, got " + std::to_string(a.max_size));
+  make_parent_directory(o, "FILE.mcap", a.file);
   bringup::BagWriter::Options bag_options;
   bag_options.schema_encoding = schema_encoding;
   try {
-    bag_options.compression = bringup::mcap::parse_compression(compression_s);
+    bag_options.compression = bringup::mcap::parse_compression(a.compression);
   } catch (const std::invalid_argument& e) {
-    args.usage_error(std::string("--compression: ") + e.what());
+    o.fail(std::string("--compression: ") + e.what());
   }
-  if (!max_size_s.empty()) {
-    try {
-      size_t used = 0;
-      const long long n = std::stoll(max_size_s, &used);
-      if (used != max_size_s.size() || n <= 0) throw std::invalid_argument(max_size_s);
-      bag_options.max_bytes = static_cast<uint64_t>(n);
-    } catch (...) {
-      args.usage_error("--max-bag-size must be a positive number of bytes, got '" + max_size_s + "'");
-    }
-  }
+  if (a.max_size > 0) bag_options.max_bytes = static_cast<uint64_t>(a.max_size);
   bag_options.max_duration_ns = static_cast<uint64_t>(max_duration * 1e9);
-  int ready_fd = -1;
-  if (!ready_fd_s.empty()) {
-    try {
-      ready_fd = std::stoi(ready_fd_s);
-    } catch (...) {
-      args.usage_error("--ready-fd must be a file descriptor number");
-    }
-  }
+  const int ready_fd = a.ready_fd;
   std::vector<std::regex> excludes;
   for (const auto& e : exclude_specs) {
     try {
       excludes.emplace_back(e, std::regex::ECMAScript);
     } catch (const std::regex_error& err) {
-      args.usage_error("--exclude '" + e + "' is not a regular expression: " + err.what());
+      o.fail("--exclude '" + e + "' is not a regular expression: " + err.what());
     }
   }
   const auto excluded = [&](const std::string& topic) {
@@ -177,7 +163,7 @@ int record(const std::vector<std::string>& argv) {
       }
     }
   } catch (const std::invalid_argument& e) {
-    args.usage_error(e.what());
+    o.fail(e.what());
   }
 
   // Stop signals are taken synchronously (sigtimedwait) so the file is closed from this
@@ -397,7 +383,7 @@ int record(const std::vector<std::string>& argv) {
   return exit_code;
 }
 
-const Register reg("record", "record every topic of a running graph into MCAP files (rosbag2's layout)", record);
+const Register reg("record", "record every topic of a running graph into MCAP files (rosbag2's layout)", define);
 
 }  // namespace
 }  // namespace omni::cli

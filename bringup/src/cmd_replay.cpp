@@ -13,6 +13,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <memory>
 #include <numeric>
 #include <thread>
 
@@ -23,75 +25,68 @@
 namespace omni::cli {
 namespace {
 
-constexpr const char* kHelp =
-    "usage: omni replay FILE.mcap [--rate R] [--start-offset S] [--loop] [--clock [HZ]] [--topics /name ...]\n"
-    "                   [--remap FROM:=TO ...] [--wait SECONDS] [--profile FASTDDS.xml]\n\n"
-    "Publishes the messages of FILE.mcap on their topics in log time order, at the recorded\n"
-    "pace (a lockstep recording at its robot pace), --rate R times faster (0: as fast as the\n"
-    "readers take it). --start-offset S skips the first S seconds. --loop plays it again until\n"
-    "SIGINT/SIGTERM. --topics (or --topic) replays only the named topics; --remap FROM:=TO\n"
-    "publishes topic FROM as TO. --clock [HZ] publishes /clock (rosgraph_msgs/msg/Clock) with\n"
-    "the recording's time at HZ (default 40) instead of the recorded /clock, as\n"
-    "`ros2 bag play --clock` does. Before the first message it waits up to --wait seconds\n"
-    "(default 5) until every topic has a subscriber; at the end until they acknowledged\n"
-    "everything (RELIABLE).\n";
+struct ReplayArgs {
+  std::string file, clock, profile;
+  double rate = 1.0, wait = 5.0, start_offset = 0.0;
+  bool loop = false;
+  std::vector<std::string> topics, remaps;
+};
 
-double number(Args& args, const std::string& name, double fallback, bool zero_ok) {
-  const std::string v = args.value(name);
-  if (v.empty()) return fallback;
-  try {
-    size_t used = 0;
-    const double d = std::stod(v, &used);
-    if (used != v.size() || !std::isfinite(d) || d < 0 || (!zero_ok && d == 0)) throw std::invalid_argument(v);
-    return d;
-  } catch (...) {
-    args.usage_error("--" + name + " must be a " + (zero_ok ? "non-negative" : "positive") + " number, got '" + v +
-                     "'");
-  }
+int replay(const Options& o, const ReplayArgs& a);
+
+Run define(Options& o) {
+  auto a = std::make_shared<ReplayArgs>();
+  o.description(
+      "Publishes the messages of FILE.mcap on their topics in log time order, at the recorded pace (a lockstep "
+      "recording at its robot pace). Before the first message it waits until every topic has a subscriber; at "
+      "the end until they acknowledged everything (RELIABLE).");
+  o.positional("FILE.mcap", a->file, "the recording");
+  o.option("--rate", a->rate, "R", "R times faster than recorded; 0: as fast as the readers take it (default 1)");
+  o.option("--start-offset", a->start_offset, "S", "skip the first S seconds");
+  o.flag("--loop", a->loop, "play it again until SIGINT/SIGTERM");
+  o.optional("--clock", a->clock, "HZ",
+             "publish /clock with the recording's time at HZ (default 40) instead of the recorded /clock");
+  o.list("--topics,--topic", a->topics, "/NAME", "replay only this topic");
+  o.list("--remap", a->remaps, "FROM:=TO", "publish topic FROM as TO");
+  o.option("--wait", a->wait, "S", "how long to wait for subscribers, s (default 5)");
+  o.option("--profile", a->profile, "FASTDDS.xml", "Fast DDS XML profiles (default: $OMNI_FASTDDS_PROFILE)");
+  return [o, a] { return replay(o, *a); };
 }
 
-int replay(const std::vector<std::string>& argv) {
-  // --clock takes an optional frequency: "--clock 100" or a bare "--clock".
-  std::vector<std::string> rest;
+int replay(const Options& o, const ReplayArgs& a) {
+  const auto non_negative = [&](const char* name, double v, bool zero_ok) {
+    if (!std::isfinite(v) || v < 0 || (!zero_ok && v == 0))
+      o.fail(std::string("--") + name + " must be a " + (zero_ok ? "non-negative" : "positive") + " number, got " +
+             std::to_string(v));
+    return v;
+  };
+  const double rate = non_negative("rate", a.rate, true);
+  const double wait_s = non_negative("wait", a.wait, false);
+  const double start_offset = non_negative("start-offset", a.start_offset, true);
+  const bool loop = a.loop;
   double clock_hz = 0;
-  for (size_t i = 0; i < argv.size(); ++i) {
-    if (argv[i] == "--clock" || argv[i].rfind("--clock=", 0) == 0) {
-      std::string v = argv[i].size() > 8 ? argv[i].substr(8) : "";
-      if (v.empty() && i + 1 < argv.size() && !argv[i + 1].empty() &&
-          argv[i + 1].find_first_not_of("0123456789.") == std::string::npos)
-        v = argv[++i];
-      clock_hz = 40.0;
-      if (!v.empty()) {
-        try {
-          clock_hz = std::stod(v);
-        } catch (...) {
-          clock_hz = -1;
-        }
-        if (!(clock_hz > 0)) throw UsageError{"omni replay: --clock must be a positive frequency in Hz, got '" + v + "'"};
+  if (o.given("--clock")) {
+    clock_hz = 40.0;
+    if (!a.clock.empty()) {
+      try {
+        size_t used = 0;
+        clock_hz = std::stod(a.clock, &used);
+        if (used != a.clock.size()) clock_hz = -1;
+      } catch (...) {
+        clock_hz = -1;
       }
-      continue;
+      if (!(clock_hz > 0)) o.fail("--clock must be a positive frequency in Hz, got '" + a.clock + "'");
     }
-    rest.push_back(argv[i]);
   }
-  Args args("replay", rest);
-  if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
-  const double rate = number(args, "rate", 1.0, true);
-  const double wait_s = number(args, "wait", 5.0, false);
-  const double start_offset = number(args, "start-offset", 0.0, true);
-  const bool loop = args.flag("loop");
-  auto only = args.values("topic");
-  for (const auto& t : args.values("topics")) only.push_back(t);
+  const auto& only = a.topics;
   std::map<std::string, std::string> remap;
-  for (const auto& r : args.values("remap")) {
+  for (const auto& r : a.remaps) {
     const auto at = r.find(":=");
-    if (at == std::string::npos || at == 0 || at + 2 == r.size())
-      args.usage_error("--remap must be FROM:=TO, got '" + r + "'");
+    if (at == std::string::npos || at == 0 || at + 2 == r.size()) o.fail("--remap must be FROM:=TO, got '" + r + "'");
     remap[r.substr(0, at)] = r.substr(at + 2);
   }
-  const std::string profile = args.value("profile");
-  const auto files = args.positionals();
-  args.finish();
-  if (files.size() != 1) args.usage_error("expected one recording FILE.mcap");
+  const std::string& profile = a.profile;
+  const std::vector<std::string> files{a.file};
 
   bringup::mcap::Recording rec;
   try {
@@ -225,7 +220,7 @@ int replay(const std::vector<std::string>& argv) {
   return interrupted ? 130 : kExitOk;
 }
 
-const Register reg("replay", "publish an MCAP recording back onto the DDS domain at its recorded pace", replay);
+const Register reg("replay", "publish an MCAP recording back onto the DDS domain at its recorded pace", define);
 
 }  // namespace
 }  // namespace omni::cli

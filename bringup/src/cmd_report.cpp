@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <memory>
 
 #include "omni/bringup/cli.hpp"
 #include "omni/bringup/report.hpp"
@@ -17,35 +18,6 @@
 
 namespace omni::cli {
 namespace {
-
-constexpr const char* kHelp =
-    "usage: omni report CONVENTIONAL INTELLIGENT [--from 30] [--to 60] [--json] [--out DIR]\n"
-    "       omni report --fleet LOG... [--from 30] [--to 60] [--json]\n\n"
-    "Prints Table 1 of the paper: per coordinate the sum of |q - q_d| over the logged samples\n"
-    "with FROM <= t <= TO, the reduction in percent (from the sums rounded to two decimals,\n"
-    "as the paper computes it; the unrounded figures are printed too), RMS and maximum\n"
-    "error, and the control effort (RMS and peak wheel torque). --json prints one JSON object.\n"
-    "CONVENTIONAL and INTELLIGENT are 34-column logs or recordings (FILE.mcap, or\n"
-    "FILE.mcap:/NAMESPACE when it holds several robots), decoded back into log rows.\n"
-    "--out DIR (created if missing) also writes the paper's Fig. 5 panels (fig5a..d_*.png,\n"
-    "fig5.png with all four; needs /usr/bin/python3 with matplotlib), the two logs\n"
-    "(conventional.log, intelligent.log) and report.md with the table and the figures.\n"
-    "--fleet: one row per robot (log or recording, e.g. out/robot_3.log or run.mcap:/robot_3)\n"
-    "with its sums, RMS and maximum error over the window, then the fleet's total, mean and\n"
-    "worst robot per coordinate.\n";
-
-double number(Args& args, const std::string& name, double fallback) {
-  const std::string v = args.value(name);
-  if (v.empty()) return fallback;
-  try {
-    size_t used = 0;
-    const double d = std::stod(v, &used);
-    if (used != v.size()) throw std::invalid_argument(v);
-    return d;
-  } catch (...) {
-    args.usage_error("--" + name + " must be a number, got '" + v + "'");
-  }
-}
 
 // A log, or a recording ("x.mcap", "x.mcap:/ns", or a crashed recorder's "x.mcap.active")
 // decoded into log rows.
@@ -191,34 +163,47 @@ int fleet_report(const std::vector<std::string>& logs, double from, double to, b
   return kExitOk;
 }
 
-int report(const std::vector<std::string>& argv) {
-  Args args("report", argv);
-  if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
-  if (args.flag("fleet")) {
-    const double from = number(args, "from", 30.0), to = number(args, "to", 60.0);
-    const bool json = args.flag("json");
-    const auto logs = args.positionals();
-    args.finish();
-    if (logs.empty()) args.usage_error("--fleet needs at least one log");
-    if (!(to > from)) args.usage_error("--to must be greater than --from");
-    return fleet_report(logs, from, to, json);
+struct ReportArgs {
+  std::vector<std::string> logs;
+  double from = 30.0, to = 60.0;
+  bool json = false, fleet = false;
+  std::string out;
+};
+
+int report(const Options& o, const ReportArgs& a);
+
+Run define(Options& o) {
+  auto a = std::make_shared<ReportArgs>();
+  o.description(
+      "Prints Table 1 of the paper: per coordinate the sum of |q - q_d| over the logged samples with "
+      "FROM <= t <= TO, the reduction in percent (from the sums rounded to two decimals, as the paper computes "
+      "it; the unrounded figures too), RMS and maximum error, and the control effort.");
+  o.positionals("LOG", a->logs, "CONVENTIONAL INTELLIGENT: 34-column logs or recordings (FILE.mcap[:/NAMESPACE])");
+  o.option("--from", a->from, "S", "start of the window, s (default 30)");
+  o.option("--to", a->to, "S", "end of the window, s (default 60)");
+  o.flag("--json", a->json, "print one JSON object instead of the tables");
+  o.option("--out", a->out, "DIR",
+           "also write the figures (Fig. 5, or Fig. 7 for the authors' robot logs), the two logs and report.md "
+           "(created when missing)");
+  o.flag("--fleet", a->fleet, "LOG... are the robots of a fleet: a row per robot, the total, mean and worst");
+  o.footer("The figures need /usr/bin/python3 with matplotlib (tools/omni_report_plots.py).");
+  return [o, a] { return report(o, *a); };
+}
+
+int report(const Options& o, const ReportArgs& a) {
+  if (!(a.to > a.from)) o.fail("--to must be greater than --from");
+  if (a.fleet) {
+    if (!a.out.empty()) o.fail("--out is not available with --fleet");
+    return fleet_report(a.logs, a.from, a.to, a.json);
   }
   bringup::Comparison c;
-  c.from = number(args, "from", 30.0);
-  c.to = number(args, "to", 60.0);
-  const bool json = args.flag("json");
-  const std::string out_dir = args.value("out");
-  const auto logs = args.positionals();
-  args.finish();
-  if (logs.size() != 2) args.usage_error("expected two logs: CONVENTIONAL_LOG INTELLIGENT_LOG");
-  if (!(c.to > c.from)) args.usage_error("--to must be greater than --from");
-  if (!out_dir.empty()) {
-    struct stat st;
-    if (::stat(out_dir.c_str(), &st) != 0 && ::mkdir(out_dir.c_str(), 0777) != 0)
-      args.usage_error("--out " + out_dir + ": cannot create the directory: " + std::strerror(errno));
-    if (::stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-      args.usage_error("--out " + out_dir + " is not a directory");
-  }
+  c.from = a.from;
+  c.to = a.to;
+  const bool json = a.json;
+  const std::string& out_dir = a.out;
+  const auto& logs = a.logs;
+  if (logs.size() != 2) o.fail("expected two logs: CONVENTIONAL_LOG INTELLIGENT_LOG");
+  make_directory(o, "--out", out_dir);
   c.conventional_name = logs[0];
   c.intelligent_name = logs[1];
   const auto conventional_rows = load_rows(logs[0]);
@@ -245,7 +230,7 @@ int report(const std::vector<std::string>& argv) {
   return kExitOk;
 }
 
-const Register reg("report", "Table 1 (sum, RMS, max error, control effort) from two logs", report);
+const Register reg("report", "Table 1 (sum, RMS, max error, control effort) from two logs", define);
 
 }  // namespace
 }  // namespace omni::cli

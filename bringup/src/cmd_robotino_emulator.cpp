@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -15,35 +16,25 @@
 namespace omni::cli {
 namespace {
 
-constexpr const char* kHelp =
-    "usage: omni robotino-emulator [--port P] [--host 127.0.0.1] [--time-scale S] [--rate HZ]\n"
-    "         [--motor-time-constant S] [--friction A,B,C] [--odometry-noise SX,SY,SPHI] [--seed N]\n"
-    "         [--initial-pose X,Y,PHI] [--command-timeout S] [--command-log FILE]\n"
-    "         [--fault KIND[:ENDPOINT[:COUNT]][@TIME] ...] [--latency-ms MS] [--duration S]\n\n"
-    "An HTTP server with the Robotino REST endpoints (GET /data/odometry, POST /data/omnidrive,\n"
-    "GET /data/bumper, GET /data/distancesensorarray) backed by the wheel-speed plant, with the\n"
-    "real robot's 200 ms command timeout (robot time). Faults (reply faults hit the next COUNT\n"
-    "replies of ENDPOINT from robot time TIME): latency, drop, status500, malformed,\n"
-    "wrong_length, nan; sensor conditions from TIME: bumper, obstacle. At run time:\n"
-    "POST /emulator/fault {\"kind\":..., \"endpoint\":..., \"count\":n, \"at\":t, \"latency_ms\":ms,\n"
-    "\"duration\":s, \"value\":m}; GET /emulator/state. --command-log writes one line per\n"
-    "command ('cmd MONO ROBOT_T VX VY OMEGA'), timeout stop and fault. Prints\n"
-    "'robotino-emulator listening on HOST:PORT' when ready; runs until SIGINT/SIGTERM\n"
-    "(or --duration wall seconds). --port 0 picks a free port.\n";
+// The emulator's options, as text: each is checked against its range by number() / triple().
+struct EmulatorArgs {
+  std::string host = "127.0.0.1", port, time_scale, rate, motor_time_constant, friction, odometry_noise, seed,
+              initial_pose, command_timeout, command_log, latency_ms, duration;
+  std::vector<std::string> faults;
+};
 
-double number(Args& args, const std::string& name, double fallback, double lo, double hi) {
-  const std::string v = args.value(name);
+double number(const Options& o, const std::string& name, const std::string& v, double fallback, double lo, double hi) {
   if (v.empty()) return fallback;
   char* end = nullptr;
   const double d = std::strtod(v.c_str(), &end);
   if (end == v.c_str() || *end != '\0' || !(d >= lo && d <= hi))
-    args.usage_error("--" + name + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                     "], got '" + v + "'");
+    o.fail("--" + name + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v +
+           "'");
   return d;
 }
 
-model::Vec3 triple(Args& args, const std::string& name, const model::Vec3& fallback, bool non_negative) {
-  const std::string v = args.value(name);
+model::Vec3 triple(const Options& o, const std::string& name, const std::string& v, const model::Vec3& fallback,
+                   bool non_negative) {
   if (v.empty()) return fallback;
   std::stringstream ss(v);
   model::Vec3 out;
@@ -53,45 +44,70 @@ model::Vec3 triple(Args& args, const std::string& name, const model::Vec3& fallb
     char* end = nullptr;
     const double d = std::strtod(item.c_str(), &end);
     if (i >= 3 || end == item.c_str() || *end != '\0' || !std::isfinite(d) || (non_negative && d < 0))
-      args.usage_error("--" + name + " expects three " + (non_negative ? "non-negative " : "") +
-                       "numbers A,B,C, got '" + v + "'");
+      o.fail("--" + name + " expects three " + (non_negative ? "non-negative " : "") + "numbers A,B,C, got '" + v +
+             "'");
     out(i++) = d;
   }
-  if (i != 3) args.usage_error("--" + name + " expects three numbers A,B,C, got '" + v + "'");
+  if (i != 3) o.fail("--" + name + " expects three numbers A,B,C, got '" + v + "'");
   return out;
 }
 
-int robotino_emulator(const std::vector<std::string>& argv) {
-  Args args("robotino-emulator", argv);
-  if (args.flag("help")) {
-    std::printf("%s", kHelp);
-    return kExitOk;
-  }
+int robotino_emulator(const Options& o, const EmulatorArgs& a);
+
+Run define(Options& o) {
+  auto a = std::make_shared<EmulatorArgs>();
+  o.description(
+      "An HTTP server with the Robotino REST endpoints (GET /data/odometry, POST /data/omnidrive, GET "
+      "/data/bumper, GET /data/distancesensorarray) backed by the wheel-speed plant, with the real robot's "
+      "200 ms command timeout (robot time). Prints 'robotino-emulator listening on HOST:PORT' when ready; runs "
+      "until SIGINT/SIGTERM or --duration.");
+  o.option("--port", a->port, "P", "TCP port (default 8080; 0 picks a free one)");
+  o.option("--host", a->host, "ADDRESS", "address to listen on (default 127.0.0.1)");
+  o.option("--time-scale", a->time_scale, "S", "robot time runs S times faster than the wall clock (default 1)");
+  o.option("--rate", a->rate, "HZ", "plant rate (default 400)");
+  o.option("--motor-time-constant", a->motor_time_constant, "S", "first-order motor lag");
+  o.option("--friction", a->friction, "A,B,C", "load friction per wheel");
+  o.option("--odometry-noise", a->odometry_noise, "SX,SY,SPHI", "odometry noise standard deviations (m, m, rad)");
+  o.option("--seed", a->seed, "N", "noise seed (default 1)");
+  o.option("--initial-pose", a->initial_pose, "X,Y,PHI", "the robot's pose at start (m, m, rad)");
+  o.option("--command-timeout", a->command_timeout, "S", "stop after this long without a command (default 0.2, robot time)");
+  o.option("--command-log", a->command_log, "FILE",
+           "one line per command ('cmd MONO ROBOT_T VX VY OMEGA'), timeout stop and fault");
+  o.list("--fault", a->faults, "KIND[:ENDPOINT[:COUNT]][@TIME]",
+         "inject a fault: latency, drop, status500, malformed, wrong_length, nan (the next COUNT replies of "
+         "ENDPOINT from robot time TIME); bumper, obstacle (from TIME)");
+  o.option("--latency-ms", a->latency_ms, "MS", "the delay of a latency fault (default 300)");
+  o.option("--duration", a->duration, "S", "stop after S wall seconds (default: run until a signal)");
+  o.footer("At run time: POST /emulator/fault {\"kind\":..., \"endpoint\":..., \"count\":n, \"at\":t, "
+           "\"latency_ms\":ms, \"duration\":s, \"value\":m}; GET /emulator/state.");
+  return [o, a] { return robotino_emulator(o, *a); };
+}
+
+int robotino_emulator(const Options& o, const EmulatorArgs& a) {
   hardware::EmulatorConfig c;
-  c.host = args.value("host").empty() ? "127.0.0.1" : args.value("host");
-  c.port = static_cast<int>(number(args, "port", 8080, 0, 65535));
-  c.time_scale = number(args, "time-scale", 1.0, 1e-3, 1000.0);
-  c.rate = number(args, "rate", 400.0, 1.0, 100000.0);
-  c.plant.motor_time_constant = number(args, "motor-time-constant", c.plant.motor_time_constant, 1e-4, 10.0);
-  c.plant.load_friction = triple(args, "friction", c.plant.load_friction, true);
-  c.odometry_noise = triple(args, "odometry-noise", c.odometry_noise, true);
-  c.seed = static_cast<unsigned>(number(args, "seed", 1, 0, 4294967295.0));
-  c.initial_pose = triple(args, "initial-pose", c.initial_pose, false);
-  c.command_timeout = number(args, "command-timeout", 0.2, 1e-3, 100.0);
-  c.command_log = args.value("command-log");
-  const double latency = number(args, "latency-ms", 300.0, 0.0, 60000.0);
-  const double duration = number(args, "duration", 0.0, 0.0, 1e7);
-  for (const auto& spec : args.values("fault")) {
+  c.host = a.host.empty() ? "127.0.0.1" : a.host;
+  c.port = static_cast<int>(number(o, "port", a.port, 8080, 0, 65535));
+  c.time_scale = number(o, "time-scale", a.time_scale, 1.0, 1e-3, 1000.0);
+  c.rate = number(o, "rate", a.rate, 400.0, 1.0, 100000.0);
+  c.plant.motor_time_constant =
+      number(o, "motor-time-constant", a.motor_time_constant, c.plant.motor_time_constant, 1e-4, 10.0);
+  c.plant.load_friction = triple(o, "friction", a.friction, c.plant.load_friction, true);
+  c.odometry_noise = triple(o, "odometry-noise", a.odometry_noise, c.odometry_noise, true);
+  c.seed = static_cast<unsigned>(number(o, "seed", a.seed, 1, 0, 4294967295.0));
+  c.initial_pose = triple(o, "initial-pose", a.initial_pose, c.initial_pose, false);
+  c.command_timeout = number(o, "command-timeout", a.command_timeout, 0.2, 1e-3, 100.0);
+  c.command_log = a.command_log;
+  const double latency = number(o, "latency-ms", a.latency_ms, 300.0, 0.0, 60000.0);
+  const double duration = number(o, "duration", a.duration, 0.0, 0.0, 1e7);
+  for (const auto& spec : a.faults) {
     try {
       auto f = hardware::parse_emulator_fault(spec);
       f.latency_ms = latency;
       c.faults.push_back(f);
     } catch (const std::invalid_argument& e) {
-      args.usage_error(e.what());
+      o.fail(e.what());
     }
   }
-  args.finish();
-  if (!args.positionals().empty()) args.usage_error("unexpected argument '" + args.positionals()[0] + "'");
 
   // SIGINT/SIGTERM are taken by sigtimedwait below (blocked before any thread starts).
   sigset_t set;
@@ -127,7 +143,7 @@ int robotino_emulator(const std::vector<std::string>& argv) {
 
 const Register reg("robotino-emulator",
                    "a Robotino REST API on 127.0.0.1 backed by the wheel-speed plant, with fault injection",
-                   robotino_emulator);
+                   define);
 
 }  // namespace
 }  // namespace omni::cli

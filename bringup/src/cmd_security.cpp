@@ -21,6 +21,8 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <functional>
+#include <memory>
 #include <ctime>
 #include <fstream>
 #include <map>
@@ -40,27 +42,6 @@ namespace omni::cli {
 namespace {
 
 namespace sec = core::security;
-
-constexpr const char* kHelp =
-    "usage: omni security create-keystore DIR\n"
-    "       omni security create-enclave DIR NAME [--component PLUGIN ...] [--monitor] [--ns NS]\n"
-    "                                    [--publish TOPIC ...] [--subscribe TOPIC ...] [--days N]\n"
-    "       omni security create-enclave DIR --launch FILE [--arg name=value ...] [--days N]\n"
-    "       omni security check DIR NAME\n"
-    "       omni security list DIR\n\n"
-    "DDS Security keystores in the layout of ROS 2's `ros2 security` (SROS2): a CA (ECDSA\n"
-    "prime256v1), signed governance (authentication required, discovery, liveliness and\n"
-    "every topic's data encrypted with AES-GCM), and one enclave per process with its\n"
-    "identity certificate (CN=NAME) and signed permissions.\n\n"
-    "create-enclave grants exactly the DDS topics of its components (rt/<ns>/<topic>, plus\n"
-    "ros_discovery_info): NAME /<ns>/<component> (e.g. /omni/controller) is that component\n"
-    "in <ns>; --component PLUGIN (repeatable) lists them for a container; NAME /<ns>/monitor\n"
-    "or --monitor may only subscribe (every topic of <ns>, /clock, /tf, /diagnostics); --publish and\n"
-    "--subscribe add ROS topic names (relative ones in <ns>). --launch creates the enclave of\n"
-    "every process of a launch file as `omni launch --secure` chooses them: a process with one\n"
-    "component uses /<ns>/<node>, a container of several /<ns>/<process name>; and\n"
-    "/omni_record (subscribe only, every topic) for `--record`. --days: validity (default 3650).\n"
-    "check verifies an enclave as every process does before it joins the domain.\n";
 
 // What each component publishes and subscribes (ROS names, relative ones in its
 // namespace). The clock topic is /clock or, with clock_topic: clock, <ns>/clock. Every
@@ -346,32 +327,29 @@ std::string parent_of(const std::string& enclave) {
   return slash == 0 || slash == std::string::npos ? "/" : enclave.substr(0, slash);
 }
 
-int create_enclave_cmd(Args& args) {
-  const auto components = args.values("component");
-  const bool monitor = args.flag("monitor");
-  const auto pubs = args.values("publish");
-  const auto subs = args.values("subscribe");
-  const std::string ns_opt = args.value("ns");
-  const std::string launch_file = args.value("launch");
-  const auto launch_args = args.values("arg");
-  const std::string days_text = args.value("days");
-  const auto pos = args.positionals();
-  args.finish();
+struct EnclaveArgs {
+  std::string dir, name, ns, launch_file;
+  std::vector<std::string> components, pubs, subs, launch_args;
+  bool monitor = false;
   int days = 3650;
-  if (!days_text.empty()) {
-    try {
-      size_t used = 0;
-      days = std::stoi(days_text, &used);
-      if (used != days_text.size()) throw std::invalid_argument(days_text);
-    } catch (const std::exception&) {
-      days = 0;
-    }
-    if (days < 1 || days > 36500) args.usage_error("--days " + days_text + ": expected an integer in [1, 36500]");
-  }
+};
+
+int create_enclave_cmd(const Options& o, const EnclaveArgs& a) {
+  const auto& components = a.components;
+  const bool monitor = a.monitor;
+  const auto& pubs = a.pubs;
+  const auto& subs = a.subs;
+  const std::string& ns_opt = a.ns;
+  const std::string& launch_file = a.launch_file;
+  const auto& launch_args = a.launch_args;
+  const int days = a.days;
+  std::vector<std::string> pos{a.dir};
+  if (!a.name.empty()) pos.push_back(a.name);
+  if (days < 1 || days > 36500) o.fail("--days " + std::to_string(days) + ": expected an integer in [1, 36500]");
   if (!launch_file.empty()) {
-    if (pos.size() != 1) args.usage_error("create-enclave --launch FILE takes the keystore DIR only");
+    if (pos.size() != 1) o.fail("create-enclave --launch FILE takes the keystore DIR only");
     if (!components.empty() || monitor || !pubs.empty() || !subs.empty() || !ns_opt.empty())
-      args.usage_error("--launch takes the components and namespaces from the launch file");
+      o.fail("--launch takes the components and namespaces from the launch file");
     const auto d = bringup::load_launch(launch_file, launch_args);
     bringup::check_launch(d);
     for (const auto& p : d.processes) {
@@ -384,7 +362,7 @@ int create_enclave_cmd(Args& args) {
     create_enclave(pos[0], bringup::kRecorderEnclave, rec, days);
     return kExitOk;
   }
-  if (pos.size() != 2) args.usage_error("create-enclave needs the keystore DIR and the enclave NAME");
+  if (pos.size() != 2) o.fail("create-enclave needs the keystore DIR and the enclave NAME");
   const std::string& enclave = pos[1];
   sec::validate_enclave_name(enclave);
   const std::string ns = ns_opt.empty() ? parent_of(enclave) : ns_opt;
@@ -403,8 +381,8 @@ int create_enclave_cmd(Args& args) {
     else if (pubs.empty() && subs.empty()) {
       std::string list;
       for (const auto& [name, t] : component_topics()) list += (list.empty() ? "" : ", ") + name;
-      args.usage_error("cannot tell what enclave " + enclave + " may publish: name it /<ns>/<component> (" + list +
-                       ") or /<ns>/monitor, or give --component, --monitor, --publish or --subscribe");
+      o.fail("cannot tell what enclave " + enclave + " may publish: name it /<ns>/<component> (" + list +
+             ") or /<ns>/monitor, or give --component, --monitor, --publish or --subscribe");
     }
   }
   create_enclave(pos[0], enclave, g, days);
@@ -425,57 +403,78 @@ void list_enclaves(const std::string& base, const std::string& rel, std::vector<
   }
 }
 
-int security(const std::vector<std::string>& argv) {
-  if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
-    std::printf("%s", kHelp);
-    return argv.empty() ? kExitUsage : kExitOk;
-  }
-  const std::string verb = argv[0];
-  Args args("security " + verb, std::vector<std::string>(argv.begin() + 1, argv.end()));
-  if (args.flag("help")) {
-    std::printf("%s", kHelp);
-    return kExitOk;
-  }
+// Errors of the keystore, the launch file or a name: exit 2 naming the sub-command.
+int reported(const std::string& verb, const std::function<int()>& f) {
   try {
-    if (verb == "create-keystore") {
-      const auto pos = args.positionals();
-      args.finish();
-      if (pos.size() != 1) args.usage_error("expected the keystore DIR");
-      return create_keystore(pos[0]);
-    }
-    if (verb == "create-enclave") return create_enclave_cmd(args);
-    if (verb == "check") {
-      const auto pos = args.positionals();
-      args.finish();
-      if (pos.size() != 2) args.usage_error("expected the keystore DIR and the enclave NAME");
-      const auto f = sec::check_enclave(pos[0], pos[1]);
-      std::printf("enclave %s: ok (%s)\n", pos[1].c_str(), f.dir.c_str());
-      return kExitOk;
-    }
-    if (verb == "list") {
-      const auto pos = args.positionals();
-      args.finish();
-      if (pos.size() != 1) args.usage_error("expected the keystore DIR");
-      std::vector<std::string> found;
-      list_enclaves(pos[0] + "/enclaves", "", found);
-      for (const auto& e : found) std::printf("%s\n", e.c_str());
-      return kExitOk;
-    }
+    return f();
   } catch (const sec::SecurityError& e) {
     std::fprintf(stderr, "omni security %s: %s\n", verb.c_str(), e.what());
-    return kExitUsage;
   } catch (const bringup::LaunchError& e) {
     std::fprintf(stderr, "omni security %s: %s\n", verb.c_str(), e.what());
-    return kExitUsage;
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "omni security %s: %s\n", verb.c_str(), e.what());
-    return kExitUsage;
   }
-  throw UsageError{"omni security: unknown sub-command '" + verb +
-                   "' (create-keystore, create-enclave, check, list; see 'omni security --help')"};
+  return kExitUsage;
 }
 
-const Register reg("security", "DDS Security keystores and enclaves (SROS2 layout)", security);
+Run define(Options& o) {
+  o.description(
+      "DDS Security keystores in the layout of ROS 2's `ros2 security` (SROS2): a CA (ECDSA prime256v1), signed "
+      "governance (authentication required, discovery, liveliness and every topic's data encrypted with "
+      "AES-GCM), and one enclave per process with its identity certificate (CN=NAME) and signed permissions. "
+      "See docs/security.md.");
+  auto dir = std::make_shared<std::string>();
+  auto name = std::make_shared<std::string>();
+  auto e = std::make_shared<EnclaveArgs>();
+
+  Options keystore = o.subcommand("create-keystore", "a CA and signed governance in DIR");
+  keystore.positional("DIR", *dir, "the keystore");
+
+  Options enclave = o.subcommand("create-enclave", "an enclave: identity certificate and signed permissions");
+  enclave.description(
+      "Grants exactly the DDS topics of its components (rt/<ns>/<topic>, plus ros_discovery_info): NAME "
+      "/<ns>/<component> (e.g. /omni/controller) is that component in <ns>; NAME /<ns>/monitor may only "
+      "subscribe (every topic of <ns>, /clock, /tf, /diagnostics).");
+  enclave.positional("DIR", e->dir, "the keystore");
+  enclave.positional("NAME", e->name, "the enclave, /<ns>/<name> (not with --launch)", false);
+  enclave.list("--component", e->components, "PLUGIN", "grant this component's topics (a container of several)");
+  enclave.flag("--monitor", e->monitor, "may only subscribe");
+  enclave.option("--ns", e->ns, "NAMESPACE", "the namespace of relative topic names (default: NAME's)");
+  enclave.list("--publish", e->pubs, "TOPIC", "grant publishing TOPIC (relative names in the namespace)");
+  enclave.list("--subscribe", e->subs, "TOPIC", "grant subscribing to TOPIC");
+  enclave.option("--launch", e->launch_file, "FILE",
+                 "the enclave of every process of a launch file, as omni launch --secure chooses them, and "
+                 "/omni_record for --record");
+  enclave.list("--arg", e->launch_args, "NAME=VALUE", "a launch argument (with --launch)");
+  enclave.option("--days", e->days, "N", "validity in days, 1-36500 (default 3650)");
+
+  Options check = o.subcommand("check", "verify an enclave as every process does before it joins the domain");
+  check.positional("DIR", *dir, "the keystore");
+  check.positional("NAME", *name, "the enclave");
+
+  Options list = o.subcommand("list", "the enclaves of a keystore");
+  list.positional("DIR", *dir, "the keystore");
+  o.require_subcommand();
+
+  return [keystore, enclave, check, dir, name, e] {
+    if (keystore.chosen()) return reported("create-keystore", [&] { return create_keystore(*dir); });
+    if (enclave.chosen()) return reported("create-enclave", [&] { return create_enclave_cmd(enclave, *e); });
+    if (check.chosen())
+      return reported("check", [&] {
+        const auto f = sec::check_enclave(*dir, *name);
+        std::printf("enclave %s: ok (%s)\n", name->c_str(), f.dir.c_str());
+        return kExitOk;
+      });
+    return reported("list", [&] {
+      std::vector<std::string> found;
+      list_enclaves(*dir + "/enclaves", "", found);
+      for (const auto& en : found) std::printf("%s\n", en.c_str());
+      return kExitOk;
+    });
+  };
+}
+
+const Register reg("security", "DDS Security keystores and enclaves (SROS2 layout)", define);
 
 }  // namespace
 }  // namespace omni::cli

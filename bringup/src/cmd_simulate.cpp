@@ -1,6 +1,7 @@
 // omni simulate: the direct (no-DDS) runner.
 #include <chrono>
 #include <cstdio>
+#include <memory>
 
 #include "omni/bringup/cli.hpp"
 #include "omni/bringup/direct_runner.hpp"
@@ -10,30 +11,42 @@
 namespace omni::cli {
 namespace {
 
-constexpr const char* kHelp =
-    "usage: omni simulate --scenario FILE [--scenario FILE2 ...] [--controller intelligent|conventional|pid|smc]\n"
-    "                     [--log FILE] [--set node.key=value ...] [--quiet]\n\n"
-    "Runs a scenario with the algorithms wired in one loop (no DDS) and writes the\n"
-    "34-column log of ../shared/reference-data. Later --scenario files and --set override\n"
-    "earlier values; --controller is short for --set controller.type=NAME.\n";
+struct SimulateArgs {
+  std::vector<std::string> files, overrides;
+  std::string controller, log;
+  bool quiet = false;
+};
 
-int simulate(const std::vector<std::string>& argv) {
-  Args args("simulate", argv);
-  if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
-  const auto files = args.values("scenario");
-  auto overrides = args.values("set");
-  const std::string controller = args.value("controller");
-  const std::string log = args.value("log");
-  const bool quiet = args.flag("quiet");
-  args.finish();
-  if (files.empty()) args.usage_error("--scenario FILE is required");
-  if (!controller.empty()) {
+int simulate(const Options& o, SimulateArgs a);
+
+Run define(Options& o) {
+  auto a = std::make_shared<SimulateArgs>();
+  o.description(
+      "Runs a scenario with the algorithms wired in one loop (no DDS) and writes the 34-column log of "
+      "../shared/reference-data. Later --scenario files and --set override earlier values.");
+  o.list("--scenario", a->files, "FILE", "parameter file (ROS 2 params layout), required");
+  o.option("--controller", a->controller, "NAME",
+           "short for --set controller.type=NAME (intelligent, conventional, pid, smc)");
+  o.option("--log", a->log, "FILE", "write the run's log here");
+  o.list("--set", a->overrides, "NODE.KEY=VALUE", "override one parameter");
+  o.flag("-q,--quiet", a->quiet, "print nothing");
+  return [o, a] { return simulate(o, *a); };
+}
+
+int simulate(const Options& o, SimulateArgs a) {
+  if (a.files.empty()) o.fail("--scenario FILE is required");
+  const auto& files = a.files;
+  auto& overrides = a.overrides;
+  const std::string& log = a.log;
+  const bool quiet = a.quiet;
+  if (!a.controller.empty()) {
     control::ControllerKind kind;
-    if (!control::parse_kind(controller, kind))
-      args.usage_error("--controller must be intelligent, conventional, pid or smc, got '" + controller + "'");
-    overrides.push_back("controller.type=" + controller);
+    if (!control::parse_kind(a.controller, kind))
+      o.fail("--controller must be intelligent, conventional, pid or smc, got '" + a.controller + "'");
+    overrides.push_back("controller.type=" + a.controller);
   }
   const sim::Scenario scenario = scenario::load_scenario(files, overrides);
+  make_parent_directory(o, "--log", log);
   const auto start = std::chrono::steady_clock::now();
   const auto rows = bringup::run_direct(scenario);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -52,7 +65,7 @@ int simulate(const std::vector<std::string>& argv) {
   return kExitOk;
 }
 
-const Register reg("simulate", "run a scenario in the direct (no-DDS) runner and write its log", simulate);
+const Register reg("simulate", "run a scenario in the direct (no-DDS) runner and write its log", define);
 
 }  // namespace
 }  // namespace omni::cli

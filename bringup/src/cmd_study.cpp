@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <memory>
 #include <chrono>
 #include <csignal>
 #include <exception>
@@ -37,20 +38,6 @@
 
 namespace omni::cli {
 namespace {
-
-constexpr const char* kHelp =
-    "usage: omni study FILE [--out DIR] [--jobs N] [--set NODE.KEY=VALUE]... [--no-plots] [--quiet] [--fresh]\n\n"
-    "Runs every combination of the study's axes (each axis a named list of override sets\n"
-    "\"node.key=value\" over the base scenario) in the direct runner, on all cores. Each\n"
-    "finished run is appended to DIR/journal.csv with what it was computed from: the hash of\n"
-    "its resolved parameters, the hash of its part of the study file and omni's version.\n"
-    "Rerunning into DIR reuses a journaled run only when all three are unchanged: after an\n"
-    "interruption (Ctrl-C) it resumes; after an edit of the study or its scenario files it\n"
-    "recomputes the runs the edit changed. At the end writes DIR/study.csv (one row per run,\n"
-    "matrix order), DIR/summary.md and plots (tools/study_plots.py).\n"
-    "--set adds an override to every run, after the study's `set:` and before its axes' values\n"
-    "(it is part of what a run is computed from). --fresh discards an existing journal.\n"
-    "Default DIR: out/study/<name>.\n";
 
 // Set by the SIGINT handler on the main thread, read by the worker threads: a lock-free
 // atomic (signal-safe), not a volatile sig_atomic_t, which is safe against the handler only
@@ -342,25 +329,48 @@ std::vector<bringup::RunProvenance> provenance_of(const bringup::StudySpec& spec
   return out;
 }
 
-int study(const std::vector<std::string>& argv) {
-  Args args("study", argv);
-  if (args.flag("help")) { std::printf("%s", kHelp); return kExitOk; }
-  std::string out = args.value("out");
-  const std::string jobs_text = args.value("jobs");
-  const bool no_plots = args.flag("no-plots"), quiet = args.flag("quiet"), fresh = args.flag("fresh");
-  const std::vector<std::string> sets = args.values("set");
-  const auto pos = args.positionals();
-  args.finish();
-  if (pos.size() != 1) args.usage_error("expects exactly one study FILE");
+struct StudyArgs {
+  std::string file, out;
+  int jobs = 0;
+  bool no_plots = false, quiet = false, fresh = false;
+  std::vector<std::string> sets;
+};
+
+int study(const Options& o, StudyArgs& a);
+
+Run define(Options& o) {
+  auto a = std::make_shared<StudyArgs>();
+  o.description(
+      "Runs every combination of the study's axes (each a named list of override sets node.key=value over the "
+      "base scenario) in the direct runner, on all cores, and writes DIR/study.csv (one row per run), "
+      "DIR/summary.md and plots. An interrupted study resumes; an edited one recomputes only the runs the edit "
+      "changed.");
+  o.positional("FILE", a->file, "the study file (config/studies/*.yaml)");
+  o.option("--out", a->out, "DIR", "where the results go (default out/study/<name>; created when missing)");
+  o.option("--jobs", a->jobs, "N", "parallel runs, 1-1024 (default: one per core)");
+  o.list("--set", a->sets, "NODE.KEY=VALUE", "an override for every run, after the study's set: and before its axes");
+  o.flag("--no-plots", a->no_plots, "write no plots");
+  o.flag("-q,--quiet", a->quiet, "no progress bar");
+  o.flag("--fresh", a->fresh, "discard an existing journal and compute every run");
+  o.footer(
+      "Each finished run is appended to DIR/journal.csv with the hash of its resolved parameters, the hash of "
+      "its part of the study file and omni's version; a rerun reuses a journaled run only when all three are "
+      "unchanged.");
+  return [o, a] { return study(o, *a); };
+}
+
+int study(const Options& o, StudyArgs& a) {
+  std::string out = a.out;
+  const bool no_plots = a.no_plots, quiet = a.quiet, fresh = a.fresh;
+  const std::vector<std::string>& sets = a.sets;
+  const std::vector<std::string> pos{a.file};
   for (const auto& s : sets)
     if (s.find('=') == std::string::npos || s.find('.') > s.find('='))
-      args.usage_error("--set '" + s + "' is not NODE.KEY=VALUE");
+      o.fail("--set '" + s + "' is not NODE.KEY=VALUE");
   unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
-  if (!jobs_text.empty()) {
-    char* end = nullptr;
-    const long j = std::strtol(jobs_text.c_str(), &end, 10);
-    if (*end || j < 1 || j > 1024) args.usage_error("--jobs must be an integer in [1, 1024]");
-    jobs = static_cast<unsigned>(j);
+  if (o.given("--jobs")) {
+    if (a.jobs < 1 || a.jobs > 1024) o.fail("--jobs must be an integer in [1, 1024]");
+    jobs = static_cast<unsigned>(a.jobs);
   }
   bringup::StudySpec spec = bringup::load_study(pos[0]);
   // --set: after the study's own `set:`, before the axes' values (bringup/study.hpp).
@@ -482,7 +492,7 @@ int study(const std::vector<std::string>& argv) {
   return kExitOk;
 }
 
-const Register reg("study", "run a matrix of scenarios in parallel (resumable) and summarise it", study);
+const Register reg("study", "run a matrix of scenarios in parallel (resumable) and summarise it", define);
 
 }  // namespace
 }  // namespace omni::cli

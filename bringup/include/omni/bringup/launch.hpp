@@ -140,10 +140,13 @@ struct LaunchOptions {
   // When set (omni launch, from omni::cli::g_command_runner), a process runs its command
   // (process_command() without argv[0]) through this in the forked child, instead of
   // exec'ing self_exe: the executable is already loaded, so each process saves its
-  // dynamic linking and library initialisation (~25 ms of CPU here: Fast DDS is
-  // linked BIND_NOW). Only while the launcher has one thread (else fork + exec).
+  // dynamic linking and library initialisation (Fast DDS is linked BIND_NOW). Only while the launcher has one thread (else fork + exec).
   std::function<int(const std::vector<std::string>& args)> run_in_child;
+  // What the launcher prints on stderr. Default: one line when a process starts (name, pid),
+  // exits or respawns, and a last line with the outcome. quiet: errors only. verbose: also
+  // the start barrier and the recorder.
   bool verbose = false;
+  bool quiet = false;
   // --record FILE.mcap: an `omni record` child records every namespace of the launch from
   // its first message (started and matched before the graph, stopped after it).
   std::string record;
