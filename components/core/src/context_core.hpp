@@ -140,7 +140,7 @@ class ContextCore : public std::enable_shared_from_this<ContextCore> {
   // Called with queue_mutex held by subscriptions after adding a pending message. The
   // caller wakes the executor (queue_cv.notify_one()) after releasing queue_mutex: woken
   // while the producer still held it, the executor would block again on the mutex and
-  // need a second wake-up from the unlock (on this VM each costs ~10 us of the hop).
+  // need a second wake-up from the unlock.
   void push_token_locked(std::weak_ptr<SubscriptionBase> sub) {
     queue.push_back(QueueItem{nullptr, std::move(sub)});
     queue_size.store(queue.size(), std::memory_order_release);

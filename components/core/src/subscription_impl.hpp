@@ -183,12 +183,10 @@ class SubscriptionImpl : public SubscriptionBase,
   // and the hop allocates nothing; the history holds one notification's samples,
   // so neither call scans more than a few.
   void take_loaned(dds::DataReader* reader) {
-    // With data sharing the samples are taken at once: a sample left in
-    // the reader's history until the next notification (the read pattern below) cost each
-    // hop ~9 us more (omni_bench_latency, 4 alternating A/B runs, ends pinned to CPUs 0
-    // and 1: 60.5 -> 51.5 us through the executor, 57.9 -> 48.7 us with dispatch on receive;
-    // raw Fast DDS's listener 41 us). The map-node allocation that the read pattern avoids
-    // matters to the preallocated profile only, which has no data sharing.
+    // With data sharing the samples are taken at once: a sample left in the reader's
+    // history until the next notification (the read pattern below) makes each hop slower.
+    // The map-node allocation that the read pattern avoids matters to the preallocated
+    // profile only, which has no data sharing.
     if (data_sharing_) {
       deliver_batches(reader, /*take=*/true);
       return;

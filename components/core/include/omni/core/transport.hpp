@@ -153,42 +153,33 @@ struct ContextOptions {
   std::string profile_name;              // participant profile in that file; "" -> its default profile
   bool intra_process = true;             // co-located publishers hand messages to local subscriptions without serialisation
   std::string user_data = "enclave=/;";  // participant USER_DATA; ROS 2 (rmw_fastrtps) announces its enclave this way
-  // Executor: before blocking for work, poll the queue for up to this many
-  // microseconds (yielding the CPU to other runnable threads meanwhile). A
-  // sample from another process then reaches the callback without a second
-  // thread wake-up (Fast DDS's receive thread -> this thread), which costs as
-  // much as the hop itself on a small machine. -1: env OMNI_EXECUTOR_SPIN_US,
-  // else the default (kDefaultExecutorSpinUs); 0: always block.
+  // Executor: before blocking for work, poll the queue for up to this many microseconds
+  // (yielding the CPU meanwhile), so that a sample from another process reaches its
+  // callback without a second thread wake-up. -1: env OMNI_EXECUTOR_SPIN_US, else
+  // kDefaultExecutorSpinUs; 0: always block.
   int executor_spin_us = -1;
-  // Where a sample from another process meets its callback. true ("receive", the
-  // default): while spin() runs, no other callback does and nothing waits in the
-  // executor's queue, Fast DDS's receive thread runs the callback itself and then the work
-  // it queued (intra-process deliveries), holding the executor's callback lock, so
-  // callbacks still run one at a time and in the order their samples arrived, across
-  // topics too; otherwise it queues it for the thread in spin(). Tasks posted
-  // with post_blocking() (waits on DDS, lifecycle transitions) always run on the thread in
-  // spin(). Exceptions are rethrown from spin(). false ("executor"): every sample is
-  // queued and the thread in spin() runs its callback (a thread hand-off per hop: ~10-20
-  // us on a small VM). A container whose executor thread alone runs under SCHED_FIFO
-  // (launch `scheduling: {threads: executor}`) uses "executor", so that its callbacks run
-  // at that priority. -1: env OMNI_DISPATCH ("receive" or "executor"), else true.
+  // Where a sample from another process meets its callback.
+  // true ("receive", the default): while spin() runs and no callback runs or waits in the
+  //   executor's queue, Fast DDS's receive thread runs the callback itself, then the work it
+  //   queued (intra-process deliveries), holding the executor's callback lock. Callbacks
+  //   still run one at a time and in the order their samples arrived, across topics too.
+  // false ("executor"): every sample is queued and the thread in spin() runs its callback.
+  // Either way, tasks posted with post_blocking() (waits on DDS, lifecycle transitions) run
+  // on the thread in spin(), and exceptions are rethrown from spin(). A container whose
+  // executor thread alone runs under SCHED_FIFO (launch `scheduling: {threads: executor}`)
+  // uses "executor", so that its callbacks run at that priority.
+  // -1: env OMNI_DISPATCH ("receive" or "executor"), else true.
   int dispatch_on_receive = -1;
-  // When a publisher's DDS writer is created. false ("eager"): with the publisher. true
-  // ("on_demand"): only once a reader of its topic in another participant has been
-  // discovered (Fast DDS's discovery of remote readers, seen by the participant's
-  // listener); until then, and forever if none appears, the publisher serves its local
-  // subscriptions intra-process and there is no DDS writer. What it saves: Fast DDS 2.9
-  // pairs each new endpoint with every endpoint of the participant, so a container of N
-  // robots paid N^2 at start-up (1000 robots: 104 s to the last step 0). Readers stay
-  // eager, so the peers' on-demand writers see them. Only for VOLATILE topics with
-  // intra_process on and no DDS Security (permissions are checked when a writer is
-  // created, which must not fail late); otherwise writers are eager. A writer, once
-  // created, stays until its Publisher is destroyed (also when the remote readers go).
-  // ROS 2 tools see the DDS graph as it is: before a reader in another participant
-  // exists, the topic has no DDS writer, so `ros2 topic list` and `ros2 node info` do not
-  // show it as published. Once one exists (e.g. `ros2 topic echo TOPIC TYPE`), the writer
-  // is created and, for a publisher of a node (add_ros_node_publisher), listed in that
-  // node's entry of ros_discovery_info, with a new sample published at once.
+  // When a publisher's DDS writer is created.
+  // false ("eager"): with the publisher.
+  // true ("on_demand"): once a reader of its topic in another participant has been
+  //   discovered; until then (for ever, if none appears) the publisher serves its local
+  //   subscriptions intra-process and has no DDS writer. Saves Fast DDS 2.9's pairing of
+  //   every new endpoint with every endpoint of the participant (N^2 for N co-located
+  //   robots). Readers stay eager. Applies to VOLATILE topics with intra_process on and no
+  //   DDS Security; other writers are eager. A created writer stays until its Publisher is
+  //   destroyed. For a node's publisher (add_ros_node_publisher) the new writer is listed in
+  //   that node's ros_discovery_info entry, published at once (docs/ros2.md).
   // -1: env OMNI_DDS_WRITERS ("eager" or "on_demand"), else false.
   int writers_on_demand = -1;
   // ROS 2 graph presence (ros_discovery_info, see Context::add_ros_node): which
