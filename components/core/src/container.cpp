@@ -6,6 +6,7 @@
 #include <cstring>
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -267,6 +268,8 @@ int run_container(const ContainerOptions& options) {
     l.component->on_configure(*l.node);
     l.node->set_state(LifecycleState::Inactive);
   }
+  std::vector<size_t> inputs_after_configure;
+  for (auto& l : loaded) inputs_after_configure.push_back(l.node->inputs().size());
   // Lifecycle transitions over DDS: /<ns>/<node>/lifecycle (apply_transition).
   std::vector<std::shared_ptr<Subscription<lifecycle_msgs::msg::Transition>>> lifecycle_subs;
   for (auto& l : loaded) {
@@ -297,6 +300,52 @@ int run_container(const ContainerOptions& options) {
       }
     });
   }
+  // What a component waits for, when its inputs do not come (ContainerOptions::wait_notice):
+  // checked every 200 ms on the executor until every component has had an input.
+  struct Waiting {
+    size_t inputs = 0;  // its own subscriptions (configured before the lifecycle ones)
+    bool noticed = false, done = false;
+    std::chrono::steady_clock::time_point next_notice;
+  };
+  std::vector<Waiting> waiting(loaded.size());
+  const auto activated = std::chrono::steady_clock::now();
+  for (size_t i = 0; i < loaded.size(); ++i) {
+    waiting[i].inputs = inputs_after_configure[i];
+    waiting[i].next_notice = activated + options.wait_notice;
+  }
+  std::function<void()> check_inputs;
+  check_inputs = [&] {
+    bool again = false;
+    const auto now = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < loaded.size(); ++i) {
+      Waiting& w = waiting[i];
+      if (w.done || w.inputs == 0 || loaded[i].node->is_finished()) continue;
+      auto inputs = loaded[i].node->inputs();
+      inputs.resize(std::min(inputs.size(), w.inputs));
+      bool received = false;
+      for (const auto& in : inputs) received = received || in.received > 0;
+      const std::string who = loaded[i].node->fully_qualified_name();
+      if (received) {
+        if (w.noticed) std::fprintf(stderr, "%s: its inputs arrived; running\n", who.c_str());
+        w.done = true;
+        continue;
+      }
+      again = true;
+      if (now < w.next_notice) continue;
+      std::string list;
+      for (const auto& in : inputs)
+        list += (list.empty() ? "" : ", ") + in.topic +
+                (in.publishers == 0 ? " (no publisher yet)"
+                                    : " (" + std::to_string(in.publishers) + " publisher" +
+                                          (in.publishers > 1 ? "s" : "") + ", no sample yet)");
+      std::fprintf(stderr, "%s: waiting for %s\n", who.c_str(), list.c_str());
+      w.noticed = true;
+      w.next_notice = now + std::min(10 * options.wait_notice, std::chrono::milliseconds(10000));
+    }
+    if (again) loaded.front().node->post_after(std::chrono::milliseconds(200), [&check_inputs] { check_inputs(); });
+  };
+  if (options.wait_notice.count() > 0 && !loaded.empty())
+    loaded.front().node->post_after(std::chrono::milliseconds(200), [&check_inputs] { check_inputs(); });
   apply_control_path_priority(options.name, context.dispatch_on_receive());
   const auto t_spin = std::chrono::steady_clock::now();
   context.spin();

@@ -121,7 +121,24 @@ class Node {
         dds_topic_name(ns_, topic), [cb = std::move(callback)](const T& msg, const MessageInfo&) { cb(msg); }, qos,
         events);
     context_.add_ros_node_endpoint(ns_, name_, sub->gid(), /*is_writer=*/false);
+    inputs_.push_back([w = std::weak_ptr<Subscription<T>>(sub), ros_name = resolve(topic)] {
+      const auto s = w.lock();
+      return s ? InputStatus{ros_name, s->matched_publishers(), s->received()} : InputStatus{ros_name, 0, 0};
+    });
     return sub;
+  }
+
+  // The node's subscriptions as they stand: ROS name, matched publishers, samples received
+  // (the container's "waiting for" notice).
+  struct InputStatus {
+    std::string topic;
+    size_t publishers = 0;
+    uint64_t received = 0;
+  };
+  std::vector<InputStatus> inputs() const {
+    std::vector<InputStatus> out;
+    for (const auto& f : inputs_) out.push_back(f());
+    return out;
   }
 
   // Runs `task` on the executor thread after `delay` (wall clock). Used for retransmission
@@ -152,6 +169,7 @@ class Node {
   // Per publisher: waits for its remote readers' acknowledgements; its DDS topic if they
   // did not all come within the time, else empty.
   std::vector<std::function<std::string(std::chrono::milliseconds)>> raw_publishers_;
+  std::vector<std::function<InputStatus()>> inputs_;
   bool finished_ = false;
   std::function<void()> on_finished_;
 };

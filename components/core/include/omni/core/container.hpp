@@ -10,6 +10,7 @@
 // namespace: "/robot_3/trajectory.circle.center=[4.5, 0]", "/robot_3/*.duration=30".
 #pragma once
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,11 @@ struct ContainerOptions {
   std::string log_dir;
   std::string profile_file;  // Fast DDS XML ("" -> OMNI_FASTDDS_PROFILE or defaults)
   bool autostart = true;     // activate right after configure
+  // A component that has received nothing on any of its inputs this long after activation
+  // says what it waits for ("/omni/controller: waiting for /omni/reference (no publisher
+  // yet), ..."), again 10 times as long after (at most every 10 s), and says when its inputs
+  // arrive. 0: never. Its own subscriptions count, not the container's lifecycle topics.
+  std::chrono::milliseconds wait_notice{1000};
 };
 
 // The namespace a component runs in: its own, else the container's.
