@@ -30,5 +30,5 @@ ref="$root/../shared/reference-data"
 if [[ -f "$ref/robotino_conventional.txt" ]]; then
   echo
   echo "== The authors' robot experiment (reference-data): the paper's Table 1"
-  "$omni" report "$ref/robotino_conventional.txt" "$ref/robotino_intelligent.txt" --from 30 --to 60 --out "$out/experiment"
+  "$omni" report "$ref/robotino_conventional.txt" "$ref/robotino_intelligent.txt" --from 30 --to 60 --out "$out/experiment" --figure 7
 fi

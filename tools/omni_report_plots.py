@@ -4,11 +4,16 @@
 Reads two 34-column logs (the layout of components/scenario/include/omni/scenario/log_format.hpp; the
 C++ command writes them, decoded from recordings if needed) and writes into DIR:
 
-  fig5a_trajectory.png      x-y path of both controllers with the reference
-  fig5b_tracking_error.png  q - q_d (x, y, phi) over time, both controllers
-  fig5c_control.png         wheel torques tau_1..3 over time, both controllers
-  fig5d_d_hat.png           RBF uncertainty estimates d_hat (x, y, phi) over time
+  fig5a_trajectory.png      x-y path of both controllers (m), the reference drawn on top
+  fig5b_tracking_error.png  q - q_d over time: x and y (mm) beside phi (rad), and below them
+                            |e_xy| (m) and |e_phi| (rad) on log scales, both controllers
+  fig5c_control.png         wheel torques tau_1..3 (N m) over time, both controllers
+  fig5d_d_hat.png           RBF uncertainty estimates d_hat of Eq. 17: x and y (m/s^2) above
+                            phi (rad/s^2); computed torque's are zero
   fig5.png                  the four panels in one 2x2 figure
+
+With --figure 7 (the robot experiment, omni report on the authors' robot logs) the files
+are fig7a..d_*.png and fig7.png, titled Fig. 7.
   figures.json              what was drawn: file, pixel size, axes count and line
                             count of every figure (tests check this, not pixels)
 
@@ -34,13 +39,16 @@ except ImportError as e:  # pragma: no cover - depends on the machine
 
 # Column offsets (0-based) of log_format.hpp.
 T, Q, Q_D, ERR, TORQUE, D_HAT = 0, 1, 7, 16, 25, 31
-COORDS = ("x", "y", "phi")
-UNITS = {"x": "m", "y": "m", "phi": "rad"}
 DPI = 100
 PANEL_SIZE = (6.4, 4.8)   # inches -> 640 x 480 px
 FIG_SIZE = (12.8, 9.6)    # inches -> 1280 x 960 px
-STYLE = {"conventional": dict(color="tab:red"), "intelligent": dict(color="tab:blue")}
-COORD_STYLE = {"x": "-", "y": "--", "phi": ":"}
+# Read at the paper's column width (a 6.4 in panel printed about 3.5 in wide): fonts that
+# stay at 6-8 pt there.
+plt.rcParams.update({"font.size": 12, "axes.titlesize": 13, "axes.labelsize": 12, "legend.fontsize": 11,
+                     "xtick.labelsize": 11, "ytick.labelsize": 11, "lines.linewidth": 1.6})
+STYLE = {"conventional": dict(color="tab:red", label="computed torque"),
+         "intelligent": dict(color="tab:blue", label="intelligent")}
+REFERENCE = dict(color="black", ls=(0, (3, 3)), lw=1.2, zorder=5, label="reference")  # drawn last, on top
 
 
 def load(path):
@@ -55,39 +63,115 @@ def load(path):
     return rows
 
 
-def trajectory(ax, logs):
-    first = next(iter(logs.values()))
-    ax.plot(first[:, Q_D], first[:, Q_D + 1], color="black", lw=1.0, ls="--", label="reference")
+def finish(ax, title=None):
+    ax.grid(True, alpha=0.3)
+    if title:
+        ax.set_title(title, loc="left")
+
+
+def headroom(ax, frac=0.35):
+    """Room above the data for a legend along the top."""
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + frac * (hi - lo))
+
+
+def style_legend(ax, entries, ncol=3):
+    """A legend of line styles (gray) along the top: colour means the controller everywhere."""
+    from matplotlib.lines import Line2D
+    handles = [Line2D([], [], color="0.35", ls=ls, lw=1.6, label=label) for label, ls in entries]
+    ax.legend(handles=handles, loc="upper center", ncol=ncol, fontsize=10, framealpha=0.85,
+              handlelength=2.2, columnspacing=1.0)
+
+
+def trajectory(cell, fig, logs, prefix):
+    ax = fig.add_subplot(cell)
     for name, rows in logs.items():
-        ax.plot(rows[:, Q], rows[:, Q + 1], lw=1.2, label=name, **STYLE[name])
+        ax.plot(rows[:, Q], rows[:, Q + 1], **STYLE[name])
+    first = next(iter(logs.values()))
+    ax.plot(first[:, Q_D], first[:, Q_D + 1], **REFERENCE)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title("(a) trajectory")
+    ax.legend(loc="center", framealpha=0.85)
+    finish(ax, prefix + "(a) trajectory")
 
 
-def per_coordinate(ax, logs, offset, ylabel, title, labels):
+def positive(v):
+    """Exact zeros (a run that starts on the reference) left out of a log scale."""
+    return np.where(v > 0, v, np.nan)
+
+
+def tracking_error(cell, fig, logs, prefix):
+    """x and y in mm beside phi in rad, and below them |error| on log scales, where the two
+    controllers differ by orders of magnitude."""
+    g = cell.subgridspec(2, 2)
+    ax_xy, ax_phi = fig.add_subplot(g[0, 0]), fig.add_subplot(g[0, 1])
+    ax_lxy, ax_lphi = fig.add_subplot(g[1, 0]), fig.add_subplot(g[1, 1])
     for name, rows in logs.items():
-        for i, c in enumerate(COORDS):
-            ax.plot(rows[:, T], rows[:, offset + i], lw=1.0, ls=COORD_STYLE[c],
-                    label="%s %s" % (name, labels[i]), **STYLE[name])
+        t, e = rows[:, T], rows[:, ERR:ERR + 3]
+        st = STYLE[name]
+        ax_xy.plot(t, 1e3 * e[:, 0], color=st["color"], ls="-")
+        ax_xy.plot(t, 1e3 * e[:, 1], color=st["color"], ls="--")
+        ax_phi.plot(t, e[:, 2], **st)
+        ax_lxy.semilogy(t, positive(np.hypot(e[:, 0], e[:, 1])), **st)
+        ax_lphi.semilogy(t, positive(np.abs(e[:, 2])), **st)
+    ax_xy.set_ylabel("e_x, e_y (mm)")
+    ax_phi.set_ylabel("e_phi (rad)")
+    ax_lxy.set_ylabel("|e_xy| (m)")
+    ax_lphi.set_ylabel("|e_phi| (rad)")
+    for ax in (ax_lxy, ax_lphi):
+        ax.set_xlabel("t (s)")
+    headroom(ax_xy, 0.45)
+    style_legend(ax_xy, [("x", "-"), ("y", "--")], ncol=2)
+    headroom(ax_phi, 0.45)
+    ax_phi.legend(loc="upper center", fontsize=10, framealpha=0.85, ncol=1)
+    finish(ax_xy, prefix + "(b) tracking error")
+    finish(ax_phi)
+    finish(ax_lxy, "log |error|")
+    finish(ax_lphi)
+
+
+def control(cell, fig, logs, prefix):
+    ax = fig.add_subplot(cell)
+    wheel_style = ("-", "--", ":")
+    for name, rows in logs.items():
+        for i in range(3):
+            ax.plot(rows[:, T], rows[:, TORQUE + i], color=STYLE[name]["color"], ls=wheel_style[i])
     ax.set_xlabel("t (s)")
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
+    ax.set_ylabel("wheel torque tau (N m)")
+    headroom(ax, 0.6)
+    from matplotlib.lines import Line2D
+    wheels = [Line2D([], [], color="0.35", ls=wheel_style[i], label="wheel %d" % (i + 1)) for i in range(3)]
+    ax.add_artist(ax.legend(handles=wheels, loc="upper left", ncol=3, fontsize=10, framealpha=0.85,
+                            handlelength=2.2, columnspacing=1.0))
+    colours = [Line2D([], [], color=STYLE[n]["color"], label=STYLE[n]["label"]) for n in logs]
+    ax.legend(handles=colours, loc="upper right", fontsize=10, framealpha=0.85)
+    finish(ax, prefix + "(c) control signals")
 
 
-PANELS = [
-    ("fig5a_trajectory.png", lambda ax, logs: trajectory(ax, logs)),
-    ("fig5b_tracking_error.png",
-     lambda ax, logs: per_coordinate(ax, logs, ERR, "q - q_d (m, m, rad)", "(b) tracking error",
-                                     ["e_x", "e_y", "e_phi"])),
-    ("fig5c_control.png",
-     lambda ax, logs: per_coordinate(ax, logs, TORQUE, "wheel torque", "(c) control signals",
-                                     ["tau_1", "tau_2", "tau_3"])),
-    ("fig5d_d_hat.png",
-     lambda ax, logs: per_coordinate(ax, logs, D_HAT, "d_hat (N, N, N m)", "(d) uncertainty estimates",
-                                     ["d_hat_x", "d_hat_y", "d_hat_phi"])),
-]
+def d_hat(cell, fig, logs, prefix):
+    """The uncertainty estimates of Eq. 17, accelerations: x and y in m/s^2 above phi in
+    rad/s^2. Computed torque has none: its d_hat columns are zero."""
+    g = cell.subgridspec(2, 1)
+    ax_xy, ax_phi = fig.add_subplot(g[0, 0]), fig.add_subplot(g[1, 0], sharex=None)
+    for name, rows in logs.items():
+        t, color = rows[:, T], STYLE[name]["color"]
+        ax_xy.plot(t, rows[:, D_HAT], color=color, ls="-")
+        ax_xy.plot(t, rows[:, D_HAT + 1], color=color, ls="--")
+        ax_phi.plot(t, rows[:, D_HAT + 2], **STYLE[name])
+    ax_xy.set_ylabel("x, y (m/s^2)")
+    ax_phi.set_ylabel("phi (rad/s^2)")
+    ax_phi.set_xlabel("t (s)")
+    headroom(ax_xy, 0.45)
+    style_legend(ax_xy, [("d_hat_x", "-"), ("d_hat_y", "--")], ncol=2)
+    headroom(ax_phi, 0.45)
+    ax_phi.legend(loc="upper center", ncol=2, fontsize=10, framealpha=0.85)
+    finish(ax_xy, prefix + "(d) uncertainty estimates d_hat")
+    finish(ax_phi)
+
+
+PANELS = [("a_trajectory", trajectory), ("b_tracking_error", tracking_error), ("c_control", control),
+          ("d_d_hat", d_hat)]
 
 
 def describe(fig, path):
@@ -101,32 +185,31 @@ def main():
     p.add_argument("--conventional", required=True, help="34-column log of the conventional controller")
     p.add_argument("--intelligent", required=True, help="34-column log of the intelligent controller")
     p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--title", default="", help="suptitle of fig5.png")
+    p.add_argument("--figure", type=int, choices=(5, 7), default=5,
+                   help="the paper's figure: 5 (numerical study) or 7 (robot experiment)")
+    p.add_argument("--title", default="", help="suptitle of the 2x2 figure")
     a = p.parse_args()
     if not os.path.isdir(a.out):
         sys.stderr.write("omni_report_plots.py: --out %s is not a directory\n" % a.out)
         return 2
     logs = {"conventional": load(a.conventional), "intelligent": load(a.intelligent)}
+    name = "fig%d" % a.figure
+    prefix = "Fig. %d " % a.figure
     figures = []
-    for file, draw in PANELS:
-        fig, ax = plt.subplots(figsize=PANEL_SIZE, dpi=DPI)
-        draw(ax, logs)
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, ncol=2)
-        fig.tight_layout()
-        path = os.path.join(a.out, file)
+    for suffix, draw in PANELS:
+        fig = plt.figure(figsize=PANEL_SIZE, dpi=DPI, constrained_layout=True)
+        draw(fig.add_gridspec(1, 1)[0, 0], fig, logs, prefix)
+        path = os.path.join(a.out, name + suffix + ".png")
         fig.savefig(path, dpi=DPI)
         figures.append(describe(fig, path))
         plt.close(fig)
-    fig, axes = plt.subplots(2, 2, figsize=FIG_SIZE, dpi=DPI)
-    for ax, (_, draw) in zip(axes.flat, PANELS):
-        draw(ax, logs)
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=6, ncol=2)
-    if a.title:
-        fig.suptitle(a.title)
-    fig.tight_layout()
-    path = os.path.join(a.out, "fig5.png")
+    fig = plt.figure(figsize=FIG_SIZE, dpi=DPI, constrained_layout=True)
+    grid = fig.add_gridspec(2, 2)
+    for cell, (_, draw) in zip([grid[0, 0], grid[0, 1], grid[1, 0], grid[1, 1]], PANELS):
+        draw(cell, fig, logs, "")
+    fig.suptitle(a.title or ("Fig. %d: %s" % (a.figure, "numerical results" if a.figure == 5 else
+                                              "experimental results")))
+    path = os.path.join(a.out, name + ".png")
     fig.savefig(path, dpi=DPI)
     figures.append(describe(fig, path))
     plt.close(fig)

@@ -20,6 +20,22 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 COORDS = ("x", "y", "phi")
+UNITS = {"x": "m", "y": "m", "phi": "rad"}
+# What each metric of study.csv is, with its unit per coordinate.
+METRICS = {
+    "sum_abs": ("sum of |e_%s| over the window", lambda c: UNITS[c]),
+    "rms": ("RMS of e_%s", lambda c: UNITS[c]),
+    "max_abs": ("max |e_%s|", lambda c: UNITS[c]),
+}
+plt.rcParams.update({"font.size": 12, "axes.titlesize": 12, "axes.labelsize": 12, "xtick.labelsize": 11,
+                     "ytick.labelsize": 11})
+
+
+def metric_label(metric, c):
+    if metric in METRICS:
+        text, unit = METRICS[metric]
+        return "%s (%s)" % (text % c, unit(c))
+    return "%s_%s" % (metric, c)
 
 
 def ordered_unique(values):
@@ -34,7 +50,8 @@ def ordered_unique(values):
 def heatmap(rows, a, b, metric, path):
     va = ordered_unique(r[a] for r in rows)
     vb = ordered_unique(r[b] for r in rows)
-    fig, axes = plt.subplots(1, 3, figsize=(4 + 1.2 * len(vb) * 3, 1.5 + 0.45 * len(va)), squeeze=False)
+    fig, axes = plt.subplots(1, 3, figsize=(4 + 1.2 * len(vb) * 3, 2.5 + 0.5 * len(va)), squeeze=False,
+                             constrained_layout=True)
     for k, c in enumerate(COORDS):
         m = np.full((len(va), len(vb)), np.nan)
         for i, x in enumerate(va):
@@ -44,31 +61,36 @@ def heatmap(rows, a, b, metric, path):
                     m[i, j] = math.log10(max(np.mean(vals), 1e-12))
         ax = axes[0][k]
         im = ax.imshow(m, aspect="auto", cmap="viridis")
-        ax.set_xticks(range(len(vb)), vb, rotation=45, ha="right", fontsize=7)
-        ax.set_yticks(range(len(va)), va, fontsize=7)
-        ax.set_title(f"log10 mean {metric}_{c}", fontsize=8)
+        ax.set_xticks(range(len(vb)), vb, rotation=45, ha="right")
+        ax.set_yticks(range(len(va)), va)
+        ax.set_xlabel(b)
+        if k == 0:
+            ax.set_ylabel(a)
+        ax.set_title("log10 of the mean\n" + metric_label(metric, c))
         for i in range(len(va)):
             for j in range(len(vb)):
                 if not np.isnan(m[i, j]):
-                    ax.text(j, i, f"{m[i, j]:.1f}", ha="center", va="center", fontsize=6, color="w")
+                    ax.text(j, i, f"{m[i, j]:.1f}", ha="center", va="center", fontsize=10, color="w")
         fig.colorbar(im, ax=ax, shrink=0.8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=70)
+    fig.savefig(path, dpi=80)
     plt.close(fig)
 
 
 def boxplot(rows, a, metric, path):
     va = ordered_unique(r[a] for r in rows)
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.2), squeeze=False)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.6), squeeze=False, constrained_layout=True)
     for k, c in enumerate(COORDS):
         data = [[max(float(r[f"{metric}_{c}"]), 1e-12) for r in rows if r[a] == x] for x in va]
         ax = axes[0][k]
         ax.boxplot(data)
-        ax.set_xticks(range(1, len(va) + 1), va, rotation=30, ha="right", fontsize=7)
+        ax.set_xticks(range(1, len(va) + 1), va, rotation=30, ha="right")
         ax.set_yscale("log")
-        ax.set_title(f"{metric}_{c} by {a}", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=70)
+        ax.set_ylabel(metric_label(metric, c))
+        ax.set_xlabel(a)
+        ax.grid(True, axis="y", alpha=0.3)
+        ax.set_title("e_%s by %s (%d runs each)" % (c, a, len(data[0]) if data else 0))
+    fig.suptitle("%s over the other axes of the study, per %s (log scale)" % (metric, a))
+    fig.savefig(path, dpi=80)
     plt.close(fig)
 
 

@@ -191,6 +191,42 @@ std::string help_text(const Command& command) {
   return app->help();
 }
 
+namespace {
+// The usage error for a parse error of `which` (the deepest command given).
+UsageError usage_error(const CLI::App& which, const CLI::ParseError& e, const std::vector<std::string>& args) {
+  const std::string name = full_name(which);
+  const std::string see = " (see '" + name + " --help')";
+  // A command of sub-commands given none, or an unknown one: name them.
+  const auto subs = which.get_subcommands([](const CLI::App*) { return true; });
+  if (!subs.empty()) {
+    std::vector<std::string> names;
+    std::string list;
+    for (const CLI::App* sub : subs) {
+      names.push_back(sub->get_name());
+      list += (list.empty() ? "" : ", ") + sub->get_name();
+    }
+    std::string word;
+    for (const auto& a : args)
+      if (!a.empty() && a[0] != '-') { word = a; break; }
+    const std::string hint = word.empty() ? "" : closest(word, names);
+    return UsageError{name + ": " + (word.empty() ? "expected a sub-command" : "unknown sub-command '" + word + "'") +
+                      (hint.empty() ? "" : "; did you mean '" + hint + "'?") + " (one of: " + list + ")" + see};
+  }
+  if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {
+    for (const auto& extra : which.remaining()) {
+      if (extra.size() > 1 && extra[0] == '-') {
+        const std::string hint = suggest_option(which, extra);
+        return UsageError{name + ": unknown option '" + extra + "'" +
+                          (hint.empty() ? "" : "; did you mean '" + hint + "'?") + see};
+      }
+      return UsageError{name + ": unexpected argument '" + extra + "'" + see};
+    }
+  }
+  // CLI11's own: "FILE is required", "--log-dir: 1 required DIR missing", "--x: abc not in {...}".
+  return UsageError{name + ": " + e.what() + see};
+}
+}  // namespace
+
 int dispatch(const Command& command, const std::vector<std::string>& args) {
   Run run;
   auto app = build(command, run);
@@ -200,24 +236,8 @@ int dispatch(const Command& command, const std::vector<std::string>& args) {
   } catch (const CLI::CallForHelp&) {
     std::fputs(help_of(*deepest(*app)).c_str(), stdout);
     return kExitOk;
-  } catch (const CLI::ExtrasError&) {
-    const CLI::App* which = deepest(*app);
-    const std::string name = full_name(*which);
-    std::string message;
-    for (const auto& extra : which->remaining()) {
-      if (extra.size() > 1 && extra[0] == '-') {
-        const std::string hint = suggest_option(*which, extra);
-        message = "unknown option '" + extra + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?");
-      } else {
-        message = "unexpected argument '" + extra + "'";
-      }
-      break;
-    }
-    throw UsageError{name + ": " + message + " (see '" + name + " --help')"};
   } catch (const CLI::ParseError& e) {
-    // CLI11's "file is required", "--x: 1 required DIR missing", with the command's name.
-    const std::string name = full_name(*deepest(*app));
-    throw UsageError{name + ": " + e.what() + " (see '" + name + " --help')"};
+    throw usage_error(*deepest(*app), e, args);
   }
   return run();
 }

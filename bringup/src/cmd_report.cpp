@@ -51,9 +51,11 @@ void write_log(const std::string& path, const std::vector<scenario::LogRow>& row
 }
 
 // Runs the plot script; its own message explains a missing matplotlib.
-void draw_figures(const std::string& dir, const std::string& conventional, const std::string& intelligent) {
+void draw_figures(const std::string& dir, const std::string& conventional, const std::string& intelligent,
+                  int figure) {
   const std::vector<std::string> cmd = {OMNI_PYTHON, OMNI_REPORT_PLOTS, "--conventional", conventional,
-                                        "--intelligent", intelligent, "--out", dir};
+                                        "--intelligent", intelligent, "--out", dir, "--figure",
+                                        std::to_string(figure)};
   if (::access(OMNI_PYTHON, X_OK) != 0)
     throw std::runtime_error(std::string("cannot run ") + OMNI_PYTHON +
                              " for the figures (needs python3-matplotlib; configure with -DOMNI_PYTHON=...)");
@@ -75,7 +77,7 @@ void draw_figures(const std::string& dir, const std::string& conventional, const
                              (WIFEXITED(status) && WEXITSTATUS(status) == 3 ? " (matplotlib missing)" : ""));
 }
 
-std::string markdown(const bringup::Comparison& c) {
+std::string markdown(const bringup::Comparison& c, int figure) {
   char buf[256];
   std::string s = "# Tracking report: conventional vs intelligent controller\n\n";
   s += "- conventional: `" + c.conventional_name + "` (" + std::to_string(c.conventional.samples) +
@@ -96,12 +98,14 @@ std::string markdown(const bringup::Comparison& c) {
   s += "\nThe reduction is computed the paper's way, from the sums rounded to two decimals.\n"
        "All metrics (`omni report`):\n\n```\n" +
        bringup::format_table(c) + "```\n\n";
-  s += "## Figures (the panels of the paper's Fig. 5; Fig. 7 for the Robotino logs)\n\n";
-  s += "![(a) trajectory](fig5a_trajectory.png)\n\n";
-  s += "![(b) tracking error](fig5b_tracking_error.png)\n\n";
-  s += "![(c) control signals](fig5c_control.png)\n\n";
-  s += "![(d) uncertainty estimates](fig5d_d_hat.png)\n\n";
-  s += "All four: [fig5.png](fig5.png)\n";
+  const std::string f = "fig" + std::to_string(figure);
+  s += "## Figures: the panels of the paper's Fig. " + std::to_string(figure) +
+       (figure == 7 ? " (the robot experiment)" : " (the numerical study)") + "\n\n";
+  s += "![(a) trajectory](" + f + "a_trajectory.png)\n\n";
+  s += "![(b) tracking error](" + f + "b_tracking_error.png)\n\n";
+  s += "![(c) control signals](" + f + "c_control.png)\n\n";
+  s += "![(d) uncertainty estimates](" + f + "d_d_hat.png)\n\n";
+  s += "All four: [" + f + ".png](" + f + ".png)\n";
   return s;
 }
 
@@ -166,6 +170,7 @@ int fleet_report(const std::vector<std::string>& logs, double from, double to, b
 struct ReportArgs {
   std::vector<std::string> logs;
   double from = 30.0, to = 60.0;
+  int figure = 5;
   bool json = false, fleet = false;
   std::string out;
 };
@@ -185,6 +190,8 @@ Run define(Options& o) {
   o.option("--out", a->out, "DIR",
            "also write the figures (Fig. 5, or Fig. 7 for the authors' robot logs), the two logs and report.md "
            "(created when missing)");
+  o.option("--figure", a->figure, "5|7",
+           "with --out: draw the paper's Fig. 5 (numerical study, default) or Fig. 7 (the robot experiment)");
   o.flag("--fleet", a->fleet, "LOG... are the robots of a fleet: a row per robot, the total, mean and worst");
   o.footer("The figures need /usr/bin/python3 with matplotlib (tools/omni_report_plots.py).");
   return [o, a] { return report(o, *a); };
@@ -192,6 +199,7 @@ Run define(Options& o) {
 
 int report(const Options& o, const ReportArgs& a) {
   if (!(a.to > a.from)) o.fail("--to must be greater than --from");
+  if (a.figure != 5 && a.figure != 7) o.fail("--figure must be 5 or 7, got " + std::to_string(a.figure));
   if (a.fleet) {
     if (!a.out.empty()) o.fail("--out is not available with --fleet");
     return fleet_report(a.logs, a.from, a.to, a.json);
@@ -220,10 +228,10 @@ int report(const Options& o, const ReportArgs& a) {
     const std::string conv = out_dir + "/conventional.log", intel = out_dir + "/intelligent.log";
     write_log(conv, conventional_rows);
     write_log(intel, intelligent_rows);
-    draw_figures(out_dir, conv, intel);
+    draw_figures(out_dir, conv, intel, a.figure);
     const std::string md_path = out_dir + "/report.md";
     std::ofstream md(md_path, std::ios::binary);
-    md << markdown(c);
+    md << markdown(c, a.figure);
     if (!md.flush()) throw std::runtime_error(md_path + ": cannot write the report");
     std::fprintf(stderr, "omni report: wrote %s and the figures\n", md_path.c_str());
   }

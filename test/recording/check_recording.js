@@ -404,19 +404,32 @@ async function reportReference() {
     check(md.includes(`| ${row} | ${v[0]} | ${v[1]} | ${v[2]} |`), `report.md lacks the ${row} row`);
   }
   const figures = JSON.parse(fs.readFileSync(path.join(dir, 'figures.json'), 'utf8')).figures;
-  const expected = { 'fig5a_trajectory.png': [640, 480, 1, 3], 'fig5b_tracking_error.png': [640, 480, 1, 6],
-                     'fig5c_control.png': [640, 480, 1, 6], 'fig5d_d_hat.png': [640, 480, 1, 6], 'fig5.png': [1280, 960, 4, null] };
+  // Per figure: pixels, axes, lines per axes. (b): x/y (mm) beside phi (rad) above two log
+  // |error| axes; (d): x/y (m/s^2) above phi (rad/s^2) (issue 20: one unit per axis).
+  const expected = { 'fig5a_trajectory.png': [640, 480, 1, '3'], 'fig5b_tracking_error.png': [640, 480, 4, '4,2,2,2'],
+                     'fig5c_control.png': [640, 480, 1, '6'], 'fig5d_d_hat.png': [640, 480, 2, '4,2'],
+                     'fig5.png': [1280, 960, 8, '3,4,2,2,2,6,4,2'] };
   for (const [file, [w, h, axes, lines]] of Object.entries(expected)) {
     const f = figures.find((x) => x.file === file);
     check(f, `figures.json lacks ${file}`);
     const [pw, ph] = pngSize(path.join(dir, file));
     check(pw === w && ph === h && f.width === w && f.height === h, `${file}: ${pw}x${ph}, expected ${w}x${h}`);
     check(f.axes === axes, `${file}: ${f.axes} axes, expected ${axes}`);
-    if (lines !== null) check(f.lines[0] === lines, `${file}: ${f.lines[0]} lines, expected ${lines}`);
-    else check(f.lines.join() === '3,6,6,6', `fig5.png lines per panel ${f.lines}`);
+    check(f.lines.join() === lines, `${file}: lines per axes ${f.lines}, expected ${lines}`);
     if (file !== 'fig5.png') check(md.includes(`](${file})`), `report.md does not show ${file}`);
   }
-  console.log('ok: Table 1 to two decimals, 5 PNGs (4 panels + 2x2 figure), report.md');
+  // The robot experiment is the paper's Fig. 7: --figure 7 names and titles it so.
+  const dir7 = path.join(opt.work, 'report_reference_fig7');
+  fs.rmSync(dir7, { recursive: true, force: true });
+  await run(['report', path.join(ref, 'robotino_conventional.txt'), path.join(ref, 'robotino_intelligent.txt'),
+             '--out', dir7, '--figure', '7'], 'omni report --figure 7');
+  const files7 = JSON.parse(fs.readFileSync(path.join(dir7, 'figures.json'), 'utf8')).figures.map((f) => f.file);
+  check(files7.join() === 'fig7a_trajectory.png,fig7b_tracking_error.png,fig7c_control.png,fig7d_d_hat.png,fig7.png',
+        `--figure 7 wrote ${files7}`);
+  for (const f of files7) pngSize(path.join(dir7, f));
+  check(fs.readFileSync(path.join(dir7, 'report.md'), 'utf8').includes('](fig7b_tracking_error.png)'),
+        'report.md of --figure 7 does not show fig7b');
+  console.log('ok: Table 1 to two decimals, 5 PNGs (4 panels + 2x2 figure), report.md; --figure 7 names Fig. 7');
 }
 
 
