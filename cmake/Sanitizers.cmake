@@ -6,7 +6,7 @@
 # Debian's Fast DDS, fastcdr, yaml-cpp, GoogleTest and libstdc++ are not instrumented;
 # config/sanitizers/*.supp and the *_OPTIONS the CI exports (.ci/run) cover what that implies.
 # thread: run with TSAN_OPTIONS=suppressions=<src>/config/sanitizers/tsan.supp (every entry
-# is inside libfastrtps, with its reason; README "Tests" has the commands and findings).
+# is inside libfastrtps, with its reason; docs/testing.md has the commands).
 # Under TSan the controller's exp_lanes has no target_clones (__SANITIZE_THREAD__): TSan
 # instruments the ifunc resolver, which the loader runs before TSan is initialised.
 set(OMNI_SANITIZE "" CACHE STRING "Sanitizer build: \"\", address (ASan+UBSan) or thread (TSan)")

@@ -286,7 +286,7 @@ def fleet_realtime(build, tmp, quick):
     Fast DDS 2.9.1 can abort in PDP::check_remote_participant_liveliness when a remote
     participant's lease check runs while that participant is being removed, which 100
     processes ending together 20 s (the default participant lease) after discovering each
-    other make likely (README, "A fleet")."""
+    other make likely (docs/design.md, "Known Fast DDS 2.9.1 issues")."""
     rows, failures = [], []
     duration = 10 if quick else 20
     sizes = (10, 50) if quick else (50, 100, 200)

@@ -10,7 +10,7 @@
 //     executor, the callback) allocates nothing for the hop; the publishing process
 //     allocates only inside Fast DDS 2.9's StatefulWriter, exactly 10 times per
 //     DataWriter::write() (two for_matched_readers() calls, each copying a std::function
-//     too large for its small-object buffer through three levels: see the README), plus
+//     too large for its small-object buffer through three levels: see docs/performance.md), plus
 //     10 per ACKNACK (or liveliness assertion) it handles, on Fast DDS's threads. Every
 //     allocation outside that one attributed site fails the test;
 //   * BEST_EFFORT (sensor_qos(), a StatelessWriter) between processes: nothing in publish();

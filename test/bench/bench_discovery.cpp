@@ -1,6 +1,6 @@
 // omni_bench_discovery: how long raw Fast DDS takes to match endpoints between processes
 // that start together, without any of this project's code on the path: the floor under the
-// start-up of a graph across processes (README "Scaling study", four processes).
+// start-up of a graph across processes (docs/performance.md, the lockstep scenario).
 //
 //   omni_bench_discovery [--processes 4] [--runs 8] [--profile FILE]... [--barrier]
 //

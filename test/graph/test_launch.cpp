@@ -177,7 +177,7 @@ TEST(LaunchSupervision, AFailingProcessIsReportedAndStopsTheLaunch) {
 
 // The start barrier (components/core/src/launch_barrier.cpp): every process of a launch
 // creates its endpoints only once every other process of it knows its participant, so that
-// no endpoint announcement reaches a peer that would drop it (README "Scaling study"). A
+// no endpoint announcement reaches a peer that would drop it (docs/design.md, "Start barrier"). A
 // participant watching the domain from before the launch sees the launch's four
 // participants before the first endpoint of any of them; the crasher above shows a process
 // that exits before it is ready does not hold the others.

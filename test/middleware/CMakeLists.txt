@@ -43,8 +43,8 @@ gtest_discover_tests(middleware_test
 # Fast DDS profiles: data sharing (zero copy through shared memory) and UDP
 # only. The loan path must be taken, and every sample arrive, in all three.
 # MultiProcess.* wait for acknowledgments across processes, which Fast DDS
-# 2.9.1 does not always deliver from data-sharing readers (README "Zero copy
-# and latency"): not run with data sharing; the ZeroCopy tests cover delivery.
+# 2.9.1 does not always deliver from data-sharing readers (docs/design.md, "Zero copy
+# and intra-process delivery"): not run with data sharing; the ZeroCopy tests cover delivery.
 set(_cross "ZeroCopy.*:LoanedWire/*:RemotePubSub/*:IntraProcess.LocalAndOtherProcess*:IntraProcess.LateRemote*")
 gtest_discover_tests(middleware_test
   TEST_PREFIX "middleware.datasharing."

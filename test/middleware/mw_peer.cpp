@@ -145,7 +145,7 @@ int run_pub_all(const std::string& prefix, uint64_t n, int domain) {
   for (auto& p : pubs) std::cout << "loaned " << p.topic << " " << p.loaned() << "\n";
   std::cout << "published " << n << std::endl;
   // Reported, not required: with Fast DDS 2.9.1 data sharing the acknowledgment
-  // of a data-sharing reader can be lost for good (README "Zero copy and latency").
+  // of a data-sharing reader can be lost for good (docs/design.md, "Zero copy and intra-process delivery").
   bool acked = true;
   for (auto& p : pubs) acked = p.acked(2s) && acked;
   std::cout << "acked " << (acked ? 1 : 0) << std::endl;

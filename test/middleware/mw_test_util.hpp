@@ -38,7 +38,7 @@ inline omni::core::ContextOptions test_options(const std::string& name, int doma
 
 // True when the run uses a profile with Fast DDS data sharing on
 // (config/fastdds_datasharing.xml), where acknowledgments from data-sharing
-// readers are not reliable with Fast DDS 2.9.1 (README "Zero copy and latency").
+// readers are not reliable with Fast DDS 2.9.1 (docs/design.md, "Zero copy and intra-process delivery").
 inline bool data_sharing_profile() {
   const char* env = std::getenv("OMNI_FASTDDS_PROFILE");
   return env != nullptr && std::string(env).find("datasharing") != std::string::npos;

@@ -250,7 +250,7 @@ TEST(ZeroCopy, EveryControlPathTopicBetweenProcessesUsesLoanedSamples) {
   const auto acked = peer.read_line(10s);
   // Over the SHM and UDP transports every reliable sample is acknowledged. With
   // data sharing, Fast DDS 2.9.1 can lose a data-sharing reader's
-  // acknowledgment for good (README "Zero copy and latency"): not asserted.
+  // acknowledgment for good (docs/design.md, "Zero copy and intra-process delivery"): not asserted.
   if (!omni::test::data_sharing_profile()) {
     EXPECT_EQ(acked, std::optional<std::string>("acked 1"));
   }

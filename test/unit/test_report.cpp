@@ -33,7 +33,7 @@ TEST(Table1, ReproducedFromTheReferenceLogs) {
     EXPECT_DOUBLE_EQ(round2(intel.sum_abs[i]), paper_intel[i]);
     EXPECT_DOUBLE_EQ(round2(reduction_percent(conv.sum_abs[i], intel.sum_abs[i], true)), paper_red[i]);
   }
-  // The README's note: unrounded, phi gives 99.72 %.
+  // docs/reproduction.md: unrounded, phi gives 99.72 %.
   EXPECT_NEAR(conv.sum_abs[2], 397.447368, 1e-6);
   EXPECT_NEAR(intel.sum_abs[2], 1.094262, 1e-6);
   EXPECT_DOUBLE_EQ(round2(reduction_percent(conv.sum_abs[2], intel.sum_abs[2], false)), 99.72);

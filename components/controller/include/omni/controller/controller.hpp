@@ -70,7 +70,7 @@ RbfNetwork make_network(const RbfShape& shape, double gamma);
 // std::exp), written so that the compiler can vectorise it over the neurons: Cody-Waite range
 // reduction x = k ln2 + r, |r| <= ln2/2, a degree-13 Taylor polynomial for exp(r), and 2^k
 // built from its bits. Below -708 (where exp underflows) it returns exp(-708) ~ 3e-308. The controller's step
-// spends most of its time in 21 exponentials; this halves it (see README, performance).
+// spends most of its time in 21 exponentials; this halves it (docs/performance.md).
 double exp_non_positive(double x);
 
 // sin(x) and cos(x) for the law's rotation R(-phi) (Eq. 18), within an ulp of the correctly

@@ -2,7 +2,7 @@
 // (omni/scenario/log_format.hpp), in the launch's --log-dir, named after the robot's
 // namespace (/omni -> omni.log). A component adds a row per computed step and commits at the
 // end of the run; an interrupted run leaves no half-written log (LogWriter's .tmp), and a
-// respawned component continues that .tmp (docs: README "Supervision").
+// respawned component continues that .tmp (docs/usage.md, "Supervision and state that survives").
 #pragma once
 
 #include <memory>
