@@ -7,7 +7,7 @@ target_link_libraries(graph_monitor PRIVATE omni_middleware)
 add_executable(bad_sample_injector bad_sample_injector.cpp)
 target_link_libraries(bad_sample_injector PRIVATE omni_middleware)
 
-add_executable(omni_graph_tests test_graph.cpp test_launch.cpp test_lifecycle.cpp test_bad_input.cpp test_teleop.cpp test_fleet.cpp test_scheduling.cpp)
+add_executable(omni_graph_tests test_graph.cpp test_launch.cpp test_launch_output.cpp test_lifecycle.cpp test_bad_input.cpp test_teleop.cpp test_fleet.cpp test_scheduling.cpp)
 target_link_libraries(omni_graph_tests PRIVATE omni_components GTest::gtest_main)
 target_compile_definitions(omni_graph_tests PRIVATE ${OMNI_TEST_DEFS}
   OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}"
