@@ -2,8 +2,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <set>
 
 #include "omni/bringup/cli.hpp"
+#include "omni/core/component_library.hpp"
 #include "omni/core/container.hpp"
 
 namespace omni::cli {
@@ -15,10 +17,33 @@ std::string known_components() {
   return s;
 }
 
+// omni container --list-components: built-in, --load'ed and OMNI_COMPONENT_PATH's components.
+int list_components(const std::vector<std::string>& libraries) {
+  try {
+    for (const auto& l : libraries) core::load_component_library(l);
+    for (const auto& [component, library] : core::indexed_components()) core::load_component_library(library);
+  } catch (const core::ComponentLibraryError& e) {
+    std::fprintf(stderr, "omni container: %s\n", e.what());
+    return kExitUsage;
+  }
+  std::set<std::string> from_libraries;
+  for (const auto& l : core::loaded_component_libraries()) {
+    std::printf("%s:\n", l.path.c_str());
+    for (const auto& c : l.components) {
+      from_libraries.insert(c);
+      std::printf("  %-18s %s\n", c.c_str(), core::find_component(c)->summary.c_str());
+    }
+  }
+  std::printf("built in:\n");
+  for (const auto& [name, info] : core::component_registry())
+    if (!from_libraries.count(name)) std::printf("  %-18s %s\n", name.c_str(), info.summary.c_str());
+  return kExitOk;
+}
+
 struct ProcessArgs {
-  std::vector<std::string> params, overrides, components, positional;
+  std::vector<std::string> params, overrides, components, positional, libraries;
   std::string ns, name, log_dir, profile, node;
-  bool resume = false;
+  bool resume = false, list = false;
 };
 
 // The options omni container and omni run share.
@@ -30,10 +55,12 @@ void common_options(Options& o, ProcessArgs& a) {
   o.option("--log-dir", a.log_dir, "DIR", "the controller writes <namespace>.log here (created when missing)");
   o.option("--profile", a.profile, "FASTDDS.xml", "Fast DDS XML profiles (default: $OMNI_FASTDDS_PROFILE)");
   o.flag("--resume", a.resume, "a restarted controller loads its last checkpoint (checkpoint.file)");
+  o.list("--load", a.libraries, "LIBRARY.so", "load a component library first (a user's components, docs/components.md)");
 }
 
 core::ContainerOptions container_options(const Options& o, const ProcessArgs& a) {
   core::ContainerOptions c;
+  c.libraries = a.libraries;
   c.param_files = a.params;
   c.overrides = a.overrides;
   if (!a.ns.empty()) c.ns = a.ns;
@@ -68,10 +95,13 @@ Run define_container(Options& o) {
   o.list("--component", a->components, "PLUGIN[:NODE][@NS]",
          "a component to load, in --ns unless it names its own namespace (controller@/robot_3)");
   common_options(o, *a);
+  o.flag("--list-components", a->list, "list every component with the library that provides it, and exit");
   o.footer("--set node.key=value sets that node's key in every namespace, *.key=value every node's; prefixed "
            "with a namespace (/robot_3/trajectory.circle.center=[4.5,0], /robot_3/*.duration=30) only in that "
-           "namespace. Components: " + known_components() + ".");
+           "namespace. A component that is neither built in nor loaded is looked up in OMNI_COMPONENT_PATH's "
+           "install prefixes. Built-in components: " + known_components() + ".");
   return [o, a] {
+    if (a->list) return list_components(a->libraries);
     core::ContainerOptions c = container_options(o, *a);
     for (const auto& spec : a->components) {
       // PLUGIN[:NODE][@NAMESPACE]
