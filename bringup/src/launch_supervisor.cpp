@@ -39,6 +39,7 @@ std::string describe_status(int status) {
 }  // namespace
 
 int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
+  const auto launch_start = std::chrono::steady_clock::now();
   check_launch(launch);  // nothing starts unless everything is valid
   for (const auto& p : launch.processes) {  // ... and every host's network namespace exists
     if (p.netns.empty()) continue;
@@ -113,7 +114,7 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
     c.process = &p;
     c.pid = spawn(p, o, original, false, use_barrier ? &barrier : nullptr, i);
     c.running = true;
-    if (o.verbose)
+    if (!o.quiet)
       std::fprintf(stderr, "omni launch: started '%s' (pid %d)%s\n", p.name.c_str(), c.pid,
                    p.host.empty() ? "" : (" on host " + p.host + (p.netns.empty() ? "" : " (netns " + p.netns + ")")).c_str());
     children.push_back(c);
@@ -122,6 +123,8 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
 
   int exit_code = 0;
   bool stopping = false;
+  std::string failure;  // what ended the launch with a failure, for its last line
+  int stop_signal = 0;
   auto stop_all = [&](int sig) {
     for (auto& c : children)
       if (c.running) ::kill(-c.pid, sig);  // the whole process group of the child
@@ -142,6 +145,7 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
         recorder_status = status;
         std::fprintf(stderr, "omni launch: the recorder %s\n", describe_status(status).c_str());
         if (!stopping) {
+          failure = "the recorder " + describe_status(status);
           stopping = true;
           exit_code = 1;
           kill_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
@@ -154,7 +158,7 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
         c.running = false;
         c.status = status;
         const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-        if (!ok || o.verbose || stopping)
+        if (!ok || !o.quiet)
           std::fprintf(stderr, "omni launch: process '%s' (pid %d) %s\n", c.process->name.c_str(), pid,
                        describe_status(status).c_str());
         if (!ok && !stopping && c.process->respawn && c.respawns < c.process->respawn_limit) {
@@ -162,10 +166,14 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
           const double delay = std::min(8.0, c.process->respawn_delay * (1 << std::min(c.respawns, 10)));
           c.respawn_pending = true;
           c.respawn_at = std::chrono::steady_clock::now() + std::chrono::microseconds(static_cast<long>(delay * 1e6));
-          std::fprintf(stderr, "omni launch: respawning '%s' in %.3g s (%d of at most %d)\n", c.process->name.c_str(),
-                       delay, c.respawns + 1, c.process->respawn_limit);
+          if (!o.quiet)
+            std::fprintf(stderr, "omni launch: respawning '%s' in %.3g s (%d of at most %d)\n", c.process->name.c_str(),
+                         delay, c.respawns + 1, c.process->respawn_limit);
         } else if (!ok && !stopping) {
           exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+          if (failure.empty())
+            failure = "'" + c.process->name + "' " + describe_status(status) +
+                      (c.respawns > 0 ? " (respawned " + std::to_string(c.respawns) + " times)" : "");
           if (c.process->on_exit == OnExit::Shutdown) {
             std::fprintf(stderr, "omni launch: stopping the launch (on_exit: shutdown)\n");
             stopping = true;
@@ -181,7 +189,8 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
       ++c.respawns;
       c.pid = spawn(*c.process, o, original, true);
       c.running = true;
-      std::fprintf(stderr, "omni launch: respawned '%s' (pid %d) with --resume\n", c.process->name.c_str(), c.pid);
+      if (!o.quiet)
+        std::fprintf(stderr, "omni launch: respawned '%s' (pid %d) with --resume\n", c.process->name.c_str(), c.pid);
     }
     if (!running()) break;
     if (stopping && std::chrono::steady_clock::now() > kill_deadline) {
@@ -194,6 +203,7 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
     if ((sig == SIGINT || sig == SIGTERM) && !stopping) {
       std::fprintf(stderr, "omni launch: %s: stopping every process\n", sig == SIGINT ? "SIGINT" : "SIGTERM");
       stopping = true;
+      stop_signal = sig;
       exit_code = 128 + sig;
       kill_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
       stop_all(SIGTERM);
@@ -214,9 +224,23 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
       ::waitpid(recorder, &recorder_status, 0);
     }
   }
-  if (!o.record.empty() && !(WIFEXITED(recorder_status) && WEXITSTATUS(recorder_status) == 0) && exit_code == 0)
+  if (!o.record.empty() && !(WIFEXITED(recorder_status) && WEXITSTATUS(recorder_status) == 0) && exit_code == 0) {
     exit_code = 1;
+    if (failure.empty()) failure = "the recorder " + describe_status(recorder_status);
+  }
   ::sigprocmask(SIG_SETMASK, &original, nullptr);
+  // The last line: the outcome (a failure is said with --quiet too).
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - launch_start).count();
+  if (stop_signal != 0) {
+    if (!o.quiet)
+      std::fprintf(stderr, "omni launch: stopped by %s after %.1f s\n", stop_signal == SIGINT ? "SIGINT" : "SIGTERM", took);
+  } else if (exit_code != 0) {
+    std::fprintf(stderr, "omni launch: failed: %s, after %.1f s\n",
+                 failure.empty() ? ("exit status " + std::to_string(exit_code)).c_str() : failure.c_str(), took);
+  } else if (!o.quiet) {
+    std::fprintf(stderr, "omni launch: done: %zu process%s exited with status 0 in %.1f s\n", children.size(),
+                 children.size() == 1 ? "" : "es", took);
+  }
   return exit_code;
 }
 
