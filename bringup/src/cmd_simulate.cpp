@@ -11,9 +11,35 @@
 namespace omni::cli {
 namespace {
 
+// t, s (Eq. 20), ||w_i|| (Eq. 24), d_hat (Eq. 22), torque (Eq. 18): written like a log, to
+// "<path>.tmp" and renamed when complete.
+void write_internals(const std::string& path, const std::vector<scenario::LogRow>& rows,
+                     const std::vector<model::Vec3>& weight_norms) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) throw scenario::LogError("cannot write " + tmp);
+  std::fprintf(f, "t,s_x,s_y,s_phi,w_norm_x,w_norm_y,w_norm_phi,d_hat_x,d_hat_y,d_hat_phi,torque_1,torque_2,torque_3\n");
+  namespace col = scenario::col;
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const auto& r = rows[k];
+    std::fprintf(f, "%.17g", r[col::t]);
+    for (int i = 0; i < 3; ++i) std::fprintf(f, ",%.17g", r[col::s + i]);
+    for (int i = 0; i < 3; ++i) std::fprintf(f, ",%.17g", weight_norms[k](i));
+    for (int i = 0; i < 3; ++i) std::fprintf(f, ",%.17g", r[col::d_hat + i]);
+    for (int i = 0; i < 3; ++i) std::fprintf(f, ",%.17g", r[col::torque + i]);
+    std::fprintf(f, "\n");
+  }
+  const bool ok = std::fflush(f) == 0 && !std::ferror(f);
+  std::fclose(f);
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw scenario::LogError("cannot write " + path);
+  }
+}
+
 struct SimulateArgs {
   std::vector<std::string> files, overrides;
-  std::string controller, log;
+  std::string controller, log, internals;
   bool quiet = false;
 };
 
@@ -26,8 +52,10 @@ Run define(Options& o) {
       "../shared/reference-data. Later --scenario files and --set override earlier values.");
   o.list("--scenario", a->files, "FILE", "parameter file (ROS 2 params layout), required");
   o.option("--controller", a->controller, "NAME",
-           "short for --set controller.type=NAME (intelligent, conventional, pid, smc)");
-  o.option("--log", a->log, "FILE", "write the run's log here");
+           "short for --set controller.type=NAME (intelligent, intelligent_robust, conventional, pid, smc)");
+  o.option("--log", a->log, "FILE", "write the run's log here (its folder created when missing)");
+  o.option("--internals", a->internals, "FILE",
+           "the controller's state per period as CSV (t, s, ||w|| of each network after its update, d_hat, torque)");
   o.list("--set", a->overrides, "NODE.KEY=VALUE", "override one parameter");
   o.flag("-q,--quiet", a->quiet, "print nothing");
   return [o, a] { return simulate(o, *a); };
@@ -38,23 +66,27 @@ int simulate(const Options& o, SimulateArgs a) {
   const auto& files = a.files;
   auto& overrides = a.overrides;
   const std::string& log = a.log;
+  const std::string& internals = a.internals;
   const bool quiet = a.quiet;
   if (!a.controller.empty()) {
     control::ControllerKind kind;
     if (!control::parse_kind(a.controller, kind))
-      o.fail("--controller must be intelligent, conventional, pid or smc, got '" + a.controller + "'");
+      o.fail("--controller must be intelligent, intelligent_robust, conventional, pid or smc, got '" + a.controller + "'");
     overrides.push_back("controller.type=" + a.controller);
   }
   const sim::Scenario scenario = scenario::load_scenario(files, overrides);
   make_parent_directory(o, "--log", log);
+  make_parent_directory(o, "--internals", internals);
   const auto start = std::chrono::steady_clock::now();
-  const auto rows = bringup::run_direct(scenario);
+  std::vector<model::Vec3> weight_norms;
+  const auto rows = bringup::run_direct(scenario, internals.empty() ? nullptr : &weight_norms);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!log.empty()) {
     scenario::LogWriter writer(log);
     for (const auto& r : rows) writer.add(r);
     writer.commit();
   }
+  if (!internals.empty()) write_internals(internals, rows, weight_norms);
   if (!quiet) {
     const double from = std::min(30.0, scenario.run.duration / 2), to = scenario.run.duration;
     const auto m = bringup::compute_metrics(rows, from, to);

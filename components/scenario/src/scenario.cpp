@@ -192,7 +192,8 @@ control::ControllerParams load_controller_model(const ParameterSet& p) {
 
 control::ControllerParams load_controller(const ParameterSet& p) {
   const std::string type =
-      p.get_string("type", {"intelligent", "conventional", "pid", "smc", "computed_torque", "sliding_mode"}, "intelligent");
+      p.get_string("type", {"intelligent", "conventional", "pid", "smc", "intelligent_robust", "computed_torque", "sliding_mode"},
+                   "intelligent");
   control::ControllerParams c = load_controller_model(p);
   control::parse_kind(type, c.kind);
   c.gamma = vec3(p.get_doubles("rbf.gamma", 3, Range::open_closed(0.0, 1e4), list(c.gamma)));
@@ -225,6 +226,28 @@ control::ControllerParams load_controller(const ParameterSet& p) {
   c.smc.gain = vec3(p.get_doubles("smc.gain", 3, gain, list(c.smc.gain)));
   c.smc.boundary = vec3(p.get_doubles("smc.boundary", 3, Range::open_closed(0.0, 1e4), list(c.smc.boundary)));
   return c;
+}
+
+control::RobustDesignInputs robust_design_inputs(const trajectory::TrajectoryParams& t, const RunParams& run,
+                                                 const ObserverConfig& o) {
+  control::RobustDesignInputs in;
+  const long steps = std::min(run.steps(), 2000000L);  // a longer run: its first 2e6 periods
+  for (long k = 0; k <= steps; ++k)
+    in.peak_reference_speed = in.peak_reference_speed.cwiseMax(trajectory::evaluate(t, run.time_of(k)).q_dot.cwiseAbs());
+  if (o.kind == ObserverKind::SlidingMode) in.velocity_bandwidth = o.sliding_mode.filter_gain;
+  in.control_period = run.period();
+  in.measurement_latency = run.period() * (o.measurement.delay_periods + 0.5 * (o.measurement.hold_periods - 1));
+  return in;
+}
+
+control::RobustDesignInputs robust_design_inputs(const params::ParameterSet& trajectory,
+                                                 const params::ParameterSet& observer, const RunParams& run) {
+  return robust_design_inputs(load_trajectory(trajectory), run, load_observer(observer, run));
+}
+
+control::RobustDesignInputs robust_design_inputs(const params::ParameterSet& controller) {
+  return robust_design_inputs(ParameterSet::load(controller.files(), kTrajectoryNode, controller.ns()),
+                              ParameterSet::load(controller.files(), kObserverNode, controller.ns()), load_run(controller));
 }
 
 Scenario load_scenario(const std::vector<std::string>& files, const std::vector<std::string>& overrides,
@@ -274,6 +297,8 @@ Scenario load_scenario(const std::vector<std::string>& files, const std::vector<
   s.plant = load_plant(plant, s.run);
   s.observer = load_observer(obs, s.run);
   s.controller = load_controller(ctrl);
+  if (s.controller.kind == control::ControllerKind::IntelligentRobust)
+    control::design_robust(s.controller, robust_design_inputs(s.trajectory, s.run, s.observer));
   // Every node reads the shared run clock; make sure all agree (they do when it is in /**).
   for (const ParameterSet* p : {&traj, &obs, &ctrl}) {
     const RunParams r = load_run(*p);

@@ -87,8 +87,9 @@ class ControllerHost : public core::Component {
   }
 
  protected:
-  // The law for the node's parameters (its load_config reads and validates them).
-  virtual std::unique_ptr<ControlLaw> make_law(const params::ParameterSet& p) = 0;
+  // The law for the node's parameters (its load_config reads and validates them). `node`: the
+  // node being configured (its options, e.g. sibling_params), nullptr when only validating.
+  virtual std::unique_ptr<ControlLaw> make_law(const params::ParameterSet& p, const core::Node* node) = 0;
 
  private:
   struct Impl;
@@ -102,7 +103,7 @@ core::ComponentTopics controller_topics(const params::ParameterSet&);
 template <class Law, auto LoadConfig>
 class LawComponent final : public ControllerHost {
  protected:
-  std::unique_ptr<ControlLaw> make_law(const params::ParameterSet& p) override {
+  std::unique_ptr<ControlLaw> make_law(const params::ParameterSet& p, const core::Node*) override {
     return std::make_unique<Law>(LoadConfig(p));
   }
 };

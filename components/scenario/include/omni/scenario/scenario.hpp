@@ -39,6 +39,20 @@ control::ControllerParams load_controller(const params::ParameterSet& p);
 // (M_hat), lambda (Eq. 20), torque_limit, combined_error_limit and torque_to_speed.*.
 control::ControllerParams load_controller_model(const params::ParameterSet& p);
 
+// The inputs of the robust variant's design rule (control::design_robust): the reference's peak
+// |q_d_dot| per coordinate, sampled at every control period of the run, the bandwidth of the
+// velocity estimate (the sliding-mode observer's filter gain; unbounded for the ideal one), the
+// measurement's latency (delay + (hold - 1) / 2 control periods) and the control period.
+control::RobustDesignInputs robust_design_inputs(const trajectory::TrajectoryParams& t, const RunParams& run,
+                                                 const ObserverConfig& o);
+// The same from the trajectory's and the observer's parameter sets (a component reads them as
+// its siblings, with its process's overrides: core::NodeOptions::sibling_params).
+control::RobustDesignInputs robust_design_inputs(const params::ParameterSet& trajectory,
+                                                 const params::ParameterSet& observer, const RunParams& run);
+// The same when only the controller's own parameter set is at hand (validating a launch file):
+// the trajectory and observer sections of its files, in its namespace, without overrides.
+control::RobustDesignInputs robust_design_inputs(const params::ParameterSet& controller);
+
 // The whole scenario from params files plus overrides "node.key=value" (e.g.
 // "controller.type=conventional"); every node's unknown keys are rejected.
 Scenario load_scenario(const std::vector<std::string>& files,
