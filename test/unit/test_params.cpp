@@ -302,6 +302,7 @@ TEST(ParamSections, BadPatternsAndMisspeltNodesAreRefusedWithTheLine) {
   m = refusal({kPaper, key});
   EXPECT_NE(m.find("etaa"), std::string::npos) << m;
   EXPECT_NE(m.find("unknown parameter"), std::string::npos) << m;
+}
 
 // intelligent_robust: the rule runs at load time, and a graph's controller (which reads only its
 // own node) derives the same numbers from the trajectory and observer sections of its files.
