@@ -149,7 +149,8 @@ TEST(CliConventions, UsageErrorsNameTheCommandAndExitWith2) {
   EXPECT_NE(r.output.find("FILE is required"), std::string::npos) << r.output;
   r = run_command(kOmni + " simulate --scenario " + kPaper + " --controller fuzzy");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("--controller must be intelligent, conventional"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--controller must be intelligent, "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("got 'fuzzy'"), std::string::npos) << r.output;
 }
 
 TEST(CliConventions, OutputFoldersAreCreated) {
