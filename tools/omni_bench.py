@@ -20,7 +20,9 @@ Sections (each measured here, now, on this machine):
              and discovery); realtime fleet (10 Hz control, 400 Hz plant) at 50, 100, 200
              robots per layout: deadline misses, the largest N under 0.1 %
 --baseline OTHER_BUILD runs the lockstep cases of another build (e.g. of an earlier commit)
-interleaved with this one's, and adds the ratio ours / baseline per case.
+interleaved with this one's, and adds the ratio ours / baseline per case. When OTHER_BUILD lies
+in a source tree (OTHER_BUILD/../config/paper_scenario.yaml exists), that build reads the
+parameter and launch files of its own tree, which its loaders understand.
 Writes OUT/bench.md (the table) and OUT/fleet_cost.png (cost versus N).
 """
 import argparse
@@ -141,6 +143,18 @@ def lockstep(build, tmp, rounds=11, baseline=None):
         pinned = os.path.join(tmp, "paper_processes_pinned.yaml")
         with open(pinned, "w") as f:
             f.write("\n".join(lines) + "\n")
+        base_tree = os.path.dirname(os.path.abspath(baseline)) if baseline else None
+        if base_tree and os.path.exists(os.path.join(base_tree, "bringup", "paper_processes.yaml")):
+            with open(os.path.join(base_tree, "bringup", "paper_processes.yaml")) as f:
+                base_lines = []
+                for line in f.read().splitlines():
+                    base_lines.append(line)
+                    m = re.match(r"  - name: (\w+)$", line)
+                    if m and m.group(1) in pins:
+                        base_lines.append("    scheduling: {cpus: [%d]}" % pins[m.group(1)])
+            # Beside the tree's own launch file: its relative paths resolve as there.
+            with open(os.path.join(tmp, "paper_processes_pinned_baseline.yaml"), "w") as f:
+                f.write("\n".join(base_lines).replace("../config/", os.path.join(base_tree, "config") + "/") + "\n")
         cases["four processes (omni launch), pinned: plant + controller on CPU 0, trajectory + observer on CPU 1"] = [
             omni, "launch", pinned, "--arg", "params=" + params, "--log-dir", tmp]
     env = dds_env(92)
@@ -150,6 +164,21 @@ def lockstep(build, tmp, rounds=11, baseline=None):
     runs = {n: [] for n in names}
     base_walls = {n: [] for n in names}
     base_omni = os.path.join(baseline, "bin", "omni") if baseline else None
+    base_tree = os.path.dirname(os.path.abspath(baseline)) if baseline else None
+    if not (base_tree and os.path.exists(os.path.join(base_tree, "config", "paper_scenario.yaml"))):
+        base_tree = None
+
+    def base_cmd(cmd):
+        """The baseline's command: its omni, and the files of its own tree when it has one."""
+        out = []
+        for c in cmd:
+            c = base_omni if c == omni else c
+            if base_tree:
+                c = c.replace(os.path.join(tmp, "paper_processes_pinned.yaml"),
+                              os.path.join(tmp, "paper_processes_pinned_baseline.yaml"))
+                c = c.replace(ROOT + "/", base_tree + "/")
+            out.append(c)
+        return out
     # `rounds` rounds, every case once per round (and the baseline's right after it), every
     # other round backwards: a case is compared with the others at the same moment of the
     # VM's drift.
@@ -159,7 +188,7 @@ def lockstep(build, tmp, rounds=11, baseline=None):
                             OMNI_DISPATCH="executor" if name.endswith("dispatch: executor") else "receive")
             order = [False, True] if i % 2 == 0 else [True, False]
             for is_base in (order if base_omni else [False]):
-                cmd = [base_omni if is_base and c == omni else c for c in cases[name]]
+                cmd = base_cmd(cases[name]) if is_base else cases[name]
                 out, wall = run(cmd, env=case_env)
                 if is_base:
                     base_walls[name].append(wall)

@@ -297,6 +297,7 @@ TEST(RobustDesign, WeightsStayInsideTheBoundWhateverTheCombinedError) {
     ASSERT_FALSE(out.fault);
     for (int i = 0; i < 3; ++i) ASSERT_LE(out.weight_norm(i), p.weight_bound(i) * (1 + 1e-12)) << k;
   }
+}
 
 // The delay predictor against the kinematics written out independently: a constant set
 // point held long enough moves the robot at T_r(phi) omega; the prediction adds exactly the

@@ -211,6 +211,7 @@ TEST(RuntimeWireTrust, RealtimeClockRunsFromTheStepComputedLastAndIsLostAfterASi
   // After a silence longer than reanchor_after there is no clock: a sample far ahead is
   // computed once (it holds the receiver at most until the next silence).
   EXPECT_EQ(judge_at(3000, 513, 1.0), Action::Compute);
+}
 
 TEST(RuntimeInputAge, LateInputsAndTheAgeDistribution) {
   InputAge ages(0.2);  // a 0.2 s control period
