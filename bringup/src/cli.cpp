@@ -1,5 +1,6 @@
 // The omni command line's conventions, on CLI11 (Debian's libcli11-dev).
 #include "omni/bringup/cli.hpp"
+#include "omni/scenario/params.hpp"
 
 #include <sys/stat.h>
 
@@ -30,20 +31,6 @@ const Command* find_command(const std::string& name) {
 }
 
 namespace {
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
 
 // Every command's App: the same formatter, the last value of a repeated option wins.
 void configure(CLI::App& app) {
@@ -74,7 +61,7 @@ std::string closest(const std::string& word, const std::vector<std::string>& kno
   std::string best;
   std::size_t best_d = std::string::npos;
   for (const auto& k : known) {
-    const std::size_t d = edit_distance(word, k);
+    const std::size_t d = params::edit_distance(word, k);
     if (d < best_d) best_d = d, best = k;
   }
   if (best.empty() || best_d > std::max<std::size_t>(2, best.size() / 3)) return "";

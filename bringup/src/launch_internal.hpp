@@ -44,6 +44,9 @@ struct StartBarrier {
 pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& original_mask, bool respawned = false,
             const StartBarrier* barrier = nullptr, size_t index = 0);
 
+// In a forked child: execv(cmd) or, failing that, say so and _exit(127).
+[[noreturn]] void exec_or_exit(const std::vector<std::string>& cmd);
+
 // After the processes are started: waits until each has closed the ready pipe (it knows its
 // peers, or it exited), at most 10 s; then lets them all go on. Also at once when a process
 // has exited or SIGINT/SIGTERM is pending.

@@ -98,6 +98,15 @@ std::set<std::string> namespaces_of(const LaunchProcess& p) {
   return out;
 }
 
+void exec_or_exit(const std::vector<std::string>& cmd) {
+  std::vector<char*> argv;
+  for (const auto& a : cmd) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  ::execv(argv[0], argv.data());
+  std::fprintf(stderr, "omni launch: cannot start %s: %s\n", argv[0], std::strerror(errno));
+  ::_exit(127);
+}
+
 pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& original_mask, bool respawned,
             const StartBarrier* barrier, size_t index) {
   const auto cmd = process_command(p, o, respawned);
@@ -164,12 +173,7 @@ pid_t spawn(const LaunchProcess& p, const LaunchOptions& o, const sigset_t& orig
       const int status = o.run_in_child(std::vector<std::string>(cmd.begin() + 1, cmd.end()));
       std::exit(status);
     }
-    std::vector<char*> argv;
-    for (const auto& a : cmd) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    std::fprintf(stderr, "omni launch: cannot start %s: %s\n", argv[0], std::strerror(errno));
-    ::_exit(127);
+    exec_or_exit(cmd);
   }
   ::setpgid(pid, pid);
   return pid;

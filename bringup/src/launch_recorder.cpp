@@ -65,12 +65,7 @@ pid_t start_recorder(const LaunchDescription& d, const LaunchOptions& o, const s
       ::setenv("ROS_SECURITY_KEYSTORE", absolute_path(o.secure).c_str(), 1);
       ::setenv("ROS_SECURITY_ENCLAVE_OVERRIDE", kRecorderEnclave, 1);
     }
-    std::vector<char*> argv;
-    for (const auto& a : cmd) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    std::fprintf(stderr, "omni launch: cannot start %s: %s\n", argv[0], std::strerror(errno));
-    ::_exit(127);
+    exec_or_exit(cmd);
   }
   ::setpgid(pid, pid);
   ::close(fds[1]);

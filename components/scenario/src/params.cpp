@@ -361,15 +361,7 @@ void ParameterSet::check_wildcards_used(const std::vector<const ParameterSet*>& 
         p->fail(key, "unknown parameter: no node of this graph reads it (a typo?)");
 }
 
-namespace {
-std::mutex& names_mutex() {
-  static std::mutex m;
-  return m;
-}
-std::set<std::string>& names() {
-  static std::set<std::string> n;
-  return n;
-}
+// Levenshtein distance, for "did you mean" (params.hpp).
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
@@ -383,6 +375,16 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
     }
   }
   return row[b.size()];
+}
+
+namespace {
+std::mutex& names_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::set<std::string>& names() {
+  static std::set<std::string> n;
+  return n;
 }
 }  // namespace
 

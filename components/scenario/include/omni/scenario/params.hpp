@@ -32,6 +32,9 @@
 
 namespace omni::params {
 
+// The Levenshtein distance of a and b: the loaders' and the CLI's "did you mean".
+std::size_t edit_distance(const std::string& a, const std::string& b);
+
 // A configuration mistake. Its message names the file, the key and what is allowed;
 // command-line tools turn it into exit code 2.
 class ConfigError : public std::runtime_error {
