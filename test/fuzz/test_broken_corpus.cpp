@@ -8,7 +8,10 @@
 // crash, no hang, and the child's peak RSS stays under kMaxRssKb.
 //
 // kBound: the refusals measured on the development machine take 20-60 ms each (an alias
-// bomb included, ~10 MB RSS); the bound is the one second, unchanged.
+// bomb included, ~10 MB RSS); the bound is the one second, unchanged. An ASan/UBSan
+// build is about ten times slower at everything (`omni launch --check` of the valid paper
+// launch file: 0.02-0.03 s plain, 0.24-0.32 s instrumented, on an idle machine), so there the
+// bound is ten seconds: the check is for a hang or a bomb, not for the instrumented speed.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -31,7 +34,12 @@
 namespace {
 
 const std::string kSrc = OMNI_SOURCE_DIR;
-constexpr double kBound = 1.0;       // s, per file (the bound)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr double kBound = 10.0;  // s, per file: the bound times the instrumentation's slow-down
+#else
+constexpr double kBound = 1.0;  // s, per file (the bound)
+#endif
+constexpr double kChildTimeout = 3 * kBound;  // s: a child still running then is killed (a hang)
 constexpr long kMaxRssKb = 256 * 1024;  // 256 MB: a bomb that expanded would take GBs
 
 std::string slurp(const std::string& path) {
@@ -133,7 +141,7 @@ void expect_refused(const std::string& label, const std::string& path, bool laun
     if (simulate) commands.push_back({OMNI_BIN, "simulate", "--quiet", "--scenario", path});
   }
   for (const auto& argv : commands) {
-    const Result r = run(argv, dir() + "/out.txt", 10.0);
+    const Result r = run(argv, dir() + "/out.txt", kChildTimeout);
     *worst_s = std::max(*worst_s, r.seconds);
     *worst_rss = std::max(*worst_rss, r.max_rss_kb);
     const std::string cmd = argv[1] + (argv.size() > 2 && argv[1] == "launch" ? " --check" : "");
@@ -185,7 +193,7 @@ TEST(BrokenCorpus, MutatedCorpusRefusedWithExit2InBoundedTime) {
       const Result r = run(c.launch ? std::vector<std::string>{OMNI_BIN, "launch", path, "--check"}
                                     : std::vector<std::string>{OMNI_BIN, "launch", kSrc + "/bringup/paper_processes.yaml",
                                                                "--arg", "params=" + path, "--check"},
-                           dir() + "/out.txt", 10.0);
+                           dir() + "/out.txt", kChildTimeout);
       ++n;
       worst = std::max(worst, r.seconds);
       rss = std::max(rss, r.max_rss_kb);
