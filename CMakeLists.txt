@@ -25,6 +25,10 @@ option(OMNI_WITH_NODE "Test recordings and IDL with Foxglove's npm packages (Nod
 option(OMNI_SHARED_LIBS "Build the component-facing libraries as shared libraries" ON)
 if(OMNI_SHARED_LIBS)
   set(OMNI_LIBRARY_TYPE SHARED)
+  # Each library binds calls to its own functions when it is linked, so the dynamic loader
+  # resolves (and walks the process's libraries for) only the symbols that cross a library
+  # (cmake/OmniStartup.cmake).
+  add_link_options("$<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,SHARED_LIBRARY>:LINKER:-Bsymbolic-functions>")
 else()
   set(OMNI_LIBRARY_TYPE STATIC)
 endif()
@@ -44,6 +48,7 @@ add_compile_options(-ffp-contract=off)
 # interposes the project's own functions.
 add_compile_options(-fno-semantic-interposition)
 include(cmake/Sanitizers.cmake)
+include(cmake/OmniStartup.cmake)
 
 # --- Layer 1: algorithms (pure C++17 + Eigen; no DDS, no YAML, no threads) ---
 add_library(omni_algo ${OMNI_LIBRARY_TYPE}

@@ -39,6 +39,7 @@ target_compile_definitions(omni_cli_commands PRIVATE OMNI_REPORT_PLOTS="${_omni_
                            OMNI_PYTHON="${OMNI_PYTHON}")
 add_executable(omni $<TARGET_OBJECTS:omni_cli_commands>)
 target_link_libraries(omni PRIVATE omni_cli_commands)
+omni_startup_link_order(omni)
 if(TARGET omni_components)
   # Object libraries' objects reach only targets that link them directly.
   target_link_libraries(omni PRIVATE omni_components)

@@ -55,6 +55,17 @@ def run(cmd, env=None, timeout=900, raise_on_failure=False):
     return p.stdout, wall
 
 
+def build_version(build):
+    """`omni --version` of a build, or, for a build older than that option, its tree's commit."""
+    p = subprocess.run([os.path.join(build, "bin", "omni"), "--version"], stdout=subprocess.PIPE,
+                       stderr=subprocess.DEVNULL, text=True)
+    if p.returncode == 0:
+        return p.stdout.strip()
+    g = subprocess.run(["git", "-C", os.path.dirname(os.path.abspath(build)), "rev-parse", "--short=12", "HEAD"],
+                       stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    return "commit " + g.stdout.strip() if g.returncode == 0 and g.stdout.strip() else "version unknown"
+
+
 def why_failed(out):
     """The first line of a failed launch that names its cause (a Fast DDS assertion, a signal)."""
     for line in out.splitlines():
@@ -399,7 +410,7 @@ def main():
             md.append("| %s | %.3f | %.0fx | %s |%s" % (name, wall, wall / ls[0][1],
                                                          "%.3f" % run_s if run_s == run_s else "-", extra))
         if a.baseline:
-            md.append("\nBaseline: %s (%s)." % (a.baseline, run([os.path.join(a.baseline, "bin", "omni"), "--version"])[0].strip()))
+            md.append("\nBaseline: %s (%s)." % (a.baseline, build_version(a.baseline)))
         md.append("\nThe direct runner's scenario alone is BM_PaperScenario60s above (no process start-up).")
     if "realtime" in want:
         print("omni_bench: realtime ...", file=sys.stderr)
