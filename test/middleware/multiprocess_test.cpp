@@ -165,9 +165,13 @@ TEST(MultiProcess, PeersReachAParticipantThroughItsSharedMemoryLocator) {
           return probe.seen;
         },
         10s);
+    // Deleted while the peer still runs. Deleted after the peer's exit, Fast DDS 2.9 could
+    // segfault in SharedMemTransport::delete_input_channel (a timed lock on the shared-memory
+    // port's mutex), about one run in 25 with the CPUs busy: a teardown race inside Fast DDS,
+    // not what this test checks.
+    raw->set_listener(nullptr);
+    factory->delete_participant(raw);
   }
-  raw->set_listener(nullptr);
-  factory->delete_participant(raw);
   std::lock_guard<std::mutex> lk(probe.mutex);
   ASSERT_TRUE(probe.seen) << "the peer's participant was not discovered";
   ASSERT_FALSE(probe.kinds.empty());
