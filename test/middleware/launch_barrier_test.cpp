@@ -105,10 +105,16 @@ class BarrierMember {
   ~BarrierMember() {
     if (go_[1] >= 0) release();
     if (thread_.joinable()) thread_.join();
-    ::close(ready_[0]);
+    if (ready_[0] >= 0) ::close(ready_[0]);
   }
   // Bytes on the ready pipe within `timeout` (read_within).
   int ready_within(std::chrono::milliseconds timeout) { return read_within(ready_[0], timeout); }
+  // The launcher stops reading the ready pipe (closes its read end), as it does once it has
+  // released the barrier.
+  void stop_reading() {
+    ::close(ready_[0]);
+    ready_[0] = -1;
+  }
   // The launcher lets it go (closes the write end of `go`).
   void release() {
     ::close(go_[1]);
@@ -211,6 +217,19 @@ TEST(LaunchBarrier, TheLaunchersEarlyReleaseEndsTheWaitForPeers) {
   EXPECT_EQ(member.join(), "");
   const double after = std::chrono::duration<double>(std::chrono::steady_clock::now() - released).count();
   EXPECT_LT(after, 2.0) << "it waited " << after << " s after the release (its own bound is 3 s from its start)";
+}
+
+// The launcher releases the barrier early when one of its processes ends, and then closes the
+// ready pipe; a process still looking for its peers writes "ready" into a pipe nobody reads.
+// That write must not raise SIGPIPE: it killed healthy processes beside one that had failed at
+// start (SIGPIPE's default action ends this whole test binary).
+TEST(LaunchBarrier, AProcessThatSaysReadyAfterTheLauncherStoppedReadingLives) {
+  BarrierMember member("late" + std::to_string(::getpid()), "barrier_late", omni::test::test_domain_id());
+  EXPECT_FALSE(member.constructed_within(200ms)) << "no peer known, not released";
+  member.stop_reading();
+  member.release();
+  EXPECT_TRUE(member.constructed_within(3s));
+  EXPECT_EQ(member.join(), "");
 }
 
 // A discovery-server client is told of other clients only once they share a topic: before

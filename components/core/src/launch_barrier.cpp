@@ -24,6 +24,8 @@
 // discovery server there is no peer wait (see launch_barrier_from_env).
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -48,6 +50,29 @@ namespace detail {
 
 namespace {
 constexpr const char* kEnv = "OMNI_LAUNCH_BARRIER";
+
+// One byte on the ready pipe. The launcher may have stopped reading it already: it released
+// the barrier because another of its processes ended, or it died. The write then fails with
+// EPIPE; the SIGPIPE it raises is blocked on this thread and taken back, so that it cannot
+// kill a process that was starting normally.
+void say_ready(int fd) {
+  sigset_t pipe_only, before;
+  sigemptyset(&pipe_only);
+  sigaddset(&pipe_only, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &pipe_only, &before);
+  sigset_t pending_before;
+  sigpending(&pending_before);
+  const char byte = 'r';
+  ssize_t n;
+  while ((n = ::write(fd, &byte, 1)) < 0 && errno == EINTR) {
+  }
+  if (n < 0 && errno == EPIPE && !sigismember(&pending_before, SIGPIPE)) {
+    const timespec now{0, 0};
+    while (sigtimedwait(&pipe_only, nullptr, &now) < 0 && errno == EINTR) {
+    }
+  }
+  pthread_sigmask(SIG_SETMASK, &before, nullptr);
+}
 constexpr const char* kProperty = "omni.launch";
 // A process that has not seen all its peers by then goes on (discovery takes ~50 ms here,
 // a few hundred under AddressSanitizer); the launcher's own bound is launch.cpp's.
@@ -108,9 +133,7 @@ class LaunchBarrier : public dds::DomainParticipantListener {
     if (wait_for_peers_ && !all && !released)
       std::fprintf(stderr, "omni: launch process %ld knows %zu of its %zu peers after %lld s (%s); starting anyway\n",
                    index_, seen, wanted_.size(), static_cast<long long>(kPeerTimeout.count()), kEnv);
-    const char byte = 'r';
-    while (::write(ready_fd_, &byte, 1) < 0 && errno == EINTR) {
-    }
+    say_ready(ready_fd_);
     ::close(ready_fd_);
     // The launcher closes the write end once every process is ready (EOF), or dies.
     const auto deadline = t0 + kPeerTimeout + std::chrono::milliseconds(kGoTimeoutMs);
