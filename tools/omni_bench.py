@@ -121,7 +121,8 @@ def run_span(spans):
 
 
 def lockstep(build, tmp, rounds=11, baseline=None):
-    """[(case, median wall s, median scenario s, baseline median wall s or nan)]"""
+    """[(case, median wall s, median scenario s, baseline median wall s, baseline median scenario s)]
+    (nan where not measured)"""
     omni = os.path.join(build, "bin", "omni")
     params = os.path.join(ROOT, "config", "paper_scenario.yaml")
     cases = {
@@ -174,6 +175,7 @@ def lockstep(build, tmp, rounds=11, baseline=None):
     walls = {n: [] for n in names}
     runs = {n: [] for n in names}
     base_walls = {n: [] for n in names}
+    base_runs = {n: [] for n in names}
     base_omni = os.path.join(baseline, "bin", "omni") if baseline else None
     base_tree = os.path.dirname(os.path.abspath(baseline)) if baseline else None
     if not (base_tree and os.path.exists(os.path.join(base_tree, "config", "paper_scenario.yaml"))):
@@ -201,15 +203,12 @@ def lockstep(build, tmp, rounds=11, baseline=None):
             for is_base in (order if base_omni else [False]):
                 cmd = base_cmd(cases[name]) if is_base else cases[name]
                 out, wall = run(cmd, env=case_env)
-                if is_base:
-                    base_walls[name].append(wall)
-                    continue
-                walls[name].append(wall)
                 spans = timing_spans(out)
+                (base_walls if is_base else walls)[name].append(wall)
                 if spans:
-                    runs[name].append(run_span(spans))
+                    (base_runs if is_base else runs)[name].append(run_span(spans))
     med = lambda v: statistics.median(v) if v else float("nan")
-    return [(n, med(walls[n]), med(runs[n]), med(base_walls[n])) for n in names]
+    return [(n, med(walls[n]), med(runs[n]), med(base_walls[n]), med(base_runs[n])) for n in names]
 
 
 MISSES = re.compile(r"^(\S+) (?:wheel_command|inputs): (\d+) periods, .* (\d+) deadline misses", re.M)
@@ -402,13 +401,15 @@ def main():
         print("omni_bench: lockstep ...", file=sys.stderr)
         lockstep_rounds = 3 if a.quick else a.lockstep_rounds
         ls = lockstep(a.build, tmp, lockstep_rounds, a.baseline)
-        base_cols = " baseline whole command s | ours / baseline |" if a.baseline else ""
+        base_cols = (" baseline whole command s | ours / baseline | baseline scenario s | ours / baseline |"
+                     if a.baseline else "")
         md.append("\n## The paper's 60 s scenario in lockstep (median of %d interleaved runs)" % lockstep_rounds + "\n\n| mode | whole command s | vs direct |"
-                  " scenario s (first to last step) |" + base_cols + "\n|---|---:|---:|---:|" + ("---:|---:|" if a.baseline else ""))
-        for name, wall, run_s, base in ls:
-            extra = " %.3f | %.3f |" % (base, wall / base) if a.baseline else ""
-            md.append("| %s | %.3f | %.0fx | %s |%s" % (name, wall, wall / ls[0][1],
-                                                         "%.3f" % run_s if run_s == run_s else "-", extra))
+                  " scenario s (first to last step) |" + base_cols + "\n|---|---:|---:|---:|" + ("---:|---:|---:|---:|" if a.baseline else ""))
+        opt = lambda v, f="%.3f": f % v if v == v else "-"
+        for name, wall, run_s, base, base_run in ls:
+            extra = (" %.3f | %.3f | %s | %s |" % (base, wall / base, opt(base_run), opt(run_s / base_run))
+                     if a.baseline else "")
+            md.append("| %s | %.3f | %.0fx | %s |%s" % (name, wall, wall / ls[0][1], opt(run_s), extra))
         if a.baseline:
             md.append("\nBaseline: %s (%s)." % (a.baseline, build_version(a.baseline)))
         md.append("\nThe direct runner's scenario alone is BM_PaperScenario60s above (no process start-up).")
