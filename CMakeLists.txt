@@ -27,7 +27,9 @@ if(OMNI_SHARED_LIBS)
   set(OMNI_LIBRARY_TYPE SHARED)
   # Each library binds calls to its own functions when it is linked, so the dynamic loader
   # resolves (and walks the process's libraries for) only the symbols that cross a library
-  # (cmake/OmniStartup.cmake).
+  # (cmake/OmniStartup.cmake). The code is compiled as for a static library (-fPIC, no
+  # -fno-semantic-interposition: with it GCC laid out the plant's rk4 step differently, 19 %
+  # more instructions per call, and the logs' bits do not depend on it either way).
   add_link_options("$<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,SHARED_LIBRARY>:LINKER:-Bsymbolic-functions>")
 else()
   set(OMNI_LIBRARY_TYPE STATIC)
@@ -44,9 +46,6 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # mode whenever the target has FMA (the AVX-512 clone of the RBF layer does), which would
 # make results depend on the CPU. With it off, every CPU gives the same bits.
 add_compile_options(-ffp-contract=off)
-# Calls inside a shared library stay direct (and inlinable), as in a static one: nothing
-# interposes the project's own functions.
-add_compile_options(-fno-semantic-interposition)
 include(cmake/Sanitizers.cmake)
 include(cmake/OmniStartup.cmake)
 
