@@ -60,12 +60,14 @@ function(omni_generate_idl)
   set(_headers "")
 
   foreach(_rel IN LISTS ARG_IDLS)
-    # Expect the ROS 2 layout <pkg>/msg/<Type>.idl.
-    if(NOT _rel MATCHES "^([A-Za-z0-9_]+)/msg/([A-Za-z0-9_]+)\\.idl$")
-      message(FATAL_ERROR "omni_generate_idl: '${_rel}' is not <pkg>/msg/<Type>.idl")
+    # Expect the ROS 2 layout <pkg>/msg/<Type>.idl, or <pkg>/srv/<Srv>.idl for a service (its
+    # <Srv>_Request and <Srv>_Response structs, both in <Srv>.h).
+    if(NOT _rel MATCHES "^([A-Za-z0-9_]+)/(msg|srv)/([A-Za-z0-9_]+)\\.idl$")
+      message(FATAL_ERROR "omni_generate_idl: '${_rel}' is not <pkg>/msg/<Type>.idl or <pkg>/srv/<Srv>.idl")
     endif()
     set(_pkg "${CMAKE_MATCH_1}")
-    set(_type "${CMAKE_MATCH_2}")
+    set(_kind "${CMAKE_MATCH_2}")
+    set(_type "${CMAKE_MATCH_3}")
     set(_idl "${_root}/${_rel}")
     if(NOT EXISTS "${_idl}")
       message(FATAL_ERROR "omni_generate_idl: ${_idl} does not exist")
@@ -75,7 +77,7 @@ function(omni_generate_idl)
     _omni_idl_deps("${_root}" "${_idl}" _deps)
 
     set(_scratch "${_gen_root}/_scratch/${_pkg}/${_type}")
-    set(_out "${_gen_root}/${_pkg}/msg")
+    set(_out "${_gen_root}/${_pkg}/${_kind}")
     set(_outputs
       "${_out}/${_type}.h" "${_out}/${_type}.cxx"
       "${_out}/${_type}PubSubTypes.h" "${_out}/${_type}PubSubTypes.cxx")

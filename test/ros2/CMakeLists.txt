@@ -10,6 +10,12 @@ if(OMNI_WITH_ROSIDL)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/build_omni_msgs.sh
             ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/omni_msgs_ws ${Python3_EXECUTABLE})
   set_tests_properties(ros2.omni_msgs_rosidl PROPERTIES TIMEOUT 300)
+  # idl/rcl_interfaces and idl/lifecycle_msgs (the services of every node) likewise.
+  add_test(NAME ros2.service_msgs_rosidl
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/build_service_msgs.sh
+            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/service_msgs_ws ${Python3_EXECUTABLE})
+  set_tests_properties(ros2.service_msgs_rosidl PROPERTIES TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "fields, types and constants as ROS 2 defines them")
 endif()
 
 set(OMNI_NPM_DIR ${CMAKE_CURRENT_BINARY_DIR}/npm)  # under build/: gitignored

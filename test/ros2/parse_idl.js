@@ -63,10 +63,14 @@ for (const file of files) {
   const structName = path.basename(rel, ".idl");
   try {
     const defs = parseRos2idl(schemaFor(rel));
-    const root = defs.find((d) => d.name === typeName);
-    if (!root) throw new Error(`no definition named ${typeName} (got ${defs.map((d) => d.name).join(", ")})`);
+    // A service file (<pkg>/srv/<Srv>.idl) holds two structs, <Srv>_Request and <Srv>_Response.
+    const roots = rel.includes("/srv/") ? ["_Request", "_Response"] : [""];
+    const seen = [];
+    for (const suffix of roots) {
+    const root = defs.find((d) => d.name === typeName + suffix);
+    if (!root) throw new Error(`no definition named ${typeName + suffix} (got ${defs.map((d) => d.name).join(", ")})`);
     const parsed = root.definitions.filter((f) => !f.isConstant);
-    const written = membersAsWritten(fs.readFileSync(file, "utf8"), structName);
+    const written = membersAsWritten(fs.readFileSync(file, "utf8"), structName + suffix);
     if (parsed.length !== written.length)
       throw new Error(`${parsed.length} members parsed, ${written.length} written`);
     written.forEach((w, i) => {
@@ -81,6 +85,9 @@ for (const file of files) {
         throw new Error(`${w.name}: parsed arrayLength ${p.arrayLength}, written ${w.arrayLength}`);
       if (w.isArray !== !!p.isArray) throw new Error(`${w.name}: array-ness differs`);
     });
+    seen.push(...parsed);
+    }
+    const parsed = seen;
     console.log(`ok   ${typeName}: ${parsed.map((p) => p.name + (p.isArray ? `[${p.arrayLength ?? ""}]` : "")).join(" ")}`);
   } catch (err) {
     failures++;
