@@ -12,13 +12,14 @@ include(CMakePackageConfigHelpers)
 # Installed executables and libraries find the libraries beside them.
 set_target_properties(omni PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
-set(_omni_exported omni_algo omni_scenario omni_runtime omni_msgs_cpp omni_ros_msgs_cpp omni_middleware
+set(_omni_exported omni_algo omni_scenario omni_runtime omni_msgs_cpp omni_ros_msgs_cpp omni_srv_msgs_cpp omni_middleware
     omni_runtime_graph)
 set_target_properties(omni_algo PROPERTIES EXPORT_NAME algo)
 set_target_properties(omni_scenario PROPERTIES EXPORT_NAME scenario)
 set_target_properties(omni_runtime PROPERTIES EXPORT_NAME runtime)
 set_target_properties(omni_msgs_cpp PROPERTIES EXPORT_NAME msgs)
 set_target_properties(omni_ros_msgs_cpp PROPERTIES EXPORT_NAME ros_msgs)
+set_target_properties(omni_srv_msgs_cpp PROPERTIES EXPORT_NAME srv_msgs)
 set_target_properties(omni_middleware PROPERTIES EXPORT_NAME middleware)
 set_target_properties(omni_runtime_graph PROPERTIES EXPORT_NAME runtime_graph)
 foreach(_t IN LISTS _omni_exported)
@@ -39,7 +40,7 @@ foreach(_dir sim/include components/trajectory/include components/observer/inclu
           FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
 endforeach()
 # The generated message types (fastddsgen), without its scratch folders.
-foreach(_t omni_msgs_cpp omni_ros_msgs_cpp)
+foreach(_t omni_msgs_cpp omni_ros_msgs_cpp omni_srv_msgs_cpp)
   get_target_property(_gen ${_t} OMNI_GENERATED_DIR)
   install(DIRECTORY ${_gen}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
           FILES_MATCHING PATTERN "*.h" PATTERN "_scratch" EXCLUDE)

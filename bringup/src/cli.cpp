@@ -123,6 +123,14 @@ void Options::list(const std::string& names, std::vector<std::string>& into, con
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->allow_extra_args(false);
 }
+void Options::pairs(const std::string& names, std::vector<std::string>& into, const std::string& value_names,
+                    const std::string& help) {
+  app_->add_option(names, into, help + " (repeatable)")
+      ->type_name(value_names)
+      ->expected(2)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);
+}
 void Options::flag(const std::string& names, bool& into, const std::string& help) { app_->add_flag(names, into, help); }
 void Options::positional(const std::string& name, std::string& into, const std::string& help, bool required) {
   auto* o = app_->add_option(name, into, help)->type_name("");

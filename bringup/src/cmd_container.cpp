@@ -41,7 +41,7 @@ int list_components(const std::vector<std::string>& libraries) {
 }
 
 struct ProcessArgs {
-  std::vector<std::string> params, overrides, components, positional, libraries;
+  std::vector<std::string> params, overrides, components, positional, libraries, set_at;
   std::string ns, name, log_dir, profile, node;
   bool resume = false, list = false;
 };
@@ -52,6 +52,8 @@ void common_options(Options& o, ProcessArgs& a) {
   o.option("--ns", a.ns, "NAMESPACE", "namespace of the components (default /omni)");
   o.option("--name", a.name, "NAME", "the process's node name on the DDS graph");
   o.list("--set", a.overrides, "[/NS/]NODE.KEY=VALUE", "override one parameter (NODE or * for every node)");
+  o.pairs("--set-at", a.set_at, "STEP [/NS/]NODE.KEY=VALUE",
+          "change a run-time parameter at the start of control step STEP, as set_parameters would");
   o.option("--log-dir", a.log_dir, "DIR", "the controller writes <namespace>.log here (created when missing)");
   o.option("--profile", a.profile, "FASTDDS.xml", "Fast DDS XML profiles (default: $OMNI_FASTDDS_PROFILE)");
   o.flag("--resume", a.resume, "a restarted controller loads its last checkpoint (checkpoint.file)");
@@ -68,6 +70,13 @@ core::ContainerOptions container_options(const Options& o, const ProcessArgs& a)
   c.log_dir = a.log_dir;
   c.profile_file = a.profile;
   if (a.resume) c.overrides.push_back("*.checkpoint.resume=true");
+  for (size_t i = 0; i + 1 < a.set_at.size(); i += 2) {
+    char* end = nullptr;
+    const long step = std::strtol(a.set_at[i].c_str(), &end, 10);
+    if (a.set_at[i].empty() || *end != '\0' || step < 0)
+      o.fail("--set-at " + a.set_at[i] + ": the step is a whole number >= 0");
+    c.set_at.emplace_back(step, a.set_at[i + 1]);
+  }
   if (c.param_files.empty()) o.fail("--params FILE is required");
   make_directory(o, "--log-dir", c.log_dir);
   return c;

@@ -3,10 +3,12 @@
 
 #include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 #include "omni/bringup/cli.hpp"
 #include "omni/bringup/launch.hpp"
+#include "omni/core/container.hpp"
 #include "omni/core/security.hpp"
 
 namespace omni::cli {
@@ -22,7 +24,7 @@ std::string self_exe() {
 
 struct LaunchArgs {
   std::string file, host;
-  std::vector<std::string> args;
+  std::vector<std::string> args, set_at;
   bool check = false;
   bringup::LaunchOptions o;
 };
@@ -38,6 +40,8 @@ Run define(Options& o) {
   o.positional("FILE", a->file, "the launch file");
   o.list("--arg", a->args, "NAME=VALUE", "a launch argument");
   o.flag("--check", a->check, "validate the file and everything it names; start nothing");
+  o.pairs("--set-at", a->set_at, "STEP [/NS/]NODE.KEY=VALUE",
+          "change a run-time parameter of NODE at the start of control step STEP (the process that runs it)");
   o.option("--log-dir", a->o.log_dir, "DIR", "each namespace's controller writes <namespace>.log here (created when missing)");
   o.option("--profile", a->o.profile_file, "FASTDDS.xml", "Fast DDS XML profiles (default: $OMNI_FASTDDS_PROFILE)");
   o.option("--record", a->o.record, "FILE.mcap", "record every topic of the graph from its first message (docs/recording.md)");
@@ -71,6 +75,27 @@ int launch(const Options& opts, LaunchArgs& a) {
     const bringup::LaunchDescription share = host.empty() ? d : bringup::select_host(d, host);
     bringup::check_launch(d);
     d = share;
+    // --set-at: to the process(es) running that node.
+    for (size_t i = 0; i + 1 < a.set_at.size(); i += 2) {
+      char* end = nullptr;
+      const long step = std::strtol(a.set_at[i].c_str(), &end, 10);
+      if (a.set_at[i].empty() || *end != '\0' || step < 0)
+        opts.fail("--set-at " + a.set_at[i] + ": the step is a whole number >= 0");
+      const std::string& text = a.set_at[i + 1];
+      const auto [ns, rest] = core::split_override_namespace(text);
+      const std::string node = rest.substr(0, rest.find('.'));
+      bool found = false;
+      for (auto& p : d.processes)
+        for (const auto& c : p.options.components) {
+          const core::ComponentInfo* info = core::find_component(c.plugin);
+          const std::string n = !c.node_name.empty() ? c.node_name : info ? info->default_node_name : c.plugin;
+          if (n != node || (!ns.empty() && ns != core::component_namespace(p.options, c))) continue;
+          p.options.set_at.emplace_back(step, text);
+          found = true;
+          break;
+        }
+      if (!found) throw bringup::LaunchError("--set-at " + text + ": no process of this launch runs node " + node);
+    }
     if (check && !o.secure.empty()) {
       for (const auto& p : d.processes) {
         const std::string enclave = bringup::process_enclave(p);

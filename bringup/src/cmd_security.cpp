@@ -83,7 +83,15 @@ void add_component(Grant& g, const std::string& plugin, const std::string& ns, c
   for (const auto& t : it->second.publish) g.publish.insert(dds_name(ns, t));
   for (const auto& t : it->second.subscribe) g.subscribe.insert(dds_name(ns, t));
   g.publish.insert(dds_name(ns, "/diagnostics"));
-  g.subscribe.insert(dds_name(ns, (node.empty() ? info->default_node_name : node) + "/lifecycle"));
+  const std::string node_name = node.empty() ? info->default_node_name : node;
+  g.subscribe.insert(dds_name(ns, node_name + "/lifecycle"));
+  // Its node's ROS 2 services (node_services.hpp): requests in, replies out, on its own
+  // service names only; its transition events and the parameter events.
+  const std::string node_path = (ns == "/" || ns.empty() ? std::string() : ns) + "/" + node_name;
+  g.subscribe.insert("rq" + node_path + "/*");
+  g.publish.insert("rr" + node_path + "/*");
+  g.publish.insert("rt" + node_path + "/transition_event");
+  g.publish.insert("rt/parameter_events");
   g.publish.insert(kGraphTopic);
   g.subscribe.insert(kGraphTopic);
 }

@@ -65,6 +65,11 @@ std::vector<std::string> process_command(const LaunchProcess& p, const LaunchOpt
   std::vector<std::string> cmd = {o.self_exe, "container", "--name", p.name, "--ns", p.options.ns};
   for (const auto& f : p.options.param_files) { cmd.push_back("--params"); cmd.push_back(f); }
   for (const auto& s : p.options.overrides) { cmd.push_back("--set"); cmd.push_back(s); }
+  for (const auto& [step, s] : p.options.set_at) {
+    cmd.push_back("--set-at");
+    cmd.push_back(std::to_string(step));
+    cmd.push_back(s);
+  }
   for (const auto& c : p.options.components) {
     cmd.push_back("--component");
     cmd.push_back((c.node_name.empty() ? c.plugin : c.plugin + ":" + c.node_name) + (c.ns.empty() ? "" : "@" + c.ns));

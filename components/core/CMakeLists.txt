@@ -79,6 +79,51 @@ omni_generate_idl(
   IDLS ${_omni_ros_idls})
 target_link_libraries(omni_ros_msgs_cpp PUBLIC omni_msgs_cpp)
 
+# The services of ROS 2 nodes (omni/core/service.hpp): rcl_interfaces (parameters) and
+# lifecycle_msgs (lifecycle), messages and services exactly as ROS 2 defines them. Copies made
+# at configure time as for the ROS types above: the members that fastddsgen 2.3's
+# case-insensitive collision rule refuses ("Transition transition;" in lifecycle_msgs) are
+# written as escaped identifiers (same name, same wire). Transition and Time are generated
+# once, in omni_msgs_cpp, into the same generated root.
+set(_omni_srv_idls
+  rcl_interfaces/msg/FloatingPointRange.idl
+  rcl_interfaces/msg/IntegerRange.idl
+  rcl_interfaces/msg/ParameterType.idl
+  rcl_interfaces/msg/ParameterValue.idl
+  rcl_interfaces/msg/Parameter.idl
+  rcl_interfaces/msg/ParameterDescriptor.idl
+  rcl_interfaces/msg/SetParametersResult.idl
+  rcl_interfaces/msg/ListParametersResult.idl
+  rcl_interfaces/msg/ParameterEvent.idl
+  rcl_interfaces/srv/DescribeParameters.idl
+  rcl_interfaces/srv/GetParameters.idl
+  rcl_interfaces/srv/GetParameterTypes.idl
+  rcl_interfaces/srv/ListParameters.idl
+  rcl_interfaces/srv/SetParameters.idl
+  rcl_interfaces/srv/SetParametersAtomically.idl
+  lifecycle_msgs/msg/State.idl
+  lifecycle_msgs/msg/TransitionDescription.idl
+  lifecycle_msgs/msg/TransitionEvent.idl
+  lifecycle_msgs/srv/ChangeState.idl
+  lifecycle_msgs/srv/GetState.idl
+  lifecycle_msgs/srv/GetAvailableStates.idl
+  lifecycle_msgs/srv/GetAvailableTransitions.idl)
+set(_omni_srv_idl_root "${CMAKE_CURRENT_BINARY_DIR}/srv_idl")
+foreach(_rel IN LISTS _omni_srv_idls ITEMS builtin_interfaces/msg/Time.idl lifecycle_msgs/msg/Transition.idl)
+  file(READ "${_omni_root}/idl/${_rel}" _text)
+  string(REGEX REPLACE "(::msg::Transition) (transition);" "\\1 _\\2;" _text "${_text}")
+  string(MAKE_C_IDENTIFIER "OMNI_SRV_IDL_${_rel}" _guard)
+  string(TOUPPER "${_guard}" _guard)
+  file(CONFIGURE OUTPUT "${_omni_srv_idl_root}/${_rel}"
+       CONTENT "#ifndef ${_guard}\n#define ${_guard}\n${_text}#endif\n" @ONLY)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_omni_root}/idl/${_rel}")
+endforeach()
+omni_generate_idl(
+  TARGET omni_srv_msgs_cpp
+  IDL_ROOT "${_omni_srv_idl_root}"
+  IDLS ${_omni_srv_idls})
+target_link_libraries(omni_srv_msgs_cpp PUBLIC omni_msgs_cpp)
+
 # The interface texts of idl/ (omni/core/interfaces.hpp): the IDL files and the .msg texts that
 # cmake/idl_to_msg.py derives from them at build time, compiled in, for the schemas of
 # recordings and of the Foxglove bridge.
@@ -111,6 +156,8 @@ add_library(omni_middleware ${OMNI_LIBRARY_TYPE}
   src/component_library.cpp
   src/container.cpp
   src/interfaces.cpp
+  src/service.cpp
+  src/node_services.cpp
   "${_omni_texts_cpp}")
 set_target_properties(omni_middleware PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_features(omni_middleware PUBLIC cxx_std_17)
@@ -119,7 +166,7 @@ target_include_directories(omni_middleware
   PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 # omni_msgs_cpp is PUBLIC: the public headers expose the message structs.
 # fastrtps is linked through it (the generated TypeSupport code needs it).
-target_link_libraries(omni_middleware PUBLIC omni_ros_msgs_cpp omni_scenario)
+target_link_libraries(omni_middleware PUBLIC omni_ros_msgs_cpp omni_srv_msgs_cpp omni_scenario)
 target_link_libraries(omni_middleware PUBLIC omni_msgs_cpp Threads::Threads PRIVATE fastrtps fastcdr)
 # Component libraries (component_library.cpp): dlopen, and the version their stamp must name.
 target_link_libraries(omni_middleware PRIVATE ${CMAKE_DL_LIBS})

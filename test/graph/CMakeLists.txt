@@ -31,3 +31,12 @@ target_compile_definitions(omni_realtime_tests PRIVATE ${OMNI_TEST_DEFS}
   OMNI_RAW_WIRE_WRITER="$<TARGET_FILE:raw_wire_writer>")
 add_dependencies(omni_realtime_tests omni raw_wire_writer)
 gtest_discover_tests(omni_realtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE LABELS realtime)
+
+# ROS 2 parameter and lifecycle services (issue #27): a client on raw Fast DDS (not the
+# middleware) against a running container.
+add_executable(omni_services_tests test_node_services.cpp)
+target_link_libraries(omni_services_tests PRIVATE omni_middleware fastrtps fastcdr GTest::gtest_main)
+target_compile_definitions(omni_services_tests PRIVATE ${OMNI_TEST_DEFS}
+  OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+add_dependencies(omni_services_tests omni)
+gtest_discover_tests(omni_services_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS graph)

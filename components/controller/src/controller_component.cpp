@@ -13,9 +13,11 @@
 namespace omni::components {
 namespace {
 
+control::ControllerParams load_config(const params::ParameterSet& p, const core::Node* node);
+
 class PaperLaw final : public runtime::ControlLaw {
  public:
-  explicit PaperLaw(const control::ControllerParams& p) : controller_(p) {}
+  PaperLaw(const control::ControllerParams& p, const core::Node* node) : controller_(p), node_(node) {}
 
   control::ControllerOutput step(const trajectory::ReferencePoint& reference, const observer::Estimate& estimate,
                                  double dt) override {
@@ -26,10 +28,23 @@ class PaperLaw final : public runtime::ControlLaw {
     return k == control::ControllerKind::Intelligent || k == control::ControllerKind::IntelligentRobust ? 1 : 0;
   }
   runtime::LearntState learnt_state() override { return {&controller_, &state_}; }
+  // The gains of Eqs. 20-24 and the torque bound change between steps; the network's shape,
+  // the model and the learnt weights stay.
+  std::vector<std::string> runtime_parameters() const override {
+    return {"rbf.eta", "lambda", "rbf.weight_bound", "torque_limit"};
+  }
+  void apply_parameters(const params::ParameterSet& p) override {
+    const control::ControllerParams c = load_config(p, node_);
+    controller_.params.eta = c.eta;
+    controller_.params.lambda = c.lambda;
+    controller_.params.weight_bound = c.weight_bound;
+    controller_.params.torque_limit = c.torque_limit;
+  }
 
  private:
   control::Controller controller_;
   control::ControllerState state_;
+  const core::Node* node_;
 };
 
 // The robust variant's range and rate come from the trajectory and the observer: from their own
@@ -50,7 +65,7 @@ control::ControllerParams load_config(const params::ParameterSet& p, const core:
 class ControllerComponent final : public runtime::ControllerHost {
  protected:
   std::unique_ptr<runtime::ControlLaw> make_law(const params::ParameterSet& p, const core::Node* node) override {
-    return std::make_unique<PaperLaw>(load_config(p, node));
+    return std::make_unique<PaperLaw>(load_config(p, node), node);
   }
 };
 

@@ -26,6 +26,106 @@ Node::Node(Context& context, TimerService& timers, std::string name, std::string
   context_.add_ros_node(ns_, name_);
 }
 
+Node::~Node() {
+  if (params_log_ != nullptr) std::fclose(params_log_);
+}
+
+void Node::declare_runtime_parameters(std::vector<std::string> keys, ParameterApply apply) {
+  runtime_keys_ = std::move(keys);
+  apply_ = std::move(apply);
+}
+
+bool Node::runtime_parameter(const std::string& key) const {
+  for (const auto& k : runtime_keys_) {
+    if (k == key) return true;
+    if (!k.empty() && k.back() == '.' && key.compare(0, k.size(), k) == 0) return true;  // a prefix "limits."
+  }
+  return false;
+}
+
+void Node::queue_parameter_change(params::ParameterSet next, std::vector<std::string> keys, std::string origin) {
+  pending_params_ = std::make_unique<params::ParameterSet>(std::move(next));
+  pending_changes_.emplace_back(std::move(keys), std::move(origin));
+  change_pending_ = true;
+}
+
+void Node::schedule_parameter_change(long step, params::ParameterSet next, std::vector<std::string> keys) {
+  Scripted sc{step, std::make_shared<params::ParameterSet>(std::move(next)), std::move(keys)};
+  auto it = scripted_.begin();
+  while (it != scripted_.end() && it->step <= step) ++it;
+  scripted_.insert(it, std::move(sc));
+  next_scripted_step_ = scripted_.front().step;
+}
+
+void Node::apply_parameter_changes(long step, double t) {
+  std::vector<std::string> changed;
+  if (change_pending_) {
+    params_ = std::move(*pending_params_);
+    pending_params_.reset();
+    for (const auto& [keys, origin] : pending_changes_) {
+      record_change(step, t, keys, origin);
+      changed.insert(changed.end(), keys.begin(), keys.end());
+    }
+    pending_changes_.clear();
+    change_pending_ = false;
+  }
+  while (!scripted_.empty() && scripted_.front().step <= step) {
+    // A scripted change was validated against the parameters before it; applied on top of
+    // the current ones, so a live change in between is kept for the other keys.
+    for (const auto& k : scripted_.front().keys) {
+      const auto& decl = scripted_.front().next->declarations();
+      const auto it = decl.find(k);
+      if (it != decl.end()) params_.assign(k, YAML::Clone(it->second.value), "--set-at " + std::to_string(scripted_.front().step));
+    }
+    record_change(step, t, scripted_.front().keys, "--set-at " + std::to_string(scripted_.front().step));
+    changed.insert(changed.end(), scripted_.front().keys.begin(), scripted_.front().keys.end());
+    scripted_.erase(scripted_.begin());
+  }
+  next_scripted_step_ = scripted_.empty() ? std::numeric_limits<long>::max() : scripted_.front().step;
+  if (changed.empty()) return;
+  // Re-read with the component's own getters: the declarations (values, ranges) follow.
+  if (apply_) apply_(params_, changed);
+  ++changes_applied_;
+  if (on_parameters_changed_) on_parameters_changed_(changed);
+}
+
+namespace {
+std::string value_text(const YAML::Node& n) {
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+}  // namespace
+
+void Node::record_change(long step, double t, const std::vector<std::string>& keys, const std::string& origin) {
+  for (const auto& k : keys) {
+    const auto& decl = params_.declarations();
+    const auto it = decl.find(k);
+    const std::string v = it != decl.end() ? value_text(it->second.value) : std::string("?");
+    char head[96];
+    std::snprintf(head, sizeof head, "step=%ld t=%.6f ", step, t);
+    const std::string line = std::string(head) + fully_qualified_name() + " " + k + "=" + v + " (" + origin + ")";
+    std::fprintf(stderr, "%s: parameter %s = %s from step %ld (%s)\n", fully_qualified_name().c_str(), k.c_str(),
+                 v.c_str(), step, origin.c_str());
+    if (!options_.log_dir.empty()) {
+      if (params_log_ == nullptr) {
+        std::string flat;
+        for (char c : ns_) flat += c == '/' ? '_' : c;
+        while (!flat.empty() && flat.front() == '_') flat.erase(flat.begin());
+        const std::string path = options_.log_dir + "/" + (flat.empty() ? std::string("graph") : flat) + "." + name_ +
+                                 ".params.log";
+        params_log_ = std::fopen(path.c_str(), "w");
+        if (params_log_ == nullptr)
+          std::fprintf(stderr, "%s: cannot write %s\n", fully_qualified_name().c_str(), path.c_str());
+      }
+      if (params_log_ != nullptr) {
+        std::fprintf(params_log_, "%s\n", line.c_str());
+        std::fflush(params_log_);
+      }
+    }
+  }
+}
+
 std::string Node::fully_qualified_name() const {
   if (ns_.empty() || ns_ == "/") return "/" + name_;
   return ns_ + "/" + name_;

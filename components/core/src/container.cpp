@@ -1,4 +1,5 @@
 #include "omni/core/container.hpp"
+#include "omni/core/node_services.hpp"
 
 #include "omni/core/component_library.hpp"
 #include "omni/core/security.hpp"
@@ -80,6 +81,21 @@ void load_libraries(const ContainerOptions& options) {
   }
 }
 
+namespace {
+// "node.key=value" or "/ns/node.key=value" -> {ns ("" for any), node, key, value}.
+struct ScriptedSet {
+  std::string ns, node, key, value;
+};
+ScriptedSet parse_set_at(const std::string& text) {
+  const auto [ns, rest] = split_override_namespace(text);
+  const auto eq = rest.find('=');
+  const auto dot = rest.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0)
+    throw params::ConfigError("command line", text, "--set-at takes STEP node.key=value");
+  return {ns, rest.substr(0, dot), rest.substr(dot + 1, eq - dot - 1), rest.substr(eq + 1)};
+}
+}  // namespace
+
 void check_container(const ContainerOptions& options, std::vector<params::ParameterSet>* validated) {
   if (options.components.empty()) throw std::invalid_argument("the container has no components");
   load_libraries(options);
@@ -122,6 +138,22 @@ void check_container(const ContainerOptions& options, std::vector<params::Parame
     info->validate(sets.back());
   }
   for (const auto& f : options.param_files) params::ParameterSet::load({f}, "_check_", options.ns);
+  for (const auto& [step, text] : options.set_at) {
+    const ScriptedSet a = parse_set_at(text);
+    if (step < 0) throw params::ConfigError("command line", text, "--set-at needs a step >= 0");
+    bool found = false;
+    for (size_t i = 0; i < options.components.size(); ++i) {
+      const auto& spec = options.components[i];
+      const ComponentInfo* info = find_component(spec.plugin);
+      const std::string& ns = component_namespace(options, spec);
+      if (node_name_of(spec, *info) != a.node || (!a.ns.empty() && a.ns != ns)) continue;
+      found = true;
+      params::ParameterSet p = node_parameters(options, ns, a.node);
+      p.set(a.key, YAML::Load(a.value), "--set-at " + std::to_string(step));
+      info->validate(p);  // the loader's text for a bad value
+    }
+    if (!found) throw params::ConfigError("command line", text, "--set-at names no node of this container");
+  }
   // A launch checks sections and "/**" keys over all of its processes (check_launch); a
   // container alone cannot: the other processes of its graph may read them.
   if (validated)
@@ -198,7 +230,33 @@ struct Loaded {
   const ComponentInfo* info;
   std::unique_ptr<Node> node;
   std::unique_ptr<Component> component;
+  std::unique_ptr<NodeServices> services;
 };
+
+bool node_services_on(const ContainerOptions& options) {
+  if (options.node_services >= 0) return options.node_services != 0;
+  const char* env = std::getenv("OMNI_NODE_SERVICES");
+  if (env == nullptr || *env == '\0' || std::string(env) == "on") return true;
+  if (std::string(env) == "off") return false;
+  throw params::ConfigError("environment", "OMNI_NODE_SERVICES", std::string("'") + env + "' is not on or off");
+}
+
+// A transition asked for through change_state (node_services.hpp): activate and deactivate
+// as the topic alias takes them (apply_transition), shutdown from any primary state.
+bool service_transition(Node& node, Component& component, uint8_t id, std::string* error) {
+  if (id == 3 || id == 4) return apply_transition(node, component, id, error);
+  if (id == 5 || id == 6 || id == 7) {
+    if (node.state() == LifecycleState::Active) component.on_deactivate();
+    node.set_state(LifecycleState::Finalized);
+    component.on_shutdown();
+    return true;
+  }
+  *error = std::string("transition ") + std::to_string(id) + " is not taken at run time: a container configures its "
+           "components once, at start (it takes activate, deactivate and shutdown)";
+  return false;
+}
+
+
 }  // namespace
 
 // OMNI_SCHED_FIFO_PRIORITY=N (set by omni launch from a process's scheduling.fifo_priority):
@@ -279,6 +337,44 @@ int run_container(const ContainerOptions& options) {
   for (auto& l : loaded) {
     l.component->on_configure(*l.node);
     l.node->set_state(LifecycleState::Inactive);
+  }
+  // ROS 2's parameter and lifecycle services of every node (node_services.hpp), and the
+  // scripted changes (--set-at), validated as a live set is.
+  std::shared_ptr<Publisher<rcl_interfaces::msg::ParameterEvent>> parameter_events;
+  if (node_services_on(options)) {
+    QosProfile events_qos = control_path_qos();
+    events_qos.payloads_on_demand = true;
+    try {
+      parameter_events = context.create_publisher<rcl_interfaces::msg::ParameterEvent>(
+          dds_topic_name("/", "/parameter_events"), events_qos);
+      for (auto& l : loaded) {
+        Loaded* target = &l;
+        NodeServicesHooks hooks;
+        hooks.validate = l.info->validate;
+        hooks.transition = [target](uint8_t id, std::string* error) {
+          return service_transition(*target->node, *target->component, id, error);
+        };
+        l.services = std::make_unique<NodeServices>(*l.node, std::move(hooks), parameter_events);
+      }
+    } catch (const std::runtime_error& e) {
+      // An enclave whose permissions predate the services (omni security): the graph runs
+      // without them.
+      std::fprintf(stderr, "%s: warning: ROS 2 parameter and lifecycle services not available: %s\n",
+                   options.name.c_str(), e.what());
+      for (auto& l : loaded) l.services.reset();
+      parameter_events.reset();
+    }
+  }
+  for (const auto& [step, text] : options.set_at) {
+    const ScriptedSet a = parse_set_at(text);
+    for (auto& l : loaded) {
+      if (l.node->name() != a.node || (!a.ns.empty() && a.ns != l.node->ns())) continue;
+      if (!l.services)
+        throw params::ConfigError("command line", text, "--set-at needs the node services (OMNI_NODE_SERVICES=on)");
+      params::ParameterSet next = l.services->check_scripted(l.node->next_parameters(), a.key, a.value,
+                                                             "--set-at " + std::to_string(step));
+      l.node->schedule_parameter_change(step, std::move(next), {a.key});
+    }
   }
   std::vector<size_t> inputs_after_configure;
   for (auto& l : loaded) inputs_after_configure.push_back(l.node->inputs().size());
@@ -369,6 +465,8 @@ int run_container(const ContainerOptions& options) {
   // its participant, record and all, leaves with the Context).
   context.hold_ros_graph_announcements(true);
   for (auto& l : loaded) {
+    if (l.services && !l.services->summary().empty()) std::fprintf(stderr, "%s\n", l.services->summary().c_str());
+    if (l.node->state() == LifecycleState::Finalized) continue;  // shut down through change_state
     if (l.node->state() == LifecycleState::Active) l.component->on_deactivate();
     l.component->on_shutdown();
     l.node->set_state(LifecycleState::Finalized);

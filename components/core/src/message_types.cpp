@@ -17,6 +17,8 @@
 #include "nav_msgs/msg/PathPubSubTypes.h"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
+#include "lifecycle_msgs/msg/TransitionEventPubSubTypes.h"
+#include "rcl_interfaces/msg/ParameterEventPubSubTypes.h"
 #include "transport_impl.hpp"
 
 #include <cstring>

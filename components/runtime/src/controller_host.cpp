@@ -76,6 +76,14 @@ struct ControllerHost::Impl {
           hardware_errors_ = h.timeouts() + h.http_errors() + h.connection_errors() + h.malformed() + h.non_finite();
         });
     diagnostics_.configure(node, [this](DiagnosticStatus& s) { fill_diagnostics(s); });
+    // Run-time parameters (the node's set_parameters, --set-at): the law's and the input
+    // guard's limits, applied at the start of the next step (try_step).
+    std::vector<std::string> runtime_keys = law_->runtime_parameters();
+    for (const auto& k : host_runtime_parameters()) runtime_keys.push_back(k);
+    node.declare_runtime_parameters(runtime_keys, [this](const params::ParameterSet& p, const std::vector<std::string>&) {
+      cfg_.limits = scenario::load_limits(p);
+      law_->apply_parameters(p);
+    });
     // Respawned (--resume): continue the log of the process before, after its last row.
     log_.open(node, cfg_.checkpoint.resume);
     if (log_.kept_rows() > 0) {
@@ -152,6 +160,8 @@ struct ControllerHost::Impl {
     const auto ready = join_.ready(out_.next());  // realtime may skip a step (counted as a miss)
     if (!ready) return;
     const long k = *ready;
+    // A parameter change takes effect at a period boundary: before step k's law step.
+    if (node_->parameter_change_due(k)) node_->apply_parameter_changes(k, cfg_.run.time_of(k));
     const omni_msgs::msg::Reference& reference = join_.first();
     const omni_msgs::msg::StateEstimate& estimate = join_.second();
     if (deadlines_) input_arrived(k);
@@ -416,6 +426,12 @@ ControllerHost::~ControllerHost() = default;
 void ControllerHost::on_configure(core::Node& node) { impl_->configure(node); }
 void ControllerHost::on_activate() { impl_->activate(); }
 void ControllerHost::on_shutdown() { impl_->shutdown(); }
+
+const std::vector<std::string>& host_runtime_parameters() {
+  static const std::vector<std::string> keys = {"limits.max_position", "limits.max_angle", "limits.max_velocity",
+                                                "limits.max_acceleration", "limits.max_age"};
+  return keys;
+}
 
 core::ComponentTopics controller_topics(const params::ParameterSet&) {
   return {{"reference", "state_estimate"}, {"wheel_command", "controller_status"}};

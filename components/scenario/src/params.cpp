@@ -216,6 +216,15 @@ void ParameterSet::set(const std::string& key, const YAML::Node& value, const st
   replace(entries_, key, Entry{value, origin, wildcard});
 }
 
+void ParameterSet::assign(const std::string& key, const YAML::Node& value, const std::string& origin) {
+  set(key, value, origin);
+  auto it = declared_.find(key);
+  if (it == declared_.end()) return;
+  Declaration d = it->second;
+  d.value.reset(YAML::Clone(value));  // reset(): rebinds this copy only (see declare())
+  replace(declared_, key, std::move(d));
+}
+
 bool ParameterSet::has(const std::string& key) const { return entries_.count(key) != 0; }
 
 const ParameterSet::Entry* ParameterSet::find(const std::string& key) const {
@@ -270,39 +279,65 @@ bool to_double(const YAML::Node& n, double& out) {
 }
 }  // namespace
 
+void ParameterSet::declare(const std::string& key, Declaration::Kind kind, const Range& range,
+                           const YAML::Node& value, const std::vector<std::string>& allowed, int size) const {
+  Declaration d;
+  d.kind = kind;
+  d.range = range;
+  d.allowed = allowed;
+  d.size = size;
+  d.value = YAML::Clone(value);
+  // Erase and emplace: assigning a YAML::Node writes through to every copy of it (the
+  // declarations of a copied ParameterSet share their nodes).
+  replace(declared_, key, std::move(d));
+}
+
 double ParameterSet::get_double(const std::string& key, Range range, std::optional<double> fallback) const {
   const Entry* e = find(key);
   if (!e) {
-    if (fallback) return *fallback;
+    if (fallback) {
+      declare(key, Declaration::Kind::Double, range, YAML::Node(*fallback));
+      return *fallback;
+    }
     fail(key, "missing (a number in " + range.describe() + " is required)");
   }
   double v = 0;
   if (!to_double(e->value, v)) fail(key, "expected a number in " + range.describe() + ", got " + node_to_text(e->value));
   if (!range.contains(v)) fail(key, "value " + format_number(v) + " is outside the allowed range " + range.describe());
+  declare(key, Declaration::Kind::Double, range, YAML::Node(v));
   return v;
 }
 
 int ParameterSet::get_int(const std::string& key, Range range, std::optional<int> fallback) const {
   const Entry* e = find(key);
   if (!e) {
-    if (fallback) return *fallback;
+    if (fallback) {
+      declare(key, Declaration::Kind::Int, range, YAML::Node(*fallback));
+      return *fallback;
+    }
     fail(key, "missing (an integer in " + range.describe() + " is required)");
   }
   double v = 0;
   if (!to_double(e->value, v) || std::floor(v) != v || std::fabs(v) > 2e9)
     fail(key, "expected an integer in " + range.describe() + ", got " + node_to_text(e->value));
   if (!range.contains(v)) fail(key, "value " + format_number(v) + " is outside the allowed range " + range.describe());
+  declare(key, Declaration::Kind::Int, range, YAML::Node(static_cast<int>(v)));
   return static_cast<int>(v);
 }
 
 bool ParameterSet::get_bool(const std::string& key, std::optional<bool> fallback) const {
   const Entry* e = find(key);
   if (!e) {
-    if (fallback) return *fallback;
+    if (fallback) {
+      declare(key, Declaration::Kind::Bool, Range::any(), YAML::Node(*fallback));
+      return *fallback;
+    }
     fail(key, "missing (true or false is required)");
   }
   if (e->value.IsScalar()) {
     const std::string s = e->value.Scalar();
+    if (s == "true" || s == "True" || s == "false" || s == "False")
+      declare(key, Declaration::Kind::Bool, Range::any(), YAML::Node(s == "true" || s == "True"));
     if (s == "true" || s == "True") return true;
     if (s == "false" || s == "False") return false;
   }
@@ -315,7 +350,10 @@ std::string ParameterSet::get_string(const std::string& key, const std::vector<s
   for (const auto& a : allowed) choices += (choices.empty() ? "" : "|") + a;
   const Entry* e = find(key);
   if (!e) {
-    if (fallback) return *fallback;
+    if (fallback) {
+      declare(key, Declaration::Kind::String, Range::any(), YAML::Node(*fallback), allowed);
+      return *fallback;
+    }
     fail(key, allowed.empty() ? "missing (a string is required)" : "missing (one of " + choices + ")");
   }
   if (!e->value.IsScalar()) fail(key, "expected a string, got " + node_to_text(e->value));
@@ -325,6 +363,7 @@ std::string ParameterSet::get_string(const std::string& key, const std::vector<s
     for (const auto& a : allowed) ok = ok || a == v;
     if (!ok) fail(key, "'" + v + "' is not allowed (one of " + choices + ")");
   }
+  declare(key, Declaration::Kind::String, Range::any(), YAML::Node(v), allowed);
   return v;
 }
 
@@ -333,7 +372,12 @@ std::vector<double> ParameterSet::get_doubles(const std::string& key, int size, 
   const std::string shape = size < 0 ? "a list of numbers" : "a list of " + std::to_string(size) + " numbers";
   const Entry* e = find(key);
   if (!e) {
-    if (fallback) return *fallback;
+    if (fallback) {
+      YAML::Node list(YAML::NodeType::Sequence);
+      for (double d : *fallback) list.push_back(d);
+      declare(key, Declaration::Kind::Doubles, range, list, {}, size);
+      return *fallback;
+    }
     fail(key, "missing (" + shape + " in " + range.describe() + " is required)");
   }
   if (!e->value.IsSequence()) fail(key, "expected " + shape + " in " + range.describe() + ", got " + node_to_text(e->value));
@@ -348,6 +392,9 @@ std::vector<double> ParameterSet::get_doubles(const std::string& key, int size, 
       fail(key, "element " + std::to_string(i) + " = " + format_number(v) + " is outside the allowed range " + range.describe());
     out.push_back(v);
   }
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (double d : out) list.push_back(d);
+  declare(key, Declaration::Kind::Doubles, range, list, {}, size);
   return out;
 }
 

@@ -58,6 +58,10 @@ class Options {
   void optional(const std::string& names, std::string& into, const std::string& value_name, const std::string& help);
   void list(const std::string& names, std::vector<std::string>& into, const std::string& value_name,
             const std::string& help);
+  // A list option of two values per occurrence (--set-at 100 controller.lambda=[2,2,2]),
+  // flattened into `into` in order.
+  void pairs(const std::string& names, std::vector<std::string>& into, const std::string& value_names,
+             const std::string& help);
   void flag(const std::string& names, bool& into, const std::string& help);
   // Positional arguments, in order of declaration.
   void positional(const std::string& name, std::string& into, const std::string& help, bool required = true);

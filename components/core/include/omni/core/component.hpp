@@ -17,7 +17,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -174,6 +176,36 @@ class Node {
   LifecycleState state() const { return state_.load(); }
   bool active() const { return state_.load() == LifecycleState::Active; }
 
+  // --- parameters that change at run time (served by node_services.hpp) ---
+  // The keys of this node that may change while it runs, and what applies them. `apply` runs
+  // on the executor at the component's period boundary (apply_parameter_changes), with the
+  // node's parameters as they are from then on and the keys that changed. Every other key is
+  // read-only (read at configure time only).
+  using ParameterApply = std::function<void(const params::ParameterSet& now, const std::vector<std::string>& changed)>;
+  void declare_runtime_parameters(std::vector<std::string> keys, ParameterApply apply);
+  bool runtime_parameter(const std::string& key) const;
+  const std::vector<std::string>& runtime_parameters() const { return runtime_keys_; }
+  // The component, at each period boundary, before the step: a change waits to take effect at
+  // `step`. A cheap test (two members); the work is in apply_parameter_changes.
+  bool parameter_change_due(long step) const { return change_pending_ || step >= next_scripted_step_; }
+  // Applies what is due at `step` (of time `t`): the live changes made since the last boundary
+  // and the scripted ones (--set-at) of steps up to `step`, in that order. Each change is
+  // printed, written with its step to the sidecar file `<log_dir>/<ns>.<node>.params.log`
+  // (beside the run log), and reported to on_parameters_changed (the /parameter_events
+  // publisher).
+  void apply_parameter_changes(long step, double t);
+  // The parameters as they will be once the queued changes apply: what a new change is
+  // validated against.
+  const params::ParameterSet& next_parameters() const { return pending_params_ ? *pending_params_ : params_; }
+  // A validated live change (the node's parameters with it applied, and the keys it sets).
+  void queue_parameter_change(params::ParameterSet next, std::vector<std::string> keys, std::string origin);
+  // A scripted change (--set-at STEP node.key=value), validated by the caller; in step order.
+  void schedule_parameter_change(long step, params::ParameterSet next, std::vector<std::string> keys);
+  void set_on_parameters_changed(std::function<void(const std::vector<std::string>& keys)> f) {
+    on_parameters_changed_ = std::move(f);
+  }
+  uint64_t parameter_changes_applied() const { return changes_applied_; }
+
   // Set by the container.
   void set_state(LifecycleState s) { state_.store(s); }
   void set_on_finished(std::function<void()> f) { on_finished_ = std::move(f); }
@@ -191,6 +223,26 @@ class Node {
   std::vector<std::function<InputStatus()>> inputs_;
   bool finished_ = false;
   std::function<void()> on_finished_;
+  // Run-time parameters (executor thread only).
+  std::vector<std::string> runtime_keys_;
+  ParameterApply apply_;
+  bool change_pending_ = false;
+  long next_scripted_step_ = std::numeric_limits<long>::max();
+  std::unique_ptr<params::ParameterSet> pending_params_;
+  std::vector<std::pair<std::vector<std::string>, std::string>> pending_changes_;  // keys, origin
+  struct Scripted {
+    long step;
+    std::shared_ptr<params::ParameterSet> next;
+    std::vector<std::string> keys;
+  };
+  std::vector<Scripted> scripted_;  // by step
+  std::function<void(const std::vector<std::string>&)> on_parameters_changed_;
+  uint64_t changes_applied_ = 0;
+  std::FILE* params_log_ = nullptr;
+  void record_change(long step, double t, const std::vector<std::string>& keys, const std::string& origin);
+
+ public:
+  ~Node();
 };
 
 class Component {

@@ -44,6 +44,12 @@ struct ContainerOptions {
   // yet), ..."), again 10 times as long after (at most every 10 s), and says when its inputs
   // arrive. 0: never. Its own subscriptions count, not the container's lifecycle topics.
   std::chrono::milliseconds wait_notice{1000};
+  // Scripted parameter changes: {step, "node.key=value"} (or "/ns/node.key=value"), applied at
+  // the start of that control step as a live set_parameters would be (node_services.hpp).
+  std::vector<std::pair<long, std::string>> set_at;
+  // Every node serves ROS 2's parameter and lifecycle services (node_services.hpp). -1: env
+  // OMNI_NODE_SERVICES ("on" or "off"), else on.
+  int node_services = -1;
 };
 
 // The namespace a component runs in: its own, else the container's.

@@ -27,6 +27,8 @@
 #include "nav_msgs/msg/Path.h"
 #include "tf2_msgs/msg/TFMessage.h"
 #include "diagnostic_msgs/msg/DiagnosticArray.h"
+#include "lifecycle_msgs/msg/TransitionEvent.h"
+#include "rcl_interfaces/msg/ParameterEvent.h"
 
 // X(package, Type): the C++ type is package::msg::Type and its fastddsgen
 // TopicDataType is package::msg::TypePubSubType.
@@ -46,7 +48,9 @@
   X(tf2_msgs, TFMessage)             \
   X(diagnostic_msgs, DiagnosticArray) \
   X(geometry_msgs, Twist)            \
-  X(builtin_interfaces, Time)
+  X(builtin_interfaces, Time)         \
+  X(rcl_interfaces, ParameterEvent)  \
+  X(lifecycle_msgs, TransitionEvent)
 
 namespace omni::core {
 

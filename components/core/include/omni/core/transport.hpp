@@ -233,6 +233,11 @@ struct DiscoveredEndpoint {
   QosProfile qos;
 };
 
+// ROS 2 services (omni/core/service.hpp).
+template <class S> class Service;
+template <class S> class Client;
+struct RequestId;
+
 namespace detail {
 class ContextCore;
 template <class T> class PublisherImpl;
@@ -435,6 +440,18 @@ class Context {
   std::shared_ptr<RawSubscription> create_raw_subscription(const std::string& dds_topic, const std::string& ros_type,
                                                            RawSubscription::Callback callback,
                                                            const QosProfile& qos = control_path_qos());
+
+  // ROS 2 services and clients (omni/core/service.hpp; include it to use these): S is a tag of
+  // omni::core::srv (srv::GetParameters), `service_name` the absolute ROS name
+  // ("/omni/controller/get_parameters"). The handler runs on the executor. The caller lists the
+  // endpoints in its node's ros_discovery_info entry (Node does).
+  template <class S>
+  std::shared_ptr<Service<S>> create_service(
+      const std::string& service_name,
+      std::function<void(const typename S::Request&, typename S::Response&, const RequestId&)> handler,
+      const QosProfile& qos);
+  template <class S>
+  std::shared_ptr<Client<S>> create_client(const std::string& service_name, const QosProfile& qos);
 
   // Executor. Only one thread may spin at a time (std::logic_error otherwise);
   // exceptions thrown by callbacks propagate out of spin()/spin_once().

@@ -27,6 +27,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "omni/controller/controller.hpp"
 #include "omni/core/component.hpp"
@@ -57,7 +59,15 @@ class ControlLaw {
   // The state checkpoints keep; {} (the default): the law learns nothing, and a
   // checkpoint.file set for it is refused at configure time.
   virtual LearntState learnt_state() { return {}; }
+  // The law's keys that may change while it runs (its node's parameter services take them);
+  // apply_parameters then gets the node's parameters with the change, at the start of the
+  // next control period, before that period's step. {} (the default): none.
+  virtual std::vector<std::string> runtime_parameters() const { return {}; }
+  virtual void apply_parameters(const params::ParameterSet&) {}
 };
+
+// The host's keys that may change while it runs: the input guard's limits.
+const std::vector<std::string>& host_runtime_parameters();
 
 class ControllerHost : public core::Component {
  public:

@@ -107,6 +107,22 @@ class ParameterSet {
   // All keys (for diagnostics and tools).
   std::vector<std::string> keys() const;
 
+  // What the typed getters were asked, per key: the parameter's declaration as its reader made
+  // it (type, range, allowed strings, list size) and the value it read (the default when the
+  // key is not set). A node's parameter services (describe_parameters, get_parameters) serve
+  // these, so the ranges a tool sees are the ones the loader enforces.
+  struct Declaration {
+    enum class Kind { Double, Int, Bool, String, Doubles };
+    Kind kind = Kind::Double;
+    Range range;
+    std::vector<std::string> allowed;  // String: the values allowed (empty: any)
+    int size = -1;                     // Doubles: the list's length (-1: any)
+    YAML::Node value;                  // the value read
+  };
+  const std::map<std::string, Declaration>& declarations() const { return declared_; }
+  // set(), and the declaration's value follows (a value validated elsewhere: a run-time change).
+  void assign(const std::string& key, const YAML::Node& value, const std::string& origin);
+
  private:
   struct Entry {
     YAML::Node value;
@@ -121,6 +137,9 @@ class ParameterSet {
   std::string ns_;
   std::map<std::string, Entry> entries_;
   mutable std::set<std::string> used_;
+  mutable std::map<std::string, Declaration> declared_;
+  void declare(const std::string& key, Declaration::Kind kind, const Range& range, const YAML::Node& value,
+               const std::vector<std::string>& allowed = {}, int size = -1) const;
 };
 
 // Node names a section of a parameter file may address: every component registers its
