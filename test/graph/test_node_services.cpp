@@ -43,6 +43,7 @@
 #include "rcl_interfaces/srv/ListParametersPubSubTypes.h"
 #include "rcl_interfaces/srv/SetParametersAtomicallyPubSubTypes.h"
 #include "rcl_interfaces/srv/SetParametersPubSubTypes.h"
+#include "omni/core/service.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
@@ -387,4 +388,83 @@ TEST(NodeServices, EveryLifecycleTransitionOverRawFastDds) {
   EXPECT_TRUE(available.call(atq).available_transitions().empty());
   c.child->signal(SIGINT);
   c.child->wait(10s);
+}
+
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// A lockstep run of the paper's graph in one container (6000 steps), which waits for a second
+// clock subscriber (the test's) before its first step.
+std::unique_ptr<Child> lockstep_run(const std::string& dir, const std::string& extra) {
+  omni::test::run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  return std::make_unique<Child>(omni::test::graph_env() + kOmni + " container --params " + kPaper +
+                                     " --set '*.duration=600' --set plant.lockstep.min_clock_subscribers=2"
+                                     " --component trajectory --component plant --component observer --component controller"
+                                     " --log-dir " + dir + " " + extra,
+                                 dir + "/container.txt");
+}
+}  // namespace
+
+// A gain set live (set_parameters, from another process, while the lockstep run goes) takes
+// effect at a step, which the sidecar names; the same change scripted with --set-at at that
+// step gives exactly the same log.
+TEST(NodeServices, LiveSetInLockstepGivesTheLogOfTheSameChangeScripted) {
+  namespace core = omni::core;
+  const std::string base = ::testing::TempDir() + "omni_services_live_" + std::to_string(::getpid());
+  core::ContextOptions co;
+  co.domain_id = omni::test::claim_domain();
+  co.profile_file = OMNI_LOOPBACK_PROFILE;
+  core::Context ctx(co);
+
+  auto live = lockstep_run(base + "/live", "");
+  auto client = ctx.create_client<core::srv::SetParameters>("/omni/controller/set_parameters", core::services_qos());
+  ASSERT_TRUE(client->wait_for_service(15s)) << live->output();
+  core::srv::SetParameters::Request rq;
+  rq.parameters({double_array("rbf.eta", {60.0, 60.0, 70.0})});
+  std::atomic<bool> sent{false}, answered{false}, ok{false};
+  auto status = ctx.create_raw_subscription(
+      "rt/omni/controller_status", "omni_msgs/msg/ControllerStatus",
+      [&](const std::vector<uint8_t>& cdr, const core::MessageInfo&) {
+        const auto s = core::from_cdr<omni_msgs::msg::ControllerStatus>(cdr.data(), cdr.size());
+        if (s.seq() < 500 || sent.exchange(true)) return;
+        client->async_send_request(rq, [&](const core::srv::SetParameters::Response& r) {
+          ok = r.results().size() == 1 && r.results()[0].successful();
+          answered = true;
+        });
+      });
+  // The run starts once this second clock subscriber is there.
+  auto clock = ctx.create_raw_subscription("rt/clock", "rosgraph_msgs/msg/Clock",
+                                           [](const std::vector<uint8_t>&, const core::MessageInfo&) {});
+  ASSERT_EQ(live->wait(60s), 0) << live->output();
+  ASSERT_TRUE(answered && ok) << live->output();
+  const std::string sidecar = slurp(base + "/live/omni.controller.params.log");
+  long step = -1;
+  ASSERT_EQ(std::sscanf(sidecar.c_str(), "step=%ld", &step), 1) << sidecar;
+  EXPECT_GT(step, 500) << sidecar;
+  EXPECT_NE(sidecar.find("/omni/controller rbf.eta=[60, 60, 70] (parameter service)"), std::string::npos) << sidecar;
+  clock.reset();
+  status.reset();
+
+  auto scripted = lockstep_run(base + "/scripted", "--set-at " + std::to_string(step) + " 'controller.rbf.eta=[60, 60, 70]'");
+  clock = ctx.create_raw_subscription("rt/clock", "rosgraph_msgs/msg/Clock",
+                                      [](const std::vector<uint8_t>&, const core::MessageInfo&) {});
+  ASSERT_EQ(scripted->wait(60s), 0) << scripted->output();
+  clock.reset();
+  auto unchanged = lockstep_run(base + "/unchanged", "");
+  clock = ctx.create_raw_subscription("rt/clock", "rosgraph_msgs/msg/Clock",
+                                      [](const std::vector<uint8_t>&, const core::MessageInfo&) {});
+  ASSERT_EQ(unchanged->wait(60s), 0) << unchanged->output();
+
+  const std::string a = slurp(base + "/live/omni.log"), b = slurp(base + "/scripted/omni.log"),
+                    c = slurp(base + "/unchanged/omni.log");
+  ASSERT_GT(a.size(), 100000u);
+  EXPECT_TRUE(a == b) << "a live set at step " << step << " and --set-at " << step << " gave different logs";
+  EXPECT_FALSE(a == c) << "the change had no effect";
+  const std::string scripted_sidecar = slurp(base + "/scripted/omni.controller.params.log");
+  EXPECT_EQ(scripted_sidecar.substr(0, scripted_sidecar.find(" (")), sidecar.substr(0, sidecar.find(" (")));
 }
