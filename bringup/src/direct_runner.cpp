@@ -14,12 +14,14 @@ using sim::initial_state;
 using scenario::LogRow;
 using scenario::make_row;
 
-std::vector<LogRow> run_direct(const Scenario& s, std::vector<model::Vec3>* weight_norms) {
+std::vector<LogRow> run_direct(const Scenario& s, std::vector<model::Vec3>* weight_norms,
+                               const std::vector<ControllerChange>& changes) {
   const long steps = s.run.steps();
   const double dt = s.run.period();
   PlantStepper plant(s.plant, s.run);
   ObserverStepper observer(s.observer, s.run);
-  const control::Controller controller(s.controller);
+  control::Controller controller(s.controller);
+  size_t next_change = 0;
   control::ControllerState cstate;
   sim::PlantState state = initial_state(s);
   std::vector<LogRow> rows;
@@ -30,6 +32,14 @@ std::vector<LogRow> run_direct(const Scenario& s, std::vector<model::Vec3>* weig
   }
   for (long k = 0; k < steps; ++k) {
     const double t = s.run.time_of(k);
+    // A run-time parameter change takes effect at the start of its step (as in the graph).
+    for (; next_change < changes.size() && changes[next_change].step <= k; ++next_change) {
+      const control::ControllerParams& c = changes[next_change].params;
+      controller.params.eta = c.eta;
+      controller.params.lambda = c.lambda;
+      controller.params.weight_bound = c.weight_bound;
+      controller.params.torque_limit = c.torque_limit;
+    }
     const trajectory::ReferencePoint ref = trajectory::evaluate(s.trajectory, t);
     const observer::Estimate est = observer.step(state.q, state.q_dot);
     const control::ControllerOutput out = control::step(controller, cstate, ref, est, dt);

@@ -14,6 +14,16 @@ if(TARGET omni_middleware AND TARGET omni)
   add_dependencies(omni_bench_latency omni)
 endif()
 
+# Round trip of get_parameters and set_parameters (a controller's node services in another
+# process) next to a plain topic round trip, in one run (docs/ros2-services.md).
+if(TARGET omni_middleware AND TARGET omni)
+  add_executable(omni_bench_services bench_services.cpp)
+  target_link_libraries(omni_bench_services PRIVATE omni_middleware)
+  target_compile_definitions(omni_bench_services PRIVATE OMNI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    OMNI_CLI="$<TARGET_FILE:omni>")
+  add_dependencies(omni_bench_services omni)
+endif()
+
 # The machine's floor under realtime deadline misses: a SCHED_FIFO thread per CPU that only
 # wakes up every period (tools/omni_bench.py prints it beside the 1 kHz rows).
 add_executable(omni_bench_timer_floor bench_timer_floor.cpp)

@@ -468,3 +468,42 @@ TEST(NodeServices, LiveSetInLockstepGivesTheLogOfTheSameChangeScripted) {
   const std::string scripted_sidecar = slurp(base + "/scripted/omni.controller.params.log");
   EXPECT_EQ(scripted_sidecar.substr(0, scripted_sidecar.find(" (")), sidecar.substr(0, sidecar.find(" (")));
 }
+
+// --set-at in the direct runner (omni simulate) and in the DDS graph (omni container) gives
+// the same log, as the two runners do without changes; an invalid or read-only one is
+// refused before the run with exit 2 and the loader's text.
+TEST(NodeServices, SetAtGivesTheSameLogInTheDirectRunnerAndTheGraph) {
+  const std::string dir = ::testing::TempDir() + "omni_services_set_at_" + std::to_string(::getpid());
+  omni::test::run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  const std::string change = " --set-at 100 'controller.rbf.eta=[60, 60, 70]' --set-at 250 controller.torque_limit=0.2";
+  auto r = omni::test::run_command(kOmni + " simulate --scenario " + kPaper + " --log " + dir + "/direct.log" + change);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = omni::test::run_command(omni::test::graph_env() + kOmni + " container --params " + kPaper +
+                              " --component trajectory --component plant --component observer --component controller"
+                              " --log-dir " + dir + change);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string direct = slurp(dir + "/direct.log");
+  ASSERT_GT(direct.size(), 10000u);
+  EXPECT_TRUE(direct == slurp(dir + "/omni.log")) << "the runners disagree on the same --set-at";
+  r = omni::test::run_command(kOmni + " simulate --scenario " + kPaper + " --log " + dir + "/plain.log");
+  EXPECT_FALSE(direct == slurp(dir + "/plain.log"));
+  const std::string side = slurp(dir + "/omni.controller.params.log");
+  EXPECT_NE(side.find("step=100 t=10.000000 /omni/controller rbf.eta=[60, 60, 70] (--set-at 100)"), std::string::npos)
+      << side;
+  EXPECT_NE(side.find("step=250 t=25.000000 /omni/controller torque_limit=0.2 (--set-at 250)"), std::string::npos)
+      << side;
+  EXPECT_NE(slurp(dir + "/direct.controller.params.log").find("step=100 t=10.000000 controller rbf.eta=[60, 60, 70]"),
+            std::string::npos);
+
+  for (const std::string& cmd : {kOmni + " simulate --scenario " + kPaper, omni::test::graph_env() + kOmni +
+                                     " container --params " + kPaper + " --component controller"}) {
+    r = omni::test::run_command(cmd + " --set-at 10 controller.torque_limit=-1");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("key 'controller.torque_limit': value -1 is outside the allowed range (0, 1000000]"),
+              std::string::npos)
+        << r.output;
+    r = omni::test::run_command(cmd + " --set-at 10 controller.inertia_scale=1.2");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("read"), std::string::npos) << r.output;
+  }
+}

@@ -196,3 +196,18 @@ add_test(NAME interop.ros_adapter
           -- $<TARGET_FILE:cyclone_ros_adapter> /omni @LOG@ @READY@)
 set_tests_properties(interop.ros_adapter PROPERTIES TIMEOUT 120
   ENVIRONMENT "ROS_DOMAIN_ID=76;CYCLONEDDS_URI=${OMNI_CYCLONE_LOOPBACK_URI};OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+
+# --- ROS 2 services (issue #27) ------------------------------------------------
+#   interop.cyclone_services: Cyclone DDS discovers every parameter and lifecycle service of
+#   /omni/controller under its rq/ and rr/ names with the rmw_fastrtps types, RELIABLE and
+#   VOLATILE, and the node's transition_event and /parameter_events writers.
+add_executable(cyclone_services cyclone_services.cpp)
+target_link_libraries(cyclone_services PRIVATE CycloneDDS::ddsc)
+add_test(NAME interop.cyclone_services
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_services.sh
+          ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/omni ${PROJECT_SOURCE_DIR}/config/paper_scenario.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/cyclone_services
+          -- $<TARGET_FILE:cyclone_services> /omni/controller 30)
+set_tests_properties(interop.cyclone_services PROPERTIES TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "CYCLONE SERVICES OK"
+  ENVIRONMENT "ROS_DOMAIN_ID=22;CYCLONEDDS_URI=${OMNI_CYCLONE_LOOPBACK_URI};OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")

@@ -14,6 +14,13 @@ add_test(NAME tools.python
 set_tests_properties(tools.python PROPERTIES TIMEOUT 180
   ENVIRONMENT "ROS_DOMAIN_ID=77;OMNI_NATIVE_PATH=${CMAKE_BINARY_DIR}/python;OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
 
+# omni-param, omni-lifecycle (issue #27) against a running controller.
+add_test(NAME tools.param_lifecycle
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/param_tools_test.sh
+          ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/omni ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/param_lifecycle ${_py})
+set_tests_properties(tools.param_lifecycle PROPERTIES TIMEOUT 120 LABELS tools PASS_REGULAR_EXPRESSION "PARAM TOOLS OK"
+  ENVIRONMENT "ROS_DOMAIN_ID=23;OMNI_NATIVE_PATH=${CMAKE_BINARY_DIR}/python;OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
+
 set(_extra "")
 if(OMNI_WITH_INTEROP)
   add_executable(cyclone_list_topics cyclone_list_topics.c)

@@ -39,6 +39,7 @@
 #include <map>
 
 #include "omni/core/interfaces.hpp"
+#include "omni/core/service.hpp"
 #include "omni/core/transport.hpp"
 
 namespace py = pybind11;
@@ -229,6 +230,171 @@ double seconds_or_inf(std::chrono::nanoseconds d) {
   return d.count() == 0 ? std::numeric_limits<double>::infinity() : 1e-9 * static_cast<double>(d.count());
 }
 
+// The ROS 2 parameter and lifecycle services of one node (omni/core/node_services.hpp), as
+// omni-param and omni-lifecycle call them. Values are Python bool, int, float, str or lists.
+namespace PT = rcl_interfaces::msg::ParameterType_Constants;
+py::object value_to_py(const rcl_interfaces::msg::ParameterValue& v) {
+  switch (v.type()) {
+    case PT::PARAMETER_BOOL: return py::bool_(v.bool_value());
+    case PT::PARAMETER_INTEGER: return py::int_(v.integer_value());
+    case PT::PARAMETER_DOUBLE: return py::float_(v.double_value());
+    case PT::PARAMETER_STRING: return py::str(v.string_value());
+    case PT::PARAMETER_BYTE_ARRAY: return py::cast(v.byte_array_value());
+    case PT::PARAMETER_BOOL_ARRAY: return py::cast(v.bool_array_value());
+    case PT::PARAMETER_INTEGER_ARRAY: return py::cast(v.integer_array_value());
+    case PT::PARAMETER_DOUBLE_ARRAY: return py::cast(v.double_array_value());
+    case PT::PARAMETER_STRING_ARRAY: return py::cast(v.string_array_value());
+  }
+  return py::none();
+}
+rcl_interfaces::msg::ParameterValue value_from_py(const py::handle& o) {
+  rcl_interfaces::msg::ParameterValue v;
+  if (py::isinstance<py::bool_>(o)) {
+    v.type(PT::PARAMETER_BOOL);
+    v.bool_value(o.cast<bool>());
+  } else if (py::isinstance<py::int_>(o)) {
+    v.type(PT::PARAMETER_INTEGER);
+    v.integer_value(o.cast<int64_t>());
+  } else if (py::isinstance<py::float_>(o)) {
+    v.type(PT::PARAMETER_DOUBLE);
+    v.double_value(o.cast<double>());
+  } else if (py::isinstance<py::str>(o)) {
+    v.type(PT::PARAMETER_STRING);
+    v.string_value(o.cast<std::string>());
+  } else if (py::isinstance<py::list>(o) || py::isinstance<py::tuple>(o)) {
+    bool all_int = true;
+    for (auto e : o) all_int = all_int && py::isinstance<py::int_>(e) && !py::isinstance<py::bool_>(e);
+    if (all_int) {
+      v.type(PT::PARAMETER_INTEGER_ARRAY);
+      for (auto e : o) v.integer_array_value().push_back(e.cast<int64_t>());
+    } else {
+      v.type(PT::PARAMETER_DOUBLE_ARRAY);
+      for (auto e : o) v.double_array_value().push_back(e.cast<double>());
+    }
+  } else {
+    throw std::invalid_argument("omni_native: a parameter value is a bool, int, float, str or a list of numbers");
+  }
+  return v;
+}
+
+class NodeClient {
+ public:
+  NodeClient(Context& ctx, const std::string& node, double timeout)
+      : node_(node), timeout_(std::chrono::milliseconds(static_cast<long>(timeout * 1000))) {
+    const QosProfile q = services_qos();
+    describe_ = ctx.create_client<srv::DescribeParameters>(node + "/describe_parameters", q);
+    get_ = ctx.create_client<srv::GetParameters>(node + "/get_parameters", q);
+    list_ = ctx.create_client<srv::ListParameters>(node + "/list_parameters", q);
+    set_ = ctx.create_client<srv::SetParameters>(node + "/set_parameters", q);
+    atomic_ = ctx.create_client<srv::SetParametersAtomically>(node + "/set_parameters_atomically", q);
+    get_state_ = ctx.create_client<srv::GetState>(node + "/get_state", q);
+    change_state_ = ctx.create_client<srv::ChangeState>(node + "/change_state", q);
+    transitions_ = ctx.create_client<srv::GetAvailableTransitions>(node + "/get_available_transitions", q);
+  }
+  template <class C, class Rq, class Rs>
+  void call(C& client, const Rq& rq, Rs& rs) {
+    py::gil_scoped_release unlocked;
+    if (!client->wait_for_service(timeout_)) throw std::runtime_error(client->name() + ": no such service (is the node running?)");
+    if (!client->call(rq, rs, timeout_)) throw std::runtime_error(client->name() + ": no reply");
+  }
+  std::vector<std::string> list() {
+    srv::ListParameters::Request rq;
+    srv::ListParameters::Response rs;
+    call(list_, rq, rs);
+    return rs.result().names();
+  }
+  py::list get(const std::vector<std::string>& names) {
+    srv::GetParameters::Request rq;
+    rq.names(names);
+    srv::GetParameters::Response rs;
+    call(get_, rq, rs);
+    if (rs.values().size() != names.size()) throw std::runtime_error(node_ + ": a parameter of " + py::str(py::cast(names)).cast<std::string>() + " is not declared");
+    py::list out;
+    for (const auto& v : rs.values()) out.append(value_to_py(v));
+    return out;
+  }
+  py::list describe(const std::vector<std::string>& names) {
+    srv::DescribeParameters::Request rq;
+    rq.names(names);
+    srv::DescribeParameters::Response rs;
+    call(describe_, rq, rs);
+    if (rs.descriptors().size() != names.size()) throw std::runtime_error(node_ + ": a parameter is not declared");
+    py::list out;
+    for (const auto& d : rs.descriptors()) {
+      py::dict x;
+      x["name"] = d.name();
+      x["type"] = d.type();
+      x["description"] = d.description();
+      x["additional_constraints"] = d.additional_constraints();
+      x["read_only"] = d.read_only();
+      if (!d.floating_point_range().empty())
+        x["range"] = py::make_tuple(d.floating_point_range()[0].from_value(), d.floating_point_range()[0].to_value());
+      if (!d.integer_range().empty())
+        x["range"] = py::make_tuple(d.integer_range()[0].from_value(), d.integer_range()[0].to_value());
+      out.append(x);
+    }
+    return out;
+  }
+  std::pair<bool, std::string> set(const std::string& name, const py::object& value) {
+    srv::SetParameters::Request rq;
+    rcl_interfaces::msg::Parameter p;
+    p.name(name);
+    p.value(value_from_py(value));
+    rq.parameters().push_back(p);
+    srv::SetParameters::Response rs;
+    call(set_, rq, rs);
+    if (rs.results().size() != 1) throw std::runtime_error(node_ + ": set_parameters answered " + std::to_string(rs.results().size()) + " results");
+    return {rs.results()[0].successful(), rs.results()[0].reason()};
+  }
+  std::pair<bool, std::string> set_atomically(const py::dict& values) {
+    srv::SetParametersAtomically::Request rq;
+    for (auto [k, v] : values) {
+      rcl_interfaces::msg::Parameter p;
+      p.name(k.cast<std::string>());
+      p.value(value_from_py(py::reinterpret_borrow<py::object>(v)));
+      rq.parameters().push_back(p);
+    }
+    srv::SetParametersAtomically::Response rs;
+    call(atomic_, rq, rs);
+    return {rs.result().successful(), rs.result().reason()};
+  }
+  std::pair<int, std::string> state() {
+    srv::GetState::Request rq;
+    srv::GetState::Response rs;
+    call(get_state_, rq, rs);
+    return {rs.current_state().id(), rs.current_state().label()};
+  }
+  std::vector<std::tuple<int, std::string, std::string>> transitions() {
+    srv::GetAvailableTransitions::Request rq;
+    srv::GetAvailableTransitions::Response rs;
+    call(transitions_, rq, rs);
+    std::vector<std::tuple<int, std::string, std::string>> out;
+    for (const auto& t : rs.available_transitions())
+      out.emplace_back(t.transition().id(), t.transition().label(), t.goal_state().label());
+    return out;
+  }
+  bool change_state(const std::string& label, int id) {
+    srv::ChangeState::Request rq;
+    rq.transition().id(static_cast<uint8_t>(id));
+    rq.transition().label(label);
+    srv::ChangeState::Response rs;
+    call(change_state_, rq, rs);
+    return rs.success();
+  }
+
+ private:
+  std::string node_;
+  std::chrono::milliseconds timeout_;
+  std::shared_ptr<Client<srv::DescribeParameters>> describe_;
+  std::shared_ptr<Client<srv::GetParameters>> get_;
+  std::shared_ptr<Client<srv::ListParameters>> list_;
+  std::shared_ptr<Client<srv::SetParameters>> set_;
+  std::shared_ptr<Client<srv::SetParametersAtomically>> atomic_;
+  std::shared_ptr<Client<srv::GetState>> get_state_;
+  std::shared_ptr<Client<srv::ChangeState>> change_state_;
+  std::shared_ptr<Client<srv::GetAvailableTransitions>> transitions_;
+};
+
 class Graph {
  public:
   Graph(int domain_id, const std::string& profile) {
@@ -253,6 +419,12 @@ class Graph {
     if (spinner_.joinable()) spinner_.join();
     subs_.clear();
     ctx_.reset();
+  }
+
+  std::shared_ptr<NodeClient> node(const std::string& name, double timeout) {
+    if (!ctx_) throw std::runtime_error("omni_native: Graph is closed");
+    if (name.empty() || name[0] != '/') throw std::invalid_argument("omni_native: a node is named in full: /omni/controller");
+    return std::make_shared<NodeClient>(*ctx_, name, timeout);
   }
 
   std::shared_ptr<Sub> subscribe(const std::string& ros_name, bool best_effort) {
@@ -365,7 +537,19 @@ PYBIND11_MODULE(omni_native, m) {
       .def("matched_publishers", [](const RawSub& s) { return s.sub ? s.sub->matched_publishers() : 0; })
       .def_readonly("topic", &RawSub::topic_)
       .def_readonly("type", &RawSub::type_);
+  py::class_<NodeClient, std::shared_ptr<NodeClient>>(m, "NodeClient")
+      .def("list", &NodeClient::list, "list_parameters: every parameter name")
+      .def("get", &NodeClient::get, py::arg("names"), "get_parameters: their values")
+      .def("describe", &NodeClient::describe, py::arg("names"), "describe_parameters: dicts")
+      .def("set", &NodeClient::set, py::arg("name"), py::arg("value"), "set_parameters: (successful, reason)")
+      .def("set_atomically", &NodeClient::set_atomically, py::arg("values"), "(successful, reason)")
+      .def("state", &NodeClient::state, "get_state: (id, label)")
+      .def("transitions", &NodeClient::transitions, "get_available_transitions: [(id, label, goal label)]")
+      .def("change_state", &NodeClient::change_state, py::arg("label"), py::arg("id") = 0,
+           "change_state by label (or id): success");
   py::class_<Graph>(m, "Graph")
+      .def("node", &Graph::node, py::arg("name"), py::arg("timeout") = 5.0,
+           "the parameter and lifecycle services of a node (/omni/controller)")
       .def(py::init<int, const std::string&>(), py::arg("domain_id") = -1, py::arg("profile") = "")
       .def("subscribe", &Graph::subscribe, py::arg("topic"), py::arg("best_effort") = false)
       .def("wait_for_publishers", &Graph::wait_for_publishers, py::arg("timeout"))

@@ -1,5 +1,6 @@
 #include "omni/core/component.hpp"
 
+#include <algorithm>
 #include <condition_variable>
 #include <cstdio>
 #include <map>
@@ -45,6 +46,14 @@ bool Node::runtime_parameter(const std::string& key) const {
 
 void Node::queue_parameter_change(params::ParameterSet next, std::vector<std::string> keys, std::string origin) {
   pending_params_ = std::make_unique<params::ParameterSet>(std::move(next));
+  // A key set again before the boundary takes effect once, with its last value.
+  for (auto it = pending_changes_.begin(); it != pending_changes_.end();) {
+    auto& k = it->first;
+    k.erase(std::remove_if(k.begin(), k.end(), [&](const std::string& x) {
+              return std::find(keys.begin(), keys.end(), x) != keys.end();
+            }), k.end());
+    it = k.empty() ? pending_changes_.erase(it) : it + 1;
+  }
   pending_changes_.emplace_back(std::move(keys), std::move(origin));
   change_pending_ = true;
 }

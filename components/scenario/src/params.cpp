@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fnmatch.h>
 #include <fstream>
 #include <iterator>
@@ -279,6 +280,18 @@ bool to_double(const YAML::Node& n, double& out) {
 }
 }  // namespace
 
+namespace {
+// The shortest text that reads back as exactly `v` (0.2, not 0.20000000000000001).
+YAML::Node exact(double v) {
+  char b[40];
+  for (int precision = 15; precision <= 17; ++precision) {
+    std::snprintf(b, sizeof b, "%.*g", precision, v);
+    if (std::strtod(b, nullptr) == v) break;
+  }
+  return YAML::Node(std::string(b));
+}
+}  // namespace
+
 void ParameterSet::declare(const std::string& key, Declaration::Kind kind, const Range& range,
                            const YAML::Node& value, const std::vector<std::string>& allowed, int size) const {
   Declaration d;
@@ -296,7 +309,7 @@ double ParameterSet::get_double(const std::string& key, Range range, std::option
   const Entry* e = find(key);
   if (!e) {
     if (fallback) {
-      declare(key, Declaration::Kind::Double, range, YAML::Node(*fallback));
+      declare(key, Declaration::Kind::Double, range, exact(*fallback));
       return *fallback;
     }
     fail(key, "missing (a number in " + range.describe() + " is required)");
@@ -304,7 +317,7 @@ double ParameterSet::get_double(const std::string& key, Range range, std::option
   double v = 0;
   if (!to_double(e->value, v)) fail(key, "expected a number in " + range.describe() + ", got " + node_to_text(e->value));
   if (!range.contains(v)) fail(key, "value " + format_number(v) + " is outside the allowed range " + range.describe());
-  declare(key, Declaration::Kind::Double, range, YAML::Node(v));
+  declare(key, Declaration::Kind::Double, range, exact(v));
   return v;
 }
 
@@ -374,7 +387,7 @@ std::vector<double> ParameterSet::get_doubles(const std::string& key, int size, 
   if (!e) {
     if (fallback) {
       YAML::Node list(YAML::NodeType::Sequence);
-      for (double d : *fallback) list.push_back(d);
+      for (double d : *fallback) list.push_back(exact(d));
       declare(key, Declaration::Kind::Doubles, range, list, {}, size);
       return *fallback;
     }
@@ -393,7 +406,7 @@ std::vector<double> ParameterSet::get_doubles(const std::string& key, int size, 
     out.push_back(v);
   }
   YAML::Node list(YAML::NodeType::Sequence);
-  for (double d : out) list.push_back(d);
+  for (double d : out) list.push_back(exact(d));
   declare(key, Declaration::Kind::Doubles, range, list, {}, size);
   return out;
 }

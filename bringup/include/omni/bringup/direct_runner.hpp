@@ -13,6 +13,15 @@ namespace omni::bringup {
 // `weight_norms`, also the controller's ||w_i|| after each period's update (Eq. 24; zero for
 // the controllers without a network), one entry per row: the state the 34-column log of
 // the authors has no column for.
-std::vector<scenario::LogRow> run_direct(const sim::Scenario& s, std::vector<model::Vec3>* weight_norms = nullptr);
+//
+// `changes`: the controller's run-time parameters (rbf.eta, lambda, rbf.weight_bound,
+// torque_limit: what the controller component takes through set_parameters) from the start of
+// step `step` on, in step order (omni simulate --set-at), as the DDS graph applies them.
+struct ControllerChange {
+  long step;
+  control::ControllerParams params;  // eta, lambda, weight_bound, torque_limit are taken from it
+};
+std::vector<scenario::LogRow> run_direct(const sim::Scenario& s, std::vector<model::Vec3>* weight_norms = nullptr,
+                                         const std::vector<ControllerChange>& changes = {});
 
 }  // namespace omni::bringup
