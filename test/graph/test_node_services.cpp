@@ -485,6 +485,14 @@ TEST(NodeServices, SetAtGivesTheSameLogInTheDirectRunnerAndTheGraph) {
   const std::string direct = slurp(dir + "/direct.log");
   ASSERT_GT(direct.size(), 10000u);
   EXPECT_TRUE(direct == slurp(dir + "/omni.log")) << "the runners disagree on the same --set-at";
+  // omni launch gives each --set-at to the process that runs the node (four processes here).
+  r = omni::test::run_command(omni::test::graph_env() + kOmni + " launch " + kSrc +
+                              "/bringup/paper_processes.yaml --quiet --log-dir " + dir + "/launch" + change);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(direct == slurp(dir + "/launch/omni.log")) << "omni launch --set-at gives another log";
+  r = omni::test::run_command(kOmni + " launch " + kSrc + "/bringup/paper_processes.yaml --set-at 5 nobody.x=1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("no process of this launch runs node nobody"), std::string::npos) << r.output;
   r = omni::test::run_command(kOmni + " simulate --scenario " + kPaper + " --log " + dir + "/plain.log");
   EXPECT_FALSE(direct == slurp(dir + "/plain.log"));
   const std::string side = slurp(dir + "/omni.controller.params.log");

@@ -422,3 +422,32 @@ TEST(Security, ExpiredWronglySignedOrMissingFilesAreRefusedClearly) {
                  " /omni/controller)");
   context_refused("does not exist");
 }
+
+// The ROS 2 services of each node (docs/ros2-services.md): its enclave may take requests on
+// rq/<ns>/<node>/* and answer on rr/<ns>/<node>/*, for its own node only; a secured graph
+// creates every service under the permissions Fast DDS enforces (no "not available" warning).
+TEST(Security, ServiceTopicsArePermittedOnlyToTheirOwnNode) {
+  const std::string dir = fresh_dir("services");
+  const std::string ks = make_keystore(dir);
+  const auto section = [](const std::string& xml, const std::string& tag) {
+    const auto a = xml.find("<" + tag + ">"), b = xml.find("</" + tag + ">");
+    return a == std::string::npos ? std::string() : xml.substr(a, b - a);
+  };
+  const std::string controller = slurp(ks + "/enclaves/omni/controller/permissions.xml");
+  EXPECT_NE(section(controller, "subscribe").find("<topic>rq/omni/controller/*</topic>"), std::string::npos) << controller;
+  EXPECT_NE(section(controller, "publish").find("<topic>rr/omni/controller/*</topic>"), std::string::npos) << controller;
+  EXPECT_NE(section(controller, "publish").find("<topic>rt/omni/controller/transition_event</topic>"), std::string::npos);
+  EXPECT_NE(section(controller, "publish").find("<topic>rt/parameter_events</topic>"), std::string::npos);
+  EXPECT_EQ(controller.find("rq/omni/plant"), std::string::npos) << controller;
+  const std::string plant = slurp(ks + "/enclaves/omni/plant/permissions.xml");
+  EXPECT_NE(section(plant, "subscribe").find("<topic>rq/omni/plant/*</topic>"), std::string::npos) << plant;
+  EXPECT_EQ(plant.find("rq/omni/controller"), std::string::npos) << plant;
+  EXPECT_EQ(plant.find("rr/omni/controller"), std::string::npos) << plant;
+  const std::string monitor = slurp(ks + "/enclaves/omni/monitor/permissions.xml");
+  EXPECT_EQ(monitor.find("rr/"), std::string::npos) << monitor;
+  run_command("mkdir -p " + dir + "/secure");
+  const auto r = run_command(env() + kOmni + " launch " + kSrc + "/bringup/paper_processes.yaml --secure " + ks +
+                             " --log-dir " + dir + "/secure");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("services not available"), std::string::npos) << r.output;
+}
