@@ -5,7 +5,7 @@ tracking error before and after.
 Start a realtime graph first, e.g. the simulated Robotino at 5x wall speed:
 
     omni launch bringup/sim_realtime.yaml --arg time_scale=5 &
-    examples/tune_eta/tune_eta.py --at 20 --eta 60 60 70 --out eta.png
+    examples/tune_eta/tune_eta.py --at 20 --out eta.png          # eta x 3 at t = 20 s
 
 The script watches /omni/controller_status, calls set_parameters on /omni/controller when the
 run's time passes --at seconds, and plots |q_err| (x, y, phi) against time with the change
@@ -26,7 +26,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--node", default="/omni/controller")
     ap.add_argument("--at", type=float, default=20.0, help="run time (s) at which eta changes")
-    ap.add_argument("--eta", type=float, nargs=3, default=[60.0, 60.0, 70.0])
+    ap.add_argument("--eta", type=float, nargs=3, default=None, help="the new rbf.eta (default: 3 times the current)")
     ap.add_argument("--until", type=float, default=60.0, help="stop watching at this run time (s)")
     ap.add_argument("--out", default="eta.png")
     ap.add_argument("--backend", choices=["rclpy", "native"], default=None)
@@ -34,6 +34,8 @@ def main():
 
     node = open_node(a.node, a.backend)
     before = node.get(["rbf.eta"])[0]
+    if a.eta is None:
+        a.eta = [3.0 * x for x in before]
     backend = open_backend(a.backend)
     status = backend.subscribe(a.node.rsplit("/", 1)[0] + "/controller_status")
     t, err, changed_at = [], [], None
