@@ -123,7 +123,11 @@ void Node::record_change(long step, double t, const std::vector<std::string>& ke
         while (!flat.empty() && flat.front() == '_') flat.erase(flat.begin());
         const std::string path = options_.log_dir + "/" + (flat.empty() ? std::string("graph") : flat) + "." + name_ +
                                  ".params.log";
-        params_log_ = std::fopen(path.c_str(), "w");
+        // A respawned component (checkpoint.resume) continues the file of the process before.
+        const auto& d = params_.declarations();
+        const auto resume = d.find("checkpoint.resume");
+        const bool append = resume != d.end() && resume->second.value.IsScalar() && resume->second.value.Scalar() == "true";
+        params_log_ = std::fopen(path.c_str(), append ? "a" : "w");
         if (params_log_ == nullptr)
           std::fprintf(stderr, "%s: cannot write %s\n", fully_qualified_name().c_str(), path.c_str());
       }
