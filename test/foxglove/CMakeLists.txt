@@ -38,4 +38,7 @@ endforeach()
 # They start DDS graphs (and one runs on the wall clock): one at a time, like the recording tests.
 set_tests_properties(foxglove.lockstep foxglove.slow_client foxglove.bad_input foxglove.clients_realtime
                      foxglove.launch foxglove.cli_errors PROPERTIES RESOURCE_LOCK omni_dds_graph)
+# clients_realtime counts wall-clock deadline misses: it runs alone (RUN_SERIAL), as the
+# realtime graph tests do (test/graph), so that another test on the two cores cannot cause them.
+set_tests_properties(foxglove.clients_realtime PROPERTIES RUN_SERIAL TRUE)
 endif()
