@@ -156,6 +156,7 @@ class HardwareBridge final : public core::Component {
         "wheel_command",
         [this](const omni_msgs::msg::WheelCommand& c, const core::MessageInfo& info) { on_command(c, info); },
         core::realtime_qos(runtime::input_deadline(timing_, run_.period()), core::kCommandLivelinessLease), command_events);
+    guard_.count_malformed_of(command_sub_->malformed_counter());
     time_.configure(node, [this] { return graph_present(); });
     watchdog_.configure(node, timing_.wall(0.25 * run_.period()),
                         timing_.wall(config_.command_timeout_periods * run_.period()),
@@ -369,6 +370,12 @@ class HardwareBridge final : public core::Component {
   // ERROR while the link is down or a fault is latched; WARN while more than
   // stale_warn_fraction of the last second's reads found no usable pose.
   void fill_diagnostics(runtime::DiagnosticStatus& s) {
+    // Its command input as the plant's: the guard's counts per reason, the command writers
+    // (ERROR when a foreign writer spoke, WARN for more than one), and the events.
+    runtime::add_guard(s, guard_);
+    runtime::add_command_writers(s, commanders_, command_sub_->matched_publishers());
+    runtime::add_malformed(s, node_->resolve("estop"), *estop_sub_);
+    runtime::add_malformed(s, node_->resolve("reset_fault"), *reset_sub_);
     if (!hardware_) return;
     const hardware::HardwareStatus h = hardware_->status();
     const auto now = std::chrono::steady_clock::now();

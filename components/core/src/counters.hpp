@@ -12,6 +12,15 @@ extern std::atomic<uint64_t> g_deserialize_calls;
 extern std::atomic<uint64_t> g_loaned_writes;
 extern std::atomic<int64_t> g_first_publish_ns;
 extern std::atomic<int64_t> g_last_publish_ns;
+// Samples this thread refused to decode (CountingPubSubType::deserialize): Fast DDS decodes
+// a reader's samples on the thread that reads them, so a subscription takes the difference
+// around its reads (SubscriptionImpl::on_data_available). No lock, no atomic. (A function's
+// static, constant-initialised: no TLS init call, which GCC's LTO turned into a call to
+// address 0 for an extern thread_local.)
+inline uint64_t& thread_malformed_samples() {
+  static thread_local uint64_t n = 0;
+  return n;
+}
 inline void note_publish_time() {
   const int64_t t =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();

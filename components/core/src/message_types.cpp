@@ -69,6 +69,12 @@ uint64_t Subscription<T>::received() const { return impl_->received(); }
 template <class T>
 uint64_t Subscription<T>::dropped() const { return impl_->dropped(); }
 template <class T>
+uint64_t Subscription<T>::malformed() const { return impl_->malformed(); }
+template <class T>
+std::shared_ptr<const std::atomic<uint64_t>> Subscription<T>::malformed_counter() const {
+  return impl_->malformed_counter();
+}
+template <class T>
 uint64_t Subscription<T>::deadline_misses() const { return impl_->deadline_misses(); }
 template <class T>
 const std::string& Subscription<T>::topic() const { return impl_->topic(); }

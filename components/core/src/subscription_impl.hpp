@@ -144,48 +144,48 @@ class SubscriptionImpl : public SubscriptionBase,
     return true;
   }
 
-  // DataReaderListener (Fast DDS thread): drain the reader into our queue.
+  // DataReaderListener (Fast DDS thread): drain the reader into our queue. Fast DDS decodes
+  // every sample on this thread, in CountingPubSubType::deserialize, which refuses a
+  // malformed one (type_support.hpp): Fast DDS removes it from the history, and it is counted
+  // here (malformed()), never handed on.
   void on_data_available(dds::DataReader* reader) override {
+    const uint64_t refused_before = thread_malformed_samples();
     if (plain_layout<T, typename PubSubTypeOf<T>::type>().plain) {
-      take_loaned(reader);
-      return;
+      read_plain(reader);
+    } else {
+      dds::SampleInfo info;
+      for (;;) {
+        T msg;
+        if (reader->take_next_sample(&msg, &info) != ReturnCode_t::RETCODE_OK) break;
+        if (!info.valid_data) continue;  // dispose/unregister notifications carry no data
+        const rtps::GUID_t& writer = info.sample_identity.writer_guid();
+        // Samples written by our own participant were already delivered
+        // intra-process by Publisher::publish(); never deliver twice.
+        if (core_->intra_process && writer.guidPrefix == core_->own_prefix) continue;
+        MessageInfo mi;
+        fill_info(mi, info, writer);
+        receive(std::move(msg), mi);
+      }
     }
-    dds::SampleInfo info;
-    for (;;) {
-      T msg;
-      if (reader->take_next_sample(&msg, &info) != ReturnCode_t::RETCODE_OK) break;
-      if (!info.valid_data) continue;  // dispose/unregister notifications carry no data
-      const rtps::GUID_t& writer = info.sample_identity.writer_guid();
-      // Samples written by our own participant were already delivered
-      // intra-process by Publisher::publish(); never deliver twice.
-      if (core_->intra_process && writer.guidPrefix == core_->own_prefix) continue;
-      MessageInfo mi;
-      mi.source_timestamp_ns = info.source_timestamp.to_ns();
-      mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
-      mi.intra_process = false;
-      mi.publisher_id = guid_hash(writer);
-      mi.publisher_gid = gid_of(writer);
-      mi.end_of_run = is_end_of_run_marker(info);
-          mi.sender_token = sender_token_of(info);
-      receive(std::move(msg), mi);
-    }
+    const uint64_t refused = thread_malformed_samples() - refused_before;
+    if (refused > 0) note_malformed(reader, refused);
   }
 
-  // Plain types: read loaned samples, which for a plain type are the received
-  // payload's bytes themselves (no deserialisation; with data sharing, the
-  // writer's shared-memory pool). Samples of our own participant are dropped
-  // without ever being decoded; the others are copied once, into the
-  // subscription's ring of pending samples.
+  // Plain types: the samples are decoded into buffers of this thread (no loan: a loaned
+  // sample of a plain type is the received payload's bytes themselves, however many there
+  // are, so a truncated or oversized payload would be handed on as a sample), then copied
+  // into the subscription's ring of pending samples. Samples of our own participant are
+  // decoded but never handed on.
   //
   // read(NOT_READ), not take(): Fast DDS 2.9's DataReaderHistory erases an
   // instance from its std::map of instances with data when a take() empties
   // it, and add_to_instance() inserts it again (a map node: one heap
   // allocation) for the next sample, i.e. once per message when the reader
-  // keeps up. The samples read at the previous notification are taken first,
-  // while the new (unread) ones keep the instance non-empty, so it never empties
-  // and the hop allocates nothing; the history holds one notification's samples,
-  // so neither call scans more than a few.
-  void take_loaned(dds::DataReader* reader) {
+  // keeps up. The samples read at the previous notification are taken first
+  // (with a loan: not decoded again), while the new (unread) ones keep the
+  // instance non-empty, so it never empties and the hop allocates nothing; the
+  // history holds one notification's samples, so neither call scans more than a few.
+  void read_plain(dds::DataReader* reader) {
     // With data sharing the samples are taken at once: a sample left in the reader's
     // history until the next notification (the read pattern below) makes each hop slower.
     // The map-node allocation that the read pattern avoids matters to the preallocated
@@ -205,50 +205,59 @@ class SubscriptionImpl : public SubscriptionBase,
   }
 
   // Hands on the reader's samples in batches of at most kBatch: take=false reads the NOT_READ
-  // ones (they stay in the history, see take_loaned), take=true takes every sample. Each
-  // batch is copied out and its loan returned before the samples are handed on, so a
-  // callback run here (dispatch on receive) never runs while this reader holds a loan.
+  // ones (they stay in the history, see read_plain), take=true takes every sample. Fast DDS
+  // decodes them into the subscription's batch buffers (allocated with it; with ownership,
+  // so Fast DDS itself checks a data-sharing slot that the writer recycled under the copy).
+  // Fast DDS calls on_data_available of one reader under that reader's mutex
+  // (StatelessReader/StatefulReader::change_received), so the buffers have one user at a
+  // time; each batch is copied out before it is handed on, so a callback run here (dispatch
+  // on receive) may read again.
   void deliver_batches(dds::DataReader* reader, bool take) {
-    constexpr int kBatch = 8;
+    dds::LoanableSequence<T>& data = batch_;
+    dds::SampleInfoSeq& infos = batch_infos_;
     std::array<T, kBatch> msgs;
     std::array<MessageInfo, kBatch> mis;
     for (;;) {
       int n = 0;
-      {
-        dds::LoanableSequence<T> data;
-        dds::SampleInfoSeq infos;
-        const ReturnCode_t rc =
-            take ? reader->take(data, infos, kBatch, dds::ANY_SAMPLE_STATE, dds::ANY_VIEW_STATE, dds::ANY_INSTANCE_STATE)
-                 : reader->read(data, infos, kBatch, dds::NOT_READ_SAMPLE_STATE, dds::ANY_VIEW_STATE,
-                                dds::ANY_INSTANCE_STATE);
-        if (rc != ReturnCode_t::RETCODE_OK) break;
-        for (dds::LoanableCollection::size_type i = 0; i < data.length(); ++i) {
-          const dds::SampleInfo& info = infos[i];
-          if (!info.valid_data) continue;  // dispose/unregister notifications carry no data
-          const rtps::GUID_t& writer = info.sample_identity.writer_guid();
-          // Samples written by our own participant were already delivered
-          // intra-process by Publisher::publish(); never deliver twice.
-          if (core_->intra_process && writer.guidPrefix == core_->own_prefix) continue;
-          msgs[n] = data[i];
-          // A data-sharing writer may recycle the slot once the sample is
-          // acknowledged; Fast DDS tells whether it changed under the copy.
-          if (!reader->is_sample_valid(&data[i], &info)) {
-            dropped_.fetch_add(1, std::memory_order_relaxed);
-            continue;
-          }
-          MessageInfo& mi = mis[n++];
-          mi.source_timestamp_ns = info.source_timestamp.to_ns();
-          mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
-          mi.intra_process = false;
-          mi.publisher_id = guid_hash(writer);
-          mi.publisher_gid = gid_of(writer);
-          mi.end_of_run = is_end_of_run_marker(info);
-          mi.sender_token = sender_token_of(info);
-        }
-        reader->return_loan(data, infos);
+      // Fast DDS appends after a collection's length: empty them first.
+      data.length(0);
+      infos.length(0);
+      const ReturnCode_t rc =
+          take ? reader->take(data, infos, kBatch, dds::ANY_SAMPLE_STATE, dds::ANY_VIEW_STATE, dds::ANY_INSTANCE_STATE)
+               : reader->read(data, infos, kBatch, dds::NOT_READ_SAMPLE_STATE, dds::ANY_VIEW_STATE,
+                              dds::ANY_INSTANCE_STATE);
+      if (rc != ReturnCode_t::RETCODE_OK) break;
+      for (dds::LoanableCollection::size_type i = 0; i < data.length(); ++i) {
+        const dds::SampleInfo& info = infos[i];
+        if (!info.valid_data) continue;  // dispose/unregister notifications carry no data
+        const rtps::GUID_t& writer = info.sample_identity.writer_guid();
+        // Samples written by our own participant were already delivered
+        // intra-process by Publisher::publish(); never deliver twice.
+        if (core_->intra_process && writer.guidPrefix == core_->own_prefix) continue;
+        msgs[n] = data[i];
+        fill_info(mis[n++], info, writer);
       }
       for (int i = 0; i < n; ++i) receive(msgs[i], mis[i]);
     }
+  }
+
+  void fill_info(MessageInfo& mi, const dds::SampleInfo& info, const rtps::GUID_t& writer) const {
+    mi.source_timestamp_ns = info.source_timestamp.to_ns();
+    mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
+    mi.intra_process = false;
+    mi.publisher_id = guid_hash(writer);
+    mi.publisher_gid = gid_of(writer);
+    mi.end_of_run = is_end_of_run_marker(info);
+    mi.sender_token = sender_token_of(info);
+  }
+
+  // Malformed samples (on_data_available): counted; the first one is said on stderr.
+  void note_malformed(dds::DataReader* reader, uint64_t n) {
+    if (malformed_->fetch_add(n, std::memory_order_relaxed) == 0)
+      std::fprintf(stderr,
+                   "omni::core: %s: dropped a malformed sample (it does not decode as %s, or decodes outside the "
+                   "type's documented bounds); further ones are counted as malformed\n",
+                   topic_.c_str(), reader->get_topicdescription()->get_type_name().c_str());
   }
 
   // DDS events (Fast DDS thread, with the reader's mutex held): hand them to the executor
@@ -299,6 +308,8 @@ class SubscriptionImpl : public SubscriptionBase,
   }
   uint64_t received() const { return received_.load(); }
   uint64_t dropped() const { return dropped_.load(); }
+  uint64_t malformed() const { return malformed_->load(std::memory_order_relaxed); }
+  std::shared_ptr<const std::atomic<uint64_t>> malformed_counter() const { return malformed_; }
   Gid gid() const { return gid_; }
   const std::string& topic() const { return topic_; }
 
@@ -307,6 +318,7 @@ class SubscriptionImpl : public SubscriptionBase,
     T msg;
     MessageInfo info;
   };
+  static constexpr int kBatch = 8;  // samples per read in deliver_batches
   std::shared_ptr<ContextCore> core_;
   const std::string topic_;
   const Callback callback_;
@@ -321,10 +333,14 @@ class SubscriptionImpl : public SubscriptionBase,
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
         .count();
   }
+  dds::LoanableSequence<T> batch_{kBatch};  // deliver_batches: Fast DDS decodes into these
+  dds::SampleInfoSeq batch_infos_{kBatch};
   Ring<Pending> pending_{static_cast<size_t>(std::min(qos_.depth, 16))};  // guarded by core_->queue_mutex
   std::atomic<int> remote_writers_{0};
   std::atomic<uint64_t> received_{0};
   std::atomic<uint64_t> dropped_{0};
+  // Shared, so a counter outlives the subscription (runtime::InputGuard reads it).
+  const std::shared_ptr<std::atomic<uint64_t>> malformed_ = std::make_shared<std::atomic<uint64_t>>(0);
 };
 
 }  // namespace omni::core::detail

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "counters.hpp"
+#include "wire_bounds.hpp"
 
 namespace omni::core::detail {
 
@@ -118,13 +119,42 @@ class CountingPubSubType : public GeneratedPubSubType {
     g_serialize_calls.fetch_add(1, std::memory_order_relaxed);
     return GeneratedPubSubType::serialize(data, payload);
   }
+  // Every sample from another participant is decoded here (SubscriptionImpl reads into
+  // buffers of its own, never loans, so a plain type is decoded too) and refused, false, if
+  // it is malformed: an encapsulation other than plain CDR (big or little endian), fewer
+  // bytes than its members (fastcdr), more than its members and the alignment padding of the
+  // last 4-byte word, a value fastcdr rejects (a boolean byte other than 0, 1), or a value
+  // outside the type's documented bounds (wire_bounds.hpp). Fast DDS then removes the sample
+  // from the reader's history; the refusal is counted in thread_malformed_samples() for the
+  // subscription that is reading (SubscriptionImpl::on_data_available). No exception leaves:
+  // fastcdr's would unwind through Fast DDS's receive thread.
   bool deserialize(rtps::SerializedPayload_t* payload, void* data) override {
     g_deserialize_calls.fetch_add(1, std::memory_order_relaxed);
-    return GeneratedPubSubType::deserialize(payload, data);
+    if (decode(payload, data)) return true;
+    ++thread_malformed_samples();
+    return false;
   }
 #ifdef TOPIC_DATA_TYPE_API_HAS_IS_PLAIN
   bool is_plain() const override { return plain_layout<T, GeneratedPubSubType>().plain; }
 #endif
+
+ private:
+  bool decode(rtps::SerializedPayload_t* payload, void* data) {
+    constexpr uint32_t kHeader = rtps::SerializedPayload_t::representation_header_size;
+    if (payload == nullptr || payload->data == nullptr || payload->length < kHeader) return false;
+    if (payload->data[0] != 0x00 || payload->data[1] > 0x01) return false;  // CDR_BE, CDR_LE
+    try {
+      if (!GeneratedPubSubType::deserialize(payload, data)) return false;
+    } catch (...) {
+      return false;
+    }
+    T& msg = *static_cast<T*>(data);
+    const PlainLayout& layout = plain_layout<T, GeneratedPubSubType>();
+    const uint32_t members = layout.plain ? static_cast<uint32_t>(layout.cdr_size)
+                                          : static_cast<uint32_t>(T::getCdrSerializedSize(msg));
+    if (payload->length - kHeader > members + 3) return false;
+    return within_documented_bounds(msg);
+  }
 };
 
 // Maps a message struct to its generated TopicDataType; specialised for

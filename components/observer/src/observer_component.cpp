@@ -51,11 +51,13 @@ class Observer final : public core::Component {
           "ground_truth", [this](const omni_msgs::msg::GroundTruth& m, const core::MessageInfo& info) {
             on_input(runtime::origin_of(info), m.seq(), m.stamp(), wire::to_vec(m.q()), wire::to_vec(m.q_dot()));
           });
+      input_->guard().count_malformed_of(truth_sub_->malformed_counter());
     } else {
       pose_sub_ = node.create_subscription<omni_msgs::msg::MeasuredPose>(
           "measured_pose", [this](const omni_msgs::msg::MeasuredPose& m, const core::MessageInfo& info) {
             on_input(runtime::origin_of(info), m.seq(), m.stamp(), wire::to_vec(m.q()), model::Vec3::Zero());
           });
+      input_->guard().count_malformed_of(pose_sub_->malformed_counter());
     }
   }
 

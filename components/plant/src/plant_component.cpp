@@ -127,6 +127,7 @@ class PlantSimulator final : public core::Component {
         "wheel_command",
         [this](const omni_msgs::msg::WheelCommand& c, const core::MessageInfo& info) { on_command(c, info); },
         command_qos, command_events);
+    guard_.count_malformed_of(command_sub_->malformed_counter());
     diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { fill_diagnostics(s); });
     if (teleop_.enabled) {
       teleop_torque_plant_.emplace(config_.torque);
@@ -341,6 +342,7 @@ class PlantSimulator final : public core::Component {
 
   void fill_diagnostics(runtime::DiagnosticStatus& s) {
     runtime::add_guard(s, guard_);
+    if (cmd_vel_sub_) runtime::add_malformed(s, node_->resolve("cmd_vel"), *cmd_vel_sub_);
     runtime::add_command_writers(s, commanders_, command_sub_->matched_publishers());
     runtime::add_value(s, "step", static_cast<uint64_t>(k_));
     if (deadlines_) {

@@ -69,6 +69,8 @@ struct ControllerHost::Impl {
         "state_estimate",
         [this](const omni_msgs::msg::StateEstimate& e, const core::MessageInfo& info) { on_estimate(e, origin_of(info)); },
         estimate_qos, estimate_events);
+    reference_in_->guard().count_malformed_of(reference_sub_->malformed_counter());
+    estimate_in_->guard().count_malformed_of(estimate_sub_->malformed_counter());
     // Optional: a hardware bridge's latched fault and error count, folded into every status.
     hardware_sub_ = node.create_subscription<omni_msgs::msg::HardwareStatus>(
         "hardware_status", [this](const omni_msgs::msg::HardwareStatus& h) {
@@ -347,6 +349,7 @@ struct ControllerHost::Impl {
   void fill_diagnostics(DiagnosticStatus& s) {
     add_guard(s, reference_in_->guard());
     add_guard(s, estimate_in_->guard());
+    add_malformed(s, node_->resolve("hardware_status"), *hardware_sub_);
     add_value(s, "deadline_misses", deadlines_ ? deadlines_->misses() + late_inputs_ : 0);
     // Late inputs: steps whose pose was older than one control period (counted in
     // deadline_misses too), and the age distribution of the poses the steps used.

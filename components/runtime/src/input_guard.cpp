@@ -76,14 +76,14 @@ Verdict InputGuard::check(const SampleOrigin& from, uint64_t seq, double stamp, 
 uint64_t InputGuard::dropped() const {
   uint64_t n = 0;
   for (int r = 0; r < kReasons; ++r)
-    if (r != kRepeated) n += counts_[r];
+    if (r != kRepeated) n += count(r);
   return n;
 }
 
 std::string InputGuard::summary() const {
   std::string s = topic_ + ": " + std::to_string(accepted_) + " accepted";
   for (int r = 0; r < kReasons; ++r)
-    if (counts_[r]) s += ", " + std::string(reason_name(r)) + " " + std::to_string(counts_[r]);
+    if (count(r)) s += ", " + std::string(reason_name(r)) + " " + std::to_string(count(r));
   return s;
 }
 

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "omni/core/component.hpp"
+#include "omni/runtime/diagnostics.hpp"
 #include "omni/runtime/lockstep.hpp"
 #include "omni/runtime/origin.hpp"
 #include "omni/runtime/step_input.hpp"
@@ -42,9 +43,13 @@ class TrajectorySource final : public core::Component {
     clock_sub_ = node.create_subscription<rosgraph_msgs::msg::Clock>(
         cfg_.clock_topic,
         [this](const rosgraph_msgs::msg::Clock& c, const core::MessageInfo& info) { on_clock(c, runtime::origin_of(info)); });
+    clock_in_->guard().count_malformed_of(clock_sub_->malformed_counter());
+    diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { runtime::add_guard(s, clock_in_->guard()); });
   }
 
+  void on_activate() override { diagnostics_.start(); }
   void on_shutdown() override {
+    diagnostics_.shutdown();
     if (clock_in_ && clock_in_->guard().dropped() > 0)
       std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), clock_in_->guard().summary().c_str());
   }
@@ -85,6 +90,7 @@ class TrajectorySource final : public core::Component {
   Config cfg_;
   std::optional<runtime::StepInput> clock_in_;
   runtime::StepOutput<omni_msgs::msg::Reference> out_;
+  runtime::DiagnosticsPublisher diagnostics_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::Reference>> reference_pub_;
   std::shared_ptr<core::Subscription<rosgraph_msgs::msg::Clock>> clock_sub_;
 };

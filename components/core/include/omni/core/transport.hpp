@@ -27,6 +27,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -301,6 +302,12 @@ class Subscription {
 
   uint64_t received() const;  // messages handed to the callback
   uint64_t dropped() const;   // messages discarded because `depth` were already waiting for the executor
+  // Samples from other participants that did not decode as T (a wrong encapsulation, too
+  // few or too many bytes, a byte fastcdr refuses) or decoded outside T's documented bounds
+  // (a stamp's nanosec >= 1e9, a mode or fault code the IDL does not list): dropped, never
+  // handed to the callback. The counter is shared: it stays readable after the subscription.
+  uint64_t malformed() const;
+  std::shared_ptr<const std::atomic<uint64_t>> malformed_counter() const;
   uint64_t deadline_misses() const;  // SubscriptionEvents::deadline_missed reported so far
   const std::string& topic() const;
   Gid gid() const;  // the DataReader's GUID

@@ -8,7 +8,9 @@
 // (KeyValue, strings as ROS 2 has them):
 //   "<topic> accepted"           samples of an input topic accepted
 //   "<topic> <reason>"           samples dropped per reason (InputGuard::reason_name: non_finite,
-//                                out_of_bounds, stale, repeated_seq, backward_seq), every reason listed
+//                                out_of_bounds, stale, repeated_seq, backward_seq, future_stamp,
+//                                seq_window, unmarked_end, malformed, foreign_writer), every reason listed
+//   "<topic> malformed"          an input without a guard (add_malformed): samples that did not decode
 //   component-specific ones      deadline misses, fault state, liveliness of command writers
 // Level: OK; WARN when samples were dropped or deadlines missed; ERROR on a fault or a stop.
 //
@@ -55,6 +57,15 @@ inline void add_guard(DiagnosticStatus& s, const InputGuard& g) {
   add_value(s, g.topic() + " accepted", g.accepted());
   for (int r = 0; r < InputGuard::kReasons; ++r) add_value(s, g.topic() + " " + InputGuard::reason_name(r), g.count(r));
   if (g.dropped() > 0) raise_level(s, diagnostic_level::WARN, "input samples dropped");
+}
+
+// An input without a guard (a status, an event): "<topic> malformed", the samples the
+// middleware refused to decode (core::Subscription::malformed()); WARN when there were any.
+template <class Sub>
+void add_malformed(DiagnosticStatus& s, const std::string& topic, const Sub& sub) {
+  const uint64_t n = sub.malformed();
+  add_value(s, topic + " malformed", n);
+  if (n > 0) raise_level(s, diagnostic_level::WARN, "malformed samples dropped");
 }
 
 // A command topic's writers (origin.hpp CommandWriters): "wheel_command writers" (every

@@ -22,9 +22,11 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -93,9 +95,14 @@ class InputGuard {
 
   // A drop decided outside check() (kMalformed, kForeignWriter): counted here.
   void count_drop(Reason r) { ++counts_[r]; }
+  // The samples of this input that the middleware refused to decode (core::Subscription::
+  // malformed_counter(), counted on its receive thread) are counted as kMalformed.
+  void count_malformed_of(std::shared_ptr<const std::atomic<uint64_t>> counter) { malformed_ = std::move(counter); }
 
   uint64_t dropped() const;  // all reasons except kRepeated
-  uint64_t count(int reason) const { return counts_[reason]; }
+  uint64_t count(int reason) const {
+    return counts_[reason] + (reason == kMalformed && malformed_ ? malformed_->load(std::memory_order_relaxed) : 0);
+  }
   uint64_t accepted() const { return accepted_; }
   const std::string& topic() const { return topic_; }
   std::string summary() const;  // "topic: N accepted, dropped: non_finite 1, ..."
@@ -116,6 +123,7 @@ class InputGuard {
   uint64_t accepted_ = 0;
   uint64_t clock_ = 0;
   std::vector<Track> tracks_;
+  std::shared_ptr<const std::atomic<uint64_t>> malformed_;
 };
 
 }  // namespace omni::runtime
