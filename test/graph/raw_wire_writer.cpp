@@ -6,7 +6,8 @@
 //
 // ATTACK is TOPIC:KIND@STEP[xCOUNT], sent once at clock step STEP (COUNT times, on
 // successive steps), or TOPIC:KIND@every to send on every step from step 5 on:
-//   TOPIC  wheel_command | state_estimate | reference | measured_pose | ground_truth | clock
+//   TOPIC  wheel_command | state_estimate | reference | measured_pose | ground_truth | clock |
+//          hardware_status
 //   KIND   seqmax      seq 2^63-1, stamp of the step
 //          seq+N       seq = step + N (e.g. seq+1000)
 //          seq=N       seq = N (e.g. seq=600: the end of a 60 s run at 10 Hz)
@@ -15,11 +16,22 @@
 //          drive       seq of the step, stamp of the step, 3 N m torque and 3000 rpm (a
 //                      plausible command from a stranger)
 //          junk        random bytes (61) under the topic's type name
+//          random      random bytes of a random length (0 to twice the sample's), half of
+//                      them behind a valid encapsulation header (CDR_LE)
 //          short       the sample's first 4 bytes of CDR (encapsulation header only) + 4
-//          mutate      a real sample of the step with random bytes flipped
-// The clock step comes from rt/clock (or NS/clock with --clock ns), at --rate HZ (10).
+//          mutate      a real sample of the step made malformed, one of at random: an
+//                      encapsulation other than CDR_BE/CDR_LE, cut short at a random byte,
+//                      4 or more random bytes appended, the stamp's nanosec >= 1e9, or
+//                      (wheel_command, hardware_status) a mode, fault, phase or boolean byte
+//                      the IDL does not list. Never a well-formed sample: a plausible one
+//                      from a stranger is the input guard's and the commander token's
+//                      business (drive, seq*), not a decoding matter.
+// --burst N sends each due attack N times per step (1). The clock step comes from rt/clock
+// (or NS/clock with --clock ns), at --rate HZ (10).
 // Prints "ready" once its clock reader exists, "sent N" at the end, and exits 0 on the end
 // of the run (clock step >= --steps, 600), 3 s after the clock stopped, or at TIMEOUT_S.
+// Before it exits it prints the newest /diagnostics status of every node it heard:
+//   diagnostics <node> level <L> "<message>": <key>=<value>; ...
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -55,7 +67,9 @@
 #include <fastcdr/FastBuffer.h>
 
 #include "omni/core/transport.hpp"
+#include "diagnostic_msgs/msg/DiagnosticArray.h"
 #include "omni_msgs/msg/GroundTruthPubSubTypes.h"
+#include "omni_msgs/msg/HardwareStatusPubSubTypes.h"
 #include "omni_msgs/msg/MeasuredPosePubSubTypes.h"
 #include "omni_msgs/msg/ReferencePubSubTypes.h"
 #include "omni_msgs/msg/StateEstimatePubSubTypes.h"
@@ -146,12 +160,14 @@ int main(int argc, char** argv) {
   double rate = 10.0;
   long steps = 600;
   bool ns_clock = false;
+  int burst = 1;
   std::vector<Attack> attacks;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--rate" && i + 1 < argc) { rate = std::atof(argv[++i]); continue; }
     if (a == "--steps" && i + 1 < argc) { steps = std::atol(argv[++i]); continue; }
     if (a == "--clock" && i + 1 < argc) { ns_clock = std::string(argv[++i]) == "ns"; continue; }
+    if (a == "--burst" && i + 1 < argc) { burst = std::max(1, std::atoi(argv[++i])); continue; }
     const auto colon = a.find(':'), at = a.find('@');
     if (colon == std::string::npos || at == std::string::npos) {
       std::fprintf(stderr, "raw_wire_writer: bad attack '%s'\n", a.c_str());
@@ -220,6 +236,7 @@ int main(int argc, char** argv) {
     if (topic == "measured_pose") return new omni_msgs::msg::MeasuredPosePubSubType();
     if (topic == "ground_truth") return new omni_msgs::msg::GroundTruthPubSubType();
     if (topic == "clock") return new rosgraph_msgs::msg::ClockPubSubType();
+    if (topic == "hardware_status") return new omni_msgs::msg::HardwareStatusPubSubType();
     return nullptr;
   };
   // The clock reader needs the Clock type in the main participant.
@@ -250,13 +267,46 @@ int main(int argc, char** argv) {
     writers.emplace(x.topic, std::move(w));
   }
 
+  auto raw_kind = [](const std::string& k) { return k == "junk" || k == "random" || k == "short" || k == "mutate"; };
   auto matched = [&](const Attack& x) {
     Writers& w = writers.at(x.topic);
     fdds::PublicationMatchedStatus st;
-    (x.kind == "junk" || x.kind == "short" || x.kind == "mutate" ? w.raw : w.typed)->get_publication_matched_status(st);
+    (raw_kind(x.kind) ? w.raw : w.typed)->get_publication_matched_status(st);
     return st.current_count > 0;
   };
   std::mt19937_64 rng(28);
+  // mutate: one structural change that makes the sample malformed (see the header).
+  auto mutate = [&rng](std::vector<uint8_t>& cdr, const std::string& topic) {
+    const uint32_t kNano = 1000000000u;
+    int choices = 4;
+    if (topic == "wheel_command" || topic == "hardware_status") ++choices;
+    switch (rng() % choices) {
+      case 0:  // encapsulation: neither CDR_BE nor CDR_LE
+        if (rng() % 2) cdr[0] = static_cast<uint8_t>(1 + rng() % 255);
+        else cdr[1] = static_cast<uint8_t>(2 + rng() % 254);
+        break;
+      case 1:  // cut short inside the members
+        cdr.resize(4 + rng() % (cdr.size() - 4));
+        break;
+      case 2: {  // 4 .. 64 bytes more than the members (beyond any alignment padding)
+        const size_t extra = 4 + rng() % 61;
+        for (size_t i = 0; i < extra; ++i) cdr.push_back(static_cast<uint8_t>(rng()));
+        break;
+      }
+      case 3: {  // the stamp's nanosec (bytes 8..11: after the header and sec) >= 1e9
+        const uint32_t ns = kNano + static_cast<uint32_t>(rng() % (0xFFFFFFFFull - kNano + 1));
+        std::memcpy(cdr.data() + 8, &ns, 4);
+        break;
+      }
+      default:
+        if (topic == "wheel_command") {
+          cdr[4 + 64] = static_cast<uint8_t>(2 + rng() % 254);  // mode: 0 normal, 1 stop
+        } else {  // hardware_status: fault (0..5), phase (0..3) or the watchdog_stop boolean
+          const int field = static_cast<int>(rng() % 3);
+          cdr[4 + 16 + field] = static_cast<uint8_t>((field == 0 ? 6 : field == 1 ? 4 : 2) + rng() % 200);
+        }
+    }
+  };
   long total = 0;
   auto send = [&](Attack& x, long k) {
     Writers& w = writers.at(x.topic);
@@ -271,15 +321,23 @@ int main(int argc, char** argv) {
     const std::array<double, 3> v{0.1, 0.2, 0.3};
     std::vector<uint8_t> cdr;
     auto write = [&](auto& m) {
-      if (x.kind == "junk" || x.kind == "short" || x.kind == "mutate") {
+      if (raw_kind(x.kind)) {
         cdr = cdr_of(m, *w.type);
+        const size_t size = cdr.size();
         if (x.kind == "junk") {
           cdr.assign(61, 0);
           for (auto& b : cdr) b = static_cast<uint8_t>(rng());
+        } else if (x.kind == "random") {
+          cdr.assign(rng() % (2 * size + 1), 0);
+          for (auto& b : cdr) b = static_cast<uint8_t>(rng());
+          if (cdr.size() >= 4 && rng() % 2 == 0) {
+            cdr[0] = 0x00;
+            cdr[1] = 0x01;
+          }
         } else if (x.kind == "short") {
           cdr.resize(8);
         } else {
-          for (int i = 0; i < 3; ++i) cdr[4 + rng() % (cdr.size() - 4)] ^= static_cast<uint8_t>(1u << (rng() % 8));
+          mutate(cdr, x.topic);
         }
         Bytes b{cdr};
         w.raw->write(&b);
@@ -329,6 +387,12 @@ int main(int argc, char** argv) {
       rosgraph_msgs::msg::Clock m;
       m.clock(time_of(x.kind == "seqmax" ? 1e9 : stamp + (seq - k) / rate));
       write(m);
+    } else if (x.topic == "hardware_status") {
+      omni_msgs::msg::HardwareStatus m;
+      m.seq(seq);
+      m.stamp(time_of(stamp));
+      m.phase(2);
+      write(m);
     }
     ++x.sent;
     ++total;
@@ -347,7 +411,8 @@ int main(int argc, char** argv) {
       const bool due = x.every ? k >= x.step : (k >= x.step && x.sent < x.count);
       // Not before its writer matched a reader of the graph (discovery may take a while on
       // a loaded machine): a sample nobody receives proves nothing.
-      if (due && matched(x)) send(x, k);
+      if (due && matched(x))
+        for (int b = 0; b < burst; ++b) send(x, k);
     }
   };
   std::array<uint8_t, 12> own_prefix[2]{};
@@ -359,6 +424,20 @@ int main(int argc, char** argv) {
           if (std::memcmp(p.data(), info.publisher_gid.data(), 12) == 0) return;  // our own forged ticks
         on_step(std::lround((c.clock().sec() + 1e-9 * c.clock().nanosec()) * rate));
       });
+  // /diagnostics: the newest status of every node.
+  std::map<std::string, std::string> diagnostics;
+  omni::core::QosProfile diag_qos = omni::core::control_path_qos();
+  diag_qos.depth = 4;
+  auto diag_sub = clock_context.create_subscription<diagnostic_msgs::msg::DiagnosticArray>(
+      "rt/diagnostics",
+      [&](const diagnostic_msgs::msg::DiagnosticArray& a, const omni::core::MessageInfo&) {
+        for (const auto& st : a.status()) {
+          std::string line = "level " + std::to_string(st.level()) + " \"" + st.message() + "\":";
+          for (const auto& kv : st.values()) line += " " + kv.key() + "=" + kv.value() + ";";
+          diagnostics[st.name()] = line;
+        }
+      },
+      diag_qos);
   std::printf("ready\n");
   std::fflush(stdout);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
@@ -371,6 +450,7 @@ int main(int argc, char** argv) {
               disc.parts.load(), disc.writers.load(), last_step);
   std::printf("sent %ld\n", total);
   for (const Attack& x : attacks) std::printf("sent %s:%s %ld\n", x.topic.c_str(), x.kind.c_str(), x.sent);
+  for (const auto& [node, line] : diagnostics) std::printf("diagnostics %s %s\n", node.c_str(), line.c_str());
   std::fflush(stdout);
   // No teardown: Fast DDS 2.9 can block deleting a participant whose peers left first.
   std::_Exit(0);
