@@ -14,8 +14,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_hardware_graph.cpp)
   add_executable(omni_hardware_graph_tests test_hardware_graph.cpp)
   target_link_libraries(omni_hardware_graph_tests PRIVATE omni_components omni_direct PkgConfig::OMNI_TEST_HTTPLIB GTest::gtest_main)
   target_compile_definitions(omni_hardware_graph_tests PRIVATE ${OMNI_TEST_DEFS}
-    OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}")
-  add_dependencies(omni_hardware_graph_tests omni)
+    OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}"
+    OMNI_RAW_WIRE_WRITER="$<TARGET_FILE:raw_wire_writer>")
+  add_dependencies(omni_hardware_graph_tests omni raw_wire_writer)
   # The circle's accuracy is wall-clock behaviour: it runs alone (RUN_SERIAL, as the realtime
   # tests), since other tests' processes on the two cores starve the emulator and the graph.
   gtest_discover_tests(omni_hardware_graph_tests TEST_FILTER "-HardwareGraph.PaperCircle*"

@@ -88,12 +88,13 @@ struct Emulator {
   int port = 0;
 };
 
-// The four components as separate `omni run` processes against an emulator.
+// The four components as separate `omni run` processes against an emulator (`env_extra`:
+// variables for all four, e.g. the commander token that omni launch hands out).
 struct Graph {
   Graph(const std::string& dir, int port, int domain, const std::string& bridge_extra = "",
-        const std::string& every_extra = "") {
+        const std::string& every_extra = "", const std::string& env_extra = "") {
     const std::string common = " --params " + kSrc + "/config/robotino.yaml --set '*.time_scale=4' " + every_extra;
-    const std::string env = env_for(domain);
+    const std::string env = env_extra + env_for(domain);
     bridge = std::make_unique<Child>(env + kOmni + " run robot_bridge" + common + " --set hardware.robotino.port=" +
                                          std::to_string(port) + " " + bridge_extra, dir + "/bridge.txt");
     traj = std::make_unique<Child>(env + kOmni + " run trajectory" + common, dir + "/traj.txt");
@@ -569,6 +570,49 @@ TEST(HardwareGraph, LatePosesAreDeadlineMissesWithTheirAges) {
   EXPECT_GT(std::stod(m[2]), 150.0) << out;
   EXPECT_GE(std::stoul(m[5]), 5u) << out;
   g.stop_all();
+}
+
+// One commander per robot, realtime, on the hardware bridge (issue #28): the four processes
+// share a commander token (OMNI_COMMAND_TOKEN, as omni launch hands it out); a raw Fast DDS
+// writer outside the middleware offers plausible commands (3000 rpm, the step's seq and
+// stamp, the 0.1 s liveliness lease) on every step. They are dropped as foreign_writer, the
+// writer is named by GUID, the bridge's /diagnostics goes ERROR listing it, and the run goes
+// on with the controller's commands to its end.
+TEST(HardwareGraph, ForeignWheelCommandsAreDroppedNamedAndMakeTheBridgeError) {
+  const std::string dir = fresh_dir("foreign");
+  Emulator emu(dir, "emu");
+  ASSERT_GT(emu.port, 0);
+  const int domain = next_domain();
+  Observer obs(domain);
+  Graph g(dir, emu.port, domain, "", "--set '*.duration=20'", "OMNI_COMMAND_TOKEN=hardware-graph-test ");
+  // The raw writer once the graph's participants exist (see test/graph/test_wire_trust.cpp).
+  std::this_thread::sleep_for(1500ms);
+  Child raw(env_for(domain) + std::string(OMNI_RAW_WIRE_WRITER) + " /omni 60 --rate 5 --steps 100 wheel_command:drive@every",
+            dir + "/raw.txt");
+  ASSERT_EQ(g.ctrl->wait(60s), 0) << g.ctrl->output() << g.bridge->output();
+  ASSERT_EQ(raw.wait(20s), 0) << raw.output();
+  std::smatch m;
+  const std::string sent = raw.output();
+  ASSERT_TRUE(std::regex_search(sent, m, std::regex("sent wheel_command:drive ([0-9]+)"))) << sent;
+  const long forged = std::stol(m[1]);
+  EXPECT_GT(forged, 20) << sent;
+  EXPECT_TRUE(std::regex_search(g.bridge->output(),
+                                std::regex("/omni/hardware: wheel_command from foreign writer [0-9a-f.]+\\|[0-9a-f.]+")))
+      << g.bridge->output();
+  Observer::Diagnostic d;
+  ASSERT_TRUE(obs.wait_diagnostic(0, "/omni/hardware", [](const Observer::Diagnostic& x) {
+    return x.level == 2 && x.values.count("wheel_command foreign_writers") > 0;
+  }, 3s, &d)) << "the bridge's /diagnostics is not ERROR with the foreign writer\n" << g.bridge->output();
+  EXPECT_GE(std::stol(d.values["/omni/wheel_command foreign_writer"]), 1) << d.message;
+  EXPECT_GE(std::stol(d.values["/omni/wheel_command accepted"]), 1) << d.message;  // the controller commands
+  g.stop_all();
+  // Every forged command the bridge received was refused (the last few may come after its end).
+  const std::string bridge_out = g.bridge->output();
+  ASSERT_TRUE(std::regex_search(bridge_out, m,
+                                std::regex("/omni/hardware input /omni/wheel_command: ([0-9]+) accepted.*foreign_writer ([0-9]+)")))
+      << bridge_out;
+  EXPECT_GE(std::stol(m[1]), 50) << m[0];
+  EXPECT_GE(std::stol(m[2]), forged - 10) << m[0];
 }
 
 // A Wi-Fi link, 40 ms each way with 7 ms jitter (round trips of 80 +- 10 ms, one in a
