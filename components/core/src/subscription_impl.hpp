@@ -217,15 +217,25 @@ class SubscriptionImpl : public SubscriptionBase,
     dds::SampleInfoSeq& infos = batch_infos_;
     std::array<T, kBatch> msgs;
     std::array<MessageInfo, kBatch> mis;
+    // Samples of our own participant are not decoded (OwnedRead, type_support.hpp).
+    OwnedRead owned;
+    owned.slots = data.buffer();
+    owned.infos = &infos;
+    owned.n = kBatch;
+    owned.own = core_->own_prefix;
     for (;;) {
       int n = 0;
-      // Fast DDS appends after a collection's length: empty them first.
+      // Fast DDS appends after a collection's length: empty them first, infos without a writer.
+      infos.length(kBatch);
+      for (int i = 0; i < kBatch; ++i) infos[i].sample_identity = rtps::SampleIdentity::unknown();
       data.length(0);
       infos.length(0);
+      if (core_->intra_process) current_owned_read() = &owned;  // for this read only
       const ReturnCode_t rc =
           take ? reader->take(data, infos, kBatch, dds::ANY_SAMPLE_STATE, dds::ANY_VIEW_STATE, dds::ANY_INSTANCE_STATE)
                : reader->read(data, infos, kBatch, dds::NOT_READ_SAMPLE_STATE, dds::ANY_VIEW_STATE,
                               dds::ANY_INSTANCE_STATE);
+      current_owned_read() = nullptr;
       if (rc != ReturnCode_t::RETCODE_OK) break;
       for (dds::LoanableCollection::size_type i = 0; i < data.length(); ++i) {
         const dds::SampleInfo& info = infos[i];

@@ -107,6 +107,29 @@ const PlainLayout& plain_layout() {
   return layout;
 }
 
+// An owned read of a plain type in progress on this thread (SubscriptionImpl::deliver_batches
+// with intra-process delivery): its batch buffers and the participant's own GUID prefix.
+// Fast DDS 2.9 fills a sample's SampleInfo before it decodes the sample into its slot
+// (ReadTakeCommand::add_sample: generate_info, then deserialize_sample), so the decoder can
+// tell a sample of our own participant, which was handed on intra-process already and is
+// never used from DDS, and leave it undecoded (the batch's infos start without a writer, so
+// an order other than 2.9's only costs the decode).
+struct OwnedRead {
+  void* const* slots = nullptr;  // the batch's elements
+  const dds::SampleInfoSeq* infos = nullptr;
+  int n = 0;
+  rtps::GuidPrefix_t own;
+  bool own_sample(const void* data) const {
+    for (int i = 0; i < n && i < infos->length(); ++i)
+      if (slots[i] == data) return (*infos)[i].sample_identity.writer_guid().guidPrefix == own;
+    return false;
+  }
+};
+inline const OwnedRead*& current_owned_read() {
+  static thread_local const OwnedRead* read = nullptr;
+  return read;
+}
+
 // Wraps a fastddsgen TopicDataType and counts (de)serialisations, so tests
 // can tell a DDS hop from an intra-process hand-over, and declares
 // plainness from the checked layout (see PlainLayout) instead of trusting the
@@ -129,6 +152,7 @@ class CountingPubSubType : public GeneratedPubSubType {
   // subscription that is reading (SubscriptionImpl::on_data_available). No exception leaves:
   // fastcdr's would unwind through Fast DDS's receive thread.
   bool deserialize(rtps::SerializedPayload_t* payload, void* data) override {
+    if (const OwnedRead* r = current_owned_read(); r != nullptr && r->own_sample(data)) return true;  // never handed on
     g_deserialize_calls.fetch_add(1, std::memory_order_relaxed);
     if (decode(payload, data)) return true;
     ++thread_malformed_samples();

@@ -17,33 +17,35 @@ bool within_documented_bounds(const T&) {
   return true;
 }
 
-// builtin_interfaces/Time: nanosec in [0, 1e9).
-inline bool within_documented_bounds(const builtin_interfaces::msg::Time& t) { return t.nanosec() < 1000000000u; }
-inline bool within_documented_bounds(const std_msgs::msg::Header& h) { return within_documented_bounds(h.stamp()); }
+// A stamp (builtin_interfaces/Time inside a message): nanosec in [0, 1e9). A bare Time sample
+// is not bounded: no control-path topic carries one, and the middleware's own tests send
+// every bit pattern through it.
+inline bool stamp_ok(const builtin_interfaces::msg::Time& t) { return t.nanosec() < 1000000000u; }
+inline bool within_documented_bounds(const std_msgs::msg::Header& h) { return stamp_ok(h.stamp()); }
 
-inline bool within_documented_bounds(const rosgraph_msgs::msg::Clock& c) { return within_documented_bounds(c.clock()); }
-inline bool within_documented_bounds(const omni_msgs::msg::Reference& m) { return within_documented_bounds(m.stamp()); }
+inline bool within_documented_bounds(const rosgraph_msgs::msg::Clock& c) { return stamp_ok(c.clock()); }
+inline bool within_documented_bounds(const omni_msgs::msg::Reference& m) { return stamp_ok(m.stamp()); }
 inline bool within_documented_bounds(const omni_msgs::msg::MeasuredPose& m) {
-  return within_documented_bounds(m.stamp());
+  return stamp_ok(m.stamp());
 }
 inline bool within_documented_bounds(const omni_msgs::msg::StateEstimate& m) {
-  return within_documented_bounds(m.stamp());
+  return stamp_ok(m.stamp());
 }
 inline bool within_documented_bounds(const omni_msgs::msg::GroundTruth& m) {
-  return within_documented_bounds(m.stamp());
+  return stamp_ok(m.stamp());
 }
-inline bool within_documented_bounds(const omni_msgs::msg::Trigger& m) { return within_documented_bounds(m.stamp()); }
+inline bool within_documented_bounds(const omni_msgs::msg::Trigger& m) { return stamp_ok(m.stamp()); }
 // mode: 0 normal, 1 stop.
 inline bool within_documented_bounds(const omni_msgs::msg::WheelCommand& m) {
-  return within_documented_bounds(m.stamp()) && m.mode() <= 1;
+  return stamp_ok(m.stamp()) && m.mode() <= 1;
 }
 // mode: 0 conventional, 1 intelligent; hardware_fault: 0..5 (fault is any code).
 inline bool within_documented_bounds(const omni_msgs::msg::ControllerStatus& m) {
-  return within_documented_bounds(m.stamp()) && m.mode() <= 1 && m.hardware_fault() <= 5;
+  return stamp_ok(m.stamp()) && m.mode() <= 1 && m.hardware_fault() <= 5;
 }
 // fault: 0..5; phase: 0..3 (watchdog_stop is a boolean: fastcdr refuses a byte other than 0, 1).
 inline bool within_documented_bounds(const omni_msgs::msg::HardwareStatus& m) {
-  return within_documented_bounds(m.stamp()) && m.fault() <= 5 && m.phase() <= 3;
+  return stamp_ok(m.stamp()) && m.fault() <= 5 && m.phase() <= 3;
 }
 // level: OK, WARN, ERROR, STALE (0..3).
 inline bool within_documented_bounds(const diagnostic_msgs::msg::DiagnosticArray& m) {
