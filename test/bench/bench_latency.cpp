@@ -631,6 +631,10 @@ int main(int argc, char** argv) {
       {"between processes, data sharing, ours with dispatch: executor, RTT/2", "omni_datasharing", "raw_datasharing", "rawws_datasharing"},
       {"between processes, shared memory transport, ours with dispatch: executor, RTT/2", "omni_shm", "raw_shm", "rawws_shm"},
       {"between processes, UDP on 127.0.0.1, ours with dispatch: executor, RTT/2", "omni_udp", "raw_udp", "rawws_udp"},
+      {"between processes, shared memory transport, secured (DDS Security), ours with dispatch: executor, RTT/2",
+       "omnisec_shm", "raw_shm", "rawws_shm"},
+      {"between processes, UDP on 127.0.0.1, secured (DDS Security), ours with dispatch: executor, RTT/2", "omnisec_udp",
+       "raw_udp", "rawws_udp"},
       {"DDS Security (ours secured vs ours plain), shared memory transport, RTT/2", "omnisec_shm", "omni_shm", ""},
       {"DDS Security (ours secured vs ours plain), UDP on 127.0.0.1, RTT/2", "omnisec_udp", "omni_udp", ""},
   };

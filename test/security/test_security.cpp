@@ -287,6 +287,9 @@ class LoopbackCapture {
     fd_ = -1;
   }
   size_t datagrams() const { return datagrams_; }
+  // Datagrams to a participant's user-data unicast port (RTPS d3 = 11 + 2 * participant id),
+  // i.e. samples, their heartbeats and acknowledgements; discovery uses the other ports.
+  size_t user_unicast_datagrams() const { return user_unicast_; }
   size_t bytes() const { return bytes_; }
   size_t markers() const { return markers_; }
   size_t count(const std::string& text) const {
@@ -317,6 +320,7 @@ class LoopbackCapture {
       const uint8_t* payload = udp + 8;
       const size_t size = static_cast<size_t>(n) - 14 - ihl - 8;
       ++datagrams_;
+      if (ours(dport) && (dport - low_) >= 11 && (dport - low_) % 2 == 1) ++user_unicast_;
       bytes_ += size;
       markers_ += omni::test::count_marker(payload, size);
       payload_.append(reinterpret_cast<const char*>(payload), size);
@@ -326,7 +330,7 @@ class LoopbackCapture {
   int fd_ = -1;
   std::atomic<bool> stop_{false};
   std::thread thread_;
-  size_t datagrams_ = 0, bytes_ = 0, markers_ = 0;
+  size_t datagrams_ = 0, bytes_ = 0, markers_ = 0, user_unicast_ = 0;
   std::string payload_;
 };
 }  // namespace
@@ -361,6 +365,40 @@ TEST(Security, UdpCaptureHoldsNoPlaintextPayloadUnderSecurity) {
     else EXPECT_GE(capture.markers(), 50u);
     // Participant announcements stay in clear, secured too, and name the enclave (USER_DATA).
     EXPECT_GT(capture.count(secure ? "enclave=/probe/talker;" : "enclave=/;"), 0u);
+  }
+}
+
+// Shared memory under DDS Security: two secured processes on one host with the shared-memory
+// profile (fastdds_loopback.xml) exchange their samples over it: no datagram reaches a
+// user-data port on lo while all 50 samples arrive; with the UDP-only profile the same
+// secured pair sends them there (the capture sees user traffic when there is some). No
+// process says its shared-memory locator is unusable.
+TEST(Security, SecuredProcessesOnOneHostExchangeSamplesOverSharedMemory) {
+  const std::string dir = fresh_dir("secured_shm");
+  const std::string ks = make_keystore(dir);
+  const std::string topics = " --topic rt/omni/reference:omni_msgs/msg/Reference";
+  for (const bool shm : {true, false}) {
+    SCOPED_TRACE(shm ? "shared memory profile" : "UDP profile");
+    const std::string profile_env = env(shm ? OMNI_LOOPBACK_PROFILE : OMNI_UDP_LOOPBACK_PROFILE);
+    LoopbackCapture capture(claim_domain());
+    ASSERT_TRUE(capture.ok()) << "cannot open an AF_PACKET socket on lo (needs root or CAP_NET_RAW): " << std::strerror(errno);
+    Child listener(profile_env + kProbe + " listen --expect 50 --duration 20" + topics + " --keystore " + ks +
+                       " --enclave /probe/listener",
+                   dir + "/listener.txt");
+    ASSERT_TRUE(listener.wait_for_output("ready", std::chrono::seconds(10))) << listener.output();
+    const auto r = run_command(profile_env + kProbe + " talk --count 50 --rate 200 --duration 20 --keystore " + ks +
+                               " --enclave /probe/talker");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    ASSERT_EQ(listener.wait(std::chrono::seconds(20)), 0) << listener.output();
+    capture.stop();
+    EXPECT_NE(listener.output().find("marker=50"), std::string::npos) << listener.output();
+    std::printf("secured, %s: %zu datagrams on the domain's ports, %zu to user-data ports\n", shm ? "shared memory" : "UDP",
+                capture.datagrams(), capture.user_unicast_datagrams());
+    ASSERT_GT(capture.datagrams(), 0u);  // discovery and authentication: over UDP either way
+    if (shm) EXPECT_EQ(capture.user_unicast_datagrams(), 0u);
+    else EXPECT_GE(capture.user_unicast_datagrams(), 50u);
+    for (const std::string& out : {listener.output(), r.output})
+      EXPECT_EQ(out.find("reach it over UDP"), std::string::npos) << out;
   }
 }
 

@@ -204,7 +204,16 @@ ContextCore::ContextCore(const ContextOptions& options)
                              (secure ? " with DDS Security (enclave " + sec.enclave + ", keystore " + sec.keystore + ")" : ""));
   }
   own_prefix = participant->guid().guidPrefix;
-  if (own_shm_locator) {
+  // The check of our host id against Fast DDS's, through the host id Fast DDS 2.9 puts in an
+  // unsecured participant's GUID prefix (bytes 2 and 3). Under DDS Security the prefix is the
+  // participant key that PKI-DH derives from the identity (a hash), so those bytes are not
+  // the host id and the check says nothing; a peer's Fast DDS 2.9 does not look at them
+  // either: it keeps a remote SHM locator when the locator's own address carries its host id
+  // (ProxyDataFilters::filter_locators -> SHMLocator::is_shm_and_from_this_host), which
+  // unique_shm_user_port writes, secured or not. So secured participants on one host reach
+  // each other over shared memory (Security.SecuredProcessesOnOneHostExchangeSamplesOverSharedMemory);
+  // every unsecured participant of the same build checks the host id.
+  if (own_shm_locator && !secure) {
     const uint16_t host = fastdds_host_id();
     if (own_prefix.value[2] != static_cast<rtps::octet>(host & 0xffu) || own_prefix.value[3] != static_cast<rtps::octet>(host >> 8)) {
       std::fprintf(stderr, "omni::core: this Fast DDS computes its host id unlike 2.9 (GUID prefix %02x%02x, ours %04x): "
