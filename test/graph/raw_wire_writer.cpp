@@ -428,6 +428,7 @@ int main(int argc, char** argv) {
   std::map<std::string, std::string> diagnostics;
   omni::core::QosProfile diag_qos = omni::core::control_path_qos();
   diag_qos.depth = 4;
+  diag_qos.payloads_on_demand = true;  // unbounded type: no preallocated 5 MiB payloads per sample
   auto diag_sub = clock_context.create_subscription<diagnostic_msgs::msg::DiagnosticArray>(
       "rt/diagnostics",
       [&](const diagnostic_msgs::msg::DiagnosticArray& a, const omni::core::MessageInfo&) {
