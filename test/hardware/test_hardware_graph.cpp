@@ -584,12 +584,14 @@ TEST(HardwareGraph, ForeignWheelCommandsAreDroppedNamedAndMakeTheBridgeError) {
   ASSERT_GT(emu.port, 0);
   const int domain = next_domain();
   Observer obs(domain);
-  Graph g(dir, emu.port, domain, "", "--set '*.duration=20'", "OMNI_COMMAND_TOKEN=hardware-graph-test ");
+  // 200 periods (10 s of wall clock at time scale 4): under load the raw writer may match
+  // the bridge's reader seconds after the run started.
+  Graph g(dir, emu.port, domain, "", "--set '*.duration=40'", "OMNI_COMMAND_TOKEN=hardware-graph-test ");
   // The raw writer once the graph's participants exist (see test/graph/test_wire_trust.cpp).
   std::this_thread::sleep_for(1500ms);
-  Child raw(env_for(domain) + std::string(OMNI_RAW_WIRE_WRITER) + " /omni 60 --rate 5 --steps 100 wheel_command:drive@every",
+  Child raw(env_for(domain) + std::string(OMNI_RAW_WIRE_WRITER) + " /omni 90 --rate 5 --steps 200 wheel_command:drive@every",
             dir + "/raw.txt");
-  ASSERT_EQ(g.ctrl->wait(60s), 0) << g.ctrl->output() << g.bridge->output();
+  ASSERT_EQ(g.ctrl->wait(90s), 0) << g.ctrl->output() << g.bridge->output();
   ASSERT_EQ(raw.wait(20s), 0) << raw.output();
   std::smatch m;
   const std::string sent = raw.output();
