@@ -23,15 +23,15 @@ add_dependencies(omni_graph_tests omni graph_monitor bad_sample_injector raw_wir
 gtest_discover_tests(omni_graph_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS graph)
 
 # No byte sequence on the wire hangs a component (issue #28): a minute of malformed CDR on
-# every control-path topic, in lockstep and in realtime. Label fuzz only (CI runs it once);
-# serial, as the realtime tests.
+# every control-path topic, in lockstep and in realtime; serial, as the realtime tests.
 add_executable(omni_wire_fuzz_tests test_wire_fuzz.cpp)
 target_link_libraries(omni_wire_fuzz_tests PRIVATE omni_direct GTest::gtest_main)
 target_compile_definitions(omni_wire_fuzz_tests PRIVATE ${OMNI_TEST_DEFS}
   OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}"
   OMNI_RAW_WIRE_WRITER="$<TARGET_FILE:raw_wire_writer>")
 add_dependencies(omni_wire_fuzz_tests omni raw_wire_writer)
-gtest_discover_tests(omni_wire_fuzz_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE LABELS fuzz)
+# Labelled graph too: DDS graphs, which CI runs uninstrumented only (.ci/run).
+gtest_discover_tests(omni_wire_fuzz_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE LABELS "fuzz;graph")
 
 # Realtime runs measure wall-clock behaviour: they run alone (RUN_SERIAL), so that other
 # tests starting processes on the two cores do not starve them.
