@@ -7,6 +7,7 @@
 // counted under its reason.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -21,12 +22,27 @@ using omni::test::Child;
 using omni::test::graph_env;
 using omni::test::run_command;
 
+namespace {
+// A raw Fast DDS participant that joins the running graph sometimes never completes endpoint
+// discovery with it (Fast DDS 2.9: every participant discovered, the graph's writers not, or
+// not all; 2 runs in 6 here, with the node services on and off alike). A run in which the
+// raw writer could not send its attacks proves nothing about the graph: it is run again, at
+// most three times in all, and says so.
+bool raw_writer_missed_the_graph(bool missed, int attempt) {
+  if (!missed) return false;
+  std::printf("attempt %d: the raw writer's endpoints were not matched with the graph's (Fast DDS discovery); %s\n",
+              attempt, attempt < 3 ? "running again" : "giving up");
+  return attempt < 3;
+}
+}  // namespace
+
 TEST(WireTrust, LockstepSamplesFromTheFutureNeverCaptureAnInput) {
   const std::string kOmni = OMNI_BIN;
   const std::string kPaper = std::string(OMNI_SOURCE_DIR) + "/config/paper_scenario.yaml";
   const std::string dir = ::testing::TempDir() + "omni_wire_trust_" + std::to_string(::getpid());
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
   const std::string env = graph_env();
+  for (int attempt = 1;; ++attempt) {
   // The graph first (it waits for the raw writer's clock reader: min_clock_subscribers 2),
   // paced so that the raw writer, which follows the clock, keeps up.
   Child graph(env + kOmni + " container --params " + kPaper +
@@ -43,7 +59,9 @@ TEST(WireTrust, LockstepSamplesFromTheFutureNeverCaptureAnInput) {
                 " clock:seqmax@55 state_estimate:seq=600@595 reference:seq=600@596",
             dir + "/raw.txt");
   ASSERT_EQ(graph.wait(std::chrono::seconds(60)), 0) << graph.output();
-  ASSERT_EQ(raw.wait(std::chrono::seconds(10)), 0) << raw.output();
+  const int raw_exit = raw.wait(std::chrono::seconds(10));
+  if (raw_writer_missed_the_graph(raw_exit != 0 || raw.output().find("sent 14\n") == std::string::npos, attempt)) continue;
+  ASSERT_EQ(raw_exit, 0) << raw.output();
   const std::string out = graph.output();
   const auto direct = run_command(kOmni + " simulate --quiet --scenario " + kPaper + " --log " + dir + "/direct.log");
   ASSERT_EQ(direct.exit_code, 0);
@@ -58,6 +76,8 @@ TEST(WireTrust, LockstepSamplesFromTheFutureNeverCaptureAnInput) {
       {"/clock: [0-9]+ accepted", "future_stamp 1"}};
   for (const auto& [topic, counts] : counted)
     EXPECT_TRUE(std::regex_search(out, std::regex(std::string(topic) + ".*" + counts))) << topic << ": " << counts << "\n" << out;
+  break;
+  }
 }
 
 // One commander per robot: a launch (bringup/paper_processes.yaml, each component in its own
@@ -79,6 +99,7 @@ TEST(WireTrust, LockstepCommandsOfAForeignWriterAreDroppedAndNamed) {
                "plant:\n  ros__parameters:\n    lockstep.min_clock_subscribers: 2\n    lockstep.max_speed: 10\n");
   std::ofstream(dir + "/params.yaml") << text;
   const std::string env = graph_env();
+  for (int attempt = 1;; ++attempt) {
   Child graph(env + kOmni + " launch " + kSrc + "/bringup/paper_processes.yaml --arg params=" + dir +
                   "/params.yaml --log-dir " + dir,
               dir + "/graph.txt");
@@ -87,11 +108,14 @@ TEST(WireTrust, LockstepCommandsOfAForeignWriterAreDroppedAndNamed) {
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   Child raw(env + std::string(OMNI_RAW_WIRE_WRITER) + " /omni 60 wheel_command:drive@every", dir + "/raw.txt");
   ASSERT_EQ(graph.wait(std::chrono::seconds(60)), 0) << graph.output();
-  ASSERT_EQ(raw.wait(std::chrono::seconds(10)), 0) << raw.output();
+  const int raw_exit = raw.wait(std::chrono::seconds(10));
   const std::string out = graph.output();
   const std::string sent = raw.output();
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(sent, m, std::regex("sent wheel_command:drive ([0-9]+)"))) << sent;
+  const bool counted = std::regex_search(sent, m, std::regex("sent wheel_command:drive ([0-9]+)"));
+  if (raw_writer_missed_the_graph(raw_exit != 0 || !counted || std::stoi(m[1]) <= 100, attempt)) continue;
+  ASSERT_EQ(raw_exit, 0) << sent;
+  ASSERT_TRUE(counted) << sent;
   const std::string forged = m[1];
   EXPECT_GT(std::stoi(forged), 100) << sent;
   EXPECT_TRUE(std::regex_search(out, std::regex("/omni/plant: wheel_command from foreign writer [0-9a-f.]+\\|[0-9a-f.]+"))) << out;
@@ -103,4 +127,6 @@ TEST(WireTrust, LockstepCommandsOfAForeignWriterAreDroppedAndNamed) {
       run_command(kOmni + " simulate --quiet --scenario " + kSrc + "/config/paper_scenario.yaml --log " + dir + "/direct.log");
   ASSERT_EQ(direct.exit_code, 0) << direct.output;
   EXPECT_EQ(run_command("cmp " + dir + "/direct.log " + dir + "/omni.log").exit_code, 0) << "a foreign command was used\n" << out;
+  break;
+  }
 }
