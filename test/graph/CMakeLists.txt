@@ -30,8 +30,9 @@ target_compile_definitions(omni_wire_fuzz_tests PRIVATE ${OMNI_TEST_DEFS}
   OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}"
   OMNI_RAW_WIRE_WRITER="$<TARGET_FILE:raw_wire_writer>")
 add_dependencies(omni_wire_fuzz_tests omni raw_wire_writer)
-# Labelled graph too: DDS graphs, which CI runs uninstrumented only (.ci/run).
-gtest_discover_tests(omni_wire_fuzz_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE LABELS "fuzz;graph")
+# Labelled graph: DDS graphs, which CI runs uninstrumented only (.ci/run leaves graph out of
+# its ASan stage). (gtest_discover_tests's PROPERTIES cannot carry a list of labels.)
+gtest_discover_tests(omni_wire_fuzz_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE LABELS graph)
 
 # Realtime runs measure wall-clock behaviour: they run alone (RUN_SERIAL), so that other
 # tests starting processes on the two cores do not starve them.
