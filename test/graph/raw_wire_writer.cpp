@@ -96,7 +96,7 @@ class RawType : public fdds::TopicDataType {
   bool serialize(void* data, rtps::SerializedPayload_t* payload) override {
     const auto* s = static_cast<Bytes*>(data);
     if (s->b.size() > payload->max_size) return false;
-    std::memcpy(payload->data, s->b.data(), s->b.size());
+    if (!s->b.empty()) std::memcpy(payload->data, s->b.data(), s->b.size());  // a 0-byte sample has no data()
     payload->length = static_cast<uint32_t>(s->b.size());
     return true;
   }
