@@ -48,6 +48,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 add_compile_options(-ffp-contract=off)
 include(cmake/Sanitizers.cmake)
 include(cmake/OmniStartup.cmake)
+include(cmake/OmniNpm.cmake)
 
 # --- Layer 1: algorithms (pure C++17 + Eigen; no DDS, no YAML, no threads) ---
 add_library(omni_algo ${OMNI_LIBRARY_TYPE}

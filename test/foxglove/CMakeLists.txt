@@ -1,25 +1,10 @@
 # The Foxglove bridge (components/foxglove), checked with Foxglove's own client and parsers:
 # @foxglove/ws-protocol (FoxgloveClient over the `ws` WebSocket), @foxglove/rosmsg and
 # @foxglove/rosmsg2-serialization, run by node. The packages are installed at configure time
-# into the build tree (gitignored), as test/recording does; if that fails the tests still run
+# into the build tree (cmake/OmniNpm.cmake), as test/recording does; if that fails the tests still run
 # and fail, saying why - they are never skipped.
 if(OMNI_WITH_NODE)
-set(_npm_prefix "${CMAKE_CURRENT_BINARY_DIR}/npm")
-set(_pkg "${CMAKE_CURRENT_SOURCE_DIR}/package.json")
-set(_stamp "${_npm_prefix}/.installed")
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_pkg}")
-if(OMNI_NPM_EXECUTABLE AND (NOT EXISTS "${_stamp}" OR "${_pkg}" IS_NEWER_THAN "${_stamp}"))
-  file(MAKE_DIRECTORY "${_npm_prefix}")
-  configure_file("${_pkg}" "${_npm_prefix}/package.json" COPYONLY)
-  execute_process(COMMAND "${OMNI_NPM_EXECUTABLE}" install --prefix "${_npm_prefix}" --no-audit --no-fund
-                  RESULT_VARIABLE _npm_rc OUTPUT_QUIET ERROR_VARIABLE _npm_err)
-  if(_npm_rc EQUAL 0)
-    file(WRITE "${_stamp}" "ok\n")
-  else()
-    message(WARNING "test/foxglove: npm install failed (${_npm_rc}): ${_npm_err}\n"
-                    "The foxglove.* tests will fail until it succeeds.")
-  endif()
-endif()
+omni_npm_install(_npm_prefix "foxglove.*")
 
 # Each mode on a DDS domain of its own (50-54); cli_errors and launch share 54 and never run
 # at the same time.

@@ -6,23 +6,7 @@
 # node and npm: cmake/OmniDependencies.cmake (these tests need OMNI_WITH_NODE).
 if(OMNI_WITH_NODE)
 set(OMNI_NODE "${OMNI_NODE_EXECUTABLE}")
-set(OMNI_NPM "${OMNI_NPM_EXECUTABLE}")
-set(_npm_prefix "${CMAKE_CURRENT_BINARY_DIR}/npm")
-set(_pkg "${CMAKE_CURRENT_SOURCE_DIR}/package.json")
-set(_stamp "${_npm_prefix}/.installed")
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_pkg}")
-if(OMNI_NPM AND (NOT EXISTS "${_stamp}" OR "${_pkg}" IS_NEWER_THAN "${_stamp}"))
-  file(MAKE_DIRECTORY "${_npm_prefix}")
-  configure_file("${_pkg}" "${_npm_prefix}/package.json" COPYONLY)
-  execute_process(COMMAND "${OMNI_NPM}" install --prefix "${_npm_prefix}" --no-audit --no-fund
-                  RESULT_VARIABLE _npm_rc OUTPUT_QUIET ERROR_VARIABLE _npm_err)
-  if(_npm_rc EQUAL 0)
-    file(WRITE "${_stamp}" "ok\n")
-  else()
-    message(WARNING "test/recording: npm install failed (${_npm_rc}): ${_npm_err}\n"
-                    "The recording.* tests will fail until it succeeds.")
-  endif()
-endif()
+omni_npm_install(_npm_prefix "recording.*")
 
 set(_node "${OMNI_NODE}")
 # Each mode on a DDS domain of its own (40-49), so that nothing else on the machine mixes in.
