@@ -5,33 +5,8 @@
 # service the omni-rbf nodes serve.
 #
 #   build_service_msgs.sh <omni source dir> <scratch dir> <python>
-set -euo pipefail
-src=${1:?omni source dir}
-scratch=${2:?scratch dir}
-py=${3:-/usr/bin/python3}
-rm -rf "$scratch"
-mkdir -p "$scratch"
-prefix="$scratch/install"
-export CMAKE_PREFIX_PATH="$prefix:$src/test/ros2"
-export LD_LIBRARY_PATH="$prefix/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+. "$(dirname "${BASH_SOURCE[0]}")/rosidl_workspace.sh" "$@"
 
-step() {  # name source builddir
-  local name=$1 source=$2 build=$3
-  echo "== $name"
-  if ! cmake -S "$source" -B "$build" -G Ninja -DPython3_EXECUTABLE="$py" \
-        -DCMAKE_INSTALL_PREFIX="$prefix" >"$build.configure.log" 2>&1; then
-    cat "$build.configure.log"; echo "ERROR: configuring $name failed"; exit 1
-  fi
-  if ! cmake --build "$build" >"$build.build.log" 2>&1; then
-    cat "$build.build.log"; echo "ERROR: building $name failed"; exit 1
-  fi
-  cmake --install "$build" >/dev/null
-}
-
-[ -f /usr/share/rosidl_cmake/cmake/rosidl_cmakeConfig.cmake ] || {
-  echo "ERROR: rosidl not installed: apt-get install rosidl-cmake rosidl-generator-c-cpp python3-rosidl ament-cmake"
-  exit 1
-}
 step builtin_interfaces "$src/test/ros2/builtin_interfaces" "$scratch/builtin_interfaces"
 step rcl_interfaces "$src/idl/rcl_interfaces" "$scratch/rcl_interfaces"
 step lifecycle_msgs "$src/idl/lifecycle_msgs" "$scratch/lifecycle_msgs"
