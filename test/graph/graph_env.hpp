@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdio>
 #include <string>
 
 #include "../support/domain.hpp"
@@ -12,6 +13,18 @@ namespace omni::test {
 inline std::string graph_env(int slot = 0) {
   const int domain = claim_domain(slot);
   return "OMNI_FASTDDS_PROFILE='" + std::string(OMNI_LOOPBACK_PROFILE) + "' ROS_DOMAIN_ID=" + std::to_string(domain) + " ";
+}
+
+// A raw Fast DDS participant (raw_wire_writer) that joins the running graph sometimes never
+// completes endpoint discovery with it (Fast DDS 2.9: every participant discovered, the
+// graph's writers not, or not all; then it sends nothing, or never sees the clock and runs
+// into its own timeout). A run in which the raw writer could not send its attacks proves
+// nothing about the graph: the tests run it again, at most three times in all, and say so.
+inline bool raw_writer_missed_the_graph(bool missed, int attempt) {
+  if (!missed) return false;
+  std::printf("attempt %d: the raw writer's endpoints were not matched with the graph's (Fast DDS discovery); %s\n",
+              attempt, attempt < 3 ? "running again" : "giving up");
+  return attempt < 3;
 }
 
 }  // namespace omni::test

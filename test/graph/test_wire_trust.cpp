@@ -20,21 +20,9 @@
 
 using omni::test::Child;
 using omni::test::graph_env;
+using omni::test::raw_writer_missed_the_graph;
 using omni::test::run_command;
 
-namespace {
-// A raw Fast DDS participant that joins the running graph sometimes never completes endpoint
-// discovery with it (Fast DDS 2.9: every participant discovered, the graph's writers not, or
-// not all; 2 runs in 6 here, with the node services on and off alike). A run in which the
-// raw writer could not send its attacks proves nothing about the graph: it is run again, at
-// most three times in all, and says so.
-bool raw_writer_missed_the_graph(bool missed, int attempt) {
-  if (!missed) return false;
-  std::printf("attempt %d: the raw writer's endpoints were not matched with the graph's (Fast DDS discovery); %s\n",
-              attempt, attempt < 3 ? "running again" : "giving up");
-  return attempt < 3;
-}
-}  // namespace
 
 TEST(WireTrust, LockstepSamplesFromTheFutureNeverCaptureAnInput) {
   const std::string kOmni = OMNI_BIN;

@@ -18,6 +18,7 @@
 
 using omni::test::Child;
 using omni::test::graph_env;
+using omni::test::raw_writer_missed_the_graph;
 using omni::test::run_command;
 
 TEST(WireTrust, RealtimeSamplesFromTheFutureAreDroppedAndTheRobotKeepsItsController) {
@@ -32,6 +33,7 @@ TEST(WireTrust, RealtimeSamplesFromTheFutureAreDroppedAndTheRobotKeepsItsControl
   text.replace(text.find("duration: 60.0"), 14, "duration: 30.0");
   std::ofstream(dir + "/p30.yaml") << text;
   const std::string env = graph_env();
+  for (int attempt = 1;; ++attempt) {
   Child graph(env + kOmni + " launch " + kSrc + "/bringup/paper_realtime.yaml --arg time_scale=4 --arg params=" + dir +
                   "/p30.yaml --log-dir " + dir,
               dir + "/graph.txt");
@@ -46,7 +48,9 @@ TEST(WireTrust, RealtimeSamplesFromTheFutureAreDroppedAndTheRobotKeepsItsControl
             dir + "/raw.txt");
   ASSERT_EQ(graph.wait(std::chrono::seconds(40)), 0) << graph.output();
   // It ends on the last clock step, or after its 20 s if it missed that one.
-  ASSERT_EQ(raw.wait(std::chrono::seconds(25)), 0) << raw.output();
+  const int raw_exit = raw.wait(std::chrono::seconds(25));
+  if (raw_writer_missed_the_graph(raw_exit != 0 || raw.output().find("sent 8\n") == std::string::npos, attempt)) continue;
+  ASSERT_EQ(raw_exit, 0) << raw.output();
   const std::string out = graph.output();
   EXPECT_NE(raw.output().find("sent 8\n"), std::string::npos) << raw.output();
   const std::pair<const char*, const char*> counted[] = {
@@ -65,4 +69,6 @@ TEST(WireTrust, RealtimeSamplesFromTheFutureAreDroppedAndTheRobotKeepsItsControl
   EXPECT_LT(std::stoi(m[2]), std::stoi(m[1]) / 4) << m[0];
   ASSERT_TRUE(std::regex_search(out, m, std::regex("/omni/controller inputs: ([0-9]+) periods"))) << out;
   EXPECT_GE(std::stoi(m[1]), 270) << m[0];
+  break;
+  }
 }
