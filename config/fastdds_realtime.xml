@@ -23,6 +23,13 @@
   Used via OMNI_FASTDDS_PROFILE=<path> or ContextOptions::profile_file.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <!-- Builtin discovery and liveliness traffic between two participants of one process goes
+       through the transport, user data stays intraprocess: Fast DDS 2.9.1's FULL setting
+       deadlocks such participants (docs/design.md, "Two participants in one process").
+       omni::core::Context sets the same itself; this is for other Fast DDS processes. -->
+  <library_settings>
+    <intraprocess_delivery>USER_DATA_ONLY</intraprocess_delivery>
+  </library_settings>
   <profiles>
     <transport_descriptors>
       <transport_descriptor>

@@ -15,11 +15,12 @@ inline std::string graph_env(int slot = 0) {
   return "OMNI_FASTDDS_PROFILE='" + std::string(OMNI_LOOPBACK_PROFILE) + "' ROS_DOMAIN_ID=" + std::to_string(domain) + " ";
 }
 
-// A raw Fast DDS participant (raw_wire_writer) that joins the running graph sometimes never
-// completes endpoint discovery with it (Fast DDS 2.9: every participant discovered, the
-// graph's writers not, or not all; then it sends nothing, or never sees the clock and runs
-// into its own timeout). A run in which the raw writer could not send its attacks proves
-// nothing about the graph: the tests run it again, at most three times in all, and say so.
+// A raw writer (raw_wire_writer: three participants in one process) used to miss the graph's
+// endpoints in about one run in four: its participants deadlocked each other (docs/design.md,
+// "Two participants in one process deadlock"), which the middleware now prevents (18 of 18
+// runs matched, 8 of them under a CPU hog). A run in which the raw writer still could not send
+// its attacks proves nothing about the graph: the tests run it again, at most three times in
+// all, and print each retry.
 inline bool raw_writer_missed_the_graph(bool missed, int attempt) {
   if (!missed) return false;
   std::printf("attempt %d: the raw writer's endpoints were not matched with the graph's (Fast DDS discovery); %s\n",

@@ -17,6 +17,9 @@ target_compile_definitions(omni_mw_test_support INTERFACE
 # The child process of the multi-process tests.
 add_executable(mw_peer mw_peer.cpp)
 target_link_libraries(mw_peer PRIVATE omni_mw_test_support)
+# Two participants of one process under a liveliness storm (two_participants_test.cpp).
+add_executable(liveliness_stress liveliness_stress.cpp)
+target_link_libraries(liveliness_stress PRIVATE omni_mw_test_support fastrtps fastcdr)
 
 add_executable(middleware_test
   topic_names_test.cpp
@@ -27,10 +30,12 @@ add_executable(middleware_test
   qos_events_test.cpp
   writers_on_demand_test.cpp
   ros_graph_test.cpp
-  launch_barrier_test.cpp)
+  launch_barrier_test.cpp
+  two_participants_test.cpp)
 target_link_libraries(middleware_test PRIVATE omni_mw_test_support GTest::gtest_main)
-target_compile_definitions(middleware_test PRIVATE OMNI_TEST_MW_PEER="$<TARGET_FILE:mw_peer>")
-add_dependencies(middleware_test mw_peer)
+target_compile_definitions(middleware_test PRIVATE OMNI_TEST_MW_PEER="$<TARGET_FILE:mw_peer>"
+  OMNI_TEST_LIVELINESS_STRESS="$<TARGET_FILE:liveliness_stress>")
+add_dependencies(middleware_test mw_peer liveliness_stress)
 
 # One CTest per TEST(): every test gets a fresh process (fresh participants,
 # its own domain), and a hang shows up as one test's timeout.

@@ -5,6 +5,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <unistd.h>
 
 #include "omni/core/security.hpp"
@@ -124,6 +125,29 @@ void load_profile_file(dds::DomainParticipantFactory* factory, const std::string
   g_loaded_profiles.insert(file);
 }
 
+// Fast DDS 2.9.1 deadlocks two participants of one process (a container with the Foxglove
+// bridge's own Context, a Python tool with two, a test's raw writer): each one's event
+// thread asserts its writers' liveliness (WLP) while holding its own PDP mutex, the sample
+// goes straight to the other participant's WLP reader (intraprocess delivery), and that
+// reader's listener waits for the other PDP mutex, held by the other event thread doing the
+// same. From then on neither participant announces itself or handles discovery: a peer that
+// joins later never matches their endpoints (seen in about one run in four of a lockstep
+// graph joined by a process with three participants; gdb: both event threads in
+// WLPListener::onNewCacheChangeAdded, every receive thread in
+// PDP::assert_remote_participant_liveliness). Fast DDS's own fix for this deadlock (#3115)
+// is in 2.9.1 and does not cover it. INTRAPROCESS_USER_DATA_ONLY sends builtin traffic
+// between participants of one process through the transport (loopback UDP) and keeps user
+// data intraprocess. Applied before every participant, after the profile files (an XML
+// <library_settings> that turns intraprocess delivery OFF is kept; FULL is not).
+void avoid_builtin_intraprocess_deadlock() {
+  namespace xml = eprosima::fastrtps::xmlparser;
+  std::lock_guard<std::mutex> lk(g_profile_mutex);
+  eprosima::fastrtps::LibrarySettingsAttributes settings = xml::XMLProfileManager::library_settings();
+  if (settings.intraprocess_delivery != eprosima::fastrtps::INTRAPROCESS_FULL) return;
+  settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_USER_DATA_ONLY;
+  xml::XMLProfileManager::library_settings(settings);
+}
+
 }  // namespace
 
 // raw_transport.cpp
@@ -197,6 +221,7 @@ ContextCore::ContextCore(const ContextOptions& options)
     discovery_listener = std::make_unique<DiscoveryListener>(*this, std::move(gates));
     listener = discovery_listener.get();
   }
+  avoid_builtin_intraprocess_deadlock();
   participant = factory->create_participant(static_cast<dds::DomainId_t>(domain_id), pqos, listener,
                                             dds::StatusMask::none());
   if (participant == nullptr) {
