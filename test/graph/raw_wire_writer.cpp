@@ -20,7 +20,7 @@
 //                      them behind a valid encapsulation header (CDR_LE)
 //          short       the sample's first 4 bytes of CDR (encapsulation header only) + 4
 //          mutate      a real sample of the step made malformed, one of at random: an
-//                      encapsulation other than CDR_BE/CDR_LE, cut short at a random byte,
+//                      encapsulation other than CDR_BE/CDR_LE, cut short by a word or more,
 //                      4 or more random bytes appended, the stamp's nanosec >= 1e9, or
 //                      (wheel_command, hardware_status) a mode, fault, phase or boolean byte
 //                      the IDL does not list. Never a well-formed sample: a plausible one
@@ -285,9 +285,16 @@ int main(int argc, char** argv) {
         if (rng() % 2) cdr[0] = static_cast<uint8_t>(1 + rng() % 255);
         else cdr[1] = static_cast<uint8_t>(2 + rng() % 254);
         break;
-      case 1:  // cut short inside the members
-        cdr.resize(4 + rng() % (cdr.size() - 4));
+      case 1: {  // cut short inside the members, by more than RTPS's padding can hide
+        // RTPS pads a serialized payload to a multiple of 4 bytes and Fast DDS 2.9's reader
+        // takes the padded length (zeros where the cut was): a cut within the last word
+        // gives a sample that decodes, all members there (seen: a Reference cut by 2 bytes
+        // decoded with q_ddot[2] = 2.8e-310 and was used). So the cut leaves out a whole
+        // word of the members at least.
+        const size_t whole = cdr.size() / 4 * 4;
+        cdr.resize(4 + rng() % (whole - 8 + 1));  // 4 .. whole - 4 bytes
         break;
+      }
       case 2: {  // 4 .. 64 bytes more than the members (beyond any alignment padding)
         const size_t extra = 4 + rng() % 61;
         for (size_t i = 0; i < extra; ++i) cdr.push_back(static_cast<uint8_t>(rng()));
