@@ -1,5 +1,6 @@
 // omni simulate: the direct (no-DDS) runner.
 #include <algorithm>
+#include <map>
 #include <chrono>
 #include <cstdlib>
 #include <cstdio>
@@ -57,9 +58,10 @@ Run define(Options& o) {
   o.option("--controller", a->controller, "NAME",
            "short for --set controller.type=NAME (intelligent, intelligent_robust, conventional, pid, smc)");
   o.option("--log", a->log, "FILE", "write the run's log here (its folder created when missing)");
-  o.pairs("--set-at", a->set_at, "STEP controller.KEY=VALUE",
-          "change rbf.eta, lambda, rbf.weight_bound or torque_limit at the start of step STEP (as set_parameters "
-          "does in the graph); with --log, each change is written to <log without .log>.controller.params.log");
+  o.pairs("--set-at", a->set_at, "STEP NODE.KEY=VALUE",
+          "change controller.rbf.eta, controller.lambda, controller.rbf.weight_bound, controller.torque_limit or "
+          "trajectory.speed at the start of step STEP (as set_parameters does in the graph); with --log, each change is "
+          "written to <log without .log>.<node>.params.log");
   o.option("--internals", a->internals, "FILE",
            "the controller's state per period as CSV (t, s, ||w|| of each network after its update, d_hat, torque)");
   o.list("--set", a->overrides, "NODE.KEY=VALUE", "override one parameter");
@@ -83,7 +85,8 @@ int simulate(const Options& o, SimulateArgs a) {
   const sim::Scenario scenario = scenario::load_scenario(files, overrides);
   // --set-at: each change validated by the loader on top of the ones before it.
   std::vector<bringup::ControllerChange> changes;
-  std::vector<std::string> change_lines;
+  std::vector<bringup::SpeedChange> speed_changes;
+  std::map<std::string, std::vector<std::string>> change_lines;  // node -> sidecar lines
   {
     std::vector<std::pair<long, std::string>> at;
     for (size_t i = 0; i + 1 < a.set_at.size(); i += 2) {
@@ -94,29 +97,32 @@ int simulate(const Options& o, SimulateArgs a) {
       const std::string& text = a.set_at[i + 1];
       const std::string key = text.substr(0, text.find('='));
       static const char* kRuntime[] = {"controller.rbf.eta", "controller.lambda", "controller.rbf.weight_bound",
-                                       "controller.torque_limit"};
+                                       "controller.torque_limit", "trajectory.speed"};
       bool runtime = false;
       for (const char* k : kRuntime) runtime = runtime || key == k;
       if (text.find('=') == std::string::npos || !runtime)
         throw params::ConfigError("command line", text,
-                                  "--set-at changes controller.rbf.eta, controller.lambda, controller.rbf.weight_bound "
-                                  "or controller.torque_limit (the others are read at configure time only)");
+                                  "--set-at changes controller.rbf.eta, controller.lambda, controller.rbf.weight_bound, "
+                                  "controller.torque_limit or trajectory.speed (the others are read at configure time only)");
       at.emplace_back(step, text);
     }
     std::stable_sort(at.begin(), at.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
     std::vector<std::string> with = overrides;
     for (const auto& [step, text] : at) {
       with.push_back(text);
-      changes.push_back({step, scenario::load_scenario(files, with).controller});
+      const sim::Scenario changed = scenario::load_scenario(files, with);
+      const std::string node = text.substr(0, text.find('.'));
+      if (node == "trajectory") speed_changes.push_back({step, changed.trajectory.speed});
+      else changes.push_back({step, changed.controller});
       char t[64];
       std::snprintf(t, sizeof t, "step=%ld t=%.6f ", step, scenario.run.time_of(step));
-      const std::string key = text.substr(0, text.find('=')).substr(std::string("controller.").size());
+      const std::string key = text.substr(node.size() + 1, text.find('=') - node.size() - 1);
       const YAML::Node v = YAML::Load(text.substr(text.find('=') + 1));
       YAML::Emitter e;
       e << YAML::Flow << v;
-      change_lines.push_back(std::string(t) + "controller " + key + "=" + e.c_str() + " (--set-at " +
-                             std::to_string(step) + ")");
-      if (!quiet) std::fprintf(stderr, "controller: parameter %s = %s from step %ld (--set-at %ld)\n", key.c_str(),
+      change_lines[node].push_back(std::string(t) + node + " " + key + "=" + e.c_str() + " (--set-at " +
+                                   std::to_string(step) + ")");
+      if (!quiet) std::fprintf(stderr, "%s: parameter %s = %s from step %ld (--set-at %ld)\n", node.c_str(), key.c_str(),
                                e.c_str(), step, step);
     }
   }
@@ -124,18 +130,18 @@ int simulate(const Options& o, SimulateArgs a) {
   make_parent_directory(o, "--internals", internals);
   const auto start = std::chrono::steady_clock::now();
   std::vector<model::Vec3> weight_norms;
-  const auto rows = bringup::run_direct(scenario, internals.empty() ? nullptr : &weight_norms, changes);
+  const auto rows = bringup::run_direct(scenario, internals.empty() ? nullptr : &weight_norms, changes, speed_changes);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!log.empty()) {
     scenario::LogWriter writer(log);
     for (const auto& r : rows) writer.add(r);
     writer.commit();
-    if (!change_lines.empty()) {
-      const std::string stem = log.size() > 4 && log.compare(log.size() - 4, 4, ".log") == 0 ? log.substr(0, log.size() - 4) : log;
-      const std::string side = stem + ".controller.params.log";
+    const std::string stem = log.size() > 4 && log.compare(log.size() - 4, 4, ".log") == 0 ? log.substr(0, log.size() - 4) : log;
+    for (const auto& [node, lines] : change_lines) {
+      const std::string side = stem + "." + node + ".params.log";
       std::FILE* f = std::fopen(side.c_str(), "w");
       if (f == nullptr) throw scenario::LogError("cannot write " + side);
-      for (const auto& l : change_lines) std::fprintf(f, "%s\n", l.c_str());
+      for (const auto& l : lines) std::fprintf(f, "%s\n", l.c_str());
       std::fclose(f);
     }
   }

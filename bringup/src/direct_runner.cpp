@@ -15,13 +15,15 @@ using scenario::LogRow;
 using scenario::make_row;
 
 std::vector<LogRow> run_direct(const Scenario& s, std::vector<model::Vec3>* weight_norms,
-                               const std::vector<ControllerChange>& changes) {
+                               const std::vector<ControllerChange>& changes,
+                               const std::vector<SpeedChange>& speed_changes) {
   const long steps = s.run.steps();
   const double dt = s.run.period();
   PlantStepper plant(s.plant, s.run);
   ObserverStepper observer(s.observer, s.run);
   control::Controller controller(s.controller);
-  size_t next_change = 0;
+  size_t next_change = 0, next_speed = 0;
+  trajectory::TimeWarp warp(s.trajectory.speed);
   control::ControllerState cstate;
   sim::PlantState state = initial_state(s);
   std::vector<LogRow> rows;
@@ -40,7 +42,9 @@ std::vector<LogRow> run_direct(const Scenario& s, std::vector<model::Vec3>* weig
       controller.params.weight_bound = c.weight_bound;
       controller.params.torque_limit = c.torque_limit;
     }
-    const trajectory::ReferencePoint ref = trajectory::evaluate(s.trajectory, t);
+    for (; next_speed < speed_changes.size() && speed_changes[next_speed].step <= k; ++next_speed)
+      warp.set_speed(t, speed_changes[next_speed].speed);
+    const trajectory::ReferencePoint ref = trajectory::evaluate(s.trajectory, warp, t);
     const observer::Estimate est = observer.step(state.q, state.q_dot);
     const control::ControllerOutput out = control::step(controller, cstate, ref, est, dt);
     rows.push_back(make_row(t, est, ref, out));

@@ -59,6 +59,7 @@ void robot(const Dump& d, const model::RobotParams& r) {
 
 void trajectory_params(const Dump& d, const trajectory::TrajectoryParams& t) {
   d.text("kind", trajectory::kind_name(t.kind));
+  if (t.speed != 1.0) d.number("speed", t.speed);  // absent at 1: the hashes of earlier studies stay
   const Dump c = d.at("circle");
   c.number("radius", t.circle.radius);
   c.number("angular_rate", t.circle.angular_rate);

@@ -10,12 +10,15 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <cmath>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -410,9 +413,9 @@ std::unique_ptr<Child> lockstep_run(const std::string& dir, const std::string& e
 }
 }  // namespace
 
-// A gain set live (set_parameters, from another process, while the lockstep run goes) takes
-// effect at a step, which the sidecar names; the same change scripted with --set-at at that
-// step gives exactly the same log.
+// A gain and the trajectory's speed set live (set_parameters, from another process, while the
+// lockstep run goes) take effect at a step each, which the sidecars name; the same changes
+// scripted with --set-at at those steps give exactly the same log.
 TEST(NodeServices, LiveSetInLockstepGivesTheLogOfTheSameChangeScripted) {
   namespace core = omni::core;
   const std::string base = ::testing::TempDir() + "omni_services_live_" + std::to_string(::getpid());
@@ -423,34 +426,46 @@ TEST(NodeServices, LiveSetInLockstepGivesTheLogOfTheSameChangeScripted) {
 
   auto live = lockstep_run(base + "/live", "");
   auto client = ctx.create_client<core::srv::SetParameters>("/omni/controller/set_parameters", core::services_qos());
+  auto speed_client = ctx.create_client<core::srv::SetParameters>("/omni/trajectory/set_parameters", core::services_qos());
   ASSERT_TRUE(client->wait_for_service(15s)) << live->output();
-  core::srv::SetParameters::Request rq;
+  ASSERT_TRUE(speed_client->wait_for_service(15s)) << live->output();
+  core::srv::SetParameters::Request rq, speed_rq;
   rq.parameters({double_array("rbf.eta", {60.0, 60.0, 70.0})});
-  std::atomic<bool> sent{false}, answered{false}, ok{false};
+  speed_rq.parameters({number("speed", 0.5)});
+  std::atomic<bool> sent{false}, speed_sent{false};
+  std::atomic<int> answered{0}, ok{0};
+  auto on_reply = [&](const core::srv::SetParameters::Response& r) {
+    ok += r.results().size() == 1 && r.results()[0].successful();
+    ++answered;
+  };
   auto status = ctx.create_raw_subscription(
       "rt/omni/controller_status", "omni_msgs/msg/ControllerStatus",
       [&](const std::vector<uint8_t>& cdr, const core::MessageInfo&) {
         const auto s = core::from_cdr<omni_msgs::msg::ControllerStatus>(cdr.data(), cdr.size());
-        if (s.seq() < 500 || sent.exchange(true)) return;
-        client->async_send_request(rq, [&](const core::srv::SetParameters::Response& r) {
-          ok = r.results().size() == 1 && r.results()[0].successful();
-          answered = true;
-        });
+        // The trajectory's speed halved live from about step 300, the gain from about 500.
+        if (s.seq() >= 300 && !speed_sent.exchange(true)) speed_client->async_send_request(speed_rq, on_reply);
+        if (s.seq() >= 500 && !sent.exchange(true)) client->async_send_request(rq, on_reply);
       });
   // The run starts once this second clock subscriber is there.
   auto clock = ctx.create_raw_subscription("rt/clock", "rosgraph_msgs/msg/Clock",
                                            [](const std::vector<uint8_t>&, const core::MessageInfo&) {});
   ASSERT_EQ(live->wait(60s), 0) << live->output();
-  ASSERT_TRUE(answered && ok) << live->output();
+  ASSERT_TRUE(answered == 2 && ok == 2) << live->output();
   const std::string sidecar = slurp(base + "/live/omni.controller.params.log");
   long step = -1;
   ASSERT_EQ(std::sscanf(sidecar.c_str(), "step=%ld", &step), 1) << sidecar;
   EXPECT_GT(step, 500) << sidecar;
   EXPECT_NE(sidecar.find("/omni/controller rbf.eta=[60, 60, 70] (parameter service)"), std::string::npos) << sidecar;
+  const std::string speed_sidecar = slurp(base + "/live/omni.trajectory.params.log");
+  long speed_step = -1;
+  ASSERT_EQ(std::sscanf(speed_sidecar.c_str(), "step=%ld", &speed_step), 1) << speed_sidecar;
+  EXPECT_GT(speed_step, 300) << speed_sidecar;
+  EXPECT_NE(speed_sidecar.find("/omni/trajectory speed=0.5 (parameter service)"), std::string::npos) << speed_sidecar;
   clock.reset();
   status.reset();
 
-  auto scripted = lockstep_run(base + "/scripted", "--set-at " + std::to_string(step) + " 'controller.rbf.eta=[60, 60, 70]'");
+  auto scripted = lockstep_run(base + "/scripted", "--set-at " + std::to_string(step) + " 'controller.rbf.eta=[60, 60, 70]'" +
+                                                       " --set-at " + std::to_string(speed_step) + " trajectory.speed=0.5");
   clock = ctx.create_raw_subscription("rt/clock", "rosgraph_msgs/msg/Clock",
                                       [](const std::vector<uint8_t>&, const core::MessageInfo&) {});
   ASSERT_EQ(scripted->wait(60s), 0) << scripted->output();
@@ -463,10 +478,12 @@ TEST(NodeServices, LiveSetInLockstepGivesTheLogOfTheSameChangeScripted) {
   const std::string a = slurp(base + "/live/omni.log"), b = slurp(base + "/scripted/omni.log"),
                     c = slurp(base + "/unchanged/omni.log");
   ASSERT_GT(a.size(), 100000u);
-  EXPECT_TRUE(a == b) << "a live set at step " << step << " and --set-at " << step << " gave different logs";
-  EXPECT_FALSE(a == c) << "the change had no effect";
+  EXPECT_TRUE(a == b) << "live sets at steps " << speed_step << " and " << step << " and --set-at at those steps gave different logs";
+  EXPECT_FALSE(a == c) << "the changes had no effect";
   const std::string scripted_sidecar = slurp(base + "/scripted/omni.controller.params.log");
   EXPECT_EQ(scripted_sidecar.substr(0, scripted_sidecar.find(" (")), sidecar.substr(0, sidecar.find(" (")));
+  const std::string scripted_speed = slurp(base + "/scripted/omni.trajectory.params.log");
+  EXPECT_EQ(scripted_speed.substr(0, scripted_speed.find(" (")), speed_sidecar.substr(0, speed_sidecar.find(" (")));
 }
 
 // --set-at in the direct runner (omni simulate) and in the DDS graph (omni container) gives
@@ -475,7 +492,9 @@ TEST(NodeServices, LiveSetInLockstepGivesTheLogOfTheSameChangeScripted) {
 TEST(NodeServices, SetAtGivesTheSameLogInTheDirectRunnerAndTheGraph) {
   const std::string dir = ::testing::TempDir() + "omni_services_set_at_" + std::to_string(::getpid());
   omni::test::run_command("rm -rf " + dir + " && mkdir -p " + dir);
-  const std::string change = " --set-at 100 'controller.rbf.eta=[60, 60, 70]' --set-at 250 controller.torque_limit=0.2";
+  // The trajectory's speed too: half speed from step 150, 1.5 times from 400.
+  const std::string change = " --set-at 100 'controller.rbf.eta=[60, 60, 70]' --set-at 250 controller.torque_limit=0.2"
+                             " --set-at 150 trajectory.speed=0.5 --set-at 400 trajectory.speed=1.5";
   auto r = omni::test::run_command(kOmni + " simulate --scenario " + kPaper + " --log " + dir + "/direct.log" + change);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = omni::test::run_command(omni::test::graph_env() + kOmni + " container --params " + kPaper +
@@ -502,6 +521,33 @@ TEST(NodeServices, SetAtGivesTheSameLogInTheDirectRunnerAndTheGraph) {
       << side;
   EXPECT_NE(slurp(dir + "/direct.controller.params.log").find("step=100 t=10.000000 controller rbf.eta=[60, 60, 70]"),
             std::string::npos);
+  const std::string tside = slurp(dir + "/omni.trajectory.params.log");
+  EXPECT_NE(tside.find("step=150 t=15.000000 /omni/trajectory speed=0.5 (--set-at 150)"), std::string::npos) << tside;
+  EXPECT_NE(tside.find("step=400 t=40.000000 /omni/trajectory speed=1.5 (--set-at 400)"), std::string::npos) << tside;
+  EXPECT_NE(slurp(dir + "/direct.trajectory.params.log").find("step=150 t=15.000000 trajectory speed=0.5"),
+            std::string::npos);
+  // The reference in the log (q_d: columns 8-10, 0-based 7-9)
+  // at half speed: from step 150 to 400 the path advances 12.5 s of its own time in 25 s.
+  {
+    std::istringstream rows(direct);
+    std::string line;
+    std::vector<std::vector<double>> ref;
+    while (std::getline(rows, line)) {
+      std::istringstream cols(line);
+      std::vector<double> v((std::istream_iterator<double>(cols)), std::istream_iterator<double>());
+      if (v.size() == 34) ref.push_back(v);
+    }
+    ASSERT_EQ(ref.size(), 600u);
+    auto plain_ref = [](double tau, int i) {  // the paper's circle (config/paper_scenario.yaml)
+      const double a = 0.20943951023931953, r = 0.5;
+      return i == 0 ? r * std::cos(a * tau) : i == 1 ? -r * std::sin(a * tau) : -(a * tau + 1.5707963267948966);
+    };
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(ref[100][7 + i], plain_ref(10.0, i), 1e-9);
+      EXPECT_NEAR(ref[300][7 + i], plain_ref(15.0 + 0.5 * 15.0, i), 1e-9);
+      EXPECT_NEAR(ref[500][7 + i], plain_ref(15.0 + 0.5 * 25.0 + 1.5 * 10.0, i), 1e-9);
+    }
+  }
 
   for (const std::string& cmd : {kOmni + " simulate --scenario " + kPaper, omni::test::graph_env() + kOmni +
                                      " container --params " + kPaper + " --component controller"}) {
@@ -513,5 +559,12 @@ TEST(NodeServices, SetAtGivesTheSameLogInTheDirectRunnerAndTheGraph) {
     r = omni::test::run_command(cmd + " --set-at 10 controller.inertia_scale=1.2");
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("read"), std::string::npos) << r.output;
+  }
+  for (const std::string& cmd : {kOmni + " simulate --scenario " + kPaper, omni::test::graph_env() + kOmni +
+                                     " container --params " + kPaper + " --component trajectory"}) {
+    r = omni::test::run_command(cmd + " --set-at 10 trajectory.speed=-1");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("key 'trajectory.speed': value -1 is outside the allowed range [0, 10]"), std::string::npos)
+        << r.output;
   }
 }

@@ -96,6 +96,7 @@ TEST(ScenarioFingerprint, EveryParameterTheLoaderReadsChangesTheHash) {
       {"control_rate", {"run.control_rate=20"}, {}},
       {"duration", {"run.duration=30"}, {}},
       {"type", {"trajectory.type=lemniscate"}, {}},
+      {"speed", {"trajectory.speed=0.5"}, {}},
       {"type", {"observer.type=sliding_mode"}, {}},
       {"type", {"controller.type=pid"}, {}},
       {"circle.radius", {"trajectory.circle.radius=0.6"}, {}},

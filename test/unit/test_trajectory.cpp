@@ -67,3 +67,42 @@ TEST(Trajectory, RoundedPolygonIsContinuousAndBounded) {
   EXPECT_NEAR(start.q_dot(1), 0.0, 1e-12);  // side 0 runs along +x
   EXPECT_GT(start.q_dot(0), 0.0);
 }
+
+// The run-time speed (TimeWarp): speed 1 is the path's own timing bit for bit; a change keeps
+// the path continuous (no jump in q_d) and scales q_d_dot by s and q_d_ddot by s^2, which a
+// finite difference of the warped reference confirms; speed 0 holds the reference.
+TEST(Trajectory, TimeWarpScalesThePathAndKeepsItContinuous) {
+  for (Kind kind : {Kind::Circle, Kind::Lemniscate, Kind::RoundedPolygon, Kind::PointToPoint, Kind::CircleSweep}) {
+    TrajectoryParams p;
+    p.kind = kind;
+    const TimeWarp unit;
+    for (double t : {0.0, 0.1, 7.3, 59.9}) {
+      const auto a = evaluate(p, t), b = evaluate(p, unit, t);
+      EXPECT_TRUE(a.q == b.q && a.q_dot == b.q_dot && a.q_ddot == b.q_ddot) << kind_name(kind) << " t " << t;
+    }
+    TimeWarp w;
+    w.set_speed(10.0, 0.5);
+    EXPECT_DOUBLE_EQ(w.tau(10.0), 10.0);
+    EXPECT_DOUBLE_EQ(w.tau(20.0), 15.0);
+    w.set_speed(20.0, 1.7);  // from t = 20 on (a warp runs forward)
+    EXPECT_DOUBLE_EQ(w.tau(20.0), 15.0);
+    EXPECT_DOUBLE_EQ(w.tau(30.0), 32.0);
+    // Continuous at the change (a step of 1e-9 s moves the path by ~1e-9 at most).
+    TimeWarp before;
+    before.set_speed(10.0, 0.5);
+    EXPECT_LT((evaluate(p, before, 20.0).q - evaluate(p, w, 20.0 + 1e-9).q).norm(), 1e-7) << kind_name(kind);
+    const double h = 1e-5;
+    for (double t : {21.0, 25.5, 33.3}) {
+      const auto a = evaluate(p, w, t - h), b = evaluate(p, w, t + h), c = evaluate(p, w, t);
+      EXPECT_LT(((b.q - a.q) / (2 * h) - c.q_dot).norm(), 1e-6) << kind_name(kind) << " t " << t;
+      EXPECT_LT(((b.q_dot - a.q_dot) / (2 * h) - c.q_ddot).norm(), 1e-5) << kind_name(kind) << " t " << t;
+      const auto own = evaluate(p, w.tau(t));
+      EXPECT_LT((c.q_dot - 1.7 * own.q_dot).norm(), 1e-12);
+      EXPECT_LT((c.q_ddot - 1.7 * 1.7 * own.q_ddot).norm(), 1e-12);
+    }
+    TimeWarp hold;
+    hold.set_speed(5.0, 0.0);
+    EXPECT_TRUE(evaluate(p, hold, 5.0).q == evaluate(p, hold, 50.0).q) << kind_name(kind);
+    EXPECT_EQ(evaluate(p, hold, 50.0).q_dot.norm(), 0.0);
+  }
+}

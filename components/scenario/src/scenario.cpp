@@ -43,6 +43,7 @@ trajectory::TrajectoryParams load_trajectory(const ParameterSet& p) {
   const std::string type =
       p.get_string("type", {"circle", "lemniscate", "rounded_polygon", "point_to_point", "circle_sweep"}, "circle");
   trajectory::parse_kind(type, t.kind);
+  t.speed = p.get_double("speed", Range::closed(0.0, 10.0), t.speed);
   auto& c = t.circle;
   c.radius = p.get_double("circle.radius", Range::open_closed(0.0, 1000.0), c.radius);
   c.angular_rate = p.get_double("circle.angular_rate", Range::any(), c.angular_rate);
@@ -242,8 +243,10 @@ control::RobustDesignInputs robust_design_inputs(const trajectory::TrajectoryPar
                                                  const ObserverConfig& o) {
   control::RobustDesignInputs in;
   const long steps = std::min(run.steps(), 2000000L);  // a longer run: its first 2e6 periods
+  const trajectory::TimeWarp warp(t.speed);  // the speed the run starts with
   for (long k = 0; k <= steps; ++k)
-    in.peak_reference_speed = in.peak_reference_speed.cwiseMax(trajectory::evaluate(t, run.time_of(k)).q_dot.cwiseAbs());
+    in.peak_reference_speed =
+        in.peak_reference_speed.cwiseMax(trajectory::evaluate(t, warp, run.time_of(k)).q_dot.cwiseAbs());
   if (o.kind == ObserverKind::SlidingMode) in.velocity_bandwidth = o.sliding_mode.filter_gain;
   in.control_period = run.period();
   in.measurement_latency = run.period() * (o.measurement.delay_periods + 0.5 * (o.measurement.hold_periods - 1));

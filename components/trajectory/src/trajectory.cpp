@@ -141,6 +141,14 @@ ReferencePoint evaluate(const TrajectoryParams& p, double t) {
   return {};
 }
 
+ReferencePoint evaluate(const TrajectoryParams& p, const TimeWarp& warp, double t) {
+  ReferencePoint r = evaluate(p, warp.tau(t));
+  const double s = warp.speed();
+  r.q_dot *= s;
+  r.q_ddot *= s * s;
+  return r;
+}
+
 const char* kind_name(Kind k) {
   switch (k) {
     case Kind::Circle: return "circle";

@@ -1,6 +1,8 @@
 // Trajectory source: answers each /clock tick of the time owner with the reference of that
 // control step (q_d, q_d_dot, q_d_ddot). The step protocol (repeats, end of run) is the
-// runtime's (runtime/step_input.hpp).
+// runtime's (runtime/step_input.hpp). `speed` changes at run time (set_parameters, --set-at):
+// from the next step on, the path runs at that speed, continuing from where it is
+// (trajectory::TimeWarp).
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -45,6 +47,11 @@ class TrajectorySource final : public core::Component {
         [this](const rosgraph_msgs::msg::Clock& c, const core::MessageInfo& info) { on_clock(c, runtime::origin_of(info)); });
     clock_in_->guard().count_malformed_of(clock_sub_->malformed_counter());
     diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { runtime::add_guard(s, clock_in_->guard()); });
+    warp_ = trajectory::TimeWarp(cfg_.trajectory.speed);
+    // Applied by apply_parameter_changes at the start of a step (on_clock), at that step's time.
+    node.declare_runtime_parameters({"speed"}, [this](const params::ParameterSet& p, const std::vector<std::string>&) {
+      warp_.set_speed(change_time_, scenario::load_trajectory(p).speed);
+    });
   }
 
   void on_activate() override { diagnostics_.start(); }
@@ -74,7 +81,11 @@ class TrajectorySource final : public core::Component {
       default: return;
     }
     const double t = cfg_.run.time_of(k);
-    const trajectory::ReferencePoint ref = trajectory::evaluate(cfg_.trajectory, t);
+    if (node_->parameter_change_due(k)) {  // a period boundary: before step k's reference
+      change_time_ = t;
+      node_->apply_parameter_changes(k, t);
+    }
+    const trajectory::ReferencePoint ref = trajectory::evaluate(cfg_.trajectory, warp_, t);
     omni_msgs::msg::Reference msg;
     msg.stamp(clock.clock());
     msg.seq(static_cast<uint64_t>(k));
@@ -88,6 +99,8 @@ class TrajectorySource final : public core::Component {
 
   core::Node* node_ = nullptr;
   Config cfg_;
+  trajectory::TimeWarp warp_;
+  double change_time_ = 0.0;  // the time of the step whose changes are being applied
   std::optional<runtime::StepInput> clock_in_;
   runtime::StepOutput<omni_msgs::msg::Reference> out_;
   runtime::DiagnosticsPublisher diagnostics_;

@@ -17,11 +17,17 @@ namespace omni::bringup {
 // `changes`: the controller's run-time parameters (rbf.eta, lambda, rbf.weight_bound,
 // torque_limit: what the controller component takes through set_parameters) from the start of
 // step `step` on, in step order (omni simulate --set-at), as the DDS graph applies them.
+// `speed_changes`: the trajectory's speed from the start of step `step` on, likewise.
 struct ControllerChange {
   long step;
   control::ControllerParams params;  // eta, lambda, weight_bound, torque_limit are taken from it
 };
+struct SpeedChange {
+  long step;
+  double speed;
+};
 std::vector<scenario::LogRow> run_direct(const sim::Scenario& s, std::vector<model::Vec3>* weight_norms = nullptr,
-                                         const std::vector<ControllerChange>& changes = {});
+                                         const std::vector<ControllerChange>& changes = {},
+                                         const std::vector<SpeedChange>& speed_changes = {});
 
 }  // namespace omni::bringup

@@ -73,6 +73,9 @@ struct CircleSweepParams {
 
 struct TrajectoryParams {
   Kind kind = Kind::Circle;
+  // How fast the reference runs through its path: 1 the path's own timing, 0.5 half as fast,
+  // 0 holds it where it is. Changeable at run time (TimeWarp).
+  double speed = 1.0;
   CircleParams circle;
   LemniscateParams lemniscate;
   RoundedPolygonParams polygon;
@@ -80,7 +83,32 @@ struct TrajectoryParams {
   CircleSweepParams circle_sweep;
 };
 
+// The path's own timing (speed 1).
 ReferencePoint evaluate(const TrajectoryParams& p, double t);
+
+// The path's time tau as a function of the run's time t, for a speed s that changes at
+// control periods: tau = tau0 + s (t - t0) since the last change at t0. By the chain rule the
+// reference is q_d(tau), s q_d'(tau), s^2 q_d''(tau) (s is constant between changes). With
+// speed 1 and no change, tau = t exactly, so the reference is evaluate(p, t) bit for bit.
+class TimeWarp {
+ public:
+  explicit TimeWarp(double speed = 1.0) : speed_(speed) {}
+  double speed() const { return speed_; }
+  double tau(double t) const { return tau0_ + speed_ * (t - t0_); }
+  // From time t on, the path runs at `speed`: tau stays continuous at t.
+  void set_speed(double t, double speed) {
+    tau0_ = tau(t);
+    t0_ = t;
+    speed_ = speed;
+  }
+
+ private:
+  double speed_;
+  double t0_ = 0.0, tau0_ = 0.0;
+};
+
+// The reference at run time t through the warp (see TimeWarp).
+ReferencePoint evaluate(const TrajectoryParams& p, const TimeWarp& warp, double t);
 ReferencePoint evaluate(const CircleParams& p, double t);
 ReferencePoint evaluate(const LemniscateParams& p, double t);
 ReferencePoint evaluate(const RoundedPolygonParams& p, double t);
