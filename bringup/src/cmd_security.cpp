@@ -96,6 +96,21 @@ void add_component(Grant& g, const std::string& plugin, const std::string& ns, c
   g.subscribe.insert(kGraphTopic);
 }
 
+// A client of node NODE's ROS 2 services (omni-param, omni-lifecycle, a user's script):
+// requests out, replies in, and the parameter events. NODE is relative to the namespace
+// (controller: /<ns>/controller), absolute (/omni/controller), or * for every node of <ns>.
+void add_service_client(Grant& g, const std::string& ns, const std::string& node) {
+  if (node.empty() || node.find_first_of(" \t") != std::string::npos)
+    throw std::invalid_argument("--call '" + node + "': expected a node name, /<ns>/<node>, or *");
+  const std::string base = ns == "/" || ns.empty() ? std::string() : ns;
+  const std::string path = node.front() == '/' ? node : base + "/" + node;
+  g.publish.insert("rq" + path + "/*");
+  g.subscribe.insert("rr" + path + "/*");
+  g.subscribe.insert("rt/parameter_events");
+  g.publish.insert(kGraphTopic);
+  g.subscribe.insert(kGraphTopic);
+}
+
 void add_monitor(Grant& g, const std::string& ns) {
   g.subscribe.insert(ns == "/" || ns.empty() ? "rt/*" : "rt" + ns + "/*");
   g.subscribe.insert("rt/clock");
@@ -337,7 +352,7 @@ std::string parent_of(const std::string& enclave) {
 
 struct EnclaveArgs {
   std::string dir, name, ns, launch_file;
-  std::vector<std::string> components, pubs, subs, launch_args;
+  std::vector<std::string> components, pubs, subs, calls, launch_args;
   bool monitor = false;
   int days = 3650;
 };
@@ -347,6 +362,7 @@ int create_enclave_cmd(const Options& o, const EnclaveArgs& a) {
   const bool monitor = a.monitor;
   const auto& pubs = a.pubs;
   const auto& subs = a.subs;
+  const auto& calls = a.calls;
   const std::string& ns_opt = a.ns;
   const std::string& launch_file = a.launch_file;
   const auto& launch_args = a.launch_args;
@@ -356,7 +372,7 @@ int create_enclave_cmd(const Options& o, const EnclaveArgs& a) {
   if (days < 1 || days > 36500) o.fail("--days " + std::to_string(days) + ": expected an integer in [1, 36500]");
   if (!launch_file.empty()) {
     if (pos.size() != 1) o.fail("create-enclave --launch FILE takes the keystore DIR only");
-    if (!components.empty() || monitor || !pubs.empty() || !subs.empty() || !ns_opt.empty())
+    if (!components.empty() || monitor || !pubs.empty() || !subs.empty() || !calls.empty() || !ns_opt.empty())
       o.fail("--launch takes the components and namespaces from the launch file");
     const auto d = bringup::load_launch(launch_file, launch_args);
     bringup::check_launch(d);
@@ -380,7 +396,8 @@ int create_enclave_cmd(const Options& o, const EnclaveArgs& a) {
   if (monitor) add_monitor(g, ns);
   for (const auto& t : pubs) g.publish.insert(dds_name(ns, t));
   for (const auto& t : subs) g.subscribe.insert(dds_name(ns, t));
-  if (components.empty() && !monitor) {
+  for (const auto& n : calls) add_service_client(g, ns, n);
+  if (components.empty() && !monitor && calls.empty()) {
     std::string plugin;
     for (const auto& [name, info] : core::component_registry())
       if (component_topics().count(name) && (name == last || info.default_node_name == last)) plugin = name;
@@ -390,7 +407,7 @@ int create_enclave_cmd(const Options& o, const EnclaveArgs& a) {
       std::string list;
       for (const auto& [name, t] : component_topics()) list += (list.empty() ? "" : ", ") + name;
       o.fail("cannot tell what enclave " + enclave + " may publish: name it /<ns>/<component> (" + list +
-             ") or /<ns>/monitor, or give --component, --monitor, --publish or --subscribe");
+             ") or /<ns>/monitor, or give --component, --monitor, --publish, --subscribe or --call");
     }
   }
   create_enclave(pos[0], enclave, g, days);
@@ -450,6 +467,8 @@ Run define(Options& o) {
   enclave.option("--ns", e->ns, "NAMESPACE", "the namespace of relative topic names (default: NAME's)");
   enclave.list("--publish", e->pubs, "TOPIC", "grant publishing TOPIC (relative names in the namespace)");
   enclave.list("--subscribe", e->subs, "TOPIC", "grant subscribing to TOPIC");
+  enclave.list("--call", e->calls, "NODE",
+               "grant calling NODE's ROS 2 services (rq/<node>/* out, rr/<node>/* in; NODE relative, absolute or *)");
   enclave.option("--launch", e->launch_file, "FILE",
                  "the enclave of every process of a launch file, as omni launch --secure chooses them, and "
                  "/omni_record for --record");

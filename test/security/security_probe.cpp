@@ -9,6 +9,10 @@
 //   security_probe inject --duration S
 //       publishes WheelCommand samples with a NaN torque on rt/omni/wheel_command (and
 //       the marker in wheel_speed_rpm, so that a listener counts them apart)
+//   security_probe call --service /NS/NODE --set KEY=X,Y,Z --duration S
+//       a ROS 2 service client: sends NODE's set_parameters with KEY = [X, Y, Z], then
+//       get_parameters of KEY, each waiting for the reply until --duration S. Prints
+//       "set: successful=0|1 reason=..." and "get: KEY=[...]", or "set: no reply".
 //
 // Each runs until --duration S or SIGINT/SIGTERM. Last line: "received=N matched=M
 // marker=K" (listen) or "published=N matched=M".
@@ -27,7 +31,9 @@
 #include <thread>
 #include <vector>
 
+#include "omni/core/service.hpp"
 #include "omni/core/transport.hpp"
+#include "rcl_interfaces/msg/ParameterType.h"
 #include "security_marker.hpp"
 
 using namespace omni::core;
@@ -37,8 +43,9 @@ std::atomic<bool> g_stop{false};  // SIGINT/SIGTERM: print the counts and exit 0
 extern "C" void on_signal(int) { g_stop = true; }
 
 int usage() {
-  std::fprintf(stderr, "usage: security_probe listen|talk|inject [--keystore KS] [--enclave E] [--profile P] "
-                       "[--topic DDS:TYPE ...] [--expect N] [--count N] [--rate HZ] --duration S\n");
+  std::fprintf(stderr, "usage: security_probe listen|talk|inject|call [--keystore KS] [--enclave E] [--profile P] "
+                       "[--topic DDS:TYPE ...] [--expect N] [--count N] [--rate HZ] [--service NODE --set KEY=X,Y,Z] "
+                       "--duration S\n");
   return 2;
 }
 }  // namespace
@@ -50,6 +57,7 @@ int main(int argc, char** argv) {
   o.participant_name = "security_probe_" + mode;
   std::vector<std::pair<std::string, std::string>> topics;
   double duration = 5, rate = 100;
+  std::string service, set;
   long expect = -1, count = 50;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
@@ -60,6 +68,8 @@ int main(int argc, char** argv) {
     else if (k == "--rate") rate = std::atof(v.c_str());
     else if (k == "--expect") expect = std::atol(v.c_str());
     else if (k == "--count") count = std::atol(v.c_str());
+    else if (k == "--service") service = v;
+    else if (k == "--set") set = v;
     else if (k == "--topic") {
       const auto colon = v.find(':');
       if (colon == std::string::npos) return usage();
@@ -133,6 +143,52 @@ int main(int argc, char** argv) {
         std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / rate));
       }
       std::printf("published=%llu matched=%zu\n", static_cast<unsigned long long>(pub->published()), matched);
+      return 0;
+    }
+    if (mode == "call") {
+      const auto eq = set.find('=');
+      if (service.empty() || eq == std::string::npos) return usage();
+      const std::string key = set.substr(0, eq);
+      std::vector<double> values;
+      for (size_t at = eq + 1; at <= set.size();) {
+        const size_t comma = std::min(set.find(',', at), set.size());
+        values.push_back(std::atof(set.substr(at, comma - at).c_str()));
+        at = comma + 1;
+      }
+      namespace PT = rcl_interfaces::msg::ParameterType_Constants;
+      auto setter = ctx.create_client<srv::SetParameters>(service + "/set_parameters", services_qos());
+      auto getter = ctx.create_client<srv::GetParameters>(service + "/get_parameters", services_qos());
+      std::printf("ready\n");
+      std::fflush(stdout);
+      const auto left = [&deadline] {
+        return std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      };
+      srv::SetParameters::Request rq;
+      rcl_interfaces::msg::Parameter p;
+      p.name(key);
+      p.value().type(PT::PARAMETER_DOUBLE_ARRAY);
+      p.value().double_array_value(values);
+      rq.parameters({p});
+      srv::SetParameters::Response rs;
+      // The request is written once the service is matched, or at the deadline regardless
+      // (to a service that never matches, as a refused participant's is).
+      setter->wait_for_service(left());
+      if (!setter->call(rq, rs, std::max(left(), std::chrono::milliseconds(500))) || rs.results().size() != 1) {
+        std::printf("set: no reply\n");
+        return 0;
+      }
+      std::printf("set: successful=%d reason=%s\n", rs.results()[0].successful() ? 1 : 0,
+                  rs.results()[0].reason().c_str());
+      srv::GetParameters::Request gq;
+      gq.names({key});
+      srv::GetParameters::Response gr;
+      if (!getter->wait_for_service(left()) || !getter->call(gq, gr, left()) || gr.values().size() != 1) {
+        std::printf("get: no reply\n");
+        return 0;
+      }
+      std::string list;
+      for (double x : gr.values()[0].double_array_value()) list += (list.empty() ? "" : ", ") + std::to_string(x);
+      std::printf("get: %s=[%s]\n", key.c_str(), list.c_str());
       return 0;
     }
     return usage();

@@ -25,6 +25,7 @@
 #include <atomic>
 #include <cstring>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -488,4 +489,67 @@ TEST(Security, ServiceTopicsArePermittedOnlyToTheirOwnNode) {
                              " --log-dir " + dir + "/secure");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output.find("services not available"), std::string::npos) << r.output;
+}
+
+// Service requests (#27) under DDS Security: an enclave granted the controller's services
+// (`omni security create-enclave --call controller`) sets a gain and reads it back. Refused,
+// with no reply and nothing changed: the same enclave name from a rogue keystore (its own
+// CA), and a valid identity of the graph's keystore with permissions signed by the rogue
+// permissions CA (a stolen certificate with self-written grants), which the controller names
+// and counts. A valid identity without the grant (the monitor's) cannot even create the
+// request writer.
+TEST(Security, ServiceRequestsOnlyFromCallersThePermissionsAllow) {
+  const std::string dir = fresh_dir("service_callers");
+  const std::string ks = make_keystore(dir);
+  const std::string rogue = dir + "/rogue", mixed = dir + "/mixed";
+  for (const std::string& cmd : {" security create-enclave " + ks + " /omni/operator --call controller",
+                                 " security create-keystore " + rogue,
+                                 " security create-enclave " + rogue + " /omni/operator --call controller"}) {
+    const auto r = run_command(kOmni + cmd);
+    ASSERT_EQ(r.exit_code, 0) << cmd << "\n" << r.output;
+  }
+  const std::string op = "/enclaves/omni/operator";
+  auto r = run_command("mkdir -p " + mixed + op + " && cp " + ks + op + "/cert.pem " + ks + op + "/key.pem " + ks + op +
+                       "/identity_ca.cert.pem " + mixed + op + " && cp " + rogue + op + "/permissions.xml " + rogue + op +
+                       "/permissions.p7s " + rogue + op + "/permissions_ca.cert.pem " + rogue + op + "/governance.p7s " +
+                       mixed + op);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string operator_xml = slurp(ks + op + "/permissions.xml");
+  EXPECT_NE(operator_xml.find("<topic>rq/omni/controller/*</topic>"), std::string::npos) << operator_xml;
+  EXPECT_NE(operator_xml.find("<topic>rr/omni/controller/*</topic>"), std::string::npos) << operator_xml;
+  EXPECT_EQ(operator_xml.find("rt/omni/wheel_command"), std::string::npos) << operator_xml;
+  // The controller alone, secured: it serves its services while it waits for its inputs.
+  run_command("mkdir -p " + dir + "/run");
+  Child controller("ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE=" + ks +
+                       " ROS_SECURITY_ENCLAVE_OVERRIDE=/omni/controller " + env() + kOmni + " container --params " +
+                       kPaper + " --component controller --log-dir " + dir + "/run",
+                   dir + "/controller.txt");
+  const std::string call = " call --service /omni/controller --set rbf.eta=";
+  // The refused callers first: nothing they send may reach the controller.
+  for (const std::string& refused : {rogue, mixed}) {
+    const auto c = run_command(env() + kProbe + call + "99,99,99 --duration 8 --keystore " + refused +
+                               " --enclave /omni/operator");
+    EXPECT_EQ(c.exit_code, 0) << refused << "\n" << c.output;
+    EXPECT_NE(c.output.find("set: no reply"), std::string::npos) << refused << "\n" << c.output;
+  }
+  const auto allowed = run_command(env() + kProbe + call + "60,60,70 --duration 15 --keystore " + ks +
+                                   " --enclave /omni/operator");
+  EXPECT_EQ(allowed.exit_code, 0) << allowed.output;
+  EXPECT_NE(allowed.output.find("set: successful=1"), std::string::npos) << allowed.output;
+  // Read back: the allowed caller's value, never the refused ones' 99.
+  EXPECT_NE(allowed.output.find("get: rbf.eta=[60.000000, 60.000000, 70.000000]"), std::string::npos) << allowed.output;
+  const auto monitor = run_command(env() + kProbe + call + "1,1,1 --duration 3 --keystore " + ks + " --enclave /omni/monitor");
+  EXPECT_EQ(monitor.exit_code, 3) << monitor.output;
+  EXPECT_NE(monitor.output.find("cannot create the endpoints of /omni/controller/set_parameters"), std::string::npos)
+      << monitor.output;
+  EXPECT_NE(monitor.output.find("(DDS Security: enclave /omni/monitor is not permitted this topic"), std::string::npos)
+      << monitor.output;
+  controller.signal(SIGINT);
+  EXPECT_EQ(controller.wait(std::chrono::seconds(15)), 130) << controller.output();  // stopped by SIGINT
+  const std::string out = controller.output();
+  EXPECT_NE(out.find("omni::core: DDS Security refused participant"), std::string::npos) << out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("DDS Security refused ([0-9]+) participant\\(s\\)"))) << out;
+  EXPECT_GE(std::stoi(m[1]), 1) << out;
+  EXPECT_EQ(out.find("[99"), std::string::npos) << "a refused caller's value reached the controller:\n" << out;
 }

@@ -464,6 +464,9 @@ int run_container(const ContainerOptions& options) {
   // out of ros_discovery_info one sample at a time (a fleet container has thousands, and
   // its participant, record and all, leaves with the Context).
   context.hold_ros_graph_announcements(true);
+  if (const uint64_t refused = context.refused_participants(); refused > 0)
+    std::fprintf(stderr, "%s: DDS Security refused %llu participant(s): none of their samples or requests was taken\n",
+                 options.name.c_str(), static_cast<unsigned long long>(refused));
   for (auto& l : loaded) {
     if (l.services && !l.services->summary().empty()) std::fprintf(stderr, "%s\n", l.services->summary().c_str());
     if (l.node->state() == LifecycleState::Finalized) continue;  // shut down through change_state

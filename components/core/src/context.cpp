@@ -70,6 +70,11 @@ void Context::shutdown() { core_->shutdown(); }
 
 bool Context::dispatch_on_receive() const { return core_->receive_dispatch; }
 
+namespace detail {
+size_t refused_participant_count();  // participant.cpp: the process's refused participants
+}  // namespace detail
+uint64_t Context::refused_participants() const { return detail::refused_participant_count(); }
+
 bool Context::ok() const {
   std::lock_guard<std::mutex> q(core_->queue_mutex);
   return !core_->is_shutdown;

@@ -5,6 +5,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <unistd.h>
 
@@ -15,6 +16,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <regex>
+#include <set>
+#include <mutex>
+#include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -67,6 +73,42 @@ bool resolve_env_choice(int requested, const char* name, const char* off, const 
   throw std::invalid_argument(std::string(name) + "='" + env + "' is not '" + off + "' or '" + on + "'");
 }
 
+// Remote participants DDS Security refused, by GUID, for the whole process: none of their
+// samples or service requests reaches any endpoint (no endpoint of ours matches theirs). Fast
+// DDS 2.9 tells the participant's listener only of a handshake that fails on this side
+// (UNAUTHORIZED_PARTICIPANT); a refusal after the handshake, remote permissions not signed by
+// our permissions CA or not granting the domain, it only logs ("Error validating remote
+// permissions for <GUID> ...", "Error checking remote participant <GUID> ..."), so a Fast DDS
+// log consumer counts those (RefusalLog). A handshake that fails first on the other side
+// leaves nothing here to count: that participant stays unauthenticated and gets nothing.
+std::mutex g_refused_mutex;
+std::set<std::string> g_refused;  // GUIDs as Fast DDS prints them
+
+void note_refused_participant(const std::string& guid) {
+  std::lock_guard<std::mutex> lk(g_refused_mutex);
+  if (!g_refused.insert(guid).second) return;
+  std::fprintf(stderr, "omni::core: DDS Security refused participant %s (its identity or permissions did not pass): "
+                       "none of its samples or requests is taken\n",
+               guid.c_str());
+}
+
+class RefusalLog : public eprosima::fastdds::dds::LogConsumer {
+ public:
+  void Consume(const eprosima::fastdds::dds::Log::Entry& e) override {
+    if (e.kind != eprosima::fastdds::dds::Log::Kind::Error || e.context.category == nullptr ||
+        std::strncmp(e.context.category, "SECURITY", 8) != 0 || e.message.find("remote") == std::string::npos)
+      return;
+    static const std::regex guid(R"(([0-9a-f]{1,2}\.){11}[0-9a-f]{1,2}\|[0-9a-f]{1,2}(\.[0-9a-f]{1,2}){3})");
+    std::smatch m;
+    if (std::regex_search(e.message, m, guid)) note_refused_participant(m.str());
+  }
+};
+
+void count_security_refusals_once() {
+  static std::once_flag once;
+  std::call_once(once, [] { eprosima::fastdds::dds::Log::RegisterConsumer(std::make_unique<RefusalLog>()); });
+}
+
 // The participant's listener: remote readers for writers on demand, every remote endpoint
 // for ContextOptions::observe_graph, and the start gates it
 // forwards to, OMNI_WAIT_FOR_READERS (raw_transport.cpp) and OMNI_LAUNCH_BARRIER
@@ -97,6 +139,14 @@ class DiscoveryListener : public dds::DomainParticipantListener {
       rtps::ReaderDiscoveryInfo copy(info);
       g->on_subscriber_discovery(p, std::move(copy));
     }
+  }
+  // DDS Security: a remote participant whose handshake failed on this side (an identity not
+  // from our identity CA, expired files). See note_refused_participant.
+  void onParticipantAuthentication(dds::DomainParticipant*, rtps::ParticipantAuthenticationInfo&& info) override {
+    if (info.status != rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT) return;
+    std::ostringstream guid;
+    guid << info.guid;
+    note_refused_participant(guid.str());
   }
 
  private:
@@ -149,6 +199,11 @@ void avoid_builtin_intraprocess_deadlock() {
 }
 
 }  // namespace
+
+size_t refused_participant_count() {
+  std::lock_guard<std::mutex> lk(g_refused_mutex);
+  return g_refused.size();
+}
 
 // raw_transport.cpp
 dds::DomainParticipantListener* reader_gate_from_env();
@@ -217,11 +272,12 @@ ContextCore::ContextCore(const ContextOptions& options)
   for (auto* g : {reader_gate, launch_barrier})
     if (g != nullptr) gates.push_back(g);
   dds::DomainParticipantListener* listener = nullptr;
-  if (writers_on_demand || observe_graph || !gates.empty()) {
+  if (writers_on_demand || observe_graph || secure || !gates.empty()) {
     discovery_listener = std::make_unique<DiscoveryListener>(*this, std::move(gates));
     listener = discovery_listener.get();
   }
   avoid_builtin_intraprocess_deadlock();
+  if (secure) count_security_refusals_once();
   participant = factory->create_participant(static_cast<dds::DomainId_t>(domain_id), pqos, listener,
                                             dds::StatusMask::none());
   if (participant == nullptr) {

@@ -472,6 +472,9 @@ class Context {
   void shutdown();                                   // thread-safe; spin() returns; final
   bool ok() const;
   bool dispatch_on_receive() const;  // as resolved from ContextOptions::dispatch_on_receive
+  // Under DDS Security: the remote participants the handshake refused (identity or
+  // permissions), whose samples and service requests never reach this Context.
+  uint64_t refused_participants() const;
   // Matching, by event instead of polling: graph_generation() counts the changes of this
   // Context's matched endpoints (a remote reader or writer matched or gone, an endpoint
   // created or deleted). post_on_graph_change(seen, task) posts `task` to the executor at
