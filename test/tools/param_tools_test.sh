@@ -2,7 +2,10 @@
 # omni-param and omni-lifecycle (tools/omni_tools/params.py, native backend) against a running
 # controller, as a user runs them from the source tree: list, get, describe, set (valid, out of
 # range, read-only), dump (a file --params takes again: `omni container --params` with it
-# reads the same values back), and the lifecycle get/list/set.
+# reads the same values back), and the lifecycle get/list/set. Then a lockstep run of the paper's
+# graph (paced to 5x real time: 12 s) in which omni-param sets the controller's rbf.eta and the
+# trajectory's speed: the same two changes scripted with --set-at at the steps the sidecars
+# name give the byte-identical log.
 #
 #   param_tools_test.sh OMNI_BIN SOURCE_DIR WORK_DIR PYTHON
 set -uo pipefail
@@ -43,5 +46,34 @@ cleanup; pids=()
 pids+=($!)
 out=$("$py" "$bin/omni-param" get $n rbf.eta torque_limit 2>&1)
 check dump-reloaded "rbf.eta: [40.0, 40.0, 45.0]" "$out"
+cleanup; pids=()
+lockstep() {  # DIR MAX_SPEED [--set-at ...] (max speed 0: as fast as the graph answers)
+  local d=$1 speed=$2; shift 2
+  mkdir -p "$d"
+  "$omni" container --params "$src/config/paper_scenario.yaml" --set plant.lockstep.max_speed="$speed" \
+    --component trajectory --component plant --component observer --component controller --log-dir "$d" "$@" \
+    >"$d/container.out" 2>&1
+}
+lockstep "$work/live" 5 & pids+=($!)
+sleep 1
+out=$("$py" "$bin/omni-param" set $n rbf.eta "[60, 60, 70]" 2>&1); check live-set "$n rbf.eta: set" "$out"
+out=$("$py" "$bin/omni-param" set /omni/trajectory speed 0.5 2>&1); check live-speed "/omni/trajectory speed: set" "$out"
+wait "${pids[0]}" || { echo "FAIL the live run: $(cat "$work/live/container.out")"; fail=1; }
+pids=()
+side=$(cat "$work/live/omni.controller.params.log" 2>/dev/null); tside=$(cat "$work/live/omni.trajectory.params.log" 2>/dev/null)
+check live-sidecar "/omni/controller rbf.eta=[60, 60, 70] (parameter service)" "$side"
+check live-speed-sidecar "/omni/trajectory speed=0.5 (parameter service)" "$tside"
+step=$(sed -n 's/^step=\([0-9]*\) .*/\1/p' <<<"$side" | head -1)
+tstep=$(sed -n 's/^step=\([0-9]*\) .*/\1/p' <<<"$tside" | head -1)
+if [ -n "$step" ] && [ -n "$tstep" ]; then
+  lockstep "$work/scripted" 0 --set-at "$step" 'controller.rbf.eta=[60, 60, 70]' --set-at "$tstep" trajectory.speed=0.5
+  if cmp -s "$work/live/omni.log" "$work/scripted/omni.log"; then
+    echo "ok   live omni-param sets at steps $step and $tstep give the log of --set-at at those steps"
+  else
+    echo "FAIL live omni-param sets at steps $step and $tstep and --set-at at those steps gave different logs"; fail=1
+  fi
+  lockstep "$work/unchanged" 0
+  cmp -s "$work/live/omni.log" "$work/unchanged/omni.log" && { echo "FAIL the live changes had no effect"; fail=1; }
+fi
 [ $fail -eq 0 ] && echo "PARAM TOOLS OK"
 exit $fail
