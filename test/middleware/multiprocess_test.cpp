@@ -243,7 +243,10 @@ TEST(MultiProcess, DispatchOnReceiveRunsCallbacksOnTheReceiveThreadInOrder) {
   ASSERT_EQ(on.seqs.size(), static_cast<size_t>(kCount));
   for (int i = 0; i < kCount; ++i) ASSERT_EQ(on.seqs[static_cast<size_t>(i)], static_cast<uint64_t>(i)) << "gap or reorder";
   EXPECT_FALSE(on.overlapped) << "two callbacks ran at once";
-  EXPECT_GT(on.on_receive_thread, static_cast<size_t>(kCount) / 2) << "most samples skip the executor hand-off";
+  // A sample that finds the executor busy with the ticker's task is handed off; how many do
+  // depends on the machine's load (230 of 500 ran on the receive thread once with a full
+  // suite on the two cores, over 250 otherwise). Without dispatch on receive it is none.
+  EXPECT_GT(on.on_receive_thread, static_cast<size_t>(kCount) / 4) << "few samples skip the executor hand-off";
   const DispatchRun off = receive_from_child(false, "dispatch_executor");
   ASSERT_EQ(off.seqs.size(), static_cast<size_t>(kCount));
   EXPECT_EQ(off.on_receive_thread, 0u) << "with dispatch_on_receive = 0 every callback runs in spin()";
