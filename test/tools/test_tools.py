@@ -158,7 +158,10 @@ def case_stream():
 
 
 def case_ros_types():
-    with Graph("ros_types", duration="60.0"):
+    # Five omni-echo processes one after the other, each a new participant: about 1 s each on
+    # an idle machine, several under a full suite. The graph (time scale 10) runs long enough
+    # for all of them (600 s of scenario: 60 s of wall clock) and is stopped when they are done.
+    with Graph("ros_types", duration="600.0"):
         tf, _ = echo_once("/tf")
         t = tf["transforms"][0]
         if t["header"]["frame_id"] != "omni/odom" or t["child_frame_id"] != "omni/base_link":
