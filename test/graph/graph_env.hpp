@@ -16,7 +16,7 @@ inline std::string graph_env(int slot = 0) {
 }
 
 // A raw writer (raw_wire_writer: three participants in one process) used to miss the graph's
-// endpoints in about one run in four: its participants deadlocked each other (docs/design.md,
+// endpoints in 8 of 26 runs: its participants deadlocked each other (docs/design.md,
 // "Two participants in one process deadlock"), which the middleware now prevents (18 of 18
 // runs matched, 8 of them under a CPU hog). A run in which the raw writer still could not send
 // its attacks proves nothing about the graph: the tests run it again, at most three times in

@@ -16,10 +16,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
+#include <mutex>
 #include <regex>
 #include <set>
-#include <mutex>
-#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -181,10 +181,10 @@ void load_profile_file(dds::DomainParticipantFactory* factory, const std::string
 // goes straight to the other participant's WLP reader (intraprocess delivery), and that
 // reader's listener waits for the other PDP mutex, held by the other event thread doing the
 // same. From then on neither participant announces itself or handles discovery: a peer that
-// joins later never matches their endpoints (seen in about one run in four of a lockstep
-// graph joined by a process with three participants; gdb: both event threads in
+// joins later never matches their endpoints (seen in 8 of 26 runs of a lockstep graph
+// joined by a process with three participants; gdb: both event threads in
 // WLPListener::onNewCacheChangeAdded, every receive thread in
-// PDP::assert_remote_participant_liveliness). Fast DDS's own fix for this deadlock (#3115)
+// PDP::assert_remote_participant_liveliness). Fast DDS's fix for an earlier form of it (#3115)
 // is in 2.9.1 and does not cover it. INTRAPROCESS_USER_DATA_ONLY sends builtin traffic
 // between participants of one process through the transport (loopback UDP) and keeps user
 // data intraprocess. Applied before every participant, after the profile files (an XML
