@@ -41,6 +41,7 @@ TEST(QosEvents, DeadlineMissedArrivesOnTheExecutorThreadOnlyAfterSamplesStop) {
   auto sub = b.create_subscription<Msg>(topic, [&](const Msg&, const MessageInfo&) { ++received; }, qos, events);
   auto pub = a.create_publisher<Msg>(topic, qos);
   ASSERT_TRUE(pub->wait_for_subscriptions(1, 5s));
+  ASSERT_TRUE(sub->wait_for_publishers(1, 5s));  // both sides: a volatile reader drops what came before it matched
   // 40 samples 10 ms apart: never 200 ms without one.
   std::atomic<bool> writing{true};
   std::chrono::steady_clock::time_point stopped;
@@ -91,6 +92,7 @@ TEST(QosEvents, LivelinessIsLostWhenAManualWriterStopsAndComesBackWhenItWrites) 
   auto sub = b.create_subscription<Msg>(topic, [](const Msg&, const MessageInfo&) {}, reader_qos, events);
   auto pub = a.create_publisher<Msg>(topic, writer_qos);
   ASSERT_TRUE(pub->wait_for_subscriptions(1, 5s));
+  ASSERT_TRUE(sub->wait_for_publishers(1, 5s));  // both sides: a volatile reader drops what came before it matched
   pub->publish(Sample<Msg>::make(0));
   ASSERT_TRUE(omni::test::spin_until(b, [&] { return !changes.empty() && changes.back().alive_count == 1; }));
   EXPECT_EQ(threads.back(), std::this_thread::get_id());
@@ -121,6 +123,7 @@ TEST(QosEvents, AutomaticLivelinessStaysWhileTheParticipantLivesWithoutWrites) {
   auto sub = b.create_subscription<Msg>(topic, [](const Msg&, const MessageInfo&) {}, qos, events);
   auto pub = a.create_publisher<Msg>(topic, qos);
   ASSERT_TRUE(pub->wait_for_subscriptions(1, 5s));
+  ASSERT_TRUE(sub->wait_for_publishers(1, 5s));  // both sides: a volatile reader drops what came before it matched
   pub->publish(Sample<Msg>::make(0));
   ASSERT_TRUE(omni::test::spin_until(b, [&] { return !changes.empty() && changes.back().alive_count == 1; }));
   // 2 s (five leases) without a write: Fast DDS asserts it for the writer every lease / 4.
