@@ -22,6 +22,12 @@ target_compile_definitions(omni_graph_tests PRIVATE ${OMNI_TEST_DEFS}
 add_dependencies(omni_graph_tests omni graph_monitor bad_sample_injector raw_wire_writer)
 gtest_discover_tests(omni_graph_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS graph)
 
+# The commanders' arbitration (runtime/origin.hpp), without DDS: no label, so CI's ASan stage
+# runs it too.
+add_executable(omni_commander_tests test_commander_table.cpp)
+target_link_libraries(omni_commander_tests PRIVATE omni_runtime_graph GTest::gtest_main)
+gtest_discover_tests(omni_commander_tests DISCOVERY_TIMEOUT 60)
+
 # No byte sequence on the wire hangs a component (issue #28): a minute of malformed CDR on
 # every control-path topic, in lockstep and in realtime; serial, as the realtime tests.
 add_executable(omni_wire_fuzz_tests test_wire_fuzz.cpp)

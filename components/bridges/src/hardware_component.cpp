@@ -130,6 +130,7 @@ class HardwareBridge final : public core::Component {
     config_ = load_bridge(node.params(), run_, timing_);
     limits_ = scenario::load_limits(node.params());
     guard_ = runtime::InputGuard(node.resolve("wheel_command"));
+    commanders_ = runtime::load_commanders(node.params(), run_, timing_);
     node.params().check_all_used();
     if (config_.start_on_reference || config_.move.enabled) {
       const auto traj = scenario::load_trajectory(node.options().sibling_params("trajectory"));
@@ -234,6 +235,7 @@ class HardwareBridge final : public core::Component {
                    (unsigned long long)repeated_,
                    (unsigned long long)estops_, (unsigned long long)watchdog_stops_, (unsigned long long)bad_commands_);
     if (guard_.dropped() > 0) std::fprintf(stderr, "%s input %s\n", fqn.c_str(), guard_.summary().c_str());
+    if (commanders_.commanders() > 1) std::fprintf(stderr, "%s %s\n", fqn.c_str(), commanders_.summary().c_str());
   }
 
  private:
@@ -538,7 +540,9 @@ class HardwareBridge final : public core::Component {
     // Per writer, against the bridge's own clock (its step k_ and the wall clock into the
     // period): a stale, future, backward or out-of-window command is dropped and counted,
     // never applied (input_guard.hpp). Values are judged below: an unreadable one stops.
-    if (!commanders_.accept(info, guard_, node_->fully_qualified_name())) return;  // not the launch's commander
+    // Not a commander of the launch (counted, named), or preempted by a higher-priority one.
+    const int commander = commanders_.admit(info, cmd.seq(), guard_, node_->fully_qualified_name());
+    if (commander < 0) return;
     runtime::Expectation e;
     e.expected = k_;
     e.now = run_.time_of(k_) +
@@ -552,6 +556,7 @@ class HardwareBridge final : public core::Component {
       return;
     const long seq = static_cast<long>(cmd.seq());
     if (have_command_ && seq < last_command_seq_) return;  // older than one already applied
+    commanders_.drove(commander, cmd.seq(), node_->fully_qualified_name());
     if (seq == k_) {
       deadlines_->arrived(k_, std::chrono::steady_clock::now());
       command_for_period_ = true;
@@ -648,7 +653,7 @@ class HardwareBridge final : public core::Component {
   runtime::InputWatchdog watchdog_;
   scenario::InputLimits limits_;
   runtime::InputGuard guard_{"wheel_command"};
-  runtime::CommandWriters commanders_;
+  runtime::CommandWriters commanders_{std::vector<runtime::Commander>{}};  // load_commanders
   uint64_t skipped_ = 0, estops_ = 0, watchdog_stops_ = 0, bad_commands_ = 0, liveliness_stops_ = 0;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> pose_pub_;
   std::shared_ptr<core::LifecyclePublisher<rosgraph_msgs::msg::Clock>> clock_pub_;

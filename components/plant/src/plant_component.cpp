@@ -99,6 +99,7 @@ class PlantSimulator final : public core::Component {
     limits_ = c.limits;
     teleop_ = c.teleop;
     guard_ = runtime::InputGuard(node.resolve("wheel_command"));
+    commanders_ = runtime::load_commanders(node.params(), run_, timing_);
     if (timing_.mode == scenario::TimeMode::Realtime && !teleop_.enabled)
       deadlines_.emplace(node.fully_qualified_name() + " wheel_command", timing_.wall(run_.period()).count() * 1e-9);
     trajectory::TrajectoryParams traj;
@@ -144,6 +145,7 @@ class PlantSimulator final : public core::Component {
     diagnostics_.shutdown();
     if (deadlines_) std::fprintf(stderr, "%s\n", deadlines_->summary().c_str());
     if (guard_.dropped() > 0) std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), guard_.summary().c_str());
+    if (commanders_.commanders() > 1) std::fprintf(stderr, "%s %s\n", node_->fully_qualified_name().c_str(), commanders_.summary().c_str());
     if (teleop_.enabled)
       std::fprintf(stderr, "%s input %s: %llu accepted, non_finite %llu, limited %llu; wheel commands ignored %llu; stopped %llu times\n",
                    node_->fully_qualified_name().c_str(), node_->resolve("cmd_vel").c_str(), (unsigned long long)twists_,
@@ -377,8 +379,10 @@ class PlantSimulator final : public core::Component {
       ++commands_ignored_;  // teleoperated: the controller's commands do not drive the robot
       return;
     }
-    // Only the launch's commander drives the robot; a stranger's command is counted and named.
-    if (!commanders_.accept(info, guard_, node_->fully_qualified_name())) return;
+    // Only the launch's commanders drive the robot, the highest-priority one that holds it; a
+    // stranger's command is counted and named, a preempted one counted.
+    const int commander = commanders_.admit(info, cmd.seq(), guard_, node_->fully_qualified_name());
+    if (commander < 0) return;
     // Non-finite, absurd, stale, out-of-order or future commands never reach the plant.
     const runtime::Expectation e = command_expectation();
     if (guard_.check(runtime::origin_of(info), cmd.seq(), wire::to_seconds(cmd.stamp()),
@@ -386,6 +390,7 @@ class PlantSimulator final : public core::Component {
                       {&cmd.wheel_speed_rpm(), limits_.max_rpm, limits_.max_rpm}},
                      limits_.max_age, &e) != runtime::Verdict::Accept)
       return;
+    if (!realtime() || static_cast<long>(cmd.seq()) <= k_) commanders_.drove(commander, cmd.seq(), node_->fully_qualified_name());
     if (realtime()) {
       // The command for the current period latches until its end; a late one (for an
       // earlier period) still becomes the held command, but the period counts as missed.
@@ -466,7 +471,7 @@ class PlantSimulator final : public core::Component {
   model::Vec3 held_torque_ = model::Vec3::Zero(), held_rpm_ = model::Vec3::Zero();
   scenario::InputLimits limits_;
   runtime::InputGuard guard_{"wheel_command"};
-  runtime::CommandWriters commanders_;
+  runtime::CommandWriters commanders_{std::vector<runtime::Commander>{}};  // load_commanders
   int command_writers_alive_ = 0;
   uint64_t liveliness_stops_ = 0;
   runtime::DiagnosticsPublisher diagnostics_;

@@ -69,15 +69,24 @@ void add_malformed(DiagnosticStatus& s, const std::string& topic, const Sub& sub
 }
 
 // A command topic's writers (origin.hpp CommandWriters): "wheel_command writers" (every
-// writer seen, by GUID), "wheel_command foreign_writers"; ERROR when a foreign writer spoke,
-// WARN when more than one writer is matched or seen.
+// writer seen, by GUID), "wheel_command foreign_writers"; with several commanders their
+// table, the one driving, and the preempted commands and takeovers. ERROR when a foreign
+// writer spoke, WARN when more writers are matched or seen than the launch names commanders.
 inline void add_command_writers(DiagnosticStatus& s, const CommandWriters& w, size_t matched) {
   add_value(s, "wheel_command writers", w.seen_list());
+  if (w.commanders() > 1) {
+    add_value(s, "wheel_command commanders", w.table());
+    add_value(s, "wheel_command commander", w.active().empty() ? std::string("none") : w.active());
+    add_value(s, "wheel_command preempted", w.preempted());
+    add_value(s, "wheel_command takeovers", w.takeovers());
+  }
   if (!w.foreign().empty()) {
     add_value(s, "wheel_command foreign_writers", w.foreign_list());
     raise_level(s, diagnostic_level::ERROR, "wheel_command from a foreign writer: " + w.foreign_list());
   }
-  if (matched > 1 || w.writers_seen() > 1)
+  // More writers than the launch names commanders (one without a launch).
+  const size_t expected = std::max<size_t>(1, w.commanders());
+  if (matched > expected || w.writers_seen() > expected)
     raise_level(s, diagnostic_level::WARN,
                 std::to_string(std::max(matched, w.writers_seen())) + " wheel_command writers: " + w.seen_list());
 }
