@@ -278,7 +278,7 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     throw LaunchError(e.what());
   }
   if (!root.IsMap()) fail(file, "", "a launch file is a map with 'arguments' and 'processes'");
-  only_keys(root, {"arguments", "hosts", "processes"}, file, "");
+  only_keys(root, {"arguments", "commanders", "hosts", "processes"}, file, "");
   LaunchDescription d;
   d.file = file;
 
@@ -502,6 +502,56 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
     }
     d.processes.push_back(lp);
     }  // copies
+  }
+
+  // Commanders: the processes whose wheel commands the robot takes, by priority.
+  if (const YAML::Node cs = root["commanders"]) {
+    const std::string shape = "expected a list of {process: NAME, priority: INTEGER, hold: SECONDS}";
+    if (!cs.IsSequence() || cs.size() == 0) fail(file, "commanders", params::line_of(cs) + ": " + shape);
+    for (size_t i = 0; i < cs.size(); ++i) {
+      const YAML::Node c = cs[i];
+      const std::string where = "commanders[" + std::to_string(i) + "]";
+      if (!c.IsMap()) fail(file, where, params::line_of(c) + ": " + shape);
+      only_keys(c, {"process", "priority", "hold"}, file, where);
+      LaunchCommander lc;
+      if (!c["process"]) fail(file, where + ".process", params::line_of(c) + ": missing");
+      lc.process = res.resolve(scalar(c["process"], file, where + ".process"), where + ".process");
+      if (!process_names.count(lc.process)) {
+        std::string list;
+        for (const auto& n : process_names) list += (list.empty() ? "" : ", ") + n;
+        fail(file, where + ".process", params::line_of(c["process"]) + ": '" + lc.process + "' is not a process of this file (processes: " + list + ")");
+      }
+      if (!c["priority"]) fail(file, where + ".priority", params::line_of(c) + ": missing");
+      {
+        const std::string key = where + ".priority";
+        const std::string text = res.resolve(scalar(c["priority"], file, key), key);
+        try {
+          lc.priority = static_cast<int>(integer_in(file, key, text, -1000, 1000));
+        } catch (const LaunchError&) {
+          fail(file, key, params::line_of(c["priority"]) + ": expected an integer in [-1000, 1000], not '" + text + "'");
+        }
+      }
+      if (c["hold"]) {
+        const std::string key = where + ".hold";
+        const std::string text = res.resolve(scalar(c["hold"], file, key), key);
+        const std::string expected = params::line_of(c["hold"]) + ": expected a number of seconds in [0, 60], not '" + text + "'";
+        try {
+          size_t used = 0;
+          lc.hold = std::stod(text, &used);
+          if (used != text.size()) throw std::invalid_argument(text);
+        } catch (const std::exception&) {
+          fail(file, key, expected);
+        }
+        if (!(lc.hold >= 0.0 && lc.hold <= 60.0)) fail(file, key, expected);
+      }
+      for (const auto& o : d.commanders) {
+        if (o.process == lc.process) fail(file, where + ".process", params::line_of(c["process"]) + ": '" + lc.process + "' is named twice");
+        if (o.priority == lc.priority)
+          fail(file, where + ".priority", params::line_of(c["priority"]) + ": priority " + std::to_string(lc.priority) +
+               " is also '" + o.process + "''s: priorities must differ");
+      }
+      d.commanders.push_back(lc);
+    }
   }
   return d;
 }

@@ -106,7 +106,29 @@ int run_launch(const LaunchDescription& launch, const LaunchOptions& o) {
       std::snprintf(hex, sizeof hex, "%016llx%016llx", (unsigned long long)h1, (unsigned long long)h2);
       token = hex;
     }
-    for (auto& p : d.processes) p.env["OMNI_COMMAND_TOKEN"] = token;
+    if (d.commanders.empty()) {
+      for (auto& p : d.processes) {
+        p.env["OMNI_COMMAND_TOKEN"] = token;
+        p.env["OMNI_COMMANDERS"] = "";  // not one inherited from the launcher's environment
+      }
+    } else {
+      // Several commanders: each named process its own token (the launch's, and its name),
+      // and every process the table of names, priorities, holds and tokens
+      // (runtime/origin.hpp parse_commanders). A process the table does not name carries the
+      // launch's bare token, which is no commander's: its commands are foreign.
+      std::string table;
+      for (const auto& c : d.commanders) {
+        char hold[32];
+        std::snprintf(hold, sizeof hold, "%.9g", c.hold);
+        table += (table.empty() ? "" : ";") + c.process + "=" + std::to_string(c.priority) + "," + hold + "," + token + "/" + c.process;
+      }
+      for (auto& p : d.processes) {
+        const bool commands = std::any_of(d.commanders.begin(), d.commanders.end(),
+                                          [&](const LaunchCommander& c) { return c.process == p.name; });
+        p.env["OMNI_COMMAND_TOKEN"] = commands ? token + "/" + p.name : token;
+        p.env["OMNI_COMMANDERS"] = table;
+      }
+    }
   }
 
   // The start barrier, between processes that share a namespace (a respawned process does

@@ -102,8 +102,18 @@ struct LaunchHost {
   std::map<std::string, std::string> env;  // added to each of its processes (a process's own env wins)
 };
 
+// A process that may command the robot (the launch file's `commanders:`), with its priority
+// (the higher commands over the lower) and the time it holds the robot after its newest
+// command (graph seconds). See docs/security.md "Several commanders".
+struct LaunchCommander {
+  std::string process;
+  int priority = 0;
+  double hold = 0.0;
+};
+
 struct LaunchDescription {
   std::string file;
+  std::vector<LaunchCommander> commanders;  // empty: one commander token for the whole launch
   std::vector<LaunchArgument> arguments;
   std::map<std::string, std::string> argument_values;  // resolved
   std::vector<LaunchProcess> processes;
