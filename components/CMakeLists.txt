@@ -15,6 +15,7 @@ add_library(omni_components OBJECT
   observer/src/observer_component.cpp
   controller/src/controller_component.cpp
   plant/src/plant_component.cpp
+  teleop/src/teleop_component.cpp
 )
 target_link_libraries(omni_components PUBLIC omni_runtime_graph Threads::Threads)
 # Hardware bridges (components/bridges): the library and the bridge component.

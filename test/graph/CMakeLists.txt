@@ -42,8 +42,8 @@ gtest_discover_tests(omni_wire_fuzz_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOU
 
 # Realtime runs measure wall-clock behaviour: they run alone (RUN_SERIAL), so that other
 # tests starting processes on the two cores do not starve them.
-add_executable(omni_realtime_tests test_realtime.cpp test_wire_trust_realtime.cpp)
-target_link_libraries(omni_realtime_tests PRIVATE omni_direct GTest::gtest_main)
+add_executable(omni_realtime_tests test_realtime.cpp test_wire_trust_realtime.cpp test_commanders.cpp)
+target_link_libraries(omni_realtime_tests PRIVATE omni_direct omni_middleware GTest::gtest_main)
 target_compile_definitions(omni_realtime_tests PRIVATE ${OMNI_TEST_DEFS}
   OMNI_LOOPBACK_PROFILE="${OMNI_FASTDDS_LOOPBACK_PROFILE}"
   OMNI_RAW_WIRE_WRITER="$<TARGET_FILE:raw_wire_writer>")

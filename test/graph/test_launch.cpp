@@ -80,7 +80,7 @@ std::vector<BadLaunch> bad_launches() {
       {"not_yaml", "processes: [\n", "", "not valid YAML"},
       // issue 29: a graph that could never start, and files that are wrong.
       {"no_controller", process("    components: [{plugin: trajectory}, {plugin: plant}, {plugin: observer}]\n"), "",
-       "node /omni/plant waits for /omni/wheel_command, which no component of this launch publishes (published by: controller)"},
+       "node /omni/plant waits for /omni/wheel_command, which no component of this launch publishes (published by: controller, teleop)"},
       {"no_observer", process("    components: [{plugin: trajectory}, {plugin: plant}, {plugin: controller}]\n"), "",
        "node /omni/controller waits for /omni/state_estimate"},
       {"unknown_wildcard_override", process("    overrides: [\"*.contrl_rate=10\"]\n" + kComponents), "",
@@ -90,6 +90,28 @@ std::vector<BadLaunch> bad_launches() {
        "", "key 'processes[0].respawn_delay': line 7: expected a number of seconds in [0, 60], not '0.5abc'"},
       {"duplicate_key", process("    namespace: /omni\n" + kComponents), "", "key 'processes[0].namespace': line 6: duplicate key"},
       {"empty", "", "", "line 1: the launch file is empty"},
+      // Commanders: each names a process of the file, once, with its own priority.
+      {"commander_unknown_process", "commanders:\n  - {process: nobody, priority: 0}\n" + process(kComponents), "",
+       "key 'commanders[0].process': line 2: 'nobody' is not a process of this file (processes: graph)"},
+      {"commander_same_priority",
+       "commanders:\n  - {process: graph, priority: 0}\n  - process: stop\n    priority: 0\n" + process(kComponents) +
+           "  - name: stop\n    type: component\n    plugin: teleop\n    namespace: /omni\n    parameters: [" + kPaper + "]\n",
+       "", "key 'commanders[1].priority': line 4: priority 0 is also 'graph''s: priorities must differ"},
+      {"commander_named_twice", "commanders:\n  - {process: graph, priority: 0}\n  - {process: graph, priority: 1}\n" +
+           process(kComponents), "", "key 'commanders[1].process': line 3: 'graph' is named twice"},
+      {"commander_bad_hold", "commanders:\n  - {process: graph, priority: 0, hold: -1}\n" + process(kComponents), "",
+       "key 'commanders[0].hold': line 2: expected a number of seconds in [0, 60], not '-1'"},
+      {"commander_no_priority", "commanders:\n  - {process: graph}\n" + process(kComponents), "",
+       "key 'commanders[0].priority': line 2: missing"},
+      {"commander_unknown_key", "commanders:\n  - {process: graph, priority: 0, weight: 2}\n" + process(kComponents), "",
+       "key 'commanders[0].weight': line 2: unknown key"},
+      {"commanders_not_a_list", "commanders: graph\n" + process(kComponents), "",
+       "key 'commanders': line 1: expected a list of {process: NAME, priority: INTEGER, hold: SECONDS}"},
+      // A teleop or safety commander needs the wall clock.
+      {"commander_in_lockstep", "commanders:\n  - {process: graph, priority: 0}\n  - {process: stop, priority: 5}\n" +
+           process(kComponents) + "  - name: stop\n    type: component\n    plugin: teleop\n    namespace: /omni\n    parameters: [" +
+           kPaper + "]\n",
+       "", "teleop.time_mode"},
   };
 }
 }  // namespace
