@@ -617,6 +617,64 @@ TEST(HardwareGraph, ForeignWheelCommandsAreDroppedNamedAndMakeTheBridgeError) {
   EXPECT_GE(std::stol(m[2]), forged - 10) << m[0];
 }
 
+// Several commanders on the hardware bridge (issue #28): the controller (priority 0) and a
+// teleop commander as a safety stop (priority 10), with their tokens and the table as omni
+// launch hands them out. While the test publishes zero Twists on /omni/cmd_vel the robot gets
+// zero commands only; after them, the controller drives it again.
+TEST(HardwareGraph, ASafetyCommanderStopsTheRobotOverTheControllerAndHandsItBack) {
+  const std::string dir = fresh_dir("commanders");
+  Emulator emu(dir, "emu");
+  ASSERT_GT(emu.port, 0);
+  const int domain = next_domain();
+  const std::string table = "OMNI_COMMANDERS='controller=0,0,hw/controller;safety=10,0.4,hw/safety' ";
+  Graph g(dir, emu.port, domain, "", "--set '*.duration=60'", table + "OMNI_COMMAND_TOKEN=hw/controller ");
+  Child safety(table + "OMNI_COMMAND_TOKEN=hw/safety " + env_for(domain) + kOmni + " run teleop --params " + kSrc +
+                   "/config/robotino.yaml --set '*.time_scale=4' --set '*.duration=60'",
+               dir + "/safety.txt");
+  ASSERT_TRUE(wait_until_moving(emu.log, 30s)) << g.bridge->output();
+  core::ContextOptions options;
+  options.domain_id = domain;
+  options.profile_file = OMNI_LOOPBACK_PROFILE;
+  options.participant_name = "safety_monitor_test";
+  core::Context ctx(options);
+  auto cmd_vel = ctx.create_publisher<geometry_msgs::msg::Twist>(core::dds_topic_name("/omni", "cmd_vel"));
+  ASSERT_TRUE(cmd_vel->wait_for_subscriptions(1, 10s));
+  // 3 s of wall clock (12 s of robot time) of zero Twists, every 50 ms.
+  const double stop_from = mono_now();
+  while (mono_now() < stop_from + 3.0) {
+    cmd_vel->publish(geometry_msgs::msg::Twist{});
+    std::this_thread::sleep_for(50ms);
+  }
+  const double stop_to = mono_now();
+  std::this_thread::sleep_for(2500ms);
+  g.stop_all();
+  safety.signal(SIGTERM);
+  safety.wait(10s);
+  int zero = 0, nonzero = 0, after = 0;
+  for (const auto& l : read_log(emu.log)) {
+    if (l.kind != "cmd") continue;
+    // From 0.5 s after the first Twist (the safety node's first command, a period, the
+    // bridge's resend) to the last.
+    if (l.mono >= stop_from + 0.5 && l.mono <= stop_to) (l.zero() ? zero : nonzero) += 1;
+    // 0.5 s of wall clock after the last: the safety node's timeout, its hold, a period.
+    if (l.mono >= stop_to + 0.8 && !l.zero()) ++after;
+  }
+  std::printf("robot commands during the stop: %d zero, %d not; after it: %d not zero\n", zero, nonzero, after);
+  EXPECT_GT(zero, 20) << g.bridge->output();
+  EXPECT_EQ(nonzero, 0) << "the robot was driven during the stop\n" << g.bridge->output();
+  EXPECT_GT(after, 10) << "the controller did not drive the robot again\n" << g.bridge->output();
+  const std::string out = g.bridge->output();
+  EXPECT_TRUE(std::regex_search(out, std::regex("/omni/hardware: step [0-9]+: commander 'safety' \\(priority 10\\) drives the robot, after controller")))
+      << out;
+  EXPECT_TRUE(std::regex_search(out, std::regex("/omni/hardware: step [0-9]+: commander 'controller' \\(priority 0\\) drives the robot, after safety")))
+      << out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("/omni/hardware commanders controller \\(0\\), safety \\(10\\): preempted ([0-9]+), takeovers 2, driving: controller")))
+      << out;
+  std::printf("%s\n", m[0].str().c_str());
+  EXPECT_GE(std::stoi(m[1]), 10) << m[0];  // 3 s at 5 Hz x 4: about 60
+}
+
 // A Wi-Fi link, 40 ms each way with 7 ms jitter (round trips of 80 +- 10 ms, one in a
 // hundred messages lost): the move to the start arrives and the run starts.
 TEST(HardwareGraph, MoveToStartArrivesOverA80msRoundTripLink) {
