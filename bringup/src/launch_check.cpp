@@ -3,6 +3,7 @@
 // parameter-file section and "/**" key used.
 #include "omni/bringup/launch.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -43,6 +44,7 @@ void check_launch(const LaunchDescription& d) {
   };
   size_t index = 0;
   std::string undeclared;
+  std::map<std::string, std::vector<std::string>> commanding;  // process -> its nodes publishing a wheel_command
   for (const auto& p : d.processes)
     for (const auto& c : p.options.components) {
       const auto* info = core::find_component(c.plugin);
@@ -55,8 +57,36 @@ void check_launch(const LaunchDescription& d) {
       const std::string node = resolve(ns, c.node_name.empty() ? info->default_node_name : c.node_name);
       const core::ComponentTopics t = info->topics(ps);
       for (const auto& in : t.inputs) needs.push_back({resolve(ns, in), node, p.name});
-      for (const auto& out : t.outputs) published.emplace(resolve(ns, out), node);
+      for (const auto& out : t.outputs) {
+        published.emplace(resolve(ns, out), node);
+        const std::string topic = resolve(ns, out);
+        if (topic.size() >= 14 && topic.compare(topic.size() - 14, 14, "/wheel_command") == 0)
+          commanding[p.name].push_back(node);
+      }
     }
+  // With commanders: each is one process with one component that commands, and no other
+  // process commands (its commands would be dropped as foreign: it carries no commander's token).
+  if (!d.commanders.empty()) {
+    for (const auto& c : d.commanders) {
+      const auto it = commanding.find(c.process);
+      if (it == commanding.end())
+        throw LaunchError(d.file + ": key 'commanders': process '" + c.process + "' publishes no wheel_command");
+      if (it->second.size() > 1) {
+        std::string list;
+        for (const auto& n : it->second) list += (list.empty() ? "" : ", ") + n;
+        throw LaunchError(d.file + ": key 'commanders': process '" + c.process + "' holds " + std::to_string(it->second.size()) +
+                          " nodes that publish wheel_command (" + list +
+                          "), which would share its token: give each commander a process of its own");
+      }
+    }
+    for (const auto& [process, nodes] : commanding) {
+      const bool named = std::any_of(d.commanders.begin(), d.commanders.end(),
+                                     [&](const LaunchCommander& c) { return c.process == process; });
+      if (!named)
+        throw LaunchError(d.file + ": key 'commanders': process '" + process + "' publishes wheel_command (" + nodes.front() +
+                          ") but is not one of the commanders: its commands would be dropped as foreign");
+    }
+  }
   for (const auto& n : needs) {
     if (published.count(n.topic)) continue;
     const std::string relative = n.topic.substr(n.topic.rfind('/') + 1);

@@ -107,6 +107,17 @@ std::vector<BadLaunch> bad_launches() {
        "key 'commanders[0].weight': line 2: unknown key"},
       {"commanders_not_a_list", "commanders: graph\n" + process(kComponents), "",
        "key 'commanders': line 1: expected a list of {process: NAME, priority: INTEGER, hold: SECONDS}"},
+      {"commander_publishes_no_command", "commanders:\n  - {process: graph, priority: 0}\n  - {process: other, priority: 5}\n" +
+           process(kComponents) + "  - name: other\n    type: component\n    plugin: ros_adapter\n    namespace: /omni\n    parameters: [" +
+           kPaper + "]\n",
+       "", "key 'commanders': process 'other' publishes no wheel_command"},
+      {"commander_shares_a_process", "commanders:\n  - {process: graph, priority: 0}\n" +
+           process("    overrides: [\"*.time_mode=realtime\"]\n    components: [{plugin: trajectory}, {plugin: plant}, {plugin: observer}, {plugin: controller}, {plugin: teleop}]\n"),
+       "", "key 'commanders': process 'graph' holds 2 nodes that publish wheel_command (/omni/controller, /omni/teleop)"},
+      {"commanding_process_not_named", "commanders:\n  - {process: graph, priority: 0}\n" +
+           process("    overrides: [\"*.time_mode=realtime\"]\n" + kComponents) + "  - name: stop\n    type: component\n    plugin: teleop\n    namespace: /omni\n    parameters: [" +
+           kPaper + "]\n    overrides: [\"*.time_mode=realtime\"]\n",
+       "", "key 'commanders': process 'stop' publishes wheel_command (/omni/teleop) but is not one of the commanders"},
       // A teleop or safety commander needs the wall clock.
       {"commander_in_lockstep", "commanders:\n  - {process: graph, priority: 0}\n  - {process: stop, priority: 5}\n" +
            process(kComponents) + "  - name: stop\n    type: component\n    plugin: teleop\n    namespace: /omni\n    parameters: [" +
