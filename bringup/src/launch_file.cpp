@@ -544,11 +544,22 @@ LaunchDescription load_launch(const std::string& file, const std::vector<std::st
         }
         if (!(lc.hold >= 0.0 && lc.hold <= 60.0)) fail(file, key, expected);
       }
+      // The namespaces a process's nodes live in: commanders of one robot share one.
+      const auto namespaces = [&](const std::string& name) {
+        std::set<std::string> out;
+        for (const auto& lp : d.processes)
+          if (lp.name == name)
+            for (const auto& spec : lp.options.components) out.insert(core::component_namespace(lp.options, spec));
+        return out;
+      };
+      const std::set<std::string> mine = namespaces(lc.process);
       for (const auto& o : d.commanders) {
         if (o.process == lc.process) fail(file, where + ".process", params::line_of(c["process"]) + ": '" + lc.process + "' is named twice");
-        if (o.priority == lc.priority)
+        const std::set<std::string> theirs = namespaces(o.process);
+        const bool shared = std::any_of(mine.begin(), mine.end(), [&](const std::string& ns) { return theirs.count(ns) != 0; });
+        if (shared && o.priority == lc.priority)
           fail(file, where + ".priority", params::line_of(c["priority"]) + ": priority " + std::to_string(lc.priority) +
-               " is also '" + o.process + "''s: priorities must differ");
+               " is also '" + o.process + "''s: the priorities of one robot's commanders must differ");
       }
       d.commanders.push_back(lc);
     }

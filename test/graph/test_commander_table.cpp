@@ -107,7 +107,7 @@ TEST(CommanderTable, OmniCommandersIsReadAsOmniLaunchWritesIt) {
 }
 
 TEST(CommanderTable, ABadTableIsRefusedNamingTheEntry) {
-  for (const char* bad : {"controller", "controller=0,0", "c=x,0,t", "c=0,-1,t", "c=0,61,t", "c=0,0.1,t;d=0,0,u",
+  for (const char* bad : {"controller", "controller=0,0", "c=x,0,t", "c=0,-1,t", "c=0,61,t",
                           "c=0,0,t;c=1,0,u", "c=0,0,t;d=1,0,t"}) {
     try {
       omni::runtime::parse_commanders(bad, 10.0);

@@ -96,7 +96,7 @@ std::vector<BadLaunch> bad_launches() {
       {"commander_same_priority",
        "commanders:\n  - {process: graph, priority: 0}\n  - process: stop\n    priority: 0\n" + process(kComponents) +
            "  - name: stop\n    type: component\n    plugin: teleop\n    namespace: /omni\n    parameters: [" + kPaper + "]\n",
-       "", "key 'commanders[1].priority': line 4: priority 0 is also 'graph''s: priorities must differ"},
+       "", "key 'commanders[1].priority': line 4: priority 0 is also 'graph''s: the priorities of one robot's commanders must differ"},
       {"commander_named_twice", "commanders:\n  - {process: graph, priority: 0}\n  - {process: graph, priority: 1}\n" +
            process(kComponents), "", "key 'commanders[1].process': line 3: 'graph' is named twice"},
       {"commander_bad_hold", "commanders:\n  - {process: graph, priority: 0, hold: -1}\n" + process(kComponents), "",
@@ -149,6 +149,17 @@ TEST(LaunchCheck, MistakesAreRefusedBeforeAnythingStarts) {
   }
   // Nothing ran: no process wrote a log.
   EXPECT_EQ(run_command("ls -A " + logs).output, "");
+}
+
+// A fleet: each robot's commanders are arbitrated at its own plant, so two robots may give
+// their controllers the same priority (of one robot they must differ: bad_launches()).
+TEST(LaunchCheck, CommandersOfDifferentRobotsMayShareAPriority) {
+  std::string text = "commanders:\n  - {process: a, priority: 0}\n  - {process: b, priority: 0}\nprocesses:\n";
+  for (const char* r : {"a", "b"})
+    text += std::string("  - name: ") + r + "\n    type: container\n    namespace: /" + r + "\n    parameters: [" + kPaper +
+            "]\n    overrides: [\"*.time_mode=realtime\"]\n" + kComponents;
+  const auto check = run_command(kOmni + " launch " + write("commanders_fleet", text) + " --check");
+  EXPECT_EQ(check.exit_code, 0) << check.output;
 }
 
 namespace {

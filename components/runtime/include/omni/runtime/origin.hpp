@@ -104,9 +104,11 @@ inline std::vector<Commander> parse_commanders(const std::string& text, double c
       throw std::invalid_argument("OMNI_COMMANDERS: '" + entry + "': priority or hold is not a number (hold: 0-60 s)");
     }
     c.token = command_token_of(entry.substr(c2 + 1));
+    // Equal priorities are allowed: commanders of different robots (a fleet) never meet at
+    // one receiver; of one robot, omni launch refuses them, and neither preempts the other.
     for (const auto& o : out)
-      if (o.name == c.name || o.priority == c.priority || o.token == c.token)
-        throw std::invalid_argument("OMNI_COMMANDERS: '" + c.name + "' repeats the name, priority or token of '" + o.name + "'");
+      if (o.name == c.name || o.token == c.token)
+        throw std::invalid_argument("OMNI_COMMANDERS: '" + c.name + "' repeats the name or token of '" + o.name + "'");
     out.push_back(c);
   }
   return out;
