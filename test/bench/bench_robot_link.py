@@ -5,7 +5,7 @@ both controllers, with and without delay compensation, side by side in one run.
     /usr/bin/python3 test/bench/bench_robot_link.py [--omni build/bin/omni] [--out DIR]
         [--latencies 0,10,20,40,80] [--jitter-fraction 0.25] [--drop-rate 0.02]
         [--time-scale 4] [--seed 1] [--controllers conventional,intelligent]
-        [--compensation none,predict]
+        [--compensation none,predict] [--runs L:CONTROLLER:COMPENSATION,...]
 
 Each run: `omni robotino-emulator --link-latency-ms L --link-jitter-ms J --link-drop-rate P`
 (each direction; J = jitter-fraction x L; no jitter or drops at L = 0) with its --truth-log,
@@ -139,6 +139,32 @@ def one_run(args, out, latency, controller, compensation, index):
     return r
 
 
+def plan(args):
+    """The runs, as (latency, controller, compensation)."""
+    if args.runs:
+        out = []
+        for r in args.runs.split(','):
+            p = r.split(':')
+            if len(p) != 3:
+                sys.exit('bench_robot_link: --runs: %r is not LATENCY:CONTROLLER:COMPENSATION' % r)
+            out.append((float(p[0]), p[1], p[2]))
+        return out
+    return [(float(latency), controller, compensation) for latency in args.latencies.split(',')
+            for controller in args.controllers.split(',') for compensation in args.compensation.split(',')]
+
+
+def run_all(args, runs):
+    results = []
+    for i, (latency, controller, compensation) in enumerate(runs):
+        t0 = time.time()
+        r = one_run(args, args.out, latency, controller, compensation, i)
+        results.append(r)
+        print('%-45s %s (%.0f s)' % ('L=%g %s %s' % (latency, controller, compensation),
+                                     r.get('failed') or 'E %.2f %.2f %.2f, peak %.0f rpm' % (tuple(r['E']) + (r['peak_rpm'],)),
+                                     time.time() - t0), flush=True)
+    return results
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--omni', default=os.path.join(SOURCE, 'build/bin/omni'))
@@ -151,22 +177,13 @@ def main():
     ap.add_argument('--controllers', default='conventional,intelligent')
     ap.add_argument('--compensation', default='none,predict')
     ap.add_argument('--lead', type=float, default=-1.0, help='controller.delay_compensation_lead (s) with predict; -1: auto')
+    ap.add_argument('--runs', default='', help='only these runs, e.g. 0:intelligent:none,40:intelligent:predict '
+                    '(instead of every latency x controller x compensation)')
     args = ap.parse_args()
     if 'ROS_DOMAIN_ID' not in os.environ:
         sys.exit('bench_robot_link: set ROS_DOMAIN_ID (a domain of its own) and OMNI_FASTDDS_PROFILE')
     os.makedirs(args.out, exist_ok=True)
-    results = []
-    i = 0
-    for latency in [float(x) for x in args.latencies.split(',')]:
-        for controller in args.controllers.split(','):
-            for compensation in args.compensation.split(','):
-                t0 = time.time()
-                r = one_run(args, args.out, latency, controller, compensation, i)
-                i += 1
-                results.append(r)
-                print('%-45s %s (%.0f s)' % ('L=%g %s %s' % (latency, controller, compensation),
-                                             r.get('failed') or 'E %.2f %.2f %.2f' % tuple(r['E']), time.time() - t0),
-                      flush=True)
+    results = run_all(args, plan(args))
     lines = ['| one-way latency (ms) | jitter (ms) | drops | controller | compensation | E_x | E_y | E_phi | '
              'peak rpm | stale reads | pose age p50 / p99 (ms) | late inputs |',
              '|---|---|---|---|---|---|---|---|---|---|---|---|']

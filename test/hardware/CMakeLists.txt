@@ -24,3 +24,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_hardware_graph.cpp)
   gtest_discover_tests(omni_hardware_graph_tests TEST_FILTER "HardwareGraph.PaperCircle*"
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE LABELS hardware)
 endif()
+
+# Delay-aware control (issue #24): the intelligent controller with delay_compensation: predict
+# over a 40 ms / 10 ms / 2 % link against its no-latency run and computed torque. Wall-clock
+# behaviour, so it runs alone.
+add_test(NAME hardware.delay_compensation
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_delay_compensation.py
+          ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/omni ${CMAKE_CURRENT_BINARY_DIR}/delay_compensation)
+set_tests_properties(hardware.delay_compensation PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS hardware
+  PASS_REGULAR_EXPRESSION "DELAY COMPENSATION OK"
+  ENVIRONMENT "OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
