@@ -26,8 +26,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_hardware_graph.cpp)
 endif()
 
 # Delay-aware control (issue #24): the intelligent controller with delay_compensation: predict
-# over a 40 ms / 10 ms / 2 % link against its no-latency run and computed torque. Wall-clock
-# behaviour, so it runs alone.
+# over a 40 ms / 10 ms / 2 % link against its no-latency run and computed torque, at time
+# scale 2 (about 100 s). Wall-clock behaviour, so it runs alone.
 add_test(NAME hardware.delay_compensation
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_delay_compensation.py
           ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/omni ${CMAKE_CURRENT_BINARY_DIR}/delay_compensation)

@@ -7,6 +7,11 @@ controller saw.
 
     test_delay_compensation.py OMNI_BIN OUT_DIR
 
+At time scale 2 (each run 30 s of wall clock). The emulator scales its link to robot time,
+but the graph's own wall-clock stalls are magnified by the time scale: at 4, one stall of
+47 ms on this 2-core VM was 188 ms of robot time, past the bridge's 0.3 s command watchdog
+with the link's delay, and the run failed (docs/robot.md).
+
 Three runs, one after the other:
   1. the intelligent controller, no latency, no compensation (the reference);
   2. the intelligent controller, 40 ms one way, 10 ms jitter, 2 % of the messages lost,
@@ -44,7 +49,7 @@ def main():
     omni, out = sys.argv[1], sys.argv[2]
     domain, lock = claim_domain()
     os.environ['ROS_DOMAIN_ID'] = str(domain)
-    args = types.SimpleNamespace(omni=omni, out=out, jitter_fraction=0.25, drop_rate=0.02, time_scale=4.0, seed=11,
+    args = types.SimpleNamespace(omni=omni, out=out, jitter_fraction=0.25, drop_rate=0.02, time_scale=2.0, seed=11,
                                  lead=-1.0)
     os.makedirs(out, exist_ok=True)
     ref, comp, ct = bench.run_all(args, [(0.0, 'intelligent', 'none'), (40.0, 'intelligent', 'predict'),
