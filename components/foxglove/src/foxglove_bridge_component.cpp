@@ -10,8 +10,8 @@
 // endpoint goes; a DDS reader per subscribed channel, deleted when its last client leaves.
 // Outputs: messageData frames carrying the CDR sample exactly as it came from DDS (with its
 // encapsulation header), stamped with the sim time of its step (the stamp it carries when
-// that is sim time, else the latest clock, else the reception time); time frames from the
-// clock.
+// that is sim time, else the latest clock, else the reception time; before the first clock
+// sample, a stamp years from the wall clock counts as sim time); time frames from the clock.
 //
 // Separate from the control path: the bridge has a DDS participant of its own
 // (omni_foxglove_bridge), whose readers run on Fast DDS's listener threads and only append to
@@ -85,6 +85,8 @@ Config load_config(const params::ParameterSet& p) {
   }
   return c;
 }
+
+constexpr int64_t kYearNs = 365LL * 24 * 3600 * 1000000000LL;
 
 int64_t wall_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -272,6 +274,10 @@ class FoxgloveBridge : public core::Component {
     if (sim >= 0) {
       // A sim-time stamp is nearer the sim clock than the wall clock (by decades).
       ts = stamp >= 0 && std::llabs(stamp - sim) < std::llabs(stamp - wall) ? stamp : sim;
+    } else if (stamp >= 0 && !clock_dds_.empty() && std::llabs(wall - stamp) > kYearNs) {
+      // No clock sample yet, but one is coming (a sample of step 0 may overtake the clock of
+      // step 0: another writer, another path): a stamp years from the wall clock is sim time.
+      ts = stamp;
     }
     server_->send_message(ch, static_cast<uint64_t>(ts), cdr.data(), cdr.size());
   }
