@@ -19,13 +19,13 @@ inline std::string graph_env(int slot = 0) {
 // endpoints in 8 of 26 runs: its participants deadlocked each other (docs/design.md,
 // "Two participants in one process deadlock"), which the middleware now prevents (18 of 18
 // runs matched, 8 of them under a CPU hog). A run in which the raw writer still could not send
-// its attacks proves nothing about the graph: the tests run it again, at most three times in
-// all, and print each retry.
-inline bool raw_writer_missed_the_graph(bool missed, int attempt) {
+// its attacks proves nothing about the graph: the tests run it again, at most `attempts` times
+// in all (3; 2 for a minute-long fuzz), and print each retry.
+inline bool raw_writer_missed_the_graph(bool missed, int attempt, int attempts = 3) {
   if (!missed) return false;
   std::printf("attempt %d: the raw writer's endpoints were not matched with the graph's (Fast DDS discovery); %s\n",
-              attempt, attempt < 3 ? "running again" : "giving up");
-  return attempt < 3;
+              attempt, attempt < attempts ? "running again" : "giving up");
+  return attempt < attempts;
 }
 
 }  // namespace omni::test

@@ -26,6 +26,7 @@
 
 using omni::test::Child;
 using omni::test::graph_env;
+using omni::test::raw_writer_missed_the_graph;
 using omni::test::run_command;
 
 namespace {
@@ -79,21 +80,31 @@ TEST(WireFuzz, LockstepMalformedCdrOnEveryTopicIsCountedAndTheLogIsTheCleanRuns)
   const std::string dir = ::testing::TempDir() + "omni_wire_fuzz_" + std::to_string(::getpid());
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
   const std::string env = graph_env();
-  // Paced to 60 s of wall clock (lockstep.max_speed 1: the fuzz lasts a minute), waiting for
-  // the raw writer's clock reader.
-  Child graph(env + kOmni + " container --params " + kPaper +
-                  " --set observer.type=sliding_mode --set plant.lockstep.min_clock_subscribers=2"
-                  " --set plant.lockstep.max_speed=1"
-                  " --component trajectory --component plant --component observer --component controller --log-dir " + dir,
-              dir + "/graph.txt");
-  // The raw writer once the graph's participants exist (see test_wire_trust.cpp).
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  Child raw(env + std::string(OMNI_RAW_WIRE_WRITER) + " /omni 100" +
-                attacks({"wheel_command", "state_estimate", "reference", "measured_pose", "clock", "hardware_status"}),
-            dir + "/raw.txt");
-  ASSERT_EQ(graph.wait(std::chrono::seconds(120)), 0) << graph.output();
-  ASSERT_EQ(raw.wait(std::chrono::seconds(20)), 0) << raw.output();
-  const std::string out = graph.output(), sent = raw.output();
+  std::string out, sent;
+  for (int attempt = 1;; ++attempt) {
+    // Paced to 60 s of wall clock (lockstep.max_speed 1: the fuzz lasts a minute), waiting for
+    // the raw writer's clock reader.
+    Child graph(env + kOmni + " container --params " + kPaper +
+                    " --set observer.type=sliding_mode --set plant.lockstep.min_clock_subscribers=2"
+                    " --set plant.lockstep.max_speed=1"
+                    " --component trajectory --component plant --component observer --component controller --log-dir " + dir,
+                dir + "/graph.txt");
+    // The raw writer once the graph's participants exist (see test_wire_trust.cpp).
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    Child raw(env + std::string(OMNI_RAW_WIRE_WRITER) + " /omni 100" +
+                  attacks({"wheel_command", "state_estimate", "reference", "measured_pose", "clock", "hardware_status"}),
+              dir + "/raw.txt");
+    ASSERT_EQ(graph.wait(std::chrono::seconds(120)), 0) << graph.output();
+    // It ends on the last clock step; one that never sent (its raw participants did not match
+    // the graph: seen once in CI, the writer still silent 20 s after the graph's end) runs again.
+    const int raw_exit = raw.wait(std::chrono::seconds(20));
+    if (raw_writer_missed_the_graph(raw_exit != 0 || raw.output().find("sent ") == std::string::npos, attempt, 2))
+      continue;
+    ASSERT_EQ(raw_exit, 0) << raw.output();
+    out = graph.output();
+    sent = raw.output();
+    break;
+  }
   const auto direct = run_command(kOmni + " simulate --quiet --scenario " + kPaper +
                                   " --set observer.type=sliding_mode --log " + dir + "/direct.log");
   ASSERT_EQ(direct.exit_code, 0) << direct.output;
