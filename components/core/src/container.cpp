@@ -286,6 +286,23 @@ static void apply_control_path_priority(const std::string& who, bool dispatch_on
                                      : "; every callback runs on it (dispatch: executor)");
 }
 
+namespace {
+// run_container's callers (omni container, omni foxglove-bridge, a launch's child) exit when
+// it returns; a detached thread ends the process if that has not happened after the limit.
+void guard_teardown(const std::string& name, int code) {
+  static constexpr int kLimitS = 30;
+  std::thread([name, code] {
+    std::this_thread::sleep_for(std::chrono::seconds(kLimitS));
+    std::fprintf(stderr,
+                 "%s: the DDS teardown has not finished after %d s (a Fast DDS 2.9.1 deadlock, docs/design.md): "
+                 "exiting with %d\n",
+                 name.c_str(), kLimitS, code);
+    std::fflush(nullptr);
+    std::_Exit(code);
+  }).detach();
+}
+}  // namespace
+
 int run_container(const ContainerOptions& options) {
   const auto t_entry = std::chrono::steady_clock::now();  // OMNI_DEBUG_COUNTERS timing
   check_container(options);  // refuse bad input before any DDS entity exists
@@ -498,6 +515,10 @@ int run_container(const ContainerOptions& options) {
                  ns_of(t_entry) / 1e6, first / 1e6);
   }
   const int sig = signals.signal.load();
+  // Every component has shut down and written what it owes: what is left is deleting the
+  // DDS entities and the participant, which Fast DDS 2.9.1 can deadlock in (docs/design.md,
+  // "Known Fast DDS 2.9.1 issues"). A teardown that hangs ends the process with its code.
+  guard_teardown(options.name, sig != 0 ? 128 + sig : 0);
   if (sig != 0) {
     std::fprintf(stderr, "%s: stopped by %s after %zu of %zu components finished\n", options.name.c_str(),
                  sig == SIGINT ? "SIGINT" : "SIGTERM", finished, loaded.size());
