@@ -26,6 +26,7 @@
 #include "omni/runtime/deadline.hpp"
 #include "omni/runtime/input_guard.hpp"
 #include "omni/runtime/origin.hpp"
+#include "omni/runtime/twist_input.hpp"
 #include "omni/runtime/wire.hpp"
 #include "omni/core/component.hpp"
 #include "omni/sim/teleop.hpp"
@@ -35,20 +36,14 @@ namespace {
 
 using params::Range;
 
-struct TeleopConfig {
+struct TeleopConfig : runtime::TeleopKeys {
   bool enabled = false;
-  sim::TeleopLimits limits;
-  double timeout = 0.5;  // s (sim time) without a Twist before the robot is stopped
-  double gain = 5.0;     // 1/s: the torque plant's velocity servo
 };
 
 TeleopConfig load_teleop(const params::ParameterSet& p, const scenario::TimingParams& timing) {
   TeleopConfig t;
   t.enabled = p.get_bool("teleop.enabled", false);
-  t.timeout = p.get_double("teleop.timeout", Range::open_closed(0.0, 60.0), t.timeout);
-  t.gain = p.get_double("teleop.gain", Range::open_closed(0.0, 100.0), t.gain);
-  t.limits.max_linear_speed = p.get_double("teleop.max_linear_speed", Range::open_closed(0.0, 5.0), t.limits.max_linear_speed);
-  t.limits.max_angular_speed = p.get_double("teleop.max_angular_speed", Range::open_closed(0.0, 20.0), t.limits.max_angular_speed);
+  static_cast<runtime::TeleopKeys&>(t) = runtime::load_teleop_keys(p);
   if (t.enabled && timing.mode != scenario::TimeMode::Realtime)
     throw params::ConfigError(p.origin("teleop.enabled"), "teleop.enabled",
                               "teleoperation needs time_mode: realtime (a lockstep plant advances only on wheel commands)");
@@ -133,8 +128,9 @@ class PlantSimulator final : public core::Component {
     if (teleop_.enabled) {
       teleop_torque_plant_.emplace(config_.torque);
       teleop_wheel_plant_.emplace(config_.wheel_speed);
+      twist_in_ = runtime::TwistInput(teleop_.limits);
       cmd_vel_sub_ = node.create_subscription<geometry_msgs::msg::Twist>(
-          "cmd_vel", [this](const geometry_msgs::msg::Twist& t) { on_twist(t); });
+          "cmd_vel", [this](const geometry_msgs::msg::Twist& t) { twist_in_.on_twist(t); });
       std::fprintf(stderr, "%s: teleoperation: following %s (limits %.2f m/s, %.2f rad/s; stop after %.2f s without one)\n",
                    node.fully_qualified_name().c_str(), node.resolve("cmd_vel").c_str(), teleop_.limits.max_linear_speed,
                    teleop_.limits.max_angular_speed, teleop_.timeout);
@@ -148,8 +144,8 @@ class PlantSimulator final : public core::Component {
     if (commanders_.commanders() > 1) std::fprintf(stderr, "%s %s\n", node_->fully_qualified_name().c_str(), commanders_.summary().c_str());
     if (teleop_.enabled)
       std::fprintf(stderr, "%s input %s: %llu accepted, non_finite %llu, limited %llu; wheel commands ignored %llu; stopped %llu times\n",
-                   node_->fully_qualified_name().c_str(), node_->resolve("cmd_vel").c_str(), (unsigned long long)twists_,
-                   (unsigned long long)twists_dropped_, (unsigned long long)twists_limited_,
+                   node_->fully_qualified_name().c_str(), node_->resolve("cmd_vel").c_str(), (unsigned long long)twist_in_.accepted(),
+                   (unsigned long long)twist_in_.non_finite(), (unsigned long long)twist_in_.limited(),
                    (unsigned long long)commands_ignored_, (unsigned long long)teleop_stops_);
   }
 
@@ -296,9 +292,8 @@ class PlantSimulator final : public core::Component {
 
   // Teleoperation: the command held over the period that starts now, from the newest Twist.
   void teleop_command(std::chrono::steady_clock::time_point now) {
-    const bool fresh = have_twist_ && now - twist_at_ <= timing_.wall(teleop_.timeout);
-    if (!fresh) {
-      if (!stopped_ && have_twist_) ++teleop_stops_;
+    if (!twist_in_.fresh(now, timing_.wall(teleop_.timeout))) {
+      if (!stopped_ && twist_in_.have()) ++teleop_stops_;
       stopped_ = true;
       held_torque_.setZero();
       held_rpm_.setZero();
@@ -308,23 +303,8 @@ class PlantSimulator final : public core::Component {
       return;
     }
     stopped_ = false;
-    held_torque_ = sim::teleop_torque(*teleop_torque_plant_, state_, twist_, teleop_.gain);
-    held_rpm_ = sim::teleop_motor_rpm(*teleop_wheel_plant_, twist_);
-  }
-
-  void on_twist(const geometry_msgs::msg::Twist& t) {
-    const model::Vec3 v(t.linear().x(), t.linear().y(), t.angular().z());
-    if (!v.allFinite() || !std::isfinite(t.linear().z()) || !std::isfinite(t.angular().x()) ||
-        !std::isfinite(t.angular().y())) {
-      ++twists_dropped_;  // counted, never used
-      return;
-    }
-    bool limited = false;
-    twist_ = sim::limit_twist(teleop_.limits, v, &limited);
-    if (limited) ++twists_limited_;
-    ++twists_;
-    have_twist_ = true;
-    twist_at_ = std::chrono::steady_clock::now();
+    held_torque_ = sim::teleop_torque(*teleop_torque_plant_, state_, twist_in_.twist(), teleop_.gain);
+    held_rpm_ = sim::teleop_motor_rpm(*teleop_wheel_plant_, twist_in_.twist());
   }
 
   // Realtime: a wheel_command writer lost its liveliness (its process died or hung: no
@@ -479,10 +459,8 @@ class PlantSimulator final : public core::Component {
   TeleopConfig teleop_;
   std::optional<sim::TorquePlant> teleop_torque_plant_;
   std::optional<sim::WheelSpeedPlant> teleop_wheel_plant_;
-  model::Vec3 twist_ = model::Vec3::Zero();
-  bool have_twist_ = false;
-  std::chrono::steady_clock::time_point twist_at_;
-  uint64_t twists_ = 0, twists_dropped_ = 0, twists_limited_ = 0, commands_ignored_ = 0, teleop_stops_ = 0;
+  runtime::TwistInput twist_in_;
+  uint64_t commands_ignored_ = 0, teleop_stops_ = 0;
   std::shared_ptr<core::Subscription<geometry_msgs::msg::Twist>> cmd_vel_sub_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::MeasuredPose>> measured_pub_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::GroundTruth>> truth_pub_;

@@ -27,6 +27,7 @@
 #include "omni/runtime/lockstep.hpp"
 #include "omni/runtime/origin.hpp"
 #include "omni/runtime/step_input.hpp"
+#include "omni/runtime/twist_input.hpp"
 #include "omni/runtime/wire.hpp"
 #include "omni/scenario/scenario.hpp"
 #include "omni/sim/teleop.hpp"
@@ -42,9 +43,7 @@ struct Config {
   scenario::TimingParams timing;
   scenario::InputLimits limits;
   model::RobotParams robot;
-  sim::TeleopLimits teleop_limits;
-  double timeout = 0.5;  // s (graph time) after the last Twist: quiet
-  double gain = 5.0;     // 1/s: the velocity servo of the torque command
+  runtime::TeleopKeys teleop;  // quiet teleop.timeout after the last Twist
   double gear_ratio = 16.0;
   double max_motor_rpm = 3600.0;
 };
@@ -55,12 +54,7 @@ Config load_config(const params::ParameterSet& p) {
   c.timing = scenario::load_timing(p);
   c.limits = scenario::load_limits(p);
   c.robot = scenario::load_robot(p);
-  c.timeout = p.get_double("teleop.timeout", Range::open_closed(0.0, 60.0), c.timeout);
-  c.gain = p.get_double("teleop.gain", Range::open_closed(0.0, 100.0), c.gain);
-  c.teleop_limits.max_linear_speed =
-      p.get_double("teleop.max_linear_speed", Range::open_closed(0.0, 5.0), c.teleop_limits.max_linear_speed);
-  c.teleop_limits.max_angular_speed =
-      p.get_double("teleop.max_angular_speed", Range::open_closed(0.0, 20.0), c.teleop_limits.max_angular_speed);
+  c.teleop = runtime::load_teleop_keys(p);
   c.gear_ratio = p.get_double("teleop.gear_ratio", Range::open_closed(0.0, 1000.0), c.gear_ratio);
   c.max_motor_rpm = p.get_double("teleop.max_motor_rpm", Range::open_closed(0.0, 100000.0), c.max_motor_rpm);
   if (c.timing.mode != scenario::TimeMode::Realtime)
@@ -97,41 +91,27 @@ class TeleopCommander final : public core::Component {
         [this](const omni_msgs::msg::StateEstimate& e, const core::MessageInfo& info) { on_estimate(e, runtime::origin_of(info)); },
         core::realtime_qos(deadline));
     estimate_in_->guard().count_malformed_of(estimate_sub_->malformed_counter());
+    twist_in_ = runtime::TwistInput(cfg_.teleop.limits);
     cmd_vel_sub_ = node.create_subscription<geometry_msgs::msg::Twist>(
-        "cmd_vel", [this](const geometry_msgs::msg::Twist& t) { on_twist(t); });
+        "cmd_vel", [this](const geometry_msgs::msg::Twist& t) { twist_in_.on_twist(t); });
     diagnostics_.configure(node, [this](runtime::DiagnosticStatus& s) { fill_diagnostics(s); });
     std::fprintf(stderr, "%s: commander: follows %s while Twists come (limits %.2f m/s, %.2f rad/s; quiet %.2f s after the last)\n",
-                 node.fully_qualified_name().c_str(), node.resolve("cmd_vel").c_str(), cfg_.teleop_limits.max_linear_speed,
-                 cfg_.teleop_limits.max_angular_speed, cfg_.timeout);
+                 node.fully_qualified_name().c_str(), node.resolve("cmd_vel").c_str(), cfg_.teleop.limits.max_linear_speed,
+                 cfg_.teleop.limits.max_angular_speed, cfg_.teleop.timeout);
   }
 
   void on_activate() override { diagnostics_.start(); }
   void on_shutdown() override {
     diagnostics_.shutdown();
     std::fprintf(stderr, "%s input cmd_vel: %llu accepted, non_finite %llu, limited %llu; commands %llu in %llu spells\n",
-                 node_->fully_qualified_name().c_str(), (unsigned long long)twists_, (unsigned long long)twists_dropped_,
-                 (unsigned long long)twists_limited_, (unsigned long long)commands_, (unsigned long long)spells_);
+                 node_->fully_qualified_name().c_str(), (unsigned long long)twist_in_.accepted(), (unsigned long long)twist_in_.non_finite(),
+                 (unsigned long long)twist_in_.limited(), (unsigned long long)commands_, (unsigned long long)spells_);
     if (estimate_in_ && estimate_in_->guard().dropped() > 0)
       std::fprintf(stderr, "%s input %s\n", node_->fully_qualified_name().c_str(), estimate_in_->guard().summary().c_str());
   }
 
  private:
-  // --- inputs ---
-  void on_twist(const geometry_msgs::msg::Twist& t) {
-    const model::Vec3 v(t.linear().x(), t.linear().y(), t.angular().z());
-    if (!v.allFinite() || !std::isfinite(t.linear().z()) || !std::isfinite(t.angular().x()) ||
-        !std::isfinite(t.angular().y())) {
-      ++twists_dropped_;  // counted, never used
-      return;
-    }
-    bool limited = false;
-    twist_ = sim::limit_twist(cfg_.teleop_limits, v, &limited);
-    if (limited) ++twists_limited_;
-    ++twists_;
-    twist_at_ = std::chrono::steady_clock::now();
-    have_twist_ = true;
-  }
-
+  // --- inputs (cmd_vel: twist_in_) ---
   void on_estimate(const omni_msgs::msg::StateEstimate& e, const runtime::SampleOrigin& from) {
     if (!node_->active()) return;
     const runtime::Action a = estimate_in_->judge(from, e.seq(), wire::to_seconds(e.stamp()),
@@ -146,25 +126,24 @@ class TeleopCommander final : public core::Component {
     const long k = static_cast<long>(e.seq());
     next_ = k + 1;
     // --- the algorithm: the newest Twist, if fresh, as the command of step k ---
-    const bool fresh = have_twist_ && std::chrono::steady_clock::now() - twist_at_ <= cfg_.timing.wall(cfg_.timeout);
-    if (!fresh) {
+    if (!twist_in_.fresh(std::chrono::steady_clock::now(), cfg_.timing.wall(cfg_.teleop.timeout))) {
       if (commanding_)
         std::fprintf(stderr, "%s: step %ld: no Twist for %.2f s: quiet\n", node_->fully_qualified_name().c_str(), k,
-                     cfg_.timeout);
+                     cfg_.teleop.timeout);
       commanding_ = false;
       return;
     }
     if (!commanding_) {
       ++spells_;
       std::fprintf(stderr, "%s: step %ld: commanding (%.3f, %.3f) m/s, %.3f rad/s\n", node_->fully_qualified_name().c_str(), k,
-                   twist_(0), twist_(1), twist_(2));
+                   twist_in_.twist()(0), twist_in_.twist()(1), twist_in_.twist()(2));
     }
     commanding_ = true;
     sim::PlantState state;
     state.q = wire::to_vec(e.q());
     state.q_dot = wire::to_vec(e.q_dot());
-    const model::Vec3 torque = sim::teleop_torque(*torque_plant_, state, twist_, cfg_.gain);
-    const model::Vec3 rpm = sim::teleop_motor_rpm(*wheel_plant_, twist_);
+    const model::Vec3 torque = sim::teleop_torque(*torque_plant_, state, twist_in_.twist(), cfg_.teleop.gain);
+    const model::Vec3 rpm = sim::teleop_motor_rpm(*wheel_plant_, twist_in_.twist());
     // --- outputs ---
     omni_msgs::msg::WheelCommand cmd;
     cmd.stamp(e.stamp());
@@ -179,12 +158,12 @@ class TeleopCommander final : public core::Component {
   void fill_diagnostics(runtime::DiagnosticStatus& s) {
     runtime::add_guard(s, estimate_in_->guard());
     runtime::add_malformed(s, node_->resolve("cmd_vel"), *cmd_vel_sub_);
-    runtime::add_value(s, "cmd_vel accepted", twists_);
-    runtime::add_value(s, "cmd_vel non_finite", twists_dropped_);
-    runtime::add_value(s, "cmd_vel limited", twists_limited_);
+    runtime::add_value(s, "cmd_vel accepted", twist_in_.accepted());
+    runtime::add_value(s, "cmd_vel non_finite", twist_in_.non_finite());
+    runtime::add_value(s, "cmd_vel limited", twist_in_.limited());
     runtime::add_value(s, "commanding", commanding_ ? "true" : "false");
     runtime::add_value(s, "commands", commands_);
-    if (twists_dropped_ > 0) runtime::raise_level(s, runtime::diagnostic_level::WARN, "non-finite Twists dropped");
+    if (twist_in_.non_finite() > 0) runtime::raise_level(s, runtime::diagnostic_level::WARN, "non-finite Twists dropped");
   }
 
   core::Node* node_ = nullptr;
@@ -193,10 +172,9 @@ class TeleopCommander final : public core::Component {
   std::optional<sim::WheelSpeedPlant> wheel_plant_;
   std::optional<runtime::StepInput> estimate_in_;
   long next_ = 0;
-  model::Vec3 twist_ = model::Vec3::Zero();
-  std::chrono::steady_clock::time_point twist_at_{};
-  bool have_twist_ = false, commanding_ = false;
-  uint64_t twists_ = 0, twists_dropped_ = 0, twists_limited_ = 0, commands_ = 0, spells_ = 0;
+  runtime::TwistInput twist_in_;
+  bool commanding_ = false;
+  uint64_t commands_ = 0, spells_ = 0;
   runtime::DiagnosticsPublisher diagnostics_;
   std::shared_ptr<core::LifecyclePublisher<omni_msgs::msg::WheelCommand>> command_pub_;
   std::shared_ptr<core::Subscription<omni_msgs::msg::StateEstimate>> estimate_sub_;
