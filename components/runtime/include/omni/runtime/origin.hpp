@@ -191,10 +191,6 @@ class CommandWriters {
     }
     active_ = c;
   }
-  // The one-call form for a receiver without priorities to arbitrate.
-  bool accept(const core::MessageInfo& info, InputGuard& guard, const std::string& who) {
-    return admit(info, 0, guard, who) >= 0;
-  }
 
   size_t writers_seen() const { return seen_.size(); }
   std::string seen_list() const { return join(seen_); }
