@@ -64,7 +64,8 @@
       request_timeout_max_ms: 1000.0  # ... and its ceiling
       min_pose_age: 0.3           # s: the tolerated age of a pose adapts to the link within these
       max_pose_age: 0.5
-      max_consecutive_failures: 3
+      max_consecutive_failures: 3  # failed calls in a row on one endpoint latch the communication fault ...
+      link_loss_ms: 500.0         # ... when all were timeouts, only after this long without an answer
       backoff_min_ms: 50.0        # retries while the robot does not answer, doubling ...
       backoff_max_ms: 1000.0      # ... up to this
       use_bumper: true

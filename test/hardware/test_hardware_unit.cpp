@@ -420,6 +420,43 @@ TEST(RestBridge, LatencySpikeIsATimeoutCountedWithoutStopping) {
   EXPECT_GT(rig.last_command().norm(), 0.0);  // drive commands go on (their own thread)
 }
 
+// A lossy link: each lost segment waits a TCP retransmission (>= 200 ms), longer than the
+// request timeout (100 ms here), so a few timeouts can come in a row with the robot there.
+// They are counted; the fault latches only after link_loss_ms (500 ms) without an answer.
+TEST(RestBridge, TimeoutsInARowWithinLinkLossAreCountedWithoutLatching) {
+  Rig rig("lossy");
+  rig.keep_driving(kSlow, 200ms);
+  rig.inject("latency:odometry:6", 300.0);  // the next six odometry GETs (both connections): timeouts
+  rig.keep_driving(kSlow, 800ms);
+  const auto st = rig.bridge->status();
+  EXPECT_EQ(st.timeouts, 6u) << st.summary();
+  EXPECT_EQ(st.fault, Fault::None) << st.summary();
+  EXPECT_FALSE(st.link_down) << st.summary();
+  EXPECT_GT(rig.last_command().norm(), 0.0);
+}
+
+TEST(RestBridge, TimeoutsPastLinkLossLatchTheCommunicationFault) {
+  Rig rig("lossy_long");
+  rig.keep_driving(kSlow, 200ms);
+  const auto injected = std::chrono::steady_clock::now();
+  rig.inject("latency:odometry:1000", 300.0);  // every odometry GET times out from now on
+  std::chrono::steady_clock::time_point latched{};
+  const auto end = injected + 3000ms;
+  while (std::chrono::steady_clock::now() < end && latched == std::chrono::steady_clock::time_point{}) {
+    rig.drive(kSlow);
+    if (rig.bridge->status().fault == Fault::Communication) latched = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(10ms);
+  }
+  const auto st = rig.bridge->status();
+  ASSERT_NE(latched, std::chrono::steady_clock::time_point{}) << st.summary();
+  // Not before 500 ms after the first timeout, which came 100 ms after the request was sent.
+  EXPECT_GE(latched - injected, 550ms) << st.summary();
+  EXPECT_GE(st.timeouts, 4u) << st.summary();
+  EXPECT_TRUE(st.link_down) << st.summary();
+  rig.keep_driving(kSlow, 200ms);
+  EXPECT_EQ(rig.last_command(), Vec3::Zero()) << "latched: the robot is stopped";
+}
+
 TEST(RestBridge, DroppedReplyIsCountedAndLeavesASeqGap) {
   Rig rig("drop");
   rig.keep_driving(kSlow, 200ms);

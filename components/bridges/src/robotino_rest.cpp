@@ -61,7 +61,22 @@ struct RestImpl {
   bool have_odometry_seq = false;
   uint64_t last_odometry_seq = 0, first_odometry_seq = 0;
   double latest_phi = 0.0;
-  int failures_drive = 0, failures_odometry = 0, failures_bumper = 0, failures_distance = 0;
+  // One endpoint's run of failed calls (mutex held). It is lost after
+  // max_consecutive_failures in a row, and, when each of them was a timeout (what a lossy
+  // link makes: a lost segment waits a TCP retransmission, longer than the request timeout),
+  // only once no call has been answered for link_loss_ms of robot time since the first.
+  struct Endpoint {
+    int in_a_row = 0;
+    bool only_timeouts = true;
+    Clock::time_point failing_since{};
+    bool lost = false;
+    int lost_at = 0;  // in_a_row when it was lost: the back-off doubles from there
+    void reset() { *this = Endpoint{}; }
+  };
+  Endpoint drive_ep, odometry_ep, bumper_ep, distance_ep;
+  void reset_endpoints() {
+    for (Endpoint* e : {&drive_ep, &odometry_ep, &bumper_ep, &distance_ep}) e->reset();
+  }
 
   // The link: RFC 6298 smoothing of the answered requests' round trips (wall ms).
   bool have_rtt = false;
@@ -147,17 +162,17 @@ struct RestImpl {
     wake.notify_all();
   }
 
-  int worst_failures() const {
-    return std::max(std::max(failures_drive, failures_odometry), std::max(failures_bumper, failures_distance));
-  }
+  bool any_lost() const { return drive_ep.lost || odometry_ep.lost || bumper_ep.lost || distance_ep.lost; }
 
   // Counts a failed call (mutex held).
-  void failed(const httplib::Result& r, int* consecutive, const char* endpoint) {
+  void failed(const httplib::Result& r, Endpoint* ep, const char* endpoint) {
     std::string what;
+    bool timeout = false;
     if (!r) {
       const auto e = r.error();
       if (e == httplib::Error::Read || e == httplib::Error::ConnectionTimeout || e == httplib::Error::Write) {
         ++status.timeouts;
+        timeout = true;
         // No answer in time: a longer round trip than the estimate (Karn: not a sample,
         // but the timeout backs off as TCP's does).
         if (have_rtt) rttvar_ms = std::min(2.0 * rttvar_ms + 1.0, config.request_timeout_max_ms);
@@ -169,18 +184,24 @@ struct RestImpl {
       ++status.http_errors;
       what = "status " + std::to_string(r->status);
     }
-    count_failure(consecutive, endpoint, what);
+    count_failure(ep, timeout, endpoint, what);
   }
-  void bad_body(bool non_finite, int* consecutive, const char* endpoint) {
+  void bad_body(bool non_finite, Endpoint* ep, const char* endpoint) {
     if (non_finite) ++status.non_finite; else ++status.malformed;
-    count_failure(consecutive, endpoint, non_finite ? "non-finite value" : "malformed answer");
+    count_failure(ep, false, endpoint, non_finite ? "non-finite value" : "malformed answer");
   }
-  void count_failure(int* consecutive, const char* endpoint, const std::string& what) {
-    ++*consecutive;
+  void count_failure(Endpoint* ep, bool timeout, const char* endpoint, const std::string& what) {
     const auto now = Clock::now();
+    if (ep->in_a_row++ == 0) ep->failing_since = now;
+    ep->only_timeouts = ep->only_timeouts && timeout;
     last_failure = std::string(endpoint) + ": " + what;
-    if (*consecutive >= config.max_consecutive_failures) latch(Fault::Communication, endpoint);
-    if (!down && *consecutive >= config.max_consecutive_failures) {
+    if (!ep->lost && ep->in_a_row >= config.max_consecutive_failures &&
+        (!ep->only_timeouts || now - ep->failing_since >= wall(config.link_loss_ms * 1e-3))) {
+      ep->lost = true;
+      ep->lost_at = ep->in_a_row;
+    }
+    if (ep->lost) latch(Fault::Communication, endpoint);
+    if (!down && ep->lost) {
       down = true;
       down_since = now;
       next_summary = now + std::chrono::seconds(1);
@@ -188,7 +209,7 @@ struct RestImpl {
       std::fprintf(stderr,
                    "robotino_rest: the robot does not answer (%s, %d in a row): retrying with a back-off of %g ms "
                    "doubling to %g ms, one summary line a second\n",
-                   last_failure.c_str(), *consecutive, config.backoff_min_ms, config.backoff_max_ms);
+                   last_failure.c_str(), ep->in_a_row, config.backoff_min_ms, config.backoff_max_ms);
     }
     if (!down) return;
     ++down_failures;
@@ -201,11 +222,11 @@ struct RestImpl {
       next_summary = now + std::chrono::seconds(1);
     }
   }
-  // A call was answered (mutex held): *consecutive is 0 again; the link is up again once no
-  // endpoint keeps failing.
-  void answered(int* consecutive) {
-    *consecutive = 0;
-    if (!down || worst_failures() >= config.max_consecutive_failures) return;
+  // A call was answered (mutex held): the endpoint's run of failures ends; the link is up
+  // again once no endpoint is lost.
+  void answered(Endpoint* ep) {
+    ep->reset();
+    if (!down || any_lost()) return;
     down = false;
     std::fprintf(stderr, "robotino_rest: the robot answers again after %.1f s (%llu failed calls meanwhile)%s\n",
                  std::chrono::duration<double>(Clock::now() - down_since).count(), (unsigned long long)down_failures,
@@ -213,11 +234,11 @@ struct RestImpl {
                                       : "");
   }
 
-  // The wait before a thread's next call while its endpoint keeps failing: 0 below
-  // max_consecutive_failures, then backoff_min_ms doubling to backoff_max_ms (wall clock).
-  std::chrono::nanoseconds backoff(int consecutive) const {
-    const int over = consecutive - config.max_consecutive_failures;
-    if (over < 0) return std::chrono::nanoseconds(0);
+  // The wait before a thread's next call while its endpoint keeps failing: 0 until it is
+  // lost, then backoff_min_ms doubling to backoff_max_ms (wall clock).
+  std::chrono::nanoseconds backoff(const Endpoint& ep) const {
+    if (!ep.lost) return std::chrono::nanoseconds(0);
+    const int over = ep.in_a_row - ep.lost_at;
     const double ms = std::min(config.backoff_max_ms, config.backoff_min_ms * std::ldexp(1.0, std::min(over, 30)));
     return std::chrono::nanoseconds(static_cast<int64_t>(ms * 1e6));
   }
@@ -236,14 +257,14 @@ struct RestImpl {
     std::lock_guard<std::mutex> lock(mutex);
     if (r && r->status == 200) {
       ++status.writes_ok;
-      answered(&failures_drive);
+      answered(&drive_ep);
       if (order == 0 || order > sent_order) {
         sent = v;
         sent_order = order;
       }
       return true;
     }
-    failed(r, &failures_drive, "omnidrive");
+    failed(r, &drive_ep, "omnidrive");
     return false;
   }
 
@@ -256,7 +277,7 @@ struct RestImpl {
     bool was_zero = true;
     while (running) {
       std::unique_lock<std::mutex> lock(mutex);
-      const auto pause = backoff(failures_drive);
+      const auto pause = backoff(drive_ep);
       if (pause.count() > 0) back_off(lock, pause);  // unreachable: no tight retry loop
       else wake.wait_for(lock, tick, [this] { return urgent || !running; });
       urgent = false;
@@ -307,8 +328,8 @@ struct RestImpl {
 
   // Polls every `every` (robot s) starting `offset` later, or back to back when a round
   // trip takes longer; backs off while the endpoint(s) keep failing.
-  template <class Poll, class Failures>
-  void poll_loop(Poll poll, Failures failures, double every, double offset = 0.0) {
+  template <class Poll, class Backoff>
+  void poll_loop(Poll poll, Backoff backoff, double every, double offset = 0.0) {
     auto client = make_client();
     const auto tick = wall(every);
     auto next = Clock::now() + wall(offset);
@@ -322,7 +343,7 @@ struct RestImpl {
       const auto now = Clock::now();
       if (next < now) next = now;  // a slow answer: no burst of catch-up requests
       std::unique_lock<std::mutex> lock(mutex);
-      const auto pause = backoff(failures());
+      const auto pause = backoff();
       if (pause.count() > 0) {
         back_off(lock, pause);
         next = Clock::now();
@@ -337,16 +358,16 @@ struct RestImpl {
     auto r = request(client, [](httplib::Client& c) { return c.Get("/data/odometry"); }, &sent, &received);
     std::lock_guard<std::mutex> lock(mutex);
     if (!r || r->status != 200) {
-      failed(r, &failures_odometry, "odometry");
+      failed(r, &odometry_ep, "odometry");
       return;
     }
     OdometryReading o;
     bool non_finite = false;
     if (!parse_odometry(r->body, &o, &non_finite)) {
-      bad_body(non_finite, &failures_odometry, "odometry");
+      bad_body(non_finite, &odometry_ep, "odometry");
       return;
     }
-    answered(&failures_odometry);
+    answered(&odometry_ep);
     if (have_odometry_seq && o.seq > last_odometry_seq + 1) status.seq_gaps += o.seq - last_odometry_seq - 1;
     if (have_odometry_seq && o.seq <= last_odometry_seq) {
       // Not newer: never used. One the other odometry connection overtook was counted as a
@@ -373,21 +394,21 @@ struct RestImpl {
   void poll_bumper(httplib::Client& client) {
     auto r = request(client, [](httplib::Client& c) { return c.Get("/data/bumper"); });
     std::lock_guard<std::mutex> lock(mutex);
-    if (!r || r->status != 200) return failed(r, &failures_bumper, "bumper");
+    if (!r || r->status != 200) return failed(r, &bumper_ep, "bumper");
     bool pressed = false;
-    if (!parse_bumper(r->body, &pressed)) return bad_body(false, &failures_bumper, "bumper");
-    answered(&failures_bumper);
+    if (!parse_bumper(r->body, &pressed)) return bad_body(false, &bumper_ep, "bumper");
+    answered(&bumper_ep);
     if (pressed) latch(Fault::Bumper, "bumper pressed");
   }
 
   void poll_distances(httplib::Client& client) {
     auto r = request(client, [](httplib::Client& c) { return c.Get("/data/distancesensorarray"); });
     std::lock_guard<std::mutex> lock(mutex);
-    if (!r || r->status != 200) return failed(r, &failures_distance, "distancesensorarray");
+    if (!r || r->status != 200) return failed(r, &distance_ep, "distancesensorarray");
     std::vector<double> d;
     bool non_finite = false;
-    if (!parse_distances(r->body, &d, &non_finite)) return bad_body(non_finite, &failures_distance, "distancesensorarray");
-    answered(&failures_distance);
+    if (!parse_distances(r->body, &d, &non_finite)) return bad_body(non_finite, &distance_ep, "distancesensorarray");
+    answered(&distance_ep);
     for (double x : d) {
       if (config.min_distance > 0.0 && x < config.min_distance) {
         latch(Fault::Obstacle, "distance sensor below min_distance");
@@ -409,7 +430,7 @@ struct RestImpl {
     const double every = kOdometryConnections / config.poll_rate;
     for (int i = 0; i < kOdometryConnections; ++i)
       odometry_threads.emplace_back([this, every, i] {
-        poll_loop([this](httplib::Client& c) { poll_odometry(c); }, [this] { return failures_odometry; }, every,
+        poll_loop([this](httplib::Client& c) { poll_odometry(c); }, [this] { return backoff(odometry_ep); }, every,
                   every * i / kOdometryConnections);
       });
     if (config.use_bumper || config.use_distance_sensors)
@@ -419,7 +440,7 @@ struct RestImpl {
               if (config.use_bumper) poll_bumper(c);
               if (config.use_distance_sensors) poll_distances(c);
             },
-            [this] { return std::max(failures_bumper, failures_distance); }, 1.0 / config.poll_rate);
+            [this] { return std::max(backoff(bumper_ep), backoff(distance_ep)); }, 1.0 / config.poll_rate);
       });
   }
 
@@ -486,7 +507,7 @@ bool RestHttp::activate(std::string* error) {
     m.stop_requested = false;
     m.watchdog_tripped = false;
     m.sent.setZero();
-    m.failures_drive = m.failures_odometry = m.failures_bumper = m.failures_distance = 0;
+    m.reset_endpoints();
     m.down = false;
   }
   m.start_threads();
@@ -562,7 +583,7 @@ void RestHttp::reset_fault() {
   std::lock_guard<std::mutex> lock(m.mutex);
   if (m.fault != Fault::None) std::fprintf(stderr, "robotino_rest: fault %s reset\n", fault_name(m.fault));
   m.fault = Fault::None;
-  m.failures_drive = m.failures_odometry = m.failures_bumper = m.failures_distance = 0;
+  m.reset_endpoints();
   ++m.resets;  // a thread backing off tries again now
   m.wake.notify_all();
   m.sent.setZero();  // resume from rest under the acceleration limit

@@ -22,7 +22,9 @@
 // than the tolerated age, one-way delay + 4 rttvar + 2 poll intervals (the measured ones),
 // clamped to [min_pose_age, max_pose_age], is stale: counted, not used.
 //
-// An unreachable robot: once an endpoint failed max_consecutive_failures times in a row the
+// An unreachable robot: once an endpoint failed max_consecutive_failures times in a row (and,
+// when every one of them was a timeout, nothing on it was answered for link_loss_ms: on a
+// lossy link a lost segment waits a TCP retransmission, longer than a request timeout) the
 // fault latches (below) and its thread retries with a back-off doubling from backoff_min_ms
 // to backoff_max_ms (the robot's own 200 ms timeout has stopped it); one summary line a
 // second instead of one per failure; when the robot answers again the bridge says so and
@@ -33,7 +35,8 @@
 //   - watchdog: no write() for command_timeout robot seconds -> zero velocity;
 //   - a pressed bumper, or a distance sensor below min_distance -> zero, fault;
 //   - raise_fault (the bridge's /estop) -> zero at once, fault;
-//   - max_consecutive_failures failed calls in a row on one endpoint -> zero, fault;
+//   - max_consecutive_failures failed calls in a row on one endpoint (timeouts only: and
+//     link_loss_ms without an answer) -> zero, fault;
 //   - deactivate (and so SIGINT/SIGTERM through the container) -> zero, POSTed before return.
 // Every bad answer (timeout, status != 200, malformed JSON, wrong length, NaN) is counted
 // and never used.
@@ -60,7 +63,8 @@ struct RobotinoRestConfig {
   double max_pose_age = 0.5;      // ... and the ceiling of the tolerated pose age
   double backoff_min_ms = 50.0;   // wall clock: retry spacing while an endpoint keeps failing ...
   double backoff_max_ms = 1000.0; // ... doubling up to this
-  int max_consecutive_failures = 3;   // on one endpoint -> communication fault
+  int max_consecutive_failures = 3;   // on one endpoint -> communication fault ...
+  double link_loss_ms = 500.0;    // ... robot time: when all were timeouts, only after this without an answer
   double command_timeout = 0.3;   // robot s without write() -> zero velocity (watchdog)
   bool use_bumper = true;
   bool use_distance_sensors = true;
