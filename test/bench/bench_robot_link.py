@@ -6,6 +6,7 @@ both controllers, with and without delay compensation, side by side in one run.
         [--latencies 0,10,20,40,80] [--jitter-fraction 0.25] [--drop-rate 0.02]
         [--time-scale 4] [--seed 1] [--controllers conventional,intelligent]
         [--compensation none,predict] [--runs L:CONTROLLER:COMPENSATION,...]
+        [--stall-at S --stall-ms MS]
 
 Each run: `omni robotino-emulator --link-latency-ms L --link-jitter-ms J --link-drop-rate P`
 (each direction; J = jitter-fraction x L; no jitter or drops at L = 0) with its --truth-log,
@@ -14,7 +15,9 @@ from the emulator's start pose onto the circle, 60 s). Columns, over 30-60 s of 
 E_x, E_y, E_phi (sum of |error| per step, the paper's measure) against the emulator's TRUE
 pose at each step's time (not the odometry the controller saw), peak |rpm| commanded, the
 bridge's stale reads, and the age of the poses the controller used (p50 / p99, from its
-end-of-run summary). Runs one after the other (two graphs side by side disturb each other's
+end-of-run summary). --stall-at S --stall-ms MS: the controller process is stopped (SIGSTOP)
+for MS ms of wall clock at S s of robot time into the run (after move-to-start), as a busy
+machine stalls a process, then continued (SIGCONT). Runs one after the other (two graphs side by side disturb each other's
 wall clock on two cores). A benchmark reports; it asserts nothing.
 Needs ROS_DOMAIN_ID (its own domain) and OMNI_FASTDDS_PROFILE (loopback) like the tests.
 """
@@ -22,8 +25,10 @@ import argparse
 import bisect
 import os
 import re
+import signal
 import subprocess
 import sys
+import threading
 import time
 
 SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -61,6 +66,26 @@ def read_log(path):
     return rows
 
 
+def stall_controller(args, d, proc, stalled):
+    """SIGSTOPs the controller for args.stall_ms of wall clock at args.stall_at s of robot time
+    after the move-to-start arrival (which the bridge prints with its steady clock)."""
+    bridge = os.path.join(d, 'robot_bridge.txt')
+    deadline = time.monotonic() + 120.0
+    while time.monotonic() < deadline and proc.poll() is None:
+        m = re.search(r'move_to_start: arrived .*steady clock ([0-9.]+)', open(bridge).read())
+        if m:
+            at = float(m.group(1)) + args.stall_at / args.time_scale
+            time.sleep(max(0.0, at - time.monotonic()))
+            if proc.poll() is not None:
+                return
+            proc.send_signal(signal.SIGSTOP)
+            time.sleep(args.stall_ms / 1000.0)
+            proc.send_signal(signal.SIGCONT)
+            stalled.append(at)
+            return
+        time.sleep(0.05)
+
+
 def one_run(args, out, latency, controller, compensation, index):
     name = 'L%g_%s_%s' % (latency, controller, compensation)
     d = os.path.join(out, name)
@@ -93,6 +118,10 @@ def one_run(args, out, latency, controller, compensation, index):
         procs[plugin] = subprocess.Popen([args.omni, 'run', plugin] + common + extra[plugin],
                                          stdout=subprocess.DEVNULL,
                                          stderr=open(os.path.join(d, plugin + '.txt'), 'w'))
+    stalled = []
+    if getattr(args, 'stall_ms', 0) > 0:
+        stall = threading.Thread(target=stall_controller, args=(args, d, procs['controller'], stalled), daemon=True)
+        stall.start()
     try:
         procs['controller'].wait(timeout=60.0 / args.time_scale + 120)
     finally:
@@ -109,6 +138,11 @@ def one_run(args, out, latency, controller, compensation, index):
     bridge = open(os.path.join(d, 'robot_bridge.txt')).read()
     ctrl = open(os.path.join(d, 'controller.txt')).read()
     r = {'latency': latency, 'jitter': jitter, 'drop': drop, 'controller': controller, 'compensation': compensation}
+    if getattr(args, 'stall_ms', 0) > 0 and not stalled:
+        r['failed'] = 'the stall was never injected'
+        return r
+    m = re.search(r'([0-9]+) watchdog stops', bridge)
+    r['watchdog_stops'] = int(m.group(1)) if m else -1
     m = re.search(r'move_to_start: arrived .*steady clock ([0-9.]+)', bridge)
     log_path = os.path.join(d, 'omni.log')
     if not m or not os.path.exists(log_path):
@@ -177,6 +211,8 @@ def main():
     ap.add_argument('--controllers', default='conventional,intelligent')
     ap.add_argument('--compensation', default='none,predict')
     ap.add_argument('--lead', type=float, default=-1.0, help='controller.delay_compensation_lead (s) with predict; -1: auto')
+    ap.add_argument('--stall-at', type=float, default=20.0, help='robot s into the run of the controller\'s stall')
+    ap.add_argument('--stall-ms', type=float, default=0.0, help='wall ms the controller is stopped for (0: no stall)')
     ap.add_argument('--runs', default='', help='only these runs, e.g. 0:intelligent:none,40:intelligent:predict '
                     '(instead of every latency x controller x compensation)')
     args = ap.parse_args()
