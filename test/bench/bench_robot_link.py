@@ -6,7 +6,7 @@ both controllers, with and without delay compensation, side by side in one run.
         [--latencies 0,10,20,40,80] [--jitter-fraction 0.25] [--drop-rate 0.02]
         [--time-scale 4] [--seed 1] [--controllers conventional,intelligent]
         [--compensation none,predict] [--runs L:CONTROLLER:COMPENSATION,...]
-        [--stall-at S --stall-ms MS]
+        [--stall-at S --stall-ms MS] [--set PROCESS:NODE.KEY=VALUE ...]
 
 Each run: `omni robotino-emulator --link-latency-ms L --link-jitter-ms J --link-drop-rate P`
 (each direction; J = jitter-fraction x L; no jitter or drops at L = 0) with its --truth-log,
@@ -114,6 +114,9 @@ def one_run(args, out, latency, controller, compensation, index):
                        '--log-dir', d] + (['--set', 'controller.delay_compensation_lead=%g' % args.lead]
                                           if compensation == 'predict' else []),
     }
+    for kv in getattr(args, 'set', None) or []:
+        node, _, rest = kv.partition(':')
+        extra[node] += ['--set', rest]
     for plugin in ['robot_bridge', 'trajectory', 'observer', 'controller']:
         procs[plugin] = subprocess.Popen([args.omni, 'run', plugin] + common + extra[plugin],
                                          stdout=subprocess.DEVNULL,
@@ -213,6 +216,9 @@ def main():
     ap.add_argument('--lead', type=float, default=-1.0, help='controller.delay_compensation_lead (s) with predict; -1: auto')
     ap.add_argument('--stall-at', type=float, default=20.0, help='robot s into the run of the controller\'s stall')
     ap.add_argument('--stall-ms', type=float, default=0.0, help='wall ms the controller is stopped for (0: no stall)')
+    ap.add_argument('--set', action='append', metavar='PROCESS:NODE.KEY=VALUE',
+                    help='one more parameter for one process (robot_bridge, trajectory, observer, controller), '
+                    'e.g. robot_bridge:hardware.limits.max_linear_accel=1.0; repeatable')
     ap.add_argument('--runs', default='', help='only these runs, e.g. 0:intelligent:none,40:intelligent:predict '
                     '(instead of every latency x controller x compensation)')
     args = ap.parse_args()
