@@ -28,9 +28,10 @@ endif()
 # Delay-aware control (issue #24): the intelligent controller with delay_compensation: predict
 # over a 40 ms / 10 ms / 2 % link against its no-latency run and computed torque, at time
 # scale 2 (about 100 s; wall-clock behaviour, so it runs alone). DISABLED: it states a
-# criterion that is not met reliably yet (12 of 14 runs; docs/robot.md "Latency the
-# controllers tolerate" has the two failures), and a test that fails one run in seven would
-# stop every CI run in turn. Run it by hand:
+# criterion that is not met reliably yet: one stall of the graph that trips the bridge's
+# command watchdog can start an oscillation that does not die out (docs/robot.md "Latency
+# the controllers tolerate"; bench_robot_link.py --stall-at/--stall-ms makes it), and a
+# test that fails now and then would stop every CI run in turn. Run it by hand:
 #   /usr/bin/python3 test/hardware/test_delay_compensation.py build/bin/omni out/delay_compensation
 add_test(NAME hardware.delay_compensation
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_delay_compensation.py

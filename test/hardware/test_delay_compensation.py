@@ -19,7 +19,8 @@ Three runs, one after the other:
   3. computed torque over the same link.
 The criteria: run 2 never reaches the 3,600 rpm clamp, its E_x and E_y are within 3x of
 run 1's, and at least 90 % below run 3's. Prints every run; exits 1 naming each criterion
-that failed. Disabled in ctest while the criteria are not met reliably (docs/robot.md).
+that failed. Disabled in ctest while the criteria are not met reliably: one stall that trips the
+bridge's command watchdog can start an oscillation that does not die out (docs/robot.md).
 """
 import fcntl
 import os
