@@ -584,6 +584,27 @@ TEST(RestBridge, VelocityAndAccelerationLimitsHold) {
   EXPECT_GT(rig.bridge->status().limited, 5u);
 }
 
+// `limited` counts commands the robot could not follow, not the ramp's steps: a change the
+// acceleration limit (0.5 m/s^2) ramps through within the control period (0.2 s) is no cut;
+// one still not reached when the next command comes is.
+TEST(RestBridge, LimitedCountsTheCommandsNotFollowedNotTheRampsSteps) {
+  Rig rig("limited");
+  for (int i = 1; i <= 4; ++i) {  // 0.02 m/s steps, 5 Hz: each reached within 0.05 s
+    rig.drive(Vec3(0.02 * i, 0.0, 0.0));
+    std::this_thread::sleep_for(200ms);
+  }
+  EXPECT_EQ(rig.bridge->status().limited, 0u) << rig.bridge->status().summary();
+  rig.drive(Vec3(0.3, 0.0, 0.0));  // 0.22 m/s more: 0.44 s of ramp
+  std::this_thread::sleep_for(200ms);
+  rig.drive(Vec3(0.3, 0.0, 0.0));  // the first was not reached yet
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(rig.bridge->status().limited, 1u) << rig.bridge->status().summary();
+  std::this_thread::sleep_for(400ms);  // reached now
+  rig.drive(Vec3(0.3, 0.0, 0.0));
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(rig.bridge->status().limited, 1u) << rig.bridge->status().summary();
+}
+
 // The largest gap between consecutive commands the emulator received in [from, to) (mono).
 double largest_command_gap(const std::vector<Cmd>& c, double from, double to) {
   double gap = 0, last = -1;

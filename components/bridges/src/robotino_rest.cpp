@@ -39,6 +39,9 @@ struct RestImpl {
   uint64_t resets = 0;          // reset_fault() calls: a thread backing off retries at once
   Vec3 target = Vec3::Zero();   // robot-frame velocity the controller asks for (before limits)
   bool stop_requested = false;
+  // The command in force was followed: its velocity (speed-limited) has been handed out.
+  // A command replaced before that, or cut by the speed limits, counts as limited once.
+  bool target_reached = true;
   bool watchdog_tripped = false;
   Clock::time_point last_write{};
   bool have_command = false;
@@ -294,10 +297,11 @@ struct RestImpl {
       Vec3 v = Vec3::Zero();
       if (halt) {
         if (!was_zero) ++status.zero_commands;  // stops bypass the acceleration limit: zero now, the robot brakes
+        target_reached = true;                  // not followed because of the stop, not of a limit
       } else {
         bool limited = false;
         v = limit_velocity(config.limits, target, handed, dt, &limited);
-        if (limited) ++status.limited;
+        target_reached = !limited;  // a ramp that gets there within its period is no cut
       }
       was_zero = halt;
       handed = v;
@@ -560,7 +564,9 @@ void RestHttp::write(const HardwareCommand& c) {
   std::lock_guard<std::mutex> lock(m.mutex);
   bool finite = true;
   for (int i = 0; i < 3; ++i) finite = finite && std::isfinite(c.wheel_speed_rpm(i));
+  if (m.have_command && !m.stop_requested && !m.target_reached) ++m.status.limited;
   m.stop_requested = c.stop || !finite;
+  m.target_reached = false;
   if (!finite) ++m.status.malformed;
   m.target = finite ? rpm_to_robot_velocity(m.config.kinematics, c.wheel_speed_rpm, m.latest_phi) : Vec3::Zero();
   m.last_write = Clock::now();

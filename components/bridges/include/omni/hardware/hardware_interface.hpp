@@ -63,7 +63,8 @@ struct HardwareStatus {
   uint64_t seq_gaps = 0;          // odometry samples the robot counted but we never got
   uint64_t stale_reads = 0;       // read() found no usable sample: none newer than the last one, or too old
   uint64_t too_old = 0;           //   of which: the newest sample was older than the tolerated pose age
-  uint64_t limited = 0;           // commands cut by the velocity or acceleration limits
+  uint64_t limited = 0;           // commands cut: beyond the speed limits, or not reached under the
+                                  // acceleration limits before the next command
   uint64_t zero_commands = 0;     // times the hardware was brought to rest (watchdog, stop, fault)
   uint64_t faults_latched = 0;    // faults latched (any kind), cumulative
   uint64_t bumper_stops = 0;      // of which: bumper pressed
