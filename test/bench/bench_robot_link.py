@@ -1,10 +1,11 @@
 #!/usr/bin/python3
-"""The paper's circle on the Robotino emulator over an emulated Wi-Fi link: a latency sweep,
-both controllers, with and without delay compensation, side by side in one run.
+"""The paper's circle on the Robotino emulator over an emulated Wi-Fi link: a latency sweep of
+computed torque, the intelligent controller and its robust variant, with and without delay
+compensation, side by side in one run.
 
     /usr/bin/python3 test/bench/bench_robot_link.py [--omni build/bin/omni] [--out DIR]
         [--latencies 0,10,20,40,80] [--jitter-fraction 0.25] [--drop-rate 0.02]
-        [--time-scale 4] [--seed 1] [--controllers conventional,intelligent]
+        [--time-scale 4] [--seed 1] [--controllers conventional,intelligent,intelligent_robust]
         [--compensation none,predict] [--runs L:CONTROLLER:COMPENSATION,...]
         [--stall-at S --stall-ms MS] [--set PROCESS:NODE.KEY=VALUE ...]
 
@@ -156,9 +157,13 @@ def one_run(args, out, latency, controller, compensation, index):
     e = [0.0, 0.0, 0.0]
     n = 0
     peak = 0.0
+    windows = {}  # 4 s windows of robot time: the peak |rpm| in each (does a disturbance die out?)
     for row in read_log(log_path):
         t = row[0]
-        peak = max(peak, max(abs(row[28 + k]) for k in range(3)))
+        rpm = max(abs(row[28 + k]) for k in range(3))
+        peak = max(peak, rpm)
+        w = int(t // 4.0) * 4
+        windows[w] = max(windows.get(w, 0.0), rpm)
         if t < 30.0 - 1e-9 or t > 60.0 + 1e-9:
             continue
         q = truth_at(truth, step0 + t / args.time_scale)
@@ -167,7 +172,7 @@ def one_run(args, out, latency, controller, compensation, index):
         for k in range(3):
             e[k] += abs(q[k] - row[7 + k])
         n += 1
-    r.update({'E': e, 'samples': n, 'peak_rpm': peak})
+    r.update({'E': e, 'samples': n, 'peak_rpm': peak, 'window_peaks': windows})
     m = re.search(r'([0-9]+) stale reads', bridge)
     r['stale'] = int(m.group(1)) if m else -1
     m = re.search(r'poses used[^,]*, age p50 ([0-9.]+) ms, p99 ([0-9.]+) ms, max ([0-9.]+) ms; ([0-9]+) late', ctrl)
@@ -211,7 +216,7 @@ def main():
     ap.add_argument('--drop-rate', type=float, default=0.02)
     ap.add_argument('--time-scale', type=float, default=4.0)
     ap.add_argument('--seed', type=int, default=1)
-    ap.add_argument('--controllers', default='conventional,intelligent')
+    ap.add_argument('--controllers', default='conventional,intelligent,intelligent_robust')
     ap.add_argument('--compensation', default='none,predict')
     ap.add_argument('--lead', type=float, default=-1.0, help='controller.delay_compensation_lead (s) with predict; -1: auto')
     ap.add_argument('--stall-at', type=float, default=20.0, help='robot s into the run of the controller\'s stall')

@@ -25,17 +25,14 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_hardware_graph.cpp)
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE LABELS hardware)
 endif()
 
-# Delay-aware control (issue #24): the intelligent controller with delay_compensation: predict
-# over a 40 ms / 10 ms / 2 % link against its no-latency run and computed torque, at time
-# scale 2 (about 100 s; wall-clock behaviour, so it runs alone). DISABLED: it states a
-# criterion that is not met reliably yet: one stall of the graph that trips the bridge's
-# command watchdog can start an oscillation that does not die out (docs/robot.md "Latency
-# the controllers tolerate"; bench_robot_link.py --stall-at/--stall-ms makes it), and a
-# test that fails now and then would stop every CI run in turn. Run it by hand:
+# Delay-aware control (issue #24): the intelligent controller (its robust variant) with
+# delay_compensation: predict over a 40 ms / 10 ms / 2 % link, stalled once past the bridge's
+# command watchdog, against the paper's law without latency and computed torque over the
+# link, at time scale 2 (about 100 s; wall-clock behaviour, so it runs alone). By hand:
 #   /usr/bin/python3 test/hardware/test_delay_compensation.py build/bin/omni out/delay_compensation
 add_test(NAME hardware.delay_compensation
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_delay_compensation.py
           ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/omni ${CMAKE_CURRENT_BINARY_DIR}/delay_compensation)
-set_tests_properties(hardware.delay_compensation PROPERTIES DISABLED TRUE TIMEOUT 300 RUN_SERIAL TRUE LABELS hardware
+set_tests_properties(hardware.delay_compensation PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS hardware
   PASS_REGULAR_EXPRESSION "DELAY COMPENSATION OK"
   ENVIRONMENT "OMNI_FASTDDS_PROFILE=${OMNI_FASTDDS_LOOPBACK_PROFILE}")
