@@ -572,6 +572,25 @@ TEST(HardwareGraph, LatePosesAreDeadlineMissesWithTheirAges) {
   g.stop_all();
 }
 
+// Poses 600 ms (robot time) on their way back: the link answers, but every new sample is
+// older than the bridge tolerates (robotino.max_pose_age, 0.5 s), so the reads are stale.
+// The bridge's /diagnostics is WARN, naming the stale fraction, and not ERROR: the link is up.
+TEST(HardwareGraph, StaleReadsMakeTheBridgeWarnWhileTheLinkIsUp) {
+  const std::string dir = fresh_dir("stale");
+  Emulator emu(dir, "emu", "--link-latency-ms 600");
+  ASSERT_GT(emu.port, 0);
+  const int domain = next_domain();
+  Observer obs(domain);
+  Graph g(dir, emu.port, domain);
+  Observer::Diagnostic d;
+  ASSERT_TRUE(obs.wait_diagnostic(0, "/omni/hardware", [](const Observer::Diagnostic& x) { return x.level == 1; }, 20s, &d))
+      << g.bridge->output();
+  EXPECT_NE(d.message.find("of the last second's reads were stale"), std::string::npos) << d.message;
+  EXPECT_EQ(d.values["link_down"], "false") << d.message;
+  EXPECT_GT(std::stoul(d.values["stale_reads"]), 0u) << d.message;
+  g.stop_all();
+}
+
 // One commander per robot, realtime, on the hardware bridge (issue #28): the four processes
 // share a commander token (OMNI_COMMAND_TOKEN, as omni launch hands it out); a raw Fast DDS
 // writer outside the middleware offers plausible commands (3000 rpm, the step's seq and

@@ -718,6 +718,30 @@ TEST(RestBridge, AWiFiLinkIsMeasuredAndNeedsNoTimeouts) {
   EXPECT_LT(median, 0.13);
 }
 
+// A link slower than the request timeout's floor (100 ms): round trips of 200 ms. The first
+// requests wait the ceiling (1 s, no estimate yet), so the link is measured and then
+// followed; with the floor as the first timeout every request would time out unmeasured.
+TEST(RestBridge, ALinkSlowerThanTheTimeoutFloorIsMeasuredNotLost) {
+  Rig rig("slow_link", 1.0, [](EmulatorConfig& ec, RobotinoRestConfig&) {
+    ec.link.latency_ms = 100.0;
+    ec.link.jitter_ms = 5.0;
+    ec.seed = 5;
+  });
+  int valid = 0;
+  const auto end = std::chrono::steady_clock::now() + 2500ms;
+  while (std::chrono::steady_clock::now() < end) {
+    rig.drive(kSlow);
+    valid += rig.bridge->read(0.0).valid ? 1 : 0;
+    std::this_thread::sleep_for(50ms);
+  }
+  const auto st = rig.bridge->status();
+  EXPECT_NEAR(st.round_trip_ms, 200.0, 40.0) << st.summary();
+  EXPECT_GT(st.request_timeout_ms, 200.0) << st.summary();
+  EXPECT_LE(st.timeouts, 2u) << st.summary();
+  EXPECT_EQ(st.fault, Fault::None) << st.summary();
+  EXPECT_GE(valid, 10) << st.summary();  // a new pose about every 100 ms (two connections)
+}
+
 TEST(Emulator, LinkDelaysAndDropsAsConfigured) {
   EmulatorConfig ec;
   ec.link.latency_ms = 15.0;

@@ -96,9 +96,11 @@ struct RestImpl {
     return std::chrono::nanoseconds(static_cast<int64_t>(robot_seconds / config.time_scale * 1e9));
   }
 
-  // The timeout every request gets now (mutex held).
+  // The timeout every request gets now (mutex held). Before the first answer there is no
+  // estimate: the ceiling, as RFC 6298's initial RTO (1 s). With the floor instead, a link
+  // slower than it would never be measured (every request a timeout, no sample: Karn).
   double timeout_ms() const {
-    const double adaptive = have_rtt ? srtt_ms + 4.0 * rttvar_ms + kServerMarginMs : 0.0;
+    const double adaptive = have_rtt ? srtt_ms + 4.0 * rttvar_ms + kServerMarginMs : config.request_timeout_max_ms;
     return std::clamp(adaptive, config.request_timeout_ms, std::max(config.request_timeout_ms, config.request_timeout_max_ms));
   }
   void add_round_trip(double r) {  // mutex held
