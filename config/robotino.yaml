@@ -65,7 +65,8 @@
       min_pose_age: 0.3           # s: the tolerated age of a pose adapts to the link within these
       max_pose_age: 0.5
       max_consecutive_failures: 3  # failed calls in a row on one endpoint latch the communication fault ...
-      link_loss_ms: 500.0         # ... when all were timeouts, only after this long without an answer
+      link_loss_ms: 500.0         # ... when all were timeouts, only after this long without an answer on any endpoint
+      endpoint_loss_ms: 2000.0    # ... or this long without one on that endpoint while the others answer
       backoff_min_ms: 50.0        # retries while the robot does not answer, doubling ...
       backoff_max_ms: 1000.0      # ... up to this
       use_bumper: true

@@ -147,6 +147,9 @@ def one_run(args, out, latency, controller, compensation, index):
         return r
     m = re.search(r'([0-9]+) watchdog stops', bridge)
     r['watchdog_stops'] = int(m.group(1)) if m else -1
+    # The controller's own stops: its inputs went stale or its state_estimate deadline passed
+    # (after a stall of its own process, its timers may fire before the queued inputs).
+    r['controller_stops'] = len(re.findall(r'commanding zero', open(os.path.join(d, 'controller.txt')).read()))
     m = re.search(r'move_to_start: arrived .*steady clock ([0-9.]+)', bridge)
     log_path = os.path.join(d, 'omni.log')
     if not m or not os.path.exists(log_path):

@@ -13,12 +13,13 @@ At time scale 2 (each run 30 s of wall clock). Three runs, one after the other:
      with delay_compensation: predict, over 40 ms one way, 10 ms jitter, 2 % of the messages
      lost, and one stall of the controller process: stopped (SIGSTOP) for 200 ms of wall
      clock, 0.4 s of robot time, at t = 50 s. That is past the bridge's 0.3 s command
-     watchdog, which stops the robot: the disturbance a busy machine makes now and then;
+     watchdog, which stops the robot, unless the controller, resumed, stops it first (its
+     own input watchdog or state_estimate deadline): the disturbance a busy machine makes;
   3. computed torque over the same link, undisturbed.
 The criteria for run 2: it never reaches the 3,600 rpm clamp; its E_x and E_y are within 3x
-of run 1's and at least 90 % below run 3's; the stall did stop the robot (a watchdog stop
-in the bridge's summary); and the loop settled after it: the peak |rpm| over 56-60 s is at
-most 1.25 x the peak over 40-48 s, before the stall. (The paper's law itself keeps an
+of run 1's and at least 90 % below run 3's; the stall did stop the robot (a watchdog stop in
+the bridge's summary, or "commanding zero" in the controller's); and the loop settled after
+it: the peak |rpm| over 56-60 s is at most 1.25 x the peak over 40-48 s, before the stall. (The paper's law itself keeps an
 oscillation after such a stop: docs/robot.md "Latency the controllers tolerate".) Prints
 every run; exits 1 naming each criterion that failed.
 """
@@ -81,16 +82,16 @@ def main():
                                              100 * better))
             if better < 0.9:
                 failed.append('E_%s only %.1f %% better than computed torque' % (axis, 100 * better))
-        if comp['watchdog_stops'] < 1:
-            failed.append('the stall did not stop the robot (%d watchdog stops): nothing to settle from'
-                          % comp['watchdog_stops'])
+        if comp['watchdog_stops'] + comp['controller_stops'] < 1:
+            failed.append('the stall did not stop the robot (no watchdog stop, no stop by the controller): '
+                          'nothing to settle from')
         w = comp['window_peaks']
         before = max(w.get(40, 0.0), w.get(44, 0.0))
         after = w.get(56, float('inf'))
         print('peak %.0f rpm (clamp %.0f); %.0f rpm over 40-48 s, %.0f over 48-52 s (the stall), %.0f over 56-60 s; '
-              'pose age p50 / p99 %.0f / %.0f ms; stale reads %d; %d watchdog stops' % (
-                  comp['peak_rpm'], CLAMP, before, w.get(48, 0.0), after, comp['age'][0], comp['age'][1], comp['stale'],
-                  comp['watchdog_stops']))
+              'pose age p50 / p99 %.0f / %.0f ms; stale reads %d; stops: %d by the bridge\'s watchdog, %d by the '
+              'controller' % (comp['peak_rpm'], CLAMP, before, w.get(48, 0.0), after, comp['age'][0], comp['age'][1],
+                              comp['stale'], comp['watchdog_stops'], comp['controller_stops']))
         if after > SETTLED * before:
             failed.append('not settled after the stall: %.0f rpm over 56-60 s, more than %.2f x the %.0f before it'
                           % (after, SETTLED, before))

@@ -420,9 +420,21 @@ TEST(RestBridge, LatencySpikeIsATimeoutCountedWithoutStopping) {
   EXPECT_GT(rig.last_command().norm(), 0.0);  // drive commands go on (their own thread)
 }
 
+// Drives (as the controller does) until the communication fault latches or `until`; the
+// time it latched ({} if it did not).
+std::chrono::steady_clock::time_point wait_for_latch(Rig& rig, std::chrono::steady_clock::time_point until) {
+  while (std::chrono::steady_clock::now() < until) {
+    rig.drive(kSlow);
+    if (rig.bridge->status().fault == Fault::Communication) return std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(10ms);
+  }
+  return {};
+}
+
 // A lossy link: each lost segment waits a TCP retransmission (>= 200 ms), longer than the
 // request timeout (100 ms here), so a few timeouts can come in a row with the robot there.
 // They are counted; the fault latches only after link_loss_ms (500 ms) without an answer.
+// (Here the other endpoints answer meanwhile, too.)
 TEST(RestBridge, TimeoutsInARowWithinLinkLossAreCountedWithoutLatching) {
   Rig rig("lossy");
   rig.keep_driving(kSlow, 200ms);
@@ -435,23 +447,35 @@ TEST(RestBridge, TimeoutsInARowWithinLinkLossAreCountedWithoutLatching) {
   EXPECT_GT(rig.last_command().norm(), 0.0);
 }
 
-TEST(RestBridge, TimeoutsPastLinkLossLatchTheCommunicationFault) {
-  Rig rig("lossy_long");
+// Timeouts on every endpoint: the link is down. The fault latches once nothing at all was
+// answered for link_loss_ms (500 ms), and no later than the one-endpoint bound (2 s).
+TEST(RestBridge, TimeoutsEverywhereLatchTheCommunicationFaultAfterLinkLoss) {
+  Rig rig("lossy_all");
+  rig.keep_driving(kSlow, 200ms);
+  const auto injected = std::chrono::steady_clock::now();
+  for (const char* e : {"odometry", "omnidrive", "bumper", "distancesensorarray"})
+    rig.inject(std::string("latency:") + e + ":1000", 1500.0);  // beyond the 1 s ceiling: every call times out
+  const auto latched = wait_for_latch(rig, injected + 4000ms);
+  const auto st = rig.bridge->status();
+  ASSERT_NE(latched, std::chrono::steady_clock::time_point{}) << st.summary();
+  // Not before 500 ms after the first timeout, which came 100 ms after its request was sent.
+  EXPECT_GE(latched - injected, 550ms) << st.summary();
+  EXPECT_LT(latched - injected, 2000ms) << st.summary();
+  EXPECT_TRUE(st.link_down) << st.summary();
+}
+
+// Timeouts on one endpoint while the others answer: that endpoint is down (not the link).
+// The fault latches after endpoint_loss_ms (2 s) without an answer on it.
+TEST(RestBridge, TimeoutsOnOneEndpointLatchTheCommunicationFaultAfterEndpointLoss) {
+  Rig rig("lossy_one");
   rig.keep_driving(kSlow, 200ms);
   const auto injected = std::chrono::steady_clock::now();
   rig.inject("latency:odometry:1000", 300.0);  // every odometry GET times out from now on
-  std::chrono::steady_clock::time_point latched{};
-  const auto end = injected + 3000ms;
-  while (std::chrono::steady_clock::now() < end && latched == std::chrono::steady_clock::time_point{}) {
-    rig.drive(kSlow);
-    if (rig.bridge->status().fault == Fault::Communication) latched = std::chrono::steady_clock::now();
-    std::this_thread::sleep_for(10ms);
-  }
+  const auto latched = wait_for_latch(rig, injected + 5000ms);
   const auto st = rig.bridge->status();
   ASSERT_NE(latched, std::chrono::steady_clock::time_point{}) << st.summary();
-  // Not before 500 ms after the first timeout, which came 100 ms after the request was sent.
-  EXPECT_GE(latched - injected, 550ms) << st.summary();
-  EXPECT_GE(st.timeouts, 4u) << st.summary();
+  EXPECT_GE(latched - injected, 2050ms) << st.summary();
+  EXPECT_GE(st.timeouts, 10u) << st.summary();
   EXPECT_TRUE(st.link_down) << st.summary();
   rig.keep_driving(kSlow, 200ms);
   EXPECT_EQ(rig.last_command(), Vec3::Zero()) << "latched: the robot is stopped";

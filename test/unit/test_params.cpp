@@ -99,6 +99,24 @@ TEST(Params, MissingFileIsNamed) {
   }
 }
 
+// The run clock set for one node alone: the others keep their default and differ. The error
+// names where the differing value was set (the file, its line, the key), not "<parameters>"
+// (found by FuzzConfig.ParameterFilesAlone: robotino.yaml with its /** lines swapped into
+// the plant's section).
+TEST(Params, ARunClockSetForOneNodeAloneIsNamedWithItsFileAndLine) {
+  const std::string path = write_temp("one_rate", "plant:\n  ros__parameters:\n    control_rate: 5.0\n");
+  try {
+    scenario::load_scenario({path});
+    FAIL() << "accepted";
+  } catch (const params::ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("plant.control_rate"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("line 3"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("the same control_rate and duration"), std::string::npos) << msg;
+  }
+}
+
 TEST(Params, PaperFileLoadsThePaperValues) {
   const auto s = scenario::load_scenario({kPaper});
   EXPECT_EQ(s.run.control_rate, 10.0);

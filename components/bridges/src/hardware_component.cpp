@@ -86,6 +86,8 @@ BridgeConfig load_bridge(const params::ParameterSet& p, const sim::RunParams& ru
                                   std::max(r.backoff_min_ms, r.backoff_max_ms));
   r.max_consecutive_failures = p.get_int("robotino.max_consecutive_failures", Range::closed(1, 1000), r.max_consecutive_failures);
   r.link_loss_ms = p.get_double("robotino.link_loss_ms", Range::closed(0.0, 60000.0), r.link_loss_ms);
+  r.endpoint_loss_ms = p.get_double("robotino.endpoint_loss_ms", Range::closed(r.link_loss_ms, 600000.0),
+                                    std::max(r.link_loss_ms, r.endpoint_loss_ms));
   r.use_bumper = p.get_bool("robotino.use_bumper", r.use_bumper);
   r.use_distance_sensors = p.get_bool("robotino.use_distance_sensors", r.use_distance_sensors);
   r.min_distance = p.get_double("robotino.min_distance", Range::closed(0.0, 2.0), r.min_distance);

@@ -65,9 +65,11 @@ struct RestImpl {
   uint64_t last_odometry_seq = 0, first_odometry_seq = 0;
   double latest_phi = 0.0;
   // One endpoint's run of failed calls (mutex held). It is lost after
-  // max_consecutive_failures in a row, and, when each of them was a timeout (what a lossy
-  // link makes: a lost segment waits a TCP retransmission, longer than the request timeout),
-  // only once no call has been answered for link_loss_ms of robot time since the first.
+  // max_consecutive_failures in a row. When each of them was a timeout (what a lossy link
+  // makes: a lost segment waits a TCP retransmission, longer than the request timeout), only
+  // once it has gone unanswered for link_loss_ms of robot time while no other endpoint
+  // answered either (the link is down), or for endpoint_loss_ms while the others answer (that
+  // endpoint is down).
   struct Endpoint {
     int in_a_row = 0;
     bool only_timeouts = true;
@@ -77,6 +79,7 @@ struct RestImpl {
     void reset() { *this = Endpoint{}; }
   };
   Endpoint drive_ep, odometry_ep, bumper_ep, distance_ep;
+  Clock::time_point last_answer{};  // the newest answer on any endpoint
   void reset_endpoints() {
     for (Endpoint* e : {&drive_ep, &odometry_ep, &bumper_ep, &distance_ep}) e->reset();
   }
@@ -200,8 +203,11 @@ struct RestImpl {
     if (ep->in_a_row++ == 0) ep->failing_since = now;
     ep->only_timeouts = ep->only_timeouts && timeout;
     last_failure = std::string(endpoint) + ": " + what;
+    const auto unanswered = now - ep->failing_since;
+    const bool link_down = unanswered >= wall(config.link_loss_ms * 1e-3) &&
+                           now - last_answer >= wall(config.link_loss_ms * 1e-3);
     if (!ep->lost && ep->in_a_row >= config.max_consecutive_failures &&
-        (!ep->only_timeouts || now - ep->failing_since >= wall(config.link_loss_ms * 1e-3))) {
+        (!ep->only_timeouts || link_down || unanswered >= wall(config.endpoint_loss_ms * 1e-3))) {
       ep->lost = true;
       ep->lost_at = ep->in_a_row;
     }
@@ -231,6 +237,7 @@ struct RestImpl {
   // again once no endpoint is lost.
   void answered(Endpoint* ep) {
     ep->reset();
+    last_answer = Clock::now();
     if (!down || any_lost()) return;
     down = false;
     std::fprintf(stderr, "robotino_rest: the robot answers again after %.1f s (%llu failed calls meanwhile)%s\n",

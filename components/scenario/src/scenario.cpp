@@ -313,11 +313,15 @@ Scenario load_scenario(const std::vector<std::string>& files, const std::vector<
   if (s.controller.kind == control::ControllerKind::IntelligentRobust)
     control::design_robust(s.controller, robust_design_inputs(s.trajectory, s.run, s.observer));
   // Every node reads the shared run clock; make sure all agree (they do when it is in /**).
+  // The error names where the differing value was set: this node's, or else the plant's (the
+  // node left at its default differs from a value set for the plant alone).
   for (const ParameterSet* p : {&traj, &obs, &ctrl}) {
     const RunParams r = load_run(*p);
-    if (r.control_rate != s.run.control_rate || r.duration != s.run.duration)
-      throw ConfigError(p->origin("control_rate"), p->node_name() + ".control_rate",
-                        "every node must run with the same control_rate and duration (put them under /**)");
+    if (r.control_rate != s.run.control_rate || r.duration != s.run.duration) {
+      const std::string key = r.control_rate != s.run.control_rate ? "control_rate" : "duration";
+      const ParameterSet* set = !p->origin(key).empty() ? p : &plant;
+      set->fail(key, "every node must run with the same control_rate and duration (put them under /**)");
+    }
   }
   // Keys only the DDS graph reads (time_mode, ...) are valid in a file the direct runner reads.
   for (const ParameterSet* p : {&traj, &plant, &obs, &ctrl}) load_timing(*p);

@@ -23,9 +23,9 @@
 // clamped to [min_pose_age, max_pose_age], is stale: counted, not used.
 //
 // An unreachable robot: once an endpoint failed max_consecutive_failures times in a row (and,
-// when every one of them was a timeout, nothing on it was answered for link_loss_ms: on a
-// lossy link a lost segment waits a TCP retransmission, longer than a request timeout) the
-// fault latches (below) and its thread retries with a back-off doubling from backoff_min_ms
+// when every one of them was a timeout, nothing was answered for link_loss_ms on any
+// endpoint, or for endpoint_loss_ms on that one: on a lossy link a lost segment waits a TCP
+// retransmission, longer than a request timeout) the fault latches (below) and its thread retries with a back-off doubling from backoff_min_ms
 // to backoff_max_ms (the robot's own 200 ms timeout has stopped it); one summary line a
 // second instead of one per failure; when the robot answers again the bridge says so and
 // stays latched until reset_fault().
@@ -36,7 +36,7 @@
 //   - a pressed bumper, or a distance sensor below min_distance -> zero, fault;
 //   - raise_fault (the bridge's /estop) -> zero at once, fault;
 //   - max_consecutive_failures failed calls in a row on one endpoint (timeouts only: and
-//     link_loss_ms without an answer) -> zero, fault;
+//     link_loss_ms without an answer anywhere, or endpoint_loss_ms on it) -> zero, fault;
 //   - deactivate (and so SIGINT/SIGTERM through the container) -> zero, POSTed before return.
 // Every bad answer (timeout, status != 200, malformed JSON, wrong length, NaN) is counted
 // and never used.
@@ -65,6 +65,8 @@ struct RobotinoRestConfig {
   double backoff_max_ms = 1000.0; // ... doubling up to this
   int max_consecutive_failures = 3;   // on one endpoint -> communication fault ...
   double link_loss_ms = 500.0;    // ... robot time: when all were timeouts, only after this without an answer
+                                  // on any endpoint (the link is down) ...
+  double endpoint_loss_ms = 2000.0;  // ... or this without one on that endpoint (it alone is down)
   double command_timeout = 0.3;   // robot s without write() -> zero velocity (watchdog)
   bool use_bumper = true;
   bool use_distance_sensors = true;

@@ -101,6 +101,9 @@ class ParameterSet {
   // The file a key came from ("" if not set), for messages.
   std::string origin(const std::string& key) const;
   std::string describe_origin() const;  // the files that were loaded, for messages
+  // Throws the ConfigError a getter throws for `key`: its file, its line (read from a file),
+  // the key as written, and `message`. For checks across keys (and across nodes).
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 
   const std::vector<std::string>& files() const { return files_; }
 
@@ -130,7 +133,6 @@ class ParameterSet {
     bool wildcard = false;  // came from "/**"
   };
   const Entry* find(const std::string& key) const;
-  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 
   std::string node_;
   std::vector<std::string> files_;
