@@ -420,15 +420,11 @@ TEST(RestBridge, LatencySpikeIsATimeoutCountedWithoutStopping) {
   EXPECT_GT(rig.last_command().norm(), 0.0);  // drive commands go on (their own thread)
 }
 
-// Drives (as the controller does) until the communication fault latches or `until`; the
-// time it latched ({} if it did not).
-std::chrono::steady_clock::time_point wait_for_latch(Rig& rig, std::chrono::steady_clock::time_point until) {
-  while (std::chrono::steady_clock::now() < until) {
-    rig.drive(kSlow);
-    if (rig.bridge->status().fault == Fault::Communication) return std::chrono::steady_clock::now();
-    std::this_thread::sleep_for(10ms);
-  }
-  return {};
+// One command, as the controller sends one every period; whether the communication fault
+// is latched now.
+bool drives_into_a_latch(Rig& rig) {
+  rig.drive(kSlow);
+  return rig.bridge->status().fault == Fault::Communication;
 }
 
 // A lossy link: each lost segment waits a TCP retransmission (>= 200 ms), longer than the
@@ -455,9 +451,9 @@ TEST(RestBridge, TimeoutsEverywhereLatchTheCommunicationFaultAfterLinkLoss) {
   const auto injected = std::chrono::steady_clock::now();
   for (const char* e : {"odometry", "omnidrive", "bumper", "distancesensorarray"})
     rig.inject(std::string("latency:") + e + ":1000", 1500.0);  // beyond the 1 s ceiling: every call times out
-  const auto latched = wait_for_latch(rig, injected + 4000ms);
+  ASSERT_TRUE(eventually([&] { return drives_into_a_latch(rig); }, 4000ms)) << rig.bridge->status().summary();
+  const auto latched = std::chrono::steady_clock::now();
   const auto st = rig.bridge->status();
-  ASSERT_NE(latched, std::chrono::steady_clock::time_point{}) << st.summary();
   // Not before 500 ms after the first timeout, which came 100 ms after its request was sent.
   EXPECT_GE(latched - injected, 550ms) << st.summary();
   EXPECT_LT(latched - injected, 2000ms) << st.summary();
@@ -471,9 +467,9 @@ TEST(RestBridge, TimeoutsOnOneEndpointLatchTheCommunicationFaultAfterEndpointLos
   rig.keep_driving(kSlow, 200ms);
   const auto injected = std::chrono::steady_clock::now();
   rig.inject("latency:odometry:1000", 300.0);  // every odometry GET times out from now on
-  const auto latched = wait_for_latch(rig, injected + 5000ms);
+  ASSERT_TRUE(eventually([&] { return drives_into_a_latch(rig); }, 5000ms)) << rig.bridge->status().summary();
+  const auto latched = std::chrono::steady_clock::now();
   const auto st = rig.bridge->status();
-  ASSERT_NE(latched, std::chrono::steady_clock::time_point{}) << st.summary();
   EXPECT_GE(latched - injected, 2050ms) << st.summary();
   EXPECT_GE(st.timeouts, 10u) << st.summary();
   EXPECT_TRUE(st.link_down) << st.summary();

@@ -203,9 +203,8 @@ struct RestImpl {
     if (ep->in_a_row++ == 0) ep->failing_since = now;
     ep->only_timeouts = ep->only_timeouts && timeout;
     last_failure = std::string(endpoint) + ": " + what;
-    const auto unanswered = now - ep->failing_since;
-    const bool link_down = unanswered >= wall(config.link_loss_ms * 1e-3) &&
-                           now - last_answer >= wall(config.link_loss_ms * 1e-3);
+    const auto unanswered = now - ep->failing_since, link_loss = wall(config.link_loss_ms * 1e-3);
+    const bool link_down = unanswered >= link_loss && now - last_answer >= link_loss;
     if (!ep->lost && ep->in_a_row >= config.max_consecutive_failures &&
         (!ep->only_timeouts || link_down || unanswered >= wall(config.endpoint_loss_ms * 1e-3))) {
       ep->lost = true;

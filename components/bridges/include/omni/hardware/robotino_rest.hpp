@@ -25,9 +25,9 @@
 // An unreachable robot: once an endpoint failed max_consecutive_failures times in a row (and,
 // when every one of them was a timeout, nothing was answered for link_loss_ms on any
 // endpoint, or for endpoint_loss_ms on that one: on a lossy link a lost segment waits a TCP
-// retransmission, longer than a request timeout) the fault latches (below) and its thread retries with a back-off doubling from backoff_min_ms
-// to backoff_max_ms (the robot's own 200 ms timeout has stopped it); one summary line a
-// second instead of one per failure; when the robot answers again the bridge says so and
+// retransmission, longer than a request timeout) the fault latches (below) and its thread
+// retries with a back-off doubling from backoff_min_ms to backoff_max_ms (the robot's own
+// 200 ms timeout has stopped it); one summary line a second instead of one per failure; when the robot answers again the bridge says so and
 // stays latched until reset_fault().
 //
 // Safety (all of it latches until reset_fault() or deactivate/activate, except the
