@@ -18,8 +18,9 @@ pose at each step's time (not the odometry the controller saw), peak |rpm| comma
 bridge's stale reads, and the age of the poses the controller used (p50 / p99, from its
 end-of-run summary). --stall-at S --stall-ms MS: the controller process is stopped (SIGSTOP)
 for MS ms of wall clock at S s of robot time into the run (after move-to-start), as a busy
-machine stalls a process, then continued (SIGCONT). Runs one after the other (two graphs side by side disturb each other's
-wall clock on two cores). A benchmark reports; it asserts nothing.
+machine stalls a process, then continued (SIGCONT). Runs one after the other (two graphs
+side by side disturb each other's wall clock on two cores). A benchmark reports; it asserts
+nothing.
 Needs ROS_DOMAIN_ID (its own domain) and OMNI_FASTDDS_PROFILE (loopback) like the tests.
 """
 import argparse
@@ -149,7 +150,7 @@ def one_run(args, out, latency, controller, compensation, index):
     r['watchdog_stops'] = int(m.group(1)) if m else -1
     # The controller's own stops: its inputs went stale or its state_estimate deadline passed
     # (after a stall of its own process, its timers may fire before the queued inputs).
-    r['controller_stops'] = len(re.findall(r'commanding zero', open(os.path.join(d, 'controller.txt')).read()))
+    r['controller_stops'] = len(re.findall(r'commanding zero', ctrl))
     m = re.search(r'move_to_start: arrived .*steady clock ([0-9.]+)', bridge)
     log_path = os.path.join(d, 'omni.log')
     if not m or not os.path.exists(log_path):
@@ -199,14 +200,21 @@ def plan(args):
 
 
 def run_all(args, runs):
+    """The runs, one after the other: (latency, controller, compensation), or with a fourth
+    element, a dict of this run's own settings over args (e.g. {'stall_ms': 200})."""
     results = []
-    for i, (latency, controller, compensation) in enumerate(runs):
+    for i, run in enumerate(runs):
+        latency, controller, compensation = run[:3]
+        run_args = argparse.Namespace(**dict(vars(args), **(run[3] if len(run) > 3 else {})))
+        stall = getattr(run_args, 'stall_ms', 0)
         t0 = time.time()
-        r = one_run(args, args.out, latency, controller, compensation, i)
+        r = one_run(run_args, run_args.out, latency, controller, compensation, i)
         results.append(r)
-        print('%-45s %s (%.0f s)' % ('L=%g %s %s' % (latency, controller, compensation),
-                                     r.get('failed') or 'E %.2f %.2f %.2f, peak %.0f rpm' % (tuple(r['E']) + (r['peak_rpm'],)),
-                                     time.time() - t0), flush=True)
+        name = 'L=%g %s %s' % (latency, controller, compensation)
+        if stall > 0:
+            name += ', stalled %g ms at %g s' % (stall, run_args.stall_at)
+        print('%-45s %s (%.0f s)' % (name, r.get('failed') or 'E %.2f %.2f %.2f, peak %.0f rpm' % (
+            tuple(r['E']) + (r['peak_rpm'],)), time.time() - t0), flush=True)
     return results
 
 

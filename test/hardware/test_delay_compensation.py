@@ -19,14 +19,14 @@ At time scale 2 (each run 30 s of wall clock). Three runs, one after the other:
 The criteria for run 2: it never reaches the 3,600 rpm clamp; its E_x and E_y are within 3x
 of run 1's and at least 90 % below run 3's; the stall did stop the robot (a watchdog stop in
 the bridge's summary, or "commanding zero" in the controller's); and the loop settled after
-it: the peak |rpm| over 56-60 s is at most 1.25 x the peak over 40-48 s, before the stall. (The paper's law itself keeps an
-oscillation after such a stop: docs/robot.md "Latency the controllers tolerate".) Prints
-every run; exits 1 naming each criterion that failed.
+it: the peak |rpm| over 56-60 s is at most 1.25 x the peak over 40-48 s, before the stall.
+(The paper's law itself keeps an oscillation after such a stop: docs/robot.md "Latency the
+controllers tolerate".) Prints every run; exits 1 naming each criterion that failed.
 """
+import argparse
 import fcntl
 import os
 import sys
-import types
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'bench'))
 import bench_robot_link as bench  # noqa: E402
@@ -54,20 +54,12 @@ def main():
     omni, out = sys.argv[1], sys.argv[2]
     domain, lock = claim_domain()
     os.environ['ROS_DOMAIN_ID'] = str(domain)
-    base = dict(omni=omni, out=out, jitter_fraction=0.25, drop_rate=0.02, time_scale=2.0, seed=11, lead=-1.0,
-                stall_at=STALL_AT, stall_ms=0.0)
+    args = argparse.Namespace(omni=omni, out=out, jitter_fraction=0.25, drop_rate=0.02, time_scale=2.0, seed=11,
+                              lead=-1.0, stall_at=STALL_AT, stall_ms=0.0)
     os.makedirs(out, exist_ok=True)
-    runs = [(0.0, 'intelligent', 'none', 0.0), (40.0, 'intelligent_robust', 'predict', STALL_MS),
-            (40.0, 'conventional', 'none', 0.0)]
-    results = []
-    for i, (latency, controller, compensation, stall_ms) in enumerate(runs):
-        args = types.SimpleNamespace(**dict(base, stall_ms=stall_ms))
-        r = bench.one_run(args, out, latency, controller, compensation, i)
-        results.append(r)
-        print('%-50s %s' % ('L=%g %s %s%s' % (latency, controller, compensation,
-                                              ', stalled %g ms at %g s' % (stall_ms, STALL_AT) if stall_ms else ''),
-                            r.get('failed') or 'E %.2f %.2f %.2f, peak %.0f rpm' % (tuple(r['E']) + (r['peak_rpm'],))),
-              flush=True)
+    results = bench.run_all(args, [(0.0, 'intelligent', 'none'),
+                                   (40.0, 'intelligent_robust', 'predict', {'stall_ms': STALL_MS}),
+                                   (40.0, 'conventional', 'none')])
     ref, comp, ct = results
     failed = [r['controller'] + ' at %g ms: ' % r['latency'] + r['failed'] for r in results if 'failed' in r]
     if not failed:
